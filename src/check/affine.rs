@@ -1,0 +1,90 @@
+//! Arithmetic expressions to affine forms.
+
+use crate::diagnostics::{codes, Diagnostic};
+use crate::ir::Affine;
+use crate::syntax::ast::{Arith, ArithKind, ArithOp};
+use crate::syntax::span::Span;
+
+/// How a variable name resolves in the current context.
+pub enum VarResolution {
+    /// Coordinate `i` of the affine form.
+    Index(usize),
+    /// A variable that may not appear here; the diagnostic says why.
+    Forbidden(Diagnostic),
+    Unknown,
+}
+
+/// A sparse affine form while it is being built: (index, coefficient) pairs.
+struct Lin {
+    terms: Vec<(usize, f64)>,
+    constant: f64,
+}
+
+impl Lin {
+    fn is_const(&self) -> bool {
+        self.terms.iter().all(|(_, c)| *c == 0.0)
+    }
+    fn scale(mut self, k: f64) -> Lin {
+        self.terms.iter_mut().for_each(|t| t.1 *= k);
+        self.constant *= k;
+        self
+    }
+}
+
+/// The affine form of `e`, with variables resolved by `resolve`. Products of two
+/// non-constant terms and division by a non-constant are errors (E0201).
+pub fn linearize(e: &Arith, resolve: &dyn Fn(&str, Span) -> VarResolution) -> Result<Affine, Diagnostic> {
+    let lin = lin(e, resolve)?;
+    let n = lin.terms.iter().map(|(i, _)| i + 1).max().unwrap_or(0);
+    let mut coeffs = vec![0.0; n];
+    for (i, c) in lin.terms {
+        coeffs[i] += c;
+    }
+    Ok(Affine { coeffs, constant: lin.constant })
+}
+
+fn lin(e: &Arith, resolve: &dyn Fn(&str, Span) -> VarResolution) -> Result<Lin, Diagnostic> {
+    Ok(match &e.kind {
+        ArithKind::Num(v) => Lin { terms: vec![], constant: *v },
+        ArithKind::Var(name) => match resolve(name, e.span) {
+            VarResolution::Index(i) => Lin { terms: vec![(i, 1.0)], constant: 0.0 },
+            VarResolution::Forbidden(d) => return Err(d),
+            VarResolution::Unknown => {
+                return Err(Diagnostic::new(codes::VAR_UNKNOWN, e.span, format!("unknown variable `{name}`")).label("not declared"))
+            }
+        },
+        ArithKind::Neg(a) => lin(a, resolve)?.scale(-1.0),
+        ArithKind::Bin(a, op, b) => {
+            let (l, r) = (lin(a, resolve)?, lin(b, resolve)?);
+            match op {
+                ArithOp::Add | ArithOp::Sub => {
+                    let r = if *op == ArithOp::Sub { r.scale(-1.0) } else { r };
+                    let mut terms = l.terms;
+                    terms.extend(r.terms);
+                    Lin { terms, constant: l.constant + r.constant }
+                }
+                ArithOp::Mul => {
+                    if l.is_const() {
+                        r.scale(l.constant)
+                    } else if r.is_const() {
+                        l.scale(r.constant)
+                    } else {
+                        return Err(Diagnostic::new(codes::MODEL_NOT_AFFINE, e.span, "product of two variables is not affine")
+                            .label("both factors depend on variables")
+                            .help("stlc handles linear predicates and affine dynamics only: multiply variables by constants"));
+                    }
+                }
+                ArithOp::Div => {
+                    if !r.is_const() {
+                        return Err(Diagnostic::new(codes::MODEL_NOT_AFFINE, e.span, "division by a variable is not affine")
+                            .label("the divisor depends on a variable"));
+                    }
+                    if r.constant == 0.0 {
+                        return Err(Diagnostic::new(codes::MODEL_NOT_AFFINE, b.span, "division by zero").label("this is zero"));
+                    }
+                    l.scale(1.0 / r.constant)
+                }
+            }
+        }
+    })
+}

@@ -1,0 +1,363 @@
+//! The checker: AST → [`Program`] of checked models and specs in IR form.
+//!
+//! Name resolution (one namespace for models, regions, formulas and specs; a name
+//! must be defined before it is used), models ([`model`]), formulas to IR with
+//! names inlined ([`lower`]), the formula length and horizon limit, fragment
+//! classification ([`fragment`]) and `split` declarations ([`split`]).
+
+pub mod affine;
+pub mod fragment;
+pub mod lower;
+pub mod model;
+pub mod split;
+
+use std::collections::HashMap;
+
+use crate::diagnostics::{codes, Diagnostic};
+use crate::ir;
+use crate::syntax::ast;
+use crate::syntax::span::Span;
+pub use fragment::{Class, Conjunct};
+pub use model::Model;
+pub use split::SplitPlan;
+
+/// Explicit limits, so that a huge horizon is an error rather than an
+/// out-of-memory later in the pipeline.
+#[derive(Debug, Clone)]
+pub struct Limits {
+    /// Largest time bound and formula length, in steps.
+    pub max_horizon: u32,
+    /// Largest formula, in IR nodes, once names are inlined.
+    pub max_nodes: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_horizon: 100_000, max_nodes: 1_000_000 }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+pub enum NameKind<'a> {
+    Model(&'a ast::Model),
+    Region(&'a ast::Definition),
+    Formula(&'a ast::Definition),
+    Spec(&'a ast::SpecDef),
+}
+
+impl NameKind<'_> {
+    pub fn describe(&self) -> &'static str {
+        match self {
+            NameKind::Model(_) => "model",
+            NameKind::Region(_) => "region",
+            NameKind::Formula(_) => "formula",
+            NameKind::Spec(_) => "spec",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct NameEntry<'a> {
+    pub kind: NameKind<'a>,
+    /// Index of the declaring item in the file.
+    pub position: usize,
+    pub span: Span,
+}
+
+/// The file's top-level names.
+pub struct Names<'a> {
+    map: HashMap<&'a str, NameEntry<'a>>,
+}
+
+impl<'a> Names<'a> {
+    pub fn collect(file: &'a ast::File, diags: &mut Vec<Diagnostic>) -> Self {
+        let mut map: HashMap<&'a str, NameEntry<'a>> = HashMap::new();
+        for (position, item) in file.items.iter().enumerate() {
+            let (name, kind) = match item {
+                ast::Item::Model(m) => (&m.name, NameKind::Model(m)),
+                ast::Item::Region(d) => (&d.name, NameKind::Region(d)),
+                ast::Item::Formula(d) => (&d.name, NameKind::Formula(d)),
+                ast::Item::Spec(s) => (&s.name, NameKind::Spec(s)),
+                ast::Item::Split(_) => continue,
+            };
+            if let Some(first) = map.get(name.node.as_str()) {
+                diags.push(
+                    Diagnostic::new(codes::NAME_DUPLICATE, name.span, format!("`{}` is defined twice", name.node))
+                        .label(format!("{} `{}` defined again here", kind.describe(), name.node))
+                        .with_secondary(first.span, format!("first defined here as a {}", first.kind.describe()))
+                        .help("rename one of them"),
+                );
+                continue;
+            }
+            map.insert(name.node.as_str(), NameEntry { kind, position, span: name.span });
+        }
+        Names { map }
+    }
+
+    pub fn get(&self, name: &str) -> Option<&NameEntry<'a>> {
+        self.map.get(name)
+    }
+
+    /// The defined name closest to a misspelt one, if any is close.
+    pub fn suggest(&self, name: &str) -> Option<&'a str> {
+        let mut best: Option<(usize, &str)> = None;
+        for (k, e) in &self.map {
+            if !matches!(e.kind, NameKind::Region(_) | NameKind::Formula(_)) {
+                continue;
+            }
+            let d = edit_distance(&name.to_lowercase(), &k.to_lowercase());
+            if d <= (name.len().max(2) / 3).max(1) && best.is_none_or(|(bd, bk)| (d, *k) < (bd, bk)) {
+                best = Some((d, k));
+            }
+        }
+        best.map(|(_, k)| k)
+    }
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur.push((prev[j] + usize::from(ca != *cb)).min(prev[j + 1] + 1).min(cur[j] + 1));
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// A checked spec.
+#[derive(Debug, Clone)]
+pub struct Spec {
+    pub name: String,
+    pub name_span: Span,
+    pub span: Span,
+    /// Index into [`Program::models`].
+    pub model: usize,
+    pub formula: ir::Formula,
+    /// L(φ).
+    pub length: u32,
+    pub conjuncts: Vec<Conjunct>,
+    /// The file's `split` declaration for this spec, validated.
+    pub split: Option<SplitPlan>,
+    /// Span of the `split` declaration, validated or not.
+    pub split_span: Option<Span>,
+}
+
+impl Spec {
+    /// In the safety/progress/target fragment: every conjunct has a class.
+    pub fn in_fragment(&self) -> bool {
+        self.conjuncts.iter().all(|c| !matches!(c.class, Class::General { .. }))
+    }
+
+    /// A diagnostic for an operation that needs the fragment, naming the first
+    /// conjunct outside it and why.
+    pub fn require_fragment(&self, operation: &str) -> Result<(), Diagnostic> {
+        match self.conjuncts.iter().find_map(|c| match &c.class {
+            Class::General { reason } => Some((c, reason)),
+            _ => None,
+        }) {
+            None => Ok(()),
+            Some((c, reason)) => Err(Diagnostic::new(
+                codes::SPLIT_OUTSIDE_FRAGMENT,
+                c.formula.span,
+                format!("{operation} needs a spec in the safety/progress/target fragment; `{}` is outside it", self.name),
+            )
+            .label(format!("this conjunct is not safety, progress or target: {reason}"))
+            .help("conjuncts must read G[a,b] γ, G[a,b] F[0,c] γ or F[a,b] G[0,c] γ with γ free of temporal operators; monitoring and monolithic synthesis accept any formula")),
+        }
+    }
+}
+
+/// Everything the checker produced, with the diagnostics. Items with errors are
+/// left out, so later stages only see checked data.
+#[derive(Debug, Clone, Default)]
+pub struct Program {
+    pub models: Vec<Model>,
+    pub specs: Vec<Spec>,
+}
+
+impl Program {
+    pub fn spec(&self, name: &str) -> Option<&Spec> {
+        self.specs.iter().find(|s| s.name == name)
+    }
+
+    pub fn model_of(&self, spec: &Spec) -> &Model {
+        &self.models[spec.model]
+    }
+}
+
+pub struct Checked {
+    pub program: Program,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Checked {
+    pub fn has_errors(&self) -> bool {
+        self.diagnostics.iter().any(Diagnostic::is_error)
+    }
+}
+
+/// Check a parsed file.
+pub fn check(file: &ast::File, limits: &Limits) -> Checked {
+    let mut diags = Vec::new();
+    let names = Names::collect(file, &mut diags);
+    let mut program = Program::default();
+    let mut model_index: HashMap<&str, usize> = HashMap::new();
+    for item in &file.items {
+        if let ast::Item::Model(m) = item {
+            if names.get(&m.name.node).is_some_and(|e| e.span == m.name.span) {
+                model_index.insert(m.name.node.as_str(), program.models.len());
+                program.models.push(model::check_model(m, &mut diags));
+            }
+        }
+    }
+    let mut lowerers: Vec<lower::Lowerer<'_>> = program.models.iter().map(|m| lower::Lowerer::new(&names, m, limits)).collect();
+    // With exactly one model, definitions that no spec uses are still checked.
+    if lowerers.len() == 1 {
+        for item in &file.items {
+            if let ast::Item::Region(d) | ast::Item::Formula(d) = item {
+                if names.get(&d.name.node).is_some_and(|e| e.span == d.name.span) {
+                    lowerers[0].definition(&d.name.node);
+                }
+            }
+        }
+    } else {
+        for item in &file.items {
+            if let ast::Item::Region(d) = item {
+                if let Some(span) = first_temporal_ast(&d.body) {
+                    diags.push(
+                        Diagnostic::new(codes::REGION_TEMPORAL, span, format!("region `{}` contains a temporal operator", d.name.node))
+                            .label("a region is a set of states: no G, F or U inside")
+                            .help(format!("declare it as `formula {} = ...;` instead", d.name.node)),
+                    );
+                }
+            }
+        }
+    }
+    let mut specs = Vec::new();
+    for (position, item) in file.items.iter().enumerate() {
+        let ast::Item::Spec(s) = item else { continue };
+        if !names.get(&s.name.node).is_some_and(|e| e.span == s.name.span) {
+            continue;
+        }
+        let Some(mi) = resolve_model(s, &names, &model_index, &mut diags) else { continue };
+        let Some(formula) = lowerers[mi].spec_body(&s.body, position) else { continue };
+        let length = formula.length();
+        if length > limits.max_horizon as u64 {
+            diags.push(
+                Diagnostic::new(codes::HORIZON_LIMIT, s.body.span, format!("spec `{}` has length {length}, beyond the horizon limit of {} steps", s.name.node, limits.max_horizon))
+                    .label("L(φ) of this formula is too large")
+                    .help("nested temporal operators add their bounds: shorten the intervals"),
+            );
+            continue;
+        }
+        let conjuncts = fragment::classify(&formula);
+        specs.push(Spec {
+            name: s.name.node.clone(),
+            name_span: s.name.span,
+            span: s.span,
+            model: mi,
+            formula,
+            length: length as u32,
+            conjuncts,
+            split: None,
+            split_span: None,
+        });
+    }
+    for l in lowerers {
+        // Errors reported with an empty message only stop a use of a broken
+        // definition; the definition's own error is already in the list.
+        diags.extend(l.diags.into_iter().filter(|d| !d.message.is_empty()));
+    }
+    let mut seen_split: HashMap<String, Span> = HashMap::new();
+    for item in &file.items {
+        let ast::Item::Split(decl) = item else { continue };
+        let Some(spec) = specs.iter_mut().find(|s| s.name == decl.spec.node) else {
+            if names.get(&decl.spec.node).is_none_or(|e| !matches!(e.kind, NameKind::Spec(_))) {
+                diags.push(
+                    Diagnostic::new(codes::SPLIT_UNKNOWN_SPEC, decl.spec.span, format!("split for `{}`, which is not a spec", decl.spec.node))
+                        .label("no spec of this name")
+                        .help("a split declaration names a spec defined with `spec NAME = ...;`"),
+                );
+            }
+            continue;
+        };
+        if let Some(first) = seen_split.get(&spec.name) {
+            diags.push(
+                Diagnostic::new(codes::SPLIT_DUPLICATE, decl.span, format!("spec `{}` has two split declarations", spec.name))
+                    .label("second split")
+                    .with_secondary(*first, "first split"),
+            );
+            continue;
+        }
+        seen_split.insert(spec.name.clone(), decl.span);
+        spec.split_span = Some(decl.span);
+        // Outside the fragment the split cannot apply; lint says so (W0006) and the
+        // operations that need it refuse the spec (E0408).
+        if !spec.in_fragment() {
+            continue;
+        }
+        let points: Vec<split::Given> = decl.points.iter().map(|n| split::Given { value: n.value, span: n.span }).collect();
+        let tau: Vec<split::Given> = decl.tau.iter().map(|n| split::Given { value: n.value, span: n.span }).collect();
+        match split::validate(spec, &points, &tau, decl.span, limits) {
+            Ok(plan) => spec.split = Some(plan),
+            Err(errs) => diags.extend(errs),
+        }
+    }
+    program.specs = specs;
+    dedup(&mut diags);
+    crate::diagnostics::sort(&mut diags);
+    Checked { program, diagnostics: diags }
+}
+
+fn dedup(diags: &mut Vec<Diagnostic>) {
+    let mut seen = std::collections::HashSet::new();
+    diags.retain(|d| seen.insert((d.code, d.primary.span, d.message.clone())));
+}
+
+fn first_temporal_ast(f: &ast::Formula) -> Option<Span> {
+    match &f.kind {
+        ast::FormulaKind::Always(..) | ast::FormulaKind::Eventually(..) | ast::FormulaKind::Until(..) => Some(f.span),
+        _ => f.children().into_iter().find_map(first_temporal_ast),
+    }
+}
+
+fn resolve_model(s: &ast::SpecDef, names: &Names<'_>, models: &HashMap<&str, usize>, diags: &mut Vec<Diagnostic>) -> Option<usize> {
+    match &s.model {
+        Some(m) => match models.get(m.node.as_str()) {
+            Some(i) => Some(*i),
+            None => {
+                let mut d = Diagnostic::new(codes::SPEC_MODEL, m.span, format!("`{}` is not a model", m.node));
+                d = match names.get(&m.node) {
+                    Some(e) => d.label(format!("this is a {}", e.kind.describe())).with_secondary(e.span, "defined here"),
+                    None => d.label("no model of this name"),
+                };
+                diags.push(d.help("declare the model first: `model NAME { state x; }`"));
+                None
+            }
+        },
+        None => match models.len() {
+            1 => Some(0),
+            0 => {
+                diags.push(
+                    Diagnostic::new(codes::SPEC_MODEL, s.name.span, format!("spec `{}` has no model", s.name.node))
+                        .label("the file declares no model")
+                        .help("declare the state variables: `model robot { state x, y; }`"),
+                );
+                None
+            }
+            _ => {
+                let mut names: Vec<&str> = models.keys().copied().collect();
+                names.sort();
+                diags.push(
+                    Diagnostic::new(codes::SPEC_MODEL, s.name.span, format!("spec `{}` does not say which model it is for", s.name.node))
+                        .label("the file declares several models")
+                        .help(format!("write `spec {} for MODEL = ...;` with one of: {}", s.name.node, names.join(", "))),
+                );
+                None
+            }
+        },
+    }
+}

@@ -1,0 +1,236 @@
+//! Models: state and input declarations, affine next-state equations, initial state.
+
+use std::collections::HashMap;
+
+use super::affine::{linearize, VarResolution};
+use crate::diagnostics::{codes, Diagnostic};
+use crate::ir::Affine;
+use crate::syntax::ast;
+use crate::syntax::span::Span;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Input {
+    pub name: String,
+    pub lo: f64,
+    pub hi: f64,
+    pub span: Span,
+}
+
+/// x_{k+1} = A x_k + B u_k + c, one affine row per state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dynamics {
+    /// Row i: x_i' as an affine form over (states ++ inputs).
+    pub rows: Vec<Affine>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    pub name: String,
+    pub span: Span,
+    pub states: Vec<String>,
+    pub state_spans: Vec<Span>,
+    pub inputs: Vec<Input>,
+    /// `None` for a monitoring-only model (no equations at all).
+    pub dynamics: Option<Dynamics>,
+    /// `None` when the model gives no `init`.
+    pub init: Option<Vec<f64>>,
+}
+
+impl Model {
+    pub fn state_index(&self, name: &str) -> Option<usize> {
+        self.states.iter().position(|s| s == name)
+    }
+
+    pub fn input_index(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|s| s.name == name)
+    }
+
+    /// What synthesis needs that this model lacks, as a diagnostic.
+    pub fn require_synthesis(&self) -> Result<(), Diagnostic> {
+        let mut missing = Vec::new();
+        if self.inputs.is_empty() {
+            missing.push("inputs (`input u in [lo, hi];`)");
+        }
+        if self.dynamics.is_none() {
+            missing.push("next-state equations (`x' = ...;`)");
+        }
+        if self.init.is_none() {
+            missing.push("an initial state (`init x = ...;`)");
+        }
+        if missing.is_empty() {
+            return Ok(());
+        }
+        Err(Diagnostic::new(codes::MODEL_NO_DYNAMICS, self.span, format!("model `{}` cannot be used for synthesis", self.name))
+            .label(format!("this model has no {}", missing.join(", no ")))
+            .help("monitoring needs only the states; synthesis needs inputs, an equation for every state and its initial value"))
+    }
+}
+
+fn const_value(e: &ast::Arith, diags: &mut Vec<Diagnostic>, what: &str) -> Option<f64> {
+    match linearize(e, &|_, _| VarResolution::Unknown) {
+        Ok(a) => Some(a.constant),
+        Err(mut d) => {
+            if d.code == codes::VAR_UNKNOWN {
+                d = Diagnostic::new(codes::MODEL_UNKNOWN_VARIABLE, d.primary.span, format!("{what} must be a constant"))
+                    .label("a variable is not allowed here");
+            }
+            diags.push(d);
+            None
+        }
+    }
+}
+
+/// Check one model declaration.
+pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
+    let mut states: Vec<String> = Vec::new();
+    let mut state_spans = Vec::new();
+    let mut inputs: Vec<Input> = Vec::new();
+    let mut seen: HashMap<String, Span> = HashMap::new();
+    let mut declare = |name: &ast::Ident, diags: &mut Vec<Diagnostic>| -> bool {
+        if let Some(first) = seen.get(&name.node) {
+            diags.push(
+                Diagnostic::new(codes::NAME_DUPLICATE, name.span, format!("`{}` is declared twice in model `{}`", name.node, m.name.node))
+                    .label("declared again here")
+                    .with_secondary(*first, "first declared here"),
+            );
+            false
+        } else {
+            seen.insert(name.node.clone(), name.span);
+            true
+        }
+    };
+    for d in &m.decls {
+        match d {
+            ast::ModelDecl::State(names, _) => {
+                for n in names {
+                    if declare(n, diags) {
+                        states.push(n.node.clone());
+                        state_spans.push(n.span);
+                    }
+                }
+            }
+            ast::ModelDecl::Input { name, lo, hi, span } => {
+                if declare(name, diags) {
+                    if lo.value > hi.value {
+                        diags.push(
+                            Diagnostic::new(codes::MODEL_BAD_INPUT, lo.span.to(hi.span), format!("input `{}` has an empty range", name.node))
+                                .label(format!("{} is greater than {}", lo.value, hi.value))
+                                .help(format!("write `input {} in [{}, {}];`", name.node, hi.value, lo.value)),
+                        );
+                    }
+                    inputs.push(Input { name: name.node.clone(), lo: lo.value, hi: hi.value, span: *span });
+                }
+            }
+            _ => {}
+        }
+    }
+    let n = states.len();
+    let resolve = |name: &str, _: Span| -> VarResolution {
+        if let Some(i) = states.iter().position(|s| s == name) {
+            VarResolution::Index(i)
+        } else if let Some(j) = inputs.iter().position(|u| u.name == name) {
+            VarResolution::Index(n + j)
+        } else {
+            VarResolution::Unknown
+        }
+    };
+    let mut rows: Vec<Option<Affine>> = vec![None; n];
+    let mut row_spans: Vec<Option<Span>> = vec![None; n];
+    let mut init: Vec<Option<f64>> = vec![None; n];
+    let mut init_spans: Vec<Option<Span>> = vec![None; n];
+    let mut any_equation = false;
+    let mut any_init = false;
+    for d in &m.decls {
+        match d {
+            ast::ModelDecl::Equation { state, rhs, span } => {
+                any_equation = true;
+                let Some(i) = states.iter().position(|s| *s == state.node) else {
+                    let what = if inputs.iter().any(|u| u.name == state.node) { "an input" } else { "not declared" };
+                    diags.push(
+                        Diagnostic::new(codes::MODEL_BAD_DECL, state.span, format!("`{}'` has an equation, but `{}` is {what}", state.node, state.node))
+                            .label("only states have next-state equations")
+                            .help(format!("declare it with `state {};`", state.node)),
+                    );
+                    continue;
+                };
+                if let Some(first) = row_spans[i] {
+                    diags.push(
+                        Diagnostic::new(codes::MODEL_BAD_DECL, *span, format!("state `{}` has two equations", state.node))
+                            .label("second equation")
+                            .with_secondary(first, "first equation"),
+                    );
+                    continue;
+                }
+                row_spans[i] = Some(*span);
+                match linearize(rhs, &resolve) {
+                    Ok(a) => rows[i] = Some(Affine { coeffs: extend(a.coeffs, n + inputs.len()), constant: a.constant }),
+                    Err(mut e) => {
+                        if e.code == codes::VAR_UNKNOWN {
+                            e = Diagnostic::new(codes::MODEL_UNKNOWN_VARIABLE, e.primary.span, e.message.clone())
+                                .label("not a state or input of this model");
+                        }
+                        diags.push(e);
+                    }
+                }
+            }
+            ast::ModelDecl::Init(values, _) => {
+                any_init = true;
+                for (name, e) in values {
+                    let Some(i) = states.iter().position(|s| *s == name.node) else {
+                        diags.push(
+                            Diagnostic::new(codes::MODEL_BAD_DECL, name.span, format!("`{}` is not a state of model `{}`", name.node, m.name.node))
+                                .label("initial values are given for states only"),
+                        );
+                        continue;
+                    };
+                    if let Some(first) = init_spans[i] {
+                        diags.push(
+                            Diagnostic::new(codes::MODEL_BAD_DECL, name.span, format!("state `{}` has two initial values", name.node))
+                                .label("given again here")
+                                .with_secondary(first, "first given here"),
+                        );
+                        continue;
+                    }
+                    init_spans[i] = Some(name.span);
+                    init[i] = const_value(e, diags, "an initial value");
+                }
+            }
+            _ => {}
+        }
+    }
+    if any_equation {
+        for (i, s) in states.iter().enumerate() {
+            if row_spans[i].is_none() {
+                diags.push(
+                    Diagnostic::new(codes::MODEL_MISSING_EQUATION, state_spans[i], format!("state `{s}` has no next-state equation"))
+                        .label("declared here")
+                        .with_secondary(m.name.span, "in this model")
+                        .help(format!("add `{s}' = {s};` to keep it constant")),
+                );
+            }
+        }
+    }
+    if any_init {
+        for (i, s) in states.iter().enumerate() {
+            if init_spans[i].is_none() {
+                diags.push(
+                    Diagnostic::new(codes::MODEL_MISSING_INIT, state_spans[i], format!("state `{s}` has no initial value"))
+                        .label("declared here")
+                        .help(format!("add `{s} = 0` to the model's `init`")),
+                );
+            }
+        }
+    }
+    let dynamics = if any_equation && rows.iter().all(Option::is_some) {
+        Some(Dynamics { rows: rows.into_iter().map(|r| r.expect("checked")).collect() })
+    } else {
+        None
+    };
+    let init = if any_init && init.iter().all(Option::is_some) { Some(init.into_iter().map(|v| v.expect("checked")).collect()) } else { None };
+    Model { name: m.name.node.clone(), span: m.span, states, state_spans, inputs, dynamics, init }
+}
+
+fn extend(mut v: Vec<f64>, n: usize) -> Vec<f64> {
+    v.resize(n, 0.0);
+    v
+}

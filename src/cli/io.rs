@@ -1,0 +1,42 @@
+//! Reading inputs and naming them in reports.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use stlc::syntax::MAX_SOURCE_BYTES;
+
+/// Read a file (or standard input for `-`), refusing more than the source limit
+/// without reading it all.
+pub fn read_input(path: &str) -> Result<Vec<u8>, String> {
+    let limit = MAX_SOURCE_BYTES as u64 + 1;
+    let mut buf = Vec::new();
+    let result = if path == "-" {
+        std::io::stdin().take(limit).read_to_end(&mut buf)
+    } else {
+        match std::fs::File::open(path) {
+            Ok(f) => f.take(limit).read_to_end(&mut buf),
+            Err(e) => return Err(format!("cannot read `{path}`: {e}")),
+        }
+    };
+    match result {
+        Ok(_) => Ok(buf),
+        Err(e) => Err(format!("cannot read `{path}`: {e}")),
+    }
+}
+
+/// The name of a file in reports: relative to the repository root (the nearest
+/// directory above the working directory with a `.git`), else as given.
+pub fn report_path(path: &str) -> String {
+    if path == "-" {
+        return "<stdin>".to_string();
+    }
+    let Ok(cwd) = std::env::current_dir() else { return path.to_string() };
+    let abs: PathBuf = if Path::new(path).is_absolute() { PathBuf::from(path) } else { cwd.join(path) };
+    let abs = abs.canonicalize().unwrap_or(abs);
+    let root = cwd.ancestors().find(|d| d.join(".git").exists()).map(Path::to_path_buf).unwrap_or(cwd);
+    let root = root.canonicalize().unwrap_or(root);
+    match abs.strip_prefix(&root) {
+        Ok(rel) => rel.to_string_lossy().replace('\\', "/"),
+        Err(_) => path.to_string(),
+    }
+}

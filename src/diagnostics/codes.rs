@@ -1,0 +1,93 @@
+//! The table of diagnostic codes. Codes are stable: a code once released keeps its
+//! meaning, and `docs/language.md` has an example of each (a test checks both).
+
+use serde::Serialize;
+
+use super::Severity;
+
+/// A stable diagnostic code such as `E0101`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, PartialOrd, Ord)]
+#[serde(transparent)]
+pub struct Code(pub &'static str);
+
+/// One row of the table: code, rule id (kebab-case, used by SARIF), one-line summary.
+pub struct CodeInfo {
+    pub code: Code,
+    pub rule: &'static str,
+    pub summary: &'static str,
+}
+
+macro_rules! codes {
+    ($($name:ident = $code:literal, $rule:literal, $summary:literal;)*) => {
+        $(pub const $name: Code = Code($code);)*
+        /// Every code stlc can emit.
+        pub const ALL: &[CodeInfo] = &[$(CodeInfo { code: $name, rule: $rule, summary: $summary }),*];
+    };
+}
+
+codes! {
+    // Reading and parsing.
+    LEX_UNEXPECTED = "E0001", "unexpected-character", "a character that starts no token";
+    LEX_UNTERMINATED_COMMENT = "E0002", "unterminated-comment", "a block comment without its closing `*/`";
+    SYNTAX_UNEXPECTED = "E0003", "unexpected-token", "a token the grammar does not allow here";
+    SYNTAX_EOF = "E0004", "unexpected-end", "the file ends in the middle of a declaration";
+    SYNTAX_SORT = "E0005", "formula-or-arithmetic", "a formula where arithmetic is needed, or the other way round";
+    SYNTAX_TOO_DEEP = "E0006", "nesting-too-deep", "nesting deeper than the limit";
+    SYNTAX_BAD_NUMBER = "E0007", "bad-number", "a numeric literal out of range";
+    FILE_TOO_LARGE = "E0008", "file-too-large", "a source file larger than the limit";
+    FILE_NOT_UTF8 = "E0009", "not-utf8", "a source file that is not UTF-8 text";
+    // Names.
+    NAME_UNDEFINED = "E0101", "undefined-name", "a name that is not defined";
+    NAME_DUPLICATE = "E0102", "duplicate-name", "a name defined twice";
+    NAME_BEFORE_DEFINITION = "E0103", "used-before-definition", "a name used before (or inside) its own definition";
+    NAME_WRONG_KIND = "E0104", "wrong-kind-of-name", "a name of the wrong kind here (a model, spec or variable where a formula is needed, …)";
+    VAR_UNKNOWN = "E0105", "unknown-variable", "a variable that is not a state of the spec's model";
+    VAR_INPUT_IN_FORMULA = "E0106", "input-in-formula", "an input variable in a formula or region";
+    SPEC_MODEL = "E0107", "spec-model", "a spec whose model is missing, unknown or ambiguous";
+    REGION_TEMPORAL = "E0108", "temporal-in-region", "a temporal operator inside a region";
+    // Models.
+    MODEL_NOT_AFFINE = "E0201", "not-affine", "an expression that is not affine (product of variables, division by a variable)";
+    MODEL_MISSING_EQUATION = "E0202", "missing-equation", "a state without a next-state equation";
+    MODEL_MISSING_INIT = "E0203", "missing-initial-value", "a state without an initial value";
+    MODEL_NO_DYNAMICS = "E0204", "no-dynamics", "synthesis on a model without inputs, equations or initial state";
+    MODEL_BAD_DECL = "E0205", "bad-model-declaration", "an equation or initial value for something that is not a state, or given twice";
+    MODEL_BAD_INPUT = "E0206", "bad-input-bounds", "input bounds that are empty or not finite";
+    MODEL_UNKNOWN_VARIABLE = "E0207", "unknown-model-variable", "an equation or initial value that uses an unknown name";
+    // Intervals and horizon.
+    INTERVAL_REVERSED = "E0301", "reversed-interval", "an interval [a,b] with a > b";
+    INTERVAL_NEGATIVE = "E0302", "negative-bound", "a negative time bound";
+    INTERVAL_NOT_INTEGER = "E0303", "non-integer-bound", "a time bound that is not a whole number";
+    HORIZON_LIMIT = "E0304", "horizon-limit", "a time bound or formula length beyond the horizon limit";
+    SIZE_LIMIT = "E0305", "size-limit", "a spec that is too large once its names are inlined";
+    // Split declarations and the fragment.
+    SPLIT_UNKNOWN_SPEC = "E0401", "split-unknown-spec", "a split for a spec that does not exist";
+    SPLIT_NOT_FROM_ZERO = "E0402", "split-start", "split points that do not start at 0";
+    SPLIT_NOT_INCREASING = "E0403", "split-order", "split points that are not strictly increasing";
+    SPLIT_WRONG_END = "E0404", "split-end", "split points that do not end at the formula's length";
+    SPLIT_SEGMENT_TOO_SHORT = "E0405", "split-segment-too-short", "a segment shorter than a progress conjunct's window c (Lemma 2)";
+    SPLIT_BAD_TAU = "E0406", "split-tau", "a τ outside 0..c, or a τ list that does not match the progress conjuncts";
+    SPLIT_DUPLICATE = "E0407", "split-duplicate", "two split declarations for one spec";
+    SPLIT_OUTSIDE_FRAGMENT = "E0408", "outside-fragment", "an operation that needs the safety/progress/target fragment on a spec outside it";
+    SPLIT_TOO_FEW_POINTS = "E0409", "split-too-few-points", "fewer than two split points";
+    // Lint warnings.
+    UNUSED = "W0001", "unused-definition", "a region or formula that nothing uses";
+    EMPTY_REGION = "W0002", "empty-region", "a region no state can be in (infeasible bounds)";
+    VACUOUS = "W0003", "vacuous-conjunct", "a conjunct that always holds, so it constrains nothing";
+    TRIVIALLY_FALSE = "W0004", "unsatisfiable-conjunct", "a conjunct that can never hold";
+    NON_CANONICAL = "W0005", "non-canonical-spelling", "an alternative spelling where the canonical one reads the same everywhere";
+    SPLIT_ON_GENERAL = "W0006", "split-outside-fragment", "a split declared for a spec outside the fragment";
+}
+
+impl Code {
+    pub fn info(self) -> &'static CodeInfo {
+        ALL.iter().find(|i| i.code == self).expect("every Code constant is in ALL")
+    }
+
+    pub fn severity(self) -> Severity {
+        if self.0.starts_with('W') {
+            Severity::Warning
+        } else {
+            Severity::Error
+        }
+    }
+}

@@ -1,0 +1,172 @@
+//! Machine formats for diagnostics: JSON, GitHub workflow commands, SARIF 2.1.0.
+//!
+//! Each takes the diagnostics of several files at once. Paths are used as given: the
+//! caller passes them relative to the repository root (SARIF and GitHub resolve
+//! them against it). Lines and columns are 1-based; columns count characters.
+
+use serde_json::{json, Value};
+
+use super::{codes, line_col, Diagnostic, Severity};
+
+/// The diagnostics of one source file.
+pub struct FileReport<'a> {
+    pub path: &'a str,
+    pub source: &'a str,
+    pub diagnostics: &'a [Diagnostic],
+}
+
+fn position(source: &str, d: &Diagnostic) -> (usize, usize, usize, usize) {
+    let (l1, c1) = line_col(source, d.primary.span.start);
+    let (l2, c2) = line_col(source, d.primary.span.end);
+    (l1, c1, l2, c2)
+}
+
+/// The documented JSON format (`docs/cli.md`): one object with every diagnostic and
+/// the counts.
+pub fn json(files: &[FileReport<'_>]) -> String {
+    let mut all = Vec::new();
+    let (mut errors, mut warnings) = (0, 0);
+    for f in files {
+        for d in f.diagnostics {
+            match d.severity {
+                Severity::Error => errors += 1,
+                Severity::Warning => warnings += 1,
+            }
+            let (line, column, end_line, end_column) = position(f.source, d);
+            let labels: Vec<Value> = std::iter::once(&d.primary)
+                .chain(&d.secondary)
+                .map(|l| {
+                    let (line, column) = line_col(f.source, l.span.start);
+                    json!({"start": l.span.start, "end": l.span.end, "line": line, "column": column, "message": l.message})
+                })
+                .collect();
+            all.push(json!({
+                "file": f.path,
+                "code": d.code.0,
+                "rule": d.code.info().rule,
+                "severity": d.severity,
+                "message": d.message,
+                "help": d.help,
+                "start": d.primary.span.start,
+                "end": d.primary.span.end,
+                "line": line,
+                "column": column,
+                "end_line": end_line,
+                "end_column": end_column,
+                "labels": labels,
+            }));
+        }
+    }
+    let doc = json!({"version": 1, "diagnostics": all, "errors": errors, "warnings": warnings});
+    serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n"
+}
+
+fn escape_data(s: &str) -> String {
+    s.replace('%', "%25").replace('\r', "%0D").replace('\n', "%0A")
+}
+
+fn escape_property(s: &str) -> String {
+    escape_data(s).replace(':', "%3A").replace(',', "%2C")
+}
+
+/// GitHub Actions workflow commands, one line per diagnostic.
+pub fn github(files: &[FileReport<'_>]) -> String {
+    let mut out = String::new();
+    for f in files {
+        for d in f.diagnostics {
+            let (line, col, end_line, end_col) = position(f.source, d);
+            let level = match d.severity {
+                Severity::Error => "error",
+                Severity::Warning => "warning",
+            };
+            let mut message = d.message.clone();
+            if let Some(help) = &d.help {
+                message.push_str("\nhelp: ");
+                message.push_str(help);
+            }
+            out.push_str(&format!(
+                "::{level} file={},line={line},col={col},endLine={end_line},endColumn={end_col},title={}::{}\n",
+                escape_property(f.path),
+                escape_property(&format!("{} {}", d.code.0, d.code.info().rule)),
+                escape_data(&message)
+            ));
+        }
+    }
+    out
+}
+
+/// Percent-encode a relative path for a SARIF `uri` (forward slashes kept).
+fn uri_path(path: &str) -> String {
+    let mut out = String::new();
+    for b in path.replace('\\', "/").bytes() {
+        match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' | b'/' => out.push(b as char),
+            _ => out.push_str(&format!("%{b:02X}")),
+        }
+    }
+    out
+}
+
+/// SARIF 2.1.0: one run, every code of the table as a rule (so rule indices are
+/// stable across runs), results with repo-relative artifact locations.
+pub fn sarif(files: &[FileReport<'_>]) -> String {
+    let rules: Vec<Value> = codes::ALL
+        .iter()
+        .map(|info| {
+            let level = match info.code.severity() {
+                Severity::Error => "error",
+                Severity::Warning => "warning",
+            };
+            json!({
+                "id": info.code.0,
+                "name": info.rule,
+                "shortDescription": {"text": info.summary},
+                "helpUri": format!("https://stlc.invalid/docs/language.md#{}", info.code.0.to_lowercase()),
+                "defaultConfiguration": {"level": level},
+            })
+        })
+        .collect();
+    let mut results = Vec::new();
+    let mut artifacts = Vec::new();
+    for (index, f) in files.iter().enumerate() {
+        artifacts.push(json!({"location": {"uri": uri_path(f.path), "uriBaseId": "%SRCROOT%"}}));
+        for d in f.diagnostics {
+            let (line, col, end_line, end_col) = position(f.source, d);
+            let rule_index = codes::ALL.iter().position(|i| i.code == d.code).unwrap_or(0);
+            let mut text = d.message.clone();
+            if let Some(help) = &d.help {
+                text.push_str(&format!(" (help: {help})"));
+            }
+            results.push(json!({
+                "ruleId": d.code.0,
+                "ruleIndex": rule_index,
+                "level": match d.severity { Severity::Error => "error", Severity::Warning => "warning" },
+                "message": {"text": text},
+                "locations": [{
+                    "physicalLocation": {
+                        "artifactLocation": {"uri": uri_path(f.path), "uriBaseId": "%SRCROOT%", "index": index},
+                        "region": {
+                            "startLine": line, "startColumn": col,
+                            "endLine": end_line, "endColumn": end_col,
+                        }
+                    }
+                }],
+            }));
+        }
+    }
+    let doc = json!({
+        "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
+        "version": "2.1.0",
+        "runs": [{
+            "tool": {"driver": {
+                "name": "stlc",
+                "version": env!("CARGO_PKG_VERSION"),
+                "rules": rules,
+            }},
+            "columnKind": "unicodeCodePoints",
+            "artifacts": artifacts,
+            "results": results,
+        }],
+    });
+    serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n"
+}

@@ -1,0 +1,3 @@
+//! Emitters: what the pipeline's results look like to people and other tools.
+
+pub mod summary;

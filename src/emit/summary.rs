@@ -1,0 +1,42 @@
+//! `stlc check`'s summary of each spec: its conjuncts with class and complete
+//! interval, the length L, and the split if one is declared.
+
+use std::fmt::Write;
+
+use crate::check::{Class, Program};
+use crate::ir::print;
+
+pub fn check_summary(program: &Program) -> String {
+    let mut out = String::new();
+    for spec in &program.specs {
+        let model = program.model_of(spec);
+        let names = &model.states;
+        let fragment = if spec.in_fragment() {
+            let count = |k: &str| spec.conjuncts.iter().filter(|c| c.kind_name() == k).count();
+            format!("in the fragment: {} safety, {} progress, {} target", count("safety"), count("progress"), count("target"))
+        } else {
+            "outside the fragment".to_string()
+        };
+        let _ = writeln!(out, "spec {} for {}: L = {}, {}", spec.name, model.name, spec.length, fragment);
+        let texts: Vec<String> = spec.conjuncts.iter().map(|c| print::body(&c.formula, names)).collect();
+        let width = texts.iter().map(|t| t.chars().count()).max().unwrap_or(0);
+        for (c, text) in spec.conjuncts.iter().zip(&texts) {
+            let i = c.complete_interval();
+            let _ = write!(out, "  {:<9} {:<width$}  complete [{},{}]", c.kind_name(), text, i.a, i.b);
+            if let Class::General { reason } = &c.class {
+                let _ = write!(out, "  ({reason})");
+            }
+            out.push('\n');
+        }
+        if let Some(plan) = &spec.split {
+            let points: Vec<String> = plan.points.iter().map(|k| k.to_string()).collect();
+            let tau: Vec<String> = plan.tau.iter().map(|k| k.to_string()).collect();
+            let _ = write!(out, "  split at {}", points.join(", "));
+            if !tau.is_empty() {
+                let _ = write!(out, "; tau {}", tau.join(", "));
+            }
+            out.push('\n');
+        }
+    }
+    out
+}

@@ -1,0 +1,149 @@
+//! The formula IR shared by every stage after the checker: predicates are affine
+//! forms over the model's state vector, intervals are whole time steps, names are
+//! inlined, sugar (`->`, `box`) is gone. Each node keeps the span of the source it
+//! came from, and an inlined region or formula keeps its name for printing.
+
+pub mod print;
+
+use crate::syntax::span::Span;
+
+/// η(x) = coeffs · x + constant; the predicate holds where η(x) ≥ 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Affine {
+    pub coeffs: Vec<f64>,
+    pub constant: f64,
+}
+
+impl Affine {
+    pub fn constant(n: usize, c: f64) -> Self {
+        Affine { coeffs: vec![0.0; n], constant: c }
+    }
+
+    pub fn eval(&self, x: &[f64]) -> f64 {
+        self.coeffs.iter().zip(x).map(|(a, v)| a * v).sum::<f64>() + self.constant
+    }
+
+    pub fn is_constant(&self) -> bool {
+        self.coeffs.iter().all(|c| *c == 0.0)
+    }
+
+    pub fn scale(&self, k: f64) -> Affine {
+        Affine { coeffs: self.coeffs.iter().map(|c| c * k).collect(), constant: self.constant * k }
+    }
+
+    pub fn add(&self, other: &Affine) -> Affine {
+        Affine {
+            coeffs: self.coeffs.iter().zip(&other.coeffs).map(|(a, b)| a + b).collect(),
+            constant: self.constant + other.constant,
+        }
+    }
+}
+
+/// A closed interval of whole time steps, `a ≤ b`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+pub struct Interval {
+    pub a: u32,
+    pub b: u32,
+}
+
+impl Interval {
+    pub fn new(a: u32, b: u32) -> Self {
+        debug_assert!(a <= b);
+        Interval { a, b }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Formula {
+    pub kind: Kind,
+    /// Where the user wrote this node (for inlined names: inside the definition).
+    pub span: Span,
+    /// Set when this subtree is the inlined body of a region or formula.
+    pub name: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Kind {
+    True,
+    False,
+    Pred(Affine),
+    Not(Box<Formula>),
+    And(Vec<Formula>),
+    Or(Vec<Formula>),
+    Always(Interval, Box<Formula>),
+    Eventually(Interval, Box<Formula>),
+    Until(Box<Formula>, Interval, Box<Formula>),
+}
+
+impl Formula {
+    pub fn new(kind: Kind, span: Span) -> Self {
+        Formula { kind, span, name: None }
+    }
+
+    pub fn always(i: Interval, f: Formula, span: Span) -> Self {
+        Formula::new(Kind::Always(i, Box::new(f)), span)
+    }
+
+    pub fn eventually(i: Interval, f: Formula, span: Span) -> Self {
+        Formula::new(Kind::Eventually(i, Box::new(f)), span)
+    }
+
+    /// `⋀ items`: `true` when empty, the item itself when one.
+    pub fn and(mut items: Vec<Formula>, span: Span) -> Self {
+        match items.len() {
+            0 => Formula::new(Kind::True, span),
+            1 => items.pop().expect("one item"),
+            _ => Formula::new(Kind::And(items), span),
+        }
+    }
+
+    /// `⋁ items`: `false` when empty, the item itself when one.
+    pub fn or(mut items: Vec<Formula>, span: Span) -> Self {
+        match items.len() {
+            0 => Formula::new(Kind::False, span),
+            1 => items.pop().expect("one item"),
+            _ => Formula::new(Kind::Or(items), span),
+        }
+    }
+
+    pub fn children(&self) -> Vec<&Formula> {
+        match &self.kind {
+            Kind::True | Kind::False | Kind::Pred(_) => vec![],
+            Kind::Not(f) | Kind::Always(_, f) | Kind::Eventually(_, f) => vec![f],
+            Kind::And(fs) | Kind::Or(fs) => fs.iter().collect(),
+            Kind::Until(a, _, b) => vec![a, b],
+        }
+    }
+
+    /// The length L(φ): how many steps after k the truth at k depends on.
+    pub fn length(&self) -> u64 {
+        match &self.kind {
+            Kind::True | Kind::False | Kind::Pred(_) => 0,
+            Kind::Not(f) => f.length(),
+            Kind::And(fs) | Kind::Or(fs) => fs.iter().map(|f| f.length()).max().unwrap_or(0),
+            Kind::Always(i, f) | Kind::Eventually(i, f) => i.b as u64 + f.length(),
+            Kind::Until(a, i, b) => i.b as u64 + a.length().max(b.length()),
+        }
+    }
+
+    /// No temporal operator anywhere below: the paper's boolean formula γ.
+    pub fn is_boolean(&self) -> bool {
+        match &self.kind {
+            Kind::Always(..) | Kind::Eventually(..) | Kind::Until(..) => false,
+            _ => self.children().iter().all(|c| c.is_boolean()),
+        }
+    }
+
+    /// Number of nodes.
+    pub fn size(&self) -> usize {
+        1 + self.children().iter().map(|c| c.size()).sum::<usize>()
+    }
+
+    /// The top-level conjuncts (`a & b & c` → `[a, b, c]`; anything else → itself).
+    pub fn conjuncts(&self) -> Vec<&Formula> {
+        match &self.kind {
+            Kind::And(fs) => fs.iter().flat_map(|f| f.conjuncts()).collect(),
+            _ => vec![self],
+        }
+    }
+}

@@ -1,0 +1,122 @@
+//! IR formulas as canonical `.stl` text. Inlined regions and formulas print by name,
+//! so the text parses back in a file that has their definitions.
+
+use std::fmt::Write;
+
+use super::{Affine, Formula, Interval, Kind};
+use crate::syntax::printer::number;
+
+fn level(f: &Formula) -> u8 {
+    if f.name.is_some() {
+        return 7;
+    }
+    match &f.kind {
+        Kind::Or(_) => 2,
+        Kind::And(_) => 3,
+        Kind::Until(..) => 4,
+        Kind::Not(_) | Kind::Always(..) | Kind::Eventually(..) => 5,
+        Kind::Pred(_) => 6,
+        _ => 7,
+    }
+}
+
+pub fn interval(i: Interval) -> String {
+    format!("[{},{}]", i.a, i.b)
+}
+
+/// `η(x) ≥ 0` as a readable comparison: variables on the left, the constant on the
+/// right, signs chosen so that most coefficients are positive.
+pub fn predicate(p: &Affine, names: &[String]) -> String {
+    let negatives = p.coeffs.iter().filter(|c| **c < 0.0).count();
+    let positives = p.coeffs.iter().filter(|c| **c > 0.0).count();
+    let (p, op) = if negatives > positives { (p.scale(-1.0), "<=") } else { (p.clone(), ">=") };
+    let mut lhs = String::new();
+    for (i, c) in p.coeffs.iter().enumerate() {
+        if *c == 0.0 {
+            continue;
+        }
+        let name = names.get(i).map(String::as_str).unwrap_or("?");
+        let mag = c.abs();
+        let term = if mag == 1.0 { name.to_string() } else { format!("{}*{}", number(mag), name) };
+        if lhs.is_empty() {
+            if *c < 0.0 {
+                lhs.push('-');
+            }
+            lhs.push_str(&term);
+        } else {
+            let _ = write!(lhs, " {} {}", if *c < 0.0 { "-" } else { "+" }, term);
+        }
+    }
+    if lhs.is_empty() {
+        lhs.push('0');
+    }
+    format!("{lhs} {op} {}", number(-p.constant + 0.0))
+}
+
+/// One line of canonical text, showing the formula's own structure even when it is
+/// the body of a named definition (its subformulas still print by name).
+pub fn body(f: &Formula, names: &[String]) -> String {
+    let mut out = String::new();
+    let unnamed = Formula { name: None, ..f.clone() };
+    write(&mut out, &unnamed, names, 0);
+    out
+}
+
+/// One line of canonical text.
+pub fn formula(f: &Formula, names: &[String]) -> String {
+    let mut out = String::new();
+    write(&mut out, f, names, 0);
+    out
+}
+
+fn write_chain(out: &mut String, f: &Formula, names: &[String], is_or: bool, first: &mut bool) {
+    match &f.kind {
+        Kind::And(items) if !is_or && f.name.is_none() => items.iter().for_each(|g| write_chain(out, g, names, is_or, first)),
+        Kind::Or(items) if is_or && f.name.is_none() => items.iter().for_each(|g| write_chain(out, g, names, is_or, first)),
+        _ => {
+            if !*first {
+                out.push_str(if is_or { " | " } else { " & " });
+            }
+            *first = false;
+            write(out, f, names, if is_or { 3 } else { 4 });
+        }
+    }
+}
+
+fn write(out: &mut String, f: &Formula, names: &[String], min: u8) {
+    if let Some(name) = &f.name {
+        out.push_str(name);
+        return;
+    }
+    let parens = level(f) < min;
+    if parens {
+        out.push('(');
+    }
+    match &f.kind {
+        Kind::True => out.push_str("true"),
+        Kind::False => out.push_str("false"),
+        Kind::Pred(p) => out.push_str(&predicate(p, names)),
+        Kind::Not(g) => {
+            out.push('!');
+            write(out, g, names, 5);
+        }
+        Kind::And(_) => write_chain(out, f, names, false, &mut true),
+        Kind::Or(_) => write_chain(out, f, names, true, &mut true),
+        Kind::Always(i, g) => {
+            let _ = write!(out, "G{} ", interval(*i));
+            write(out, g, names, 5);
+        }
+        Kind::Eventually(i, g) => {
+            let _ = write!(out, "F{} ", interval(*i));
+            write(out, g, names, 5);
+        }
+        Kind::Until(a, i, b) => {
+            write(out, a, names, 5);
+            let _ = write!(out, " U{} ", interval(*i));
+            write(out, b, names, 5);
+        }
+    }
+    if parens {
+        out.push(')');
+    }
+}

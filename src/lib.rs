@@ -1,0 +1,13 @@
+//! stlc: a compiler and toolchain for Signal Temporal Logic specifications.
+//!
+//! The modules read as the pipeline: [`syntax`] (text → AST) → [`check`] (names,
+//! models, intervals, fragment) → [`ir`] (the formula IR every later stage shares).
+//! The library does no I/O; the `stlc` binary is a thin shell over it.
+
+pub mod diagnostics;
+pub mod driver;
+pub mod emit;
+pub mod syntax;
+pub mod check;
+pub mod ir;
+pub mod lint;

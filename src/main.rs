@@ -1,0 +1,24 @@
+//! The `stlc` command: a thin shell over the library. It reads files, calls the
+//! library, prints, and maps outcomes to exit codes: 0 clean, 1 findings,
+//! 2 usage, I/O or internal error.
+
+mod cli;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    // The library bounds nesting, so recursion is bounded too; a large stack keeps
+    // the bound generous in debug builds.
+    let worker = std::thread::Builder::new().stack_size(256 * 1024 * 1024).spawn(cli::run);
+    match worker.map(|h| h.join()) {
+        Ok(Ok(code)) => ExitCode::from(code),
+        Ok(Err(_)) => {
+            eprintln!("error: internal error in stlc (this is a bug; please report it with the input that caused it)");
+            ExitCode::from(2)
+        }
+        Err(e) => {
+            eprintln!("error: cannot start: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,197 @@
+//! The lexer: `.stl` text to tokens with byte spans.
+//!
+//! Driven by logos and handed to the LALRPOP parser as an external lexer, because
+//! logos gives us what LALRPOP's built-in lexer cannot: block comments with an error
+//! for an unterminated one, the primed names of next-state equations (`x'`) as one
+//! token, and a keyword table ([`KEYWORDS`]) that the editor grammars are tested
+//! against. The single letters `G`, `F` and `U` are tokens of their own; the grammar
+//! decides whether one is an operator (followed by an interval) or a name.
+
+use logos::Logos;
+
+use super::span::Span;
+
+/// A lexical error: what was found, where.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum LexError {
+    /// A character that starts no token.
+    #[default]
+    Unexpected,
+    /// `/*` with no matching `*/`.
+    UnterminatedComment,
+}
+
+fn block_comment<'s>(lex: &mut logos::Lexer<'s, Tok<'s>>) -> logos::FilterResult<(), LexError> {
+    match lex.remainder().find("*/") {
+        Some(end) => {
+            lex.bump(end + 2);
+            logos::FilterResult::Skip
+        }
+        None => {
+            lex.bump(lex.remainder().len());
+            logos::FilterResult::Error(LexError::UnterminatedComment)
+        }
+    }
+}
+
+/// Tokens of the language. Alternative spellings (`and`, `/\`) are distinct tokens so
+/// that the linter can point at non-canonical spelling; the grammar maps them to the
+/// same tree.
+#[derive(Logos, Debug, Clone, Copy, PartialEq)]
+#[logos(error = LexError)]
+#[logos(skip r"[ \t\r\n\f]+")]
+#[logos(skip(r"//[^\n]*", allow_greedy = true))]
+pub enum Tok<'s> {
+    #[token("/*", block_comment)]
+    BlockComment,
+
+    #[token("model")]
+    Model,
+    #[token("state")]
+    State,
+    #[token("input")]
+    Input,
+    #[token("init")]
+    Init,
+    #[token("in")]
+    In,
+    #[token("region")]
+    Region,
+    #[token("box")]
+    Box,
+    #[token("formula")]
+    Formula,
+    #[token("spec")]
+    Spec,
+    #[token("for")]
+    For,
+    #[token("split")]
+    Split,
+    #[token("at")]
+    At,
+    #[token("tau")]
+    Tau,
+    #[token("true")]
+    True,
+    #[token("false")]
+    False,
+
+    #[token("G", priority = 3)]
+    G,
+    #[token("F", priority = 3)]
+    F,
+    #[token("U", priority = 3)]
+    U,
+    #[token("always")]
+    Always,
+    #[token("eventually")]
+    Eventually,
+    #[token("until")]
+    Until,
+
+    #[token("!")]
+    Bang,
+    #[token("not")]
+    Not,
+    #[token("&")]
+    Amp,
+    #[token("and")]
+    And,
+    #[token("/\\")]
+    Wedge,
+    #[token("|")]
+    Pipe,
+    #[token("or")]
+    Or,
+    #[token("\\/")]
+    Vee,
+    #[token("->")]
+    Arrow,
+    #[token("implies")]
+    Implies,
+
+    #[token("<=")]
+    Le,
+    #[token(">=")]
+    Ge,
+    #[token("<")]
+    Lt,
+    #[token(">")]
+    Gt,
+    #[token("=")]
+    Eq,
+    #[token("+")]
+    Plus,
+    #[token("-")]
+    Minus,
+    #[token("*")]
+    Star,
+    #[token("/")]
+    Slash,
+
+    #[token("(")]
+    LParen,
+    #[token(")")]
+    RParen,
+    #[token("[")]
+    LBracket,
+    #[token("]")]
+    RBracket,
+    #[token("{")]
+    LBrace,
+    #[token("}")]
+    RBrace,
+    #[token(",")]
+    Comma,
+    #[token(":")]
+    Colon,
+    #[token(";")]
+    Semi,
+
+    /// A name followed by a prime: the left side of a next-state equation.
+    #[regex(r"[A-Za-z_][A-Za-z0-9_]*'", |lex| { let s = lex.slice(); &s[..s.len() - 1] })]
+    Primed(&'s str),
+    #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
+    Ident(&'s str),
+    /// A non-negative decimal literal; signs are operators of the grammar.
+    #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?")]
+    Num(&'s str),
+}
+
+/// Every reserved word of the language. The editor grammars under `editors/` are
+/// tested against this list, so adding a keyword here without them fails a test.
+pub const KEYWORDS: &[&str] = &[
+    "model", "state", "input", "init", "in", "region", "box", "formula", "spec", "for", "split",
+    "at", "tau", "true", "false", "always", "eventually", "until", "not", "and", "or", "implies",
+];
+
+/// Temporal operator letters: reserved only where an interval follows.
+pub const OPERATOR_LETTERS: &[&str] = &["G", "F", "U"];
+
+impl Tok<'_> {
+    /// The spelling the canonical printer uses for this token, where the token is an
+    /// alternative spelling of an operator.
+    pub fn canonical_spelling(&self) -> Option<&'static str> {
+        match self {
+            Tok::Always => Some("G"),
+            Tok::Eventually => Some("F"),
+            Tok::Until => Some("U"),
+            Tok::Not => Some("!"),
+            Tok::And | Tok::Wedge => Some("&"),
+            Tok::Or | Tok::Vee => Some("|"),
+            Tok::Implies => Some("->"),
+            _ => None,
+        }
+    }
+}
+
+/// One token or error with its byte span, in the form LALRPOP's external lexer takes.
+pub type Spanned<'s> = Result<(usize, Tok<'s>, usize), (LexError, Span)>;
+
+/// Tokenise `source`, skipping whitespace and comments.
+pub fn lex(source: &str) -> impl Iterator<Item = Spanned<'_>> {
+    Tok::lexer(source).spanned().map(|(tok, range)| match tok {
+        Ok(tok) => Ok((range.start, tok, range.end)),
+        Err(err) => Err((err, Span::new(range.start, range.end))),
+    })
+}

@@ -1,0 +1,155 @@
+//! Front of the pipeline: source bytes → tokens → AST with spans.
+
+pub mod ast;
+pub mod build;
+pub mod lexer;
+pub mod printer;
+pub mod span;
+
+use lalrpop_util::ParseError;
+
+use crate::diagnostics::{codes, Diagnostic};
+use build::SyntaxError;
+use lexer::{LexError, Tok};
+use span::Span;
+
+lalrpop_util::lalrpop_mod!(
+    #[allow(clippy::all, unused_parens, dead_code)]
+    grammar,
+    "/stl.rs"
+);
+
+/// Largest source file stlc reads, in bytes. Specs are small; the limit keeps a
+/// stray multi-gigabyte input from being read whole.
+pub const MAX_SOURCE_BYTES: usize = 16 * 1024 * 1024;
+
+/// The bytes of a source file as text, or a diagnostic pointing at the first byte
+/// that is not UTF-8 (or at the end of the limit).
+pub fn decode(bytes: &[u8]) -> Result<&str, Diagnostic> {
+    if bytes.len() > MAX_SOURCE_BYTES {
+        return Err(Diagnostic::new(
+            codes::FILE_TOO_LARGE,
+            Span::new(0, 0),
+            format!("the file is {} bytes; stlc reads source files of at most {} bytes", bytes.len(), MAX_SOURCE_BYTES),
+        )
+        .help("split the specification into several files"));
+    }
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        Diagnostic::new(codes::FILE_NOT_UTF8, Span::new(at, at), format!("the file is not UTF-8 text: invalid byte 0x{:02x} at offset {at}", bytes[at]))
+            .label("invalid UTF-8 starts here")
+    })
+}
+
+/// Parse a whole file. Syntax errors stop the parse: the first one is reported.
+pub fn parse(source: &str) -> Result<ast::File, Diagnostic> {
+    let tokens = lexer::lex(source).map(|t| t.map_err(|(e, span)| SyntaxError::Lex(e, span)));
+    grammar::FileParser::new().parse(tokens).map_err(|e| parse_error(source, e))
+}
+
+/// How a terminal of the grammar reads in a message.
+fn describe_terminal(t: &str) -> String {
+    match t {
+        "IDENT" => "a name".into(),
+        "NUM" => "a number".into(),
+        "PRIMED" => "a primed state (`x'`)".into(),
+        "BLOCK_COMMENT" => "a comment".into(),
+        t => format!("`{}`", t.trim_matches('"').replace("\\\\", "\\")),
+    }
+}
+
+fn describe_token(tok: &Tok<'_>, source: &str, span: Span) -> String {
+    match tok {
+        Tok::Ident(s) => format!("the name `{s}`"),
+        Tok::Num(s) => format!("the number `{s}`"),
+        Tok::Primed(s) => format!("`{s}'`"),
+        _ => format!("`{}`", &source[span.range()]),
+    }
+}
+
+fn expected_list(expected: &[String]) -> String {
+    let mut items: Vec<String> = expected.iter().map(|t| describe_terminal(t)).collect();
+    items.dedup();
+    match items.len() {
+        0 => String::new(),
+        1 => format!("expected {}", items[0]),
+        n if n <= 8 => format!("expected one of {}", items.join(", ")),
+        _ => format!("expected one of {}, …", items[..8].join(", ")),
+    }
+}
+
+fn parse_error(source: &str, e: ParseError<usize, Tok<'_>, SyntaxError>) -> Diagnostic {
+    match e {
+        ParseError::InvalidToken { location } => {
+            Diagnostic::new(codes::LEX_UNEXPECTED, Span::new(location, location + 1), "unexpected character")
+        }
+        ParseError::UnrecognizedEof { location, expected } => {
+            let exp = expected_list(&expected);
+            Diagnostic::new(codes::SYNTAX_EOF, Span::new(location, location), "unexpected end of file")
+                .label(if exp.is_empty() { "the file ends here".to_string() } else { format!("{exp} here") })
+                .help("every declaration ends with `;`, and every `{`, `(` and `[` needs its closing bracket")
+        }
+        ParseError::UnrecognizedToken { token: (l, tok, r), expected } => {
+            let span = Span::new(l, r);
+            let found = describe_token(&tok, source, span);
+            let exp = expected_list(&expected);
+            let mut d = Diagnostic::new(codes::SYNTAX_UNEXPECTED, span, format!("unexpected {found}"))
+                .label(if exp.is_empty() { "not allowed here".to_string() } else { exp.clone() });
+            if let Some(help) = syntax_help(&tok, &expected) {
+                d = d.help(help);
+            }
+            d
+        }
+        ParseError::ExtraToken { token: (l, tok, r) } => {
+            let span = Span::new(l, r);
+            Diagnostic::new(codes::SYNTAX_UNEXPECTED, span, format!("unexpected {}", describe_token(&tok, source, span)))
+        }
+        ParseError::User { error } => syntax_error(source, error),
+    }
+}
+
+/// Targeted advice for common mistakes.
+fn syntax_help(tok: &Tok<'_>, expected: &[String]) -> Option<String> {
+    let expects = |t: &str| expected.iter().any(|e| e == t);
+    match tok {
+        Tok::U | Tok::Until if !expects("\"U\"") => Some(
+            "`U` does not chain: write `(f U[a,b] g) U[c,d] h` or `f U[a,b] (g U[c,d] h)`".into(),
+        ),
+        Tok::Lt | Tok::Le | Tok::Gt | Tok::Ge => {
+            Some("comparisons do not chain: write `0 <= x & x <= 3`, or `box { x in [0, 3] }`".into())
+        }
+        _ if expects("\";\"") => Some("declarations end with `;`".into()),
+        Tok::Ident(_) if expects("\"[\"") => Some("a temporal operator needs an interval: `G[0,10] f`".into()),
+        _ => None,
+    }
+}
+
+fn syntax_error(source: &str, e: SyntaxError) -> Diagnostic {
+    match e {
+        SyntaxError::Lex(LexError::Unexpected, span) => {
+            let ch = source.get(span.range()).unwrap_or("");
+            Diagnostic::new(codes::LEX_UNEXPECTED, span, format!("unexpected character `{}`", ch.escape_debug()))
+                .label("no token starts with this character")
+        }
+        SyntaxError::Lex(LexError::UnterminatedComment, span) => {
+            Diagnostic::new(codes::LEX_UNTERMINATED_COMMENT, Span::new(span.start, span.start + 2), "unterminated block comment")
+                .label("this comment is never closed")
+                .help("close it with `*/`")
+        }
+        SyntaxError::Sort { expected, found, span } => Diagnostic::new(codes::SYNTAX_SORT, span, format!("expected {expected}, found {found}"))
+            .label(format!("this is {found}"))
+            .help(if expected == "a formula" {
+                "compare it to make a predicate, e.g. `x >= 0`"
+            } else {
+                "arithmetic combines numbers and state variables; formulas combine with `&`, `|`, `->`"
+            }),
+        SyntaxError::TooDeep(span) => Diagnostic::new(
+            codes::SYNTAX_TOO_DEEP,
+            Span::new(span.start, span.start.saturating_add(1).min(span.end)),
+            format!("expression nested more than {} levels deep", build::MAX_NESTING),
+        )
+        .label("the nesting limit is exceeded inside this expression")
+        .help("name parts of it with `formula NAME = …;`, or write long chains of `&`/`|` without parentheses"),
+        SyntaxError::BadNumber(span) => Diagnostic::new(codes::SYNTAX_BAD_NUMBER, span, "number out of range").label("not a finite number"),
+    }
+}
