@@ -114,17 +114,26 @@ impl<'a> Names<'a> {
     }
 }
 
+/// Optimal-string-alignment distance: edits, with a swap of neighbours counting one.
 fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1];
-        for (j, cb) in b.iter().enumerate() {
-            cur.push((prev[j] + usize::from(ca != *cb)).min(prev[j + 1] + 1).min(cur[j] + 1));
-        }
-        prev = cur;
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
     }
-    prev[b.len()]
+    for j in 0..=b.len() {
+        d[0][j] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            d[i][j] = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                d[i][j] = d[i][j].min(d[i - 2][j - 2] + 1);
+            }
+        }
+    }
+    d[a.len()][b.len()]
 }
 
 /// A checked spec.
@@ -235,6 +244,14 @@ pub fn check(file: &ast::File, limits: &Limits) -> Checked {
                 }
             }
         }
+    }
+    if !file.items.iter().any(|i| matches!(i, ast::Item::Spec(_))) {
+        let end = file.items.last().map_or(0, |i| i.span().end);
+        diags.push(
+            Diagnostic::new(codes::NO_SPEC, Span::new(end, end), "the file declares no spec")
+                .label("nothing to check or compile")
+                .help("declare one: `spec NAME = G[0,10] x >= 0;`"),
+        );
     }
     let mut specs = Vec::new();
     for (position, item) in file.items.iter().enumerate() {

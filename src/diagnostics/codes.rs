@@ -36,6 +36,7 @@ codes! {
     SYNTAX_BAD_NUMBER = "E0007", "bad-number", "a numeric literal out of range";
     FILE_TOO_LARGE = "E0008", "file-too-large", "a source file larger than the limit";
     FILE_NOT_UTF8 = "E0009", "not-utf8", "a source file that is not UTF-8 text";
+    NO_SPEC = "E0010", "no-spec", "a file that declares no spec (an empty file, say)";
     // Names.
     NAME_UNDEFINED = "E0101", "undefined-name", "a name that is not defined";
     NAME_DUPLICATE = "E0102", "duplicate-name", "a name defined twice";

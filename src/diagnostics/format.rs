@@ -6,7 +6,7 @@
 
 use serde_json::{json, Value};
 
-use super::{codes, line_col, Diagnostic, Severity};
+use super::{codes, Diagnostic, LineIndex, Severity};
 
 /// The diagnostics of one source file.
 pub struct FileReport<'a> {
@@ -15,9 +15,9 @@ pub struct FileReport<'a> {
     pub diagnostics: &'a [Diagnostic],
 }
 
-fn position(source: &str, d: &Diagnostic) -> (usize, usize, usize, usize) {
-    let (l1, c1) = line_col(source, d.primary.span.start);
-    let (l2, c2) = line_col(source, d.primary.span.end);
+fn position(index: &LineIndex<'_>, d: &Diagnostic) -> (usize, usize, usize, usize) {
+    let (l1, c1) = index.line_col(d.primary.span.start);
+    let (l2, c2) = index.line_col(d.primary.span.end);
     (l1, c1, l2, c2)
 }
 
@@ -27,16 +27,17 @@ pub fn json(files: &[FileReport<'_>]) -> String {
     let mut all = Vec::new();
     let (mut errors, mut warnings) = (0, 0);
     for f in files {
+        let index = LineIndex::new(f.source);
         for d in f.diagnostics {
             match d.severity {
                 Severity::Error => errors += 1,
                 Severity::Warning => warnings += 1,
             }
-            let (line, column, end_line, end_column) = position(f.source, d);
+            let (line, column, end_line, end_column) = position(&index, d);
             let labels: Vec<Value> = std::iter::once(&d.primary)
                 .chain(&d.secondary)
                 .map(|l| {
-                    let (line, column) = line_col(f.source, l.span.start);
+                    let (line, column) = index.line_col(l.span.start);
                     json!({"start": l.span.start, "end": l.span.end, "line": line, "column": column, "message": l.message})
                 })
                 .collect();
@@ -73,8 +74,9 @@ fn escape_property(s: &str) -> String {
 pub fn github(files: &[FileReport<'_>]) -> String {
     let mut out = String::new();
     for f in files {
+        let index = LineIndex::new(f.source);
         for d in f.diagnostics {
-            let (line, col, end_line, end_col) = position(f.source, d);
+            let (line, col, end_line, end_col) = position(&index, d);
             let level = match d.severity {
                 Severity::Error => "error",
                 Severity::Warning => "warning",
@@ -128,10 +130,11 @@ pub fn sarif(files: &[FileReport<'_>]) -> String {
         .collect();
     let mut results = Vec::new();
     let mut artifacts = Vec::new();
-    for (index, f) in files.iter().enumerate() {
+    for (artifact, f) in files.iter().enumerate() {
         artifacts.push(json!({"location": {"uri": uri_path(f.path), "uriBaseId": "%SRCROOT%"}}));
+        let index = LineIndex::new(f.source);
         for d in f.diagnostics {
-            let (line, col, end_line, end_col) = position(f.source, d);
+            let (line, col, end_line, end_col) = position(&index, d);
             let rule_index = codes::ALL.iter().position(|i| i.code == d.code).unwrap_or(0);
             let mut text = d.message.clone();
             if let Some(help) = &d.help {
@@ -144,7 +147,7 @@ pub fn sarif(files: &[FileReport<'_>]) -> String {
                 "message": {"text": text},
                 "locations": [{
                     "physicalLocation": {
-                        "artifactLocation": {"uri": uri_path(f.path), "uriBaseId": "%SRCROOT%", "index": index},
+                        "artifactLocation": {"uri": uri_path(f.path), "uriBaseId": "%SRCROOT%", "index": artifact},
                         "region": {
                             "startLine": line, "startColumn": col,
                             "endLine": end_line, "endColumn": end_col,

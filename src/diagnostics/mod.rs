@@ -76,26 +76,49 @@ pub fn sort(diags: &mut [Diagnostic]) {
     diags.sort_by(|a, b| (a.primary.span.start, a.code.0).cmp(&(b.primary.span.start, b.code.0)));
 }
 
-/// 1-based line and column (in characters) of a byte offset; offsets past the end
-/// or inside a character clamp to the nearest preceding boundary.
-pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
-    let mut offset = offset.min(source.len());
-    while !source.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    let before = &source[..offset];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let col = source[line_start..offset].chars().count() + 1;
-    (line, col)
+/// Line starts of a source text, to turn byte offsets into lines and columns in
+/// O(log n) each (files may have hundreds of thousands of diagnostics).
+pub struct LineIndex<'a> {
+    source: &'a str,
+    starts: Vec<usize>,
 }
+
+impl<'a> LineIndex<'a> {
+    pub fn new(source: &'a str) -> Self {
+        let starts = std::iter::once(0).chain(source.match_indices('\n').map(|(i, _)| i + 1)).collect();
+        LineIndex { source, starts }
+    }
+
+    /// 1-based line and column (in characters) of a byte offset; offsets past the
+    /// end or inside a character clamp to the nearest preceding boundary.
+    pub fn line_col(&self, offset: usize) -> (usize, usize) {
+        let mut offset = offset.min(self.source.len());
+        while !self.source.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let line = self.starts.partition_point(|s| *s <= offset);
+        let start = self.starts[line - 1];
+        (line, self.source[start..offset].chars().count() + 1)
+    }
+}
+
+/// 1-based line and column of one offset (see [`LineIndex`] for many).
+pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
+    LineIndex::new(source).line_col(offset)
+}
+
+/// How many diagnostics one file renders as text.
+pub const RENDER_LIMIT: usize = 200;
 
 /// Render diagnostics as text with ariadne: the message, the code, the source with
 /// the spans underlined, and the help. `color` only where the output is a terminal.
+/// At most [`RENDER_LIMIT`] diagnostics are rendered; a count of the rest follows.
 pub fn render(diags: &[Diagnostic], path: &str, source: &str, color: bool) -> String {
     use ariadne::{Config, IndexType, Label as ALabel, Report, ReportKind, Source};
     let mut out = Vec::new();
-    for d in diags {
+    // Built once: it indexes the lines of the whole file.
+    let src = Source::from(source);
+    for d in diags.iter().take(RENDER_LIMIT) {
         let kind = match d.severity {
             Severity::Error => ReportKind::Error,
             Severity::Warning => ReportKind::Warning,
@@ -118,7 +141,11 @@ pub fn render(diags: &[Diagnostic], path: &str, source: &str, color: bool) -> St
             report = report.with_help(help);
         }
         // Writing into a Vec cannot fail.
-        let _ = report.finish().write((path, Source::from(source)), &mut out);
+        let _ = report.finish().write((path, &src), &mut out);
     }
-    String::from_utf8_lossy(&out).into_owned()
+    let mut text = String::from_utf8_lossy(&out).into_owned();
+    if diags.len() > RENDER_LIMIT {
+        text.push_str(&format!("… and {} more diagnostics in {path} (use --format json for all of them)\n", diags.len() - RENDER_LIMIT));
+    }
+    text
 }

@@ -98,7 +98,8 @@ fn write(out: &mut String, f: &Formula, names: &[String], min: u8) {
         Kind::Pred(p) => out.push_str(&predicate(p, names)),
         Kind::Not(g) => {
             out.push('!');
-            write(out, g, names, 5);
+            // `!(x >= 1)` reads better than the equivalent `!x >= 1`.
+            write(out, g, names, if matches!(g.kind, Kind::Pred(_)) { 7 } else { 5 });
         }
         Kind::And(_) => write_chain(out, f, names, false, &mut true),
         Kind::Or(_) => write_chain(out, f, names, true, &mut true),

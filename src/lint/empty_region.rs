@@ -21,10 +21,11 @@ pub fn is_empty_region(f: &Formula) -> bool {
             if items.iter().any(is_empty_region) {
                 return true;
             }
-            let n = items.iter().find_map(|g| if let Kind::Pred(p) = &g.kind { Some(p.coeffs.len()) } else { None }).unwrap_or(0);
+            let conjuncts = flatten_and(f);
+            let n = conjuncts.iter().map(|g| if let Kind::Pred(p) = &g.kind { p.coeffs.len() } else { 0 }).max().unwrap_or(0);
             let mut lo = vec![f64::NEG_INFINITY; n];
             let mut hi = vec![f64::INFINITY; n];
-            for g in flatten_and(f) {
+            for g in conjuncts {
                 let Kind::Pred(p) = &g.kind else { continue };
                 let nz: Vec<usize> = (0..p.coeffs.len()).filter(|i| p.coeffs[*i] != 0.0).collect();
                 if let [i] = nz[..] {

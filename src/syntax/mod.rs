@@ -60,15 +60,30 @@ fn describe_terminal(t: &str) -> String {
 
 fn describe_token(tok: &Tok<'_>, source: &str, span: Span) -> String {
     match tok {
-        Tok::Ident(s) => format!("the name `{s}`"),
-        Tok::Num(s) => format!("the number `{s}`"),
+        Tok::Ident(s) => format!("name `{s}`"),
+        Tok::Num(s) => format!("number `{s}`"),
         Tok::Primed(s) => format!("`{s}'`"),
         _ => format!("`{}`", &source[span.range()]),
     }
 }
 
+/// Alternative spellings are left out of "expected" lists when the canonical token
+/// is in them: `&` stands for `and` and `/\`.
+const ALTERNATIVES: &[(&str, &str)] = &[
+    ("\"until\"", "\"U\""),
+    ("\"and\"", "\"&\""),
+    ("\"/\\\\\"", "\"&\""),
+    ("\"or\"", "\"|\""),
+    ("\"\\\\/\"", "\"|\""),
+    ("\"implies\"", "\"->\""),
+    ("\"always\"", "\"G\""),
+    ("\"eventually\"", "\"F\""),
+    ("\"not\"", "\"!\""),
+];
+
 fn expected_list(expected: &[String]) -> String {
-    let mut items: Vec<String> = expected.iter().map(|t| describe_terminal(t)).collect();
+    let shown = expected.iter().filter(|t| !ALTERNATIVES.iter().any(|(alt, canon)| t.as_str() == *alt && expected.iter().any(|e| e == canon)));
+    let mut items: Vec<String> = shown.map(|t| describe_terminal(t)).collect();
     items.dedup();
     match items.len() {
         0 => String::new(),
@@ -95,7 +110,7 @@ fn parse_error(source: &str, e: ParseError<usize, Tok<'_>, SyntaxError>) -> Diag
             let exp = expected_list(&expected);
             let mut d = Diagnostic::new(codes::SYNTAX_UNEXPECTED, span, format!("unexpected {found}"))
                 .label(if exp.is_empty() { "not allowed here".to_string() } else { exp.clone() });
-            if let Some(help) = syntax_help(&tok, &expected) {
+            if let Some(help) = syntax_help(&tok, &expected, &source[..l]) {
                 d = d.help(help);
             }
             d
@@ -109,8 +124,12 @@ fn parse_error(source: &str, e: ParseError<usize, Tok<'_>, SyntaxError>) -> Diag
 }
 
 /// Targeted advice for common mistakes.
-fn syntax_help(tok: &Tok<'_>, expected: &[String]) -> Option<String> {
+fn syntax_help(tok: &Tok<'_>, expected: &[String], before: &str) -> Option<String> {
     let expects = |t: &str| expected.iter().any(|e| e == t);
+    let previous_word = before.trim_end().rsplit(|c: char| !c.is_alphanumeric() && c != '_').next().unwrap_or("");
+    if matches!(previous_word, "G" | "F" | "U" | "always" | "eventually" | "until") && !matches!(tok, Tok::LBracket) {
+        return Some(format!("a temporal operator needs an interval: `{previous_word}[0,10] ...`"));
+    }
     match tok {
         Tok::U | Tok::Until if !expects("\"U\"") => Some(
             "`U` does not chain: write `(f U[a,b] g) U[c,d] h` or `f U[a,b] (g U[c,d] h)`".into(),

@@ -126,7 +126,8 @@ fn write_formula(out: &mut String, f: &Formula, min: u8) {
         }
         FormulaKind::Not(g) => {
             out.push('!');
-            write_formula(out, g, 5);
+            // `!(x >= 1)` reads better than the equivalent `!x >= 1`.
+            write_formula(out, g, if matches!(g.kind, FormulaKind::Cmp(..)) { 7 } else { 5 });
         }
         FormulaKind::And(_) => write_chain(out, f, false, " & ", &mut true),
         FormulaKind::Or(_) => write_chain(out, f, true, " | ", &mut true),

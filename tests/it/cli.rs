@@ -1,0 +1,209 @@
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn stlc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stlc")).args(args).current_dir(root()).output().unwrap()
+}
+
+fn stlc_stdin(args: &[&str], input: &[u8]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_stlc"))
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let data = input.to_vec();
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(&data);
+    });
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    out
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("exited, not killed by a signal")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn temp(name: &str, contents: &[u8]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("stlc-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, contents).unwrap();
+    p
+}
+
+#[test]
+fn check_case_study_prints_summary() {
+    let o = stlc(&["check", "specs/robot_monitoring.stl"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(out.contains("spec monitoring for robot: L = 45"), "{out}");
+    assert!(out.contains("target    F[20,42] G[0,3] CHARGER"), "{out}");
+    assert!(out.contains("split at 0, 15, 30, 45; tau 3, 3"), "{out}");
+}
+
+#[test]
+fn check_error_exits_1_with_code_and_span() {
+    let o = stlc(&["check", "--color", "never", "tests/data/err/E0101_undefined_name.stl"]);
+    assert_eq!(code(&o), 1);
+    let err = text(&o.stderr);
+    assert!(err.contains("[E0101] Error: `GAOL` is not defined"), "{err}");
+    assert!(err.contains("E0101_undefined_name.stl:3:17"), "{err}");
+    assert!(err.contains("did you mean `GOAL`?"), "{err}");
+}
+
+#[test]
+fn usage_and_io_errors_exit_2() {
+    assert_eq!(code(&stlc(&["check", "no/such/file.stl"])), 2);
+    assert_eq!(code(&stlc(&["check"])), 2);
+    assert_eq!(code(&stlc(&["lint", "--format", "xml", "specs/robot_monitoring.stl"])), 2);
+    assert_eq!(code(&stlc(&["frobnicate"])), 2);
+    let o = stlc(&["check", "specs"]);
+    assert_eq!(code(&o), 2, "a directory is an I/O error: {}", text(&o.stderr));
+}
+
+#[test]
+fn lint_exit_codes_follow_deny_warnings() {
+    let warn_only = "tests/data/err/W0001_unused_region.stl";
+    assert_eq!(code(&stlc(&["lint", warn_only])), 0);
+    assert_eq!(code(&stlc(&["lint", "--deny", "warnings", warn_only])), 1);
+    assert_eq!(code(&stlc(&["lint", "tests/data/err/E0301_reversed_interval.stl"])), 1);
+    assert_eq!(code(&stlc(&["lint", "--deny", "warnings", "specs/robot_monitoring.stl", "specs/thermal_zone.stl"])), 0);
+}
+
+#[test]
+fn lint_json_is_documented_shape() {
+    let o = stlc(&["lint", "--format", "json", "tests/data/err/W0005_non_canonical.stl", "specs/robot_monitoring.stl"]);
+    assert_eq!(code(&o), 0);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["version"], 1);
+    let diags = v["diagnostics"].as_array().unwrap();
+    assert_eq!(v["warnings"].as_u64().unwrap() as usize, diags.len());
+    assert_eq!(v["errors"], 0);
+    let first = &diags[0];
+    assert_eq!(first["file"], "tests/data/err/W0005_non_canonical.stl");
+    assert_eq!(first["code"], "W0005");
+    assert_eq!(first["severity"], "warning");
+    assert_eq!(first["line"], 2);
+    assert_eq!(first["column"], 10);
+    assert!(first["message"].as_str().unwrap().contains("`always`"));
+}
+
+#[test]
+fn lint_github_emits_escaped_workflow_commands() {
+    let p = temp("a,b.stl", b"model m { state x; }\nregion R = x >= 0;\nspec s = G[0,3] x >= 1;\n");
+    let o = stlc(&["lint", "--format", "github", p.to_str().unwrap()]);
+    assert_eq!(code(&o), 0);
+    let out = text(&o.stdout);
+    let line = out.lines().next().unwrap();
+    assert!(line.starts_with("::warning file="), "{line}");
+    assert!(line.contains("a%2Cb.stl,line=2,col=8,endLine=2,endColumn=9,title=W0001 unused-definition::region `R` is never used%0Ahelp: "), "{line}");
+}
+
+#[test]
+fn lint_sarif_parses_back_as_sarif_2_1_0() {
+    let o = stlc(&["lint", "--format", "sarif", "tests/data/err/E0105_unknown_variable.stl", "tests/data/err/W0001_unused_region.stl"]);
+    assert_eq!(code(&o), 1);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["version"], "2.1.0");
+    assert!(v["$schema"].as_str().unwrap().contains("sarif-2.1.0"));
+    let run = &v["runs"][0];
+    assert_eq!(run["tool"]["driver"]["name"], "stlc");
+    let rules = run["tool"]["driver"]["rules"].as_array().unwrap();
+    let results = run["results"].as_array().unwrap();
+    assert_eq!(results.len(), 2);
+    for r in results {
+        let idx = r["ruleIndex"].as_u64().unwrap() as usize;
+        assert_eq!(rules[idx]["id"], r["ruleId"], "ruleIndex points at the rule");
+        let loc = &r["locations"][0]["physicalLocation"];
+        let uri = loc["artifactLocation"]["uri"].as_str().unwrap();
+        assert!(uri.starts_with("tests/data/err/"), "repo-relative: {uri}");
+        assert!(loc["region"]["startLine"].as_u64().unwrap() >= 1);
+    }
+    let e = results.iter().find(|r| r["ruleId"] == "E0105").unwrap();
+    assert_eq!(e["level"], "error");
+    assert_eq!(e["locations"][0]["physicalLocation"]["region"]["startLine"], 2);
+    assert_eq!(e["locations"][0]["physicalLocation"]["region"]["startColumn"], 17);
+    let ids: Vec<&str> = rules.iter().map(|r| r["id"].as_str().unwrap()).collect();
+    let mut sorted = ids.clone();
+    sorted.dedup();
+    assert_eq!(ids.len(), sorted.len(), "rule ids unique");
+}
+
+#[test]
+fn stdin_is_read_with_dash() {
+    let o = stlc_stdin(&["check", "-"], b"model m { state x; }\nspec s = G[0,2] x >= 0;\n");
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("<stdin>: ok"));
+}
+
+#[test]
+fn pathological_inputs_fail_cleanly_and_fast() {
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("empty", Vec::new()),
+        ("not utf-8", b"model m { state x; }\xff\xfe".to_vec()),
+        ("50 000 negations", format!("model m {{ state x; }}\nspec s = {}x >= 0;", "!".repeat(50_000)).into_bytes()),
+        ("50 000 nested G", format!("model m {{ state x; }}\nspec s = {}x >= 0;", "G[0,1] ".repeat(50_000)).into_bytes()),
+        ("50 000 implications", format!("model m {{ state x; }}\nspec s = {}x >= 0;", "x >= 0 -> ".repeat(50_000)).into_bytes()),
+        ("unclosed parentheses", format!("model m {{ state x; }}\nspec s = {}", "(".repeat(100_000)).into_bytes()),
+        ("10 MB of garbage", (0..10_000_000u32).map(|i| b"#@x( ;"[(i % 6) as usize]).collect()),
+    ];
+    for (what, input) in cases {
+        let start = std::time::Instant::now();
+        let o = stlc_stdin(&["check", "--color", "never", "-"], &input);
+        let c = code(&o);
+        assert!(c == 1 || c == 2, "{what}: exit {c}\n{}", text(&o.stderr));
+        let err = text(&o.stderr);
+        assert!(err.contains("Error:") && err.contains("<stdin>:"), "{what}: no diagnostic with a location:\n{err}");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+        // Generous: this guards against quadratic blow-ups, not for speed.
+        assert!(start.elapsed().as_secs() < 60, "{what} took {:?}", start.elapsed());
+    }
+}
+
+#[test]
+fn deep_parentheses_make_no_deep_tree() {
+    // Grouping creates no node, so this is a valid (if odd) spec.
+    let src = format!("model m {{ state x; }}\nspec s = {}x >= 0{};", "(".repeat(50_000), ")".repeat(50_000));
+    let o = stlc_stdin(&["check", "-"], src.as_bytes());
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("safety    x >= 0"));
+}
+
+#[test]
+fn ten_megabyte_valid_file_is_checked() {
+    let mut src = String::from("model m { state x; }\n");
+    let mut i = 0;
+    while src.len() < 10_000_000 {
+        src.push_str(&format!("region R{i} = box {{ x in [0, {i}] }};\n"));
+        i += 1;
+    }
+    src.push_str("spec s = G[0,5] R1 & G[0,5] F[0,2] R2;\n");
+    let o = stlc_stdin(&["lint", "--format", "json", "-"], src.as_bytes());
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["warnings"].as_u64().unwrap(), i as u64 - 2, "every region but R1 and R2 is unused");
+    let o = stlc_stdin(&["lint", "--color", "never", "-"], src.as_bytes());
+    assert!(text(&o.stderr).contains("more diagnostics in <stdin>"));
+}
+
+#[test]
+fn file_over_the_size_limit_is_refused() {
+    let big = vec![b' '; stlc::syntax::MAX_SOURCE_BYTES + 10];
+    let o = stlc_stdin(&["check", "--color", "never", "-"], &big);
+    assert_eq!(code(&o), 2);
+    assert!(text(&o.stderr).contains("[E0008]"), "{}", text(&o.stderr));
+}

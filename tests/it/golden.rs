@@ -1,0 +1,126 @@
+use std::path::{Path, PathBuf};
+
+use stlc::check::Limits;
+use stlc::diagnostics::{codes, render};
+use stlc::driver::analyse;
+use stlc::emit::summary::check_summary;
+use stlc::syntax::printer;
+
+fn data(dir: &str) -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(dir);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&root)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "stl"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// Compare with the golden file next to `input`, or write it under UPDATE_GOLDEN.
+fn expect(input: &Path, ext: &str, actual: &str) {
+    let golden = input.with_extension(ext);
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(&golden, actual).unwrap();
+        return;
+    }
+    let expected = std::fs::read_to_string(&golden).unwrap_or_else(|_| panic!("missing {}; run with UPDATE_GOLDEN=1", golden.display()));
+    assert_eq!(expected, actual, "output differs from {}", golden.display());
+}
+
+fn rel(p: &Path) -> String {
+    p.strip_prefix(env!("CARGO_MANIFEST_DIR")).unwrap().to_string_lossy().into_owned()
+}
+
+#[test]
+fn ok_inputs_check_clean_and_match_their_summaries() {
+    let files = data("ok");
+    assert!(!files.is_empty());
+    for path in files {
+        let a = analyse(&std::fs::read(&path).unwrap(), &Limits::default(), true);
+        assert!(a.diagnostics.iter().all(|d| !d.is_error()), "{}:\n{}", path.display(), render(&a.diagnostics, &rel(&path), &a.source, false));
+        let mut out = printer::file(a.file.as_ref().unwrap());
+        out.push_str("---\n");
+        out.push_str(&check_summary(a.program().unwrap()));
+        expect(&path, "out", &out);
+    }
+}
+
+#[test]
+fn shipped_specs_are_lint_clean() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs");
+    let mut n = 0;
+    for e in std::fs::read_dir(root).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_none_or(|e| e != "stl") {
+            continue;
+        }
+        n += 1;
+        let a = analyse(&std::fs::read(&path).unwrap(), &Limits::default(), true);
+        assert!(a.diagnostics.is_empty(), "{}:\n{}", path.display(), render(&a.diagnostics, &rel(&path), &a.source, false));
+    }
+    assert!(n >= 5, "the case study and at least four more missions");
+}
+
+#[test]
+fn err_inputs_report_their_code_and_match_their_renderings() {
+    let files = data("err");
+    for path in files {
+        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let code = &stem[..5];
+        let a = analyse(&std::fs::read(&path).unwrap(), &Limits::default(), true);
+        assert!(a.diagnostics.iter().any(|d| d.code.0 == code), "{stem}: expected {code}, got {:?}", a.diagnostics.iter().map(|d| d.code.0).collect::<Vec<_>>());
+        if code.starts_with('E') {
+            assert!(a.has_errors());
+        }
+        expect(&path, "err", &render(&a.diagnostics, &rel(&path), &a.source, false));
+    }
+}
+
+/// Codes that cannot be triggered by a small source file, and the test that covers each.
+const COVERED_ELSEWHERE: &[(&str, &str)] = &[
+    ("E0008", "cli::file_over_the_size_limit_is_refused"),
+    ("E0204", "golden::synthesis_needs_dynamics"),
+    ("E0408", "cli::split_refuses_spec_outside_fragment"),
+];
+
+#[test]
+fn every_code_has_a_golden_err_case() {
+    let stems: Vec<String> = data("err").iter().map(|p| p.file_stem().unwrap().to_string_lossy()[..5].to_string()).collect();
+    for info in codes::ALL {
+        let c = info.code.0;
+        assert!(stems.iter().any(|s| s == c) || COVERED_ELSEWHERE.iter().any(|(e, _)| *e == c), "no test input for {c}");
+    }
+}
+
+#[test]
+fn every_code_is_documented_with_an_example() {
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/language.md")).unwrap();
+    for info in codes::ALL {
+        assert!(doc.contains(&format!("### {}", info.code.0)), "docs/language.md has no section for {}", info.code.0);
+    }
+}
+
+#[test]
+fn synthesis_needs_dynamics() {
+    let src = b"model log { state x; }\nspec s = G[0,3] x >= 0;\n";
+    let a = analyse(src, &Limits::default(), false);
+    let program = a.program().unwrap();
+    let err = program.models[0].require_synthesis().unwrap_err();
+    assert_eq!(err.code, codes::MODEL_NO_DYNAMICS);
+    assert!(err.primary.message.contains("no inputs"), "{}", err.primary.message);
+    let full = analyse(&std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/robot_monitoring.stl")).unwrap(), &Limits::default(), false);
+    assert!(full.program().unwrap().models[0].require_synthesis().is_ok());
+}
+
+#[test]
+fn case_study_is_classified_as_in_the_paper() {
+    let a = analyse(&std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/robot_monitoring.stl")).unwrap(), &Limits::default(), false);
+    let spec = a.program().unwrap().spec("monitoring").unwrap();
+    assert_eq!(spec.length, 45);
+    let classes: Vec<(&str, u32, u32)> = spec.conjuncts.iter().map(|c| (c.kind_name(), c.complete_interval().a, c.complete_interval().b)).collect();
+    assert_eq!(classes, vec![("progress", 0, 40), ("progress", 15, 45), ("target", 20, 45), ("safety", 0, 45)]);
+    let plan = spec.split.as_ref().unwrap();
+    assert_eq!(plan.points, vec![0, 15, 30, 45]);
+    assert_eq!(plan.tau, vec![3, 3]);
+}

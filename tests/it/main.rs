@@ -1,0 +1,12 @@
+//! The integration tests: one crate (one link) for every layer.
+//!
+//! - `golden`: every `.stl` under `tests/data/ok` checks clean and matches its
+//!   `.out`; every one under `tests/data/err` gives the diagnostic its name starts
+//!   with and matches its `.err`. Add a case by dropping a file in; run with
+//!   `UPDATE_GOLDEN=1` to write the expected output, then read it before committing.
+//! - `cli`: the binary's formats and exit codes.
+//! - `props`: property tests on generated formulas.
+
+mod cli;
+mod golden;
+mod props;
