@@ -11,3 +11,5 @@ pub mod syntax;
 pub mod check;
 pub mod ir;
 pub mod lint;
+pub mod lower;
+pub mod semantics;

@@ -40,3 +40,19 @@ pub fn report_path(path: &str) -> String {
         Err(_) => path.to_string(),
     }
 }
+
+/// Write `text` to `path`, or to standard output; the exit code for the outcome.
+pub fn write_output(path: Option<&str>, text: &str) -> u8 {
+    use std::io::Write;
+    let result = match path {
+        None | Some("-") => std::io::stdout().write_all(text.as_bytes()),
+        Some(p) => std::fs::write(p, text),
+    };
+    match result {
+        Ok(()) => super::EXIT_OK,
+        Err(e) => {
+            eprintln!("error: cannot write {}: {e}", path.unwrap_or("standard output"));
+            super::EXIT_ERROR
+        }
+    }
+}

@@ -3,6 +3,7 @@
 mod check;
 mod io;
 mod lint;
+mod split;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -48,6 +49,8 @@ pub enum Command {
         #[arg(long, value_name = "warnings")]
         deny: Option<Deny>,
     },
+    /// Split a spec in time: syntactic separation or the complete split.
+    Split(split::SplitArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
@@ -81,6 +84,7 @@ pub fn run() -> u8 {
     match cli.command {
         Command::Check { files } => check::run(&ctx, &files),
         Command::Lint { files, format, deny } => lint::run(&ctx, &files, format, deny.is_some()),
+        Command::Split(args) => split::run(&ctx, &args),
     }
 }
 

@@ -70,6 +70,8 @@ codes! {
     SPLIT_DUPLICATE = "E0407", "split-duplicate", "two split declarations for one spec";
     SPLIT_OUTSIDE_FRAGMENT = "E0408", "outside-fragment", "an operation that needs the safety/progress/target fragment on a spec outside it";
     SPLIT_TOO_FEW_POINTS = "E0409", "split-too-few-points", "fewer than two split points";
+    SPLIT_MISSING = "E0410", "no-split-points", "an operation that needs split points on a spec with no `split` declaration and no `--kappa`";
+    SPEC_NOT_FOUND = "E0411", "no-such-spec", "`--spec` names no spec of the file, or the file has several and none is named";
     // Lint warnings.
     UNUSED = "W0001", "unused-definition", "a region or formula that nothing uses";
     EMPTY_REGION = "W0002", "empty-region", "a region no state can be in (infeasible bounds)";

@@ -1,3 +1,5 @@
 //! Emitters: what the pipeline's results look like to people and other tools.
 
+pub mod split;
 pub mod summary;
+pub mod timeline;

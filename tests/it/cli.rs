@@ -207,3 +207,96 @@ fn file_over_the_size_limit_is_refused() {
     assert_eq!(code(&o), 2);
     assert!(text(&o.stderr).contains("[E0008]"), "{}", text(&o.stderr));
 }
+
+#[test]
+fn split_prints_the_case_study() {
+    let o = stlc(&["split", "specs/robot_monitoring.stl"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(out.contains("spec monitoring_2_target for robot = F[20,27] G[0,3] CHARGER;"), "{out}");
+    let o = stlc(&["split", "specs/robot_monitoring.stl", "--emit", "json", "--kappa", "0,15,30,45", "--tau", "3"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["segments"][0]["formulas"][1], "G[0,10] F[0,5] TARGET");
+    assert_eq!(v["segments"][0]["target"], "false");
+    assert_eq!(v["segments"][2]["target"], "F[30,42] G[0,3] CHARGER");
+    let o = stlc(&["split", "specs/robot_monitoring.stl", "--emit", "yaml", "--form", "syntactic"]);
+    let y: serde_json::Value = serde_norway::from_slice(&o.stdout).unwrap();
+    assert_eq!(y["form"], "syntactic");
+    assert_eq!(y["segments"][1]["formulas"][1], "G[15,30] F[0,5] TARGET");
+}
+
+#[test]
+fn split_flags_override_the_declaration() {
+    let o = stlc(&["split", "specs/robot_monitoring.stl", "--emit", "json", "--kappa", "0,20,45", "--tau", "5,0"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["kappa"], serde_json::json!([0, 20, 45]));
+    assert_eq!(v["tau"], serde_json::json!([5, 0]));
+    assert_eq!(v["segments"][0]["formulas"][2], "F[15,20] TARGET");
+    assert_eq!(v["segments"][1]["formulas"][1], "F[20,20] TARGET");
+}
+
+#[test]
+fn split_rejects_bad_kappa_and_tau() {
+    for (args, code_expected, needle) in [
+        (vec!["--kappa", "0,15,30"], "E0404", "L = 45"),
+        (vec!["--kappa", "5,15,45"], "E0402", "start at 0"),
+        (vec!["--kappa", "0,30,15,45"], "E0403", "increase strictly"),
+        (vec!["--kappa", "0,2,45"], "E0405", "shorter than the window c = 5"),
+        (vec!["--kappa", "0,15.5,45"], "E0303", "whole number"),
+        (vec!["--kappa", "0,-15,45"], "E0302", "whole number"),
+        (vec!["--tau", "6"], "E0406", "outside 0..5"),
+        (vec!["--tau", "1,2,3"], "E0406", "3 τ values given for 2 progress conjuncts"),
+        (vec!["--kappa", "45"], "E0409", "at least two points"),
+    ] {
+        let mut all = vec!["split", "--color", "never", "specs/robot_monitoring.stl"];
+        all.extend(args.iter());
+        let o = stlc(&all);
+        assert_eq!(code(&o), 2, "{args:?}");
+        let err = text(&o.stderr);
+        assert!(err.contains(&format!("[{code_expected}]")) && err.contains(needle), "{args:?}: {err}");
+    }
+    assert_eq!(code(&stlc(&["split", "specs/robot_monitoring.stl", "--kappa", "0,x,45"])), 2);
+}
+
+#[test]
+fn split_refuses_spec_outside_fragment() {
+    let o = stlc(&["split", "--color", "never", "specs/quadrotor_altitude.stl", "--kappa", "0,30"]);
+    assert_eq!(code(&o), 1);
+    let err = text(&o.stderr);
+    assert!(err.contains("[E0408]") && err.contains("until is not part of the fragment"), "{err}");
+}
+
+#[test]
+fn split_without_points_is_a_usage_error() {
+    let p = temp("nosplit.stl", b"model m { state x; }\nspec s = G[0,10] x >= 0;\n");
+    let o = stlc(&["split", "--color", "never", p.to_str().unwrap()]);
+    assert_eq!(code(&o), 2);
+    assert!(text(&o.stderr).contains("[E0410]"), "{}", text(&o.stderr));
+}
+
+#[test]
+fn split_needs_spec_choice() {
+    let o = stlc(&["split", "tests/data/ok/spellings.stl"]);
+    assert_eq!(code(&o), 2);
+    assert!(text(&o.stderr).contains("E0411"));
+    let o = stlc(&["split", "tests/data/ok/spellings.stl", "--spec", "nope"]);
+    assert_eq!(code(&o), 2);
+    assert!(text(&o.stderr).contains("canonical, words, symbols"));
+    let o = stlc(&["split", "tests/data/ok/spellings.stl", "--spec", "canonical", "--kappa", "0,6"]);
+    assert_eq!(code(&o), 1, "until makes it general");
+}
+
+#[test]
+fn split_svg_draws_every_piece() {
+    let p = temp("t.svg", b"");
+    let o = stlc(&["split", "specs/robot_monitoring.stl", "--emit", "svg", "-o", p.to_str().unwrap()]);
+    assert_eq!(code(&o), 0);
+    let svg = std::fs::read_to_string(&p).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    // 4 conjuncts + 3 + 6 + 5 pieces + 2 target pieces, each a syntactic bar.
+    assert_eq!(svg.matches("<title>syntactic").count(), 4 + 3 + 6 + 5 + 2);
+    for k in ["κ=0", "κ=15", "κ=30", "κ=45"] {
+        assert!(svg.contains(k));
+    }
+}

@@ -82,6 +82,8 @@ const COVERED_ELSEWHERE: &[(&str, &str)] = &[
     ("E0008", "cli::file_over_the_size_limit_is_refused"),
     ("E0204", "golden::synthesis_needs_dynamics"),
     ("E0408", "cli::split_refuses_spec_outside_fragment"),
+    ("E0410", "cli::split_without_points_is_a_usage_error"),
+    ("E0411", "cli::split_needs_spec_choice"),
 ];
 
 #[test]

@@ -10,3 +10,5 @@
 mod cli;
 mod golden;
 mod props;
+mod semantics;
+mod split;

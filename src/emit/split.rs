@@ -1,0 +1,160 @@
+//! A split as `.stl` text (one spec per segment and per target piece, parseable by
+//! stlc), as JSON/YAML data, with the schema documented in `docs/cli.md`.
+
+use std::collections::BTreeSet;
+use std::fmt::Write;
+
+use serde::Serialize;
+
+use crate::check::{Program, Spec};
+use crate::ir::{print, Formula};
+use crate::lower::{Form, SplitForm};
+use crate::syntax::{ast, printer};
+
+#[derive(Serialize)]
+pub struct SplitDoc {
+    pub spec: String,
+    pub model: String,
+    pub form: Form,
+    pub length: u32,
+    pub kappa: Vec<u32>,
+    pub tau: Vec<u32>,
+    pub segments: Vec<SegmentDoc>,
+}
+
+#[derive(Serialize)]
+pub struct SegmentDoc {
+    pub index: usize,
+    pub start: u32,
+    pub end: u32,
+    pub formulas: Vec<String>,
+    /// The target piece of this segment (canonical text, or `false`); `null` when
+    /// the spec has no target. With several targets: the first.
+    pub target: Option<String>,
+    /// One entry per target conjunct, in order (canonical text or `false`).
+    pub targets: Vec<String>,
+}
+
+pub fn document(program: &Program, spec: &Spec, split: &SplitForm) -> SplitDoc {
+    let names = &program.model_of(spec).states;
+    let segments = split
+        .segments
+        .iter()
+        .enumerate()
+        .map(|(z, s)| {
+            let targets: Vec<String> =
+                s.targets.iter().map(|t| t.as_ref().map_or("false".to_string(), |p| print::formula(&p.formula, names))).collect();
+            SegmentDoc {
+                index: z + 1,
+                start: s.start,
+                end: s.end,
+                formulas: s.pieces.iter().map(|p| print::formula(&p.formula, names)).collect(),
+                target: targets.first().cloned(),
+                targets,
+            }
+        })
+        .collect();
+    SplitDoc {
+        spec: spec.name.clone(),
+        model: program.model_of(spec).name.clone(),
+        form: split.form,
+        length: spec.length,
+        kappa: split.plan.points.clone(),
+        tau: split.plan.tau.clone(),
+        segments,
+    }
+}
+
+pub fn json(doc: &SplitDoc) -> String {
+    serde_json::to_string_pretty(doc).unwrap_or_default() + "\n"
+}
+
+pub fn yaml(doc: &SplitDoc) -> String {
+    serde_norway::to_string(doc).unwrap_or_default()
+}
+
+fn names_in(f: &Formula, out: &mut BTreeSet<String>) {
+    if let Some(n) = &f.name {
+        out.insert(n.clone());
+    }
+    f.children().into_iter().for_each(|c| names_in(c, out));
+}
+
+fn ast_names<'a>(f: &'a ast::Formula, out: &mut Vec<&'a str>) {
+    if let ast::FormulaKind::Name(n) = &f.kind {
+        out.push(n);
+    }
+    f.children().into_iter().for_each(|c| ast_names(c, out));
+}
+
+/// The split as a `.stl` file: the spec's model and the definitions the pieces use
+/// (canonical), then `spec NAME_z` per segment and `spec NAME_z_target` per target
+/// piece that is not `false`, all in absolute time.
+pub fn text(file: &ast::File, program: &Program, spec: &Spec, split: &SplitForm, source_name: &str) -> String {
+    let model = program.model_of(spec);
+    let mut used = BTreeSet::new();
+    for s in &split.segments {
+        s.pieces.iter().for_each(|p| names_in(&p.formula, &mut used));
+        s.targets.iter().flatten().for_each(|p| names_in(&p.formula, &mut used));
+    }
+    // Close over the definitions' own references.
+    let defs: Vec<&ast::Definition> = file.items.iter().filter_map(|i| if let ast::Item::Region(d) | ast::Item::Formula(d) = i { Some(d) } else { None }).collect();
+    let mut stack: Vec<String> = used.iter().cloned().collect();
+    while let Some(n) = stack.pop() {
+        if let Some(d) = defs.iter().find(|d| d.name.node == n) {
+            let mut refs = Vec::new();
+            ast_names(&d.body, &mut refs);
+            for r in refs {
+                if used.insert(r.to_string()) {
+                    stack.push(r.to_string());
+                }
+            }
+        }
+    }
+    let kept = ast::File {
+        items: file
+            .items
+            .iter()
+            .filter(|i| match i {
+                ast::Item::Model(m) => m.name.node == model.name,
+                ast::Item::Region(d) | ast::Item::Formula(d) => used.contains(&d.name.node),
+                _ => false,
+            })
+            .cloned()
+            .collect(),
+    };
+    let form = match split.form {
+        Form::Syntactic => "Syntactic timing separation",
+        Form::Complete => "Complete split",
+    };
+    let kappa: Vec<String> = split.plan.points.iter().map(|k| k.to_string()).collect();
+    let tau: Vec<String> = split.plan.tau.iter().map(|k| k.to_string()).collect();
+    let mut out = String::new();
+    let _ = writeln!(out, "// {form} of spec `{}` from {source_name}", spec.name);
+    let _ = writeln!(out, "// at {}{}; all times absolute.", kappa.join(", "), if tau.is_empty() { String::new() } else { format!(", tau {}", tau.join(", ")) });
+    let _ = writeln!(out, "// {} holds when every {}_z holds and, for each target, one {}_z_target does.", if split.form == Form::Complete { "The split (and so the spec)" } else { "The spec" }, spec.name, spec.name);
+    out.push('\n');
+    out.push_str(&printer::file(&kept));
+    for (z, s) in split.segments.iter().enumerate() {
+        let z1 = z + 1;
+        let body: Vec<String> = s.pieces.iter().map(|p| print::formula(&p.formula, &model.states)).collect();
+        let _ = writeln!(out, "\n// Segment {z1}: [{}, {}]", s.start, s.end);
+        if body.is_empty() {
+            let _ = writeln!(out, "spec {}_{z1} for {} = true;", spec.name, model.name);
+        } else {
+            let _ = writeln!(out, "spec {}_{z1} for {} =\n      {};", spec.name, model.name, body.join("\n    & "));
+        }
+        for (t, target) in s.targets.iter().enumerate() {
+            let suffix = if s.targets.len() > 1 { format!("_target{}", t + 1) } else { "_target".to_string() };
+            match target {
+                Some(p) => {
+                    let _ = writeln!(out, "spec {}_{z1}{suffix} for {} = {};", spec.name, model.name, print::formula(&p.formula, &model.states));
+                }
+                None => {
+                    let _ = writeln!(out, "// {}_{z1}{suffix}: false (no piece of this target fits in the segment)", spec.name);
+                }
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,71 @@
+//! The complete split (eq. 9): the syntactic separation, then every progress piece
+//! whose window reaches past its segment's end κ_z is cut back and its obligation
+//! handed across the boundary, and every target piece is clipped so that it ends in
+//! its segment. Sound: a trace that satisfies the split satisfies the spec.
+//!
+//! For a progress piece G[p,q] F[0,c] γ in segment z with q + c > κ_z:
+//!   segment z keeps   G[p, min(q, κ_z − c)] F[0,c] γ  (dropped when empty)
+//!                   ∧ F[κ_z − τ, κ_z] γ                 (carry-out)
+//!   segment z+1 gets  F[κ_z, κ_z + c − τ] γ             (carry-in)
+//! Every step k in (κ_z − c, q] is then covered: by the carry-out's witness t₁ when
+//! k ≤ t₁ (t₁ ≤ κ_z < k + c), and otherwise by the carry-in's t₂ (k > t₁ ≥ κ_z − τ
+//! gives k + c > κ_z + c − τ ≥ t₂, and t₂ ≥ κ_z ≥ k). So every τ in 0..=c is sound,
+//! not only the paper's [κ_z − b, c]; the property tests check this exhaustively.
+//! A target piece F[p,q] G[0,c] γ becomes F[p, min(q, κ_z − c)] G[0,c] γ, or false.
+
+use super::{rewrap, separate, Piece, Role, SplitForm};
+use crate::check::{Class, Spec, SplitPlan};
+use crate::ir::{Formula, Interval, Kind};
+
+fn gamma_eventually(c: &crate::check::Conjunct, i: Interval) -> Formula {
+    let Class::Progress { gamma, .. } = &c.class else { unreachable!() };
+    Formula { kind: Kind::Eventually(i, Box::new(gamma.clone())), span: c.formula.span, name: None }
+}
+
+pub fn split(spec: &Spec, plan: &SplitPlan) -> SplitForm {
+    let mut form = separate::separate(spec, plan);
+    form.form = super::Form::Complete;
+    let progress_index: Vec<usize> = (0..spec.conjuncts.len()).filter(|n| matches!(spec.conjuncts[*n].class, Class::Progress { .. })).collect();
+    let segments = form.segments.len();
+    let mut carry_in: Vec<Vec<Piece>> = vec![Vec::new(); segments];
+    for z in 0..segments {
+        let end = form.segments[z].end;
+        let old = std::mem::take(&mut form.segments[z].pieces);
+        let mut new = Vec::new();
+        // Safety pieces stay.
+        new.extend(old.iter().filter(|p| p.role == Role::Safety).cloned());
+        // Progress conjuncts in order: carry-in, the (cut) piece, carry-out.
+        for &n in &progress_index {
+            let c = &spec.conjuncts[n];
+            let Class::Progress { c: window, .. } = c.class else { unreachable!() };
+            new.extend(carry_in[z].iter().filter(|p| p.conjunct == n).cloned());
+            for p in old.iter().filter(|p| p.role == Role::Progress && p.conjunct == n) {
+                let Kind::Always(i, _) = p.formula.kind else { unreachable!() };
+                if i.b + window <= end {
+                    new.push(p.clone());
+                    continue;
+                }
+                let tau = plan.tau[progress_index.iter().position(|m| *m == n).expect("a progress conjunct")];
+                let hi = (end as i64 - window as i64).min(i.b as i64);
+                if hi >= i.a as i64 {
+                    new.push(Piece { formula: rewrap(&p.formula, Interval::new(i.a, hi as u32)), role: Role::Progress, conjunct: n });
+                }
+                new.push(Piece { formula: gamma_eventually(c, Interval::new(end - tau, end)), role: Role::CarryOut, conjunct: n });
+                if z + 1 < segments {
+                    carry_in[z + 1].push(Piece { formula: gamma_eventually(c, Interval::new(end, end + window - tau)), role: Role::CarryIn, conjunct: n });
+                }
+            }
+        }
+        form.segments[z].pieces = new;
+        for target in form.segments[z].targets.iter_mut() {
+            let Some(p) = target.take() else { continue };
+            let Class::Target { c: hold, .. } = spec.conjuncts[p.conjunct].class else { unreachable!() };
+            let Kind::Eventually(i, _) = p.formula.kind else { unreachable!() };
+            let hi = (end as i64 - hold as i64).min(i.b as i64);
+            if hi >= i.a as i64 {
+                *target = Some(Piece { formula: rewrap(&p.formula, Interval::new(i.a, hi as u32)), ..p });
+            }
+        }
+    }
+    form
+}

@@ -1,0 +1,97 @@
+//! Lowering passes over checked specs in the fragment: the syntactic timing
+//! separation (Definition 1, equivalent to the spec) and the complete split
+//! (eq. 9, sound for it). Both produce a [`SplitForm`]: per segment, the
+//! conjunction of its pieces, and per target conjunct one piece (or `false`).
+//!
+//! Every piece keeps the span of the conjunct it came from.
+
+pub mod complete;
+pub mod separate;
+
+use crate::check::{Spec, SplitPlan};
+use crate::ir::{Formula, Interval, Kind};
+use crate::syntax::span::Span;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Form {
+    Syntactic,
+    Complete,
+}
+
+/// What a piece does in its segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Role {
+    Safety,
+    Progress,
+    /// `F[κ_z − τ, κ_z] γ`: the progress obligation met before the boundary.
+    CarryOut,
+    /// `F[κ_z, κ_z + c − τ] γ`: the rest of it, met after the boundary.
+    CarryIn,
+    Target,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Piece {
+    pub formula: Formula,
+    pub role: Role,
+    /// Index of the spec's conjunct this piece comes from.
+    pub conjunct: usize,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    pub start: u32,
+    pub end: u32,
+    /// φ_z: all must hold.
+    pub pieces: Vec<Piece>,
+    /// φᵗ_z: one entry per target conjunct (in conjunct order), `None` = `false`.
+    pub targets: Vec<Option<Piece>>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct SplitForm {
+    pub form: Form,
+    pub plan: SplitPlan,
+    pub segments: Vec<Segment>,
+    /// Indices of the target conjuncts, in order.
+    pub target_conjuncts: Vec<usize>,
+    pub span: Span,
+}
+
+impl SplitForm {
+    /// φ_z ∧ … as one formula for segment `z` (without its target piece).
+    pub fn segment_formula(&self, z: usize) -> Formula {
+        Formula::and(self.segments[z].pieces.iter().map(|p| p.formula.clone()).collect(), self.span)
+    }
+
+    /// ⋀_z φ_z ∧ ⋀_t ⋁_z φᵗ_{t,z}: the whole split as one formula.
+    pub fn formula(&self) -> Formula {
+        let mut all: Vec<Formula> = self.segments.iter().flat_map(|s| s.pieces.iter().map(|p| p.formula.clone())).collect();
+        for t in 0..self.target_conjuncts.len() {
+            let options: Vec<Formula> = self.segments.iter().filter_map(|s| s.targets[t].as_ref().map(|p| p.formula.clone())).collect();
+            all.push(Formula::or(options, self.span));
+        }
+        Formula::and(all, self.span)
+    }
+}
+
+/// `outer[i] inner` with the temporal operator of `template` (G or F).
+pub(crate) fn rewrap(template: &Formula, i: Interval) -> Formula {
+    let kind = match &template.kind {
+        Kind::Always(_, g) => Kind::Always(i, g.clone()),
+        Kind::Eventually(_, g) => Kind::Eventually(i, g.clone()),
+        _ => unreachable!("fragment conjuncts are G or F at the top"),
+    };
+    Formula { kind, span: template.span, name: None }
+}
+
+/// Validate that `spec` can be split with `plan` (the fragment is required).
+pub fn lower(spec: &Spec, plan: &SplitPlan, form: Form) -> Result<SplitForm, crate::diagnostics::Diagnostic> {
+    spec.require_fragment("splitting")?;
+    Ok(match form {
+        Form::Syntactic => separate::separate(spec, plan),
+        Form::Complete => complete::split(spec, plan),
+    })
+}

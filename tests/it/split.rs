@@ -1,0 +1,259 @@
+//! The split passes: the case study against the paper's listing, the text form
+//! read back, exhaustive soundness for single conjuncts, and properties on
+//! generated specs against the reference semantics.
+
+use proptest::prelude::*;
+
+use stlc::check::{split::Given, Limits, Program};
+use stlc::driver::analyse;
+use stlc::ir::print;
+use stlc::lower::{lower, Form, SplitForm};
+use stlc::semantics::{satisfies, support};
+
+fn program(src: &str) -> Program {
+    let a = analyse(src.as_bytes(), &Limits::default(), false);
+    a.program().unwrap_or_else(|| panic!("{src}\n{:?}", a.diagnostics)).clone()
+}
+
+fn case_study() -> (Program, stlc::syntax::ast::File) {
+    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/robot_monitoring.stl")).unwrap();
+    let a = analyse(src.as_bytes(), &Limits::default(), false);
+    (a.program().unwrap().clone(), a.file.unwrap())
+}
+
+fn texts(p: &Program, form: &SplitForm) -> Vec<(Vec<String>, Vec<String>)> {
+    let names = &p.models[0].states;
+    form.segments
+        .iter()
+        .map(|s| {
+            (
+                s.pieces.iter().map(|x| print::formula(&x.formula, names)).collect(),
+                s.targets.iter().map(|t| t.as_ref().map_or("false".into(), |x| print::formula(&x.formula, names))).collect(),
+            )
+        })
+        .collect()
+}
+
+/// The expected split of `algorithms.md` (the paper's, with the γ_S typo in φ̄ᵗ₂
+/// corrected to the charger).
+#[test]
+fn case_study_complete_split_is_the_papers() {
+    let (p, _) = case_study();
+    let spec = p.spec("monitoring").unwrap();
+    let form = lower(spec, spec.split.as_ref().unwrap(), Form::Complete).unwrap();
+    let got = texts(&p, &form);
+    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    assert_eq!(got[0], (s(&["G[0,15] SAFE", "G[0,10] F[0,5] TARGET", "F[12,15] TARGET"]), s(&["false"])));
+    assert_eq!(
+        got[1],
+        (
+            s(&["G[15,30] SAFE", "F[15,17] TARGET", "G[15,25] F[0,5] TARGET", "F[27,30] TARGET", "G[15,25] F[0,5] HOME", "F[27,30] HOME"]),
+            s(&["F[20,27] G[0,3] CHARGER"])
+        )
+    );
+    assert_eq!(
+        got[2],
+        (
+            s(&["G[30,45] SAFE", "F[30,32] TARGET", "G[30,35] F[0,5] TARGET", "F[30,32] HOME", "G[30,40] F[0,5] HOME"]),
+            s(&["F[30,42] G[0,3] CHARGER"])
+        )
+    );
+}
+
+#[test]
+fn case_study_syntactic_separation() {
+    let (p, _) = case_study();
+    let spec = p.spec("monitoring").unwrap();
+    let form = lower(spec, spec.split.as_ref().unwrap(), Form::Syntactic).unwrap();
+    let got = texts(&p, &form);
+    assert_eq!(got[0].0, vec!["G[0,15] SAFE", "G[0,15] F[0,5] TARGET"]);
+    assert_eq!(got[1].0, vec!["G[15,30] SAFE", "G[15,30] F[0,5] TARGET", "G[15,30] F[0,5] HOME"]);
+    assert_eq!(got[2].0, vec!["G[30,45] SAFE", "G[30,35] F[0,5] TARGET", "G[30,40] F[0,5] HOME"]);
+    assert_eq!(got.iter().map(|g| g.1[0].clone()).collect::<Vec<_>>(), vec!["false", "F[20,30] G[0,3] CHARGER", "F[30,42] G[0,3] CHARGER"]);
+}
+
+#[test]
+fn text_form_parses_back_to_the_same_segments() {
+    let (p, file) = case_study();
+    let spec = p.spec("monitoring").unwrap();
+    for form in [Form::Syntactic, Form::Complete] {
+        let split = lower(spec, spec.split.as_ref().unwrap(), form).unwrap();
+        let text = stlc::emit::split::text(&file, &p, spec, &split, "specs/robot_monitoring.stl");
+        let back = analyse(text.as_bytes(), &Limits::default(), true);
+        assert!(back.diagnostics.is_empty(), "{text}\n{:?}", back.diagnostics);
+        let bp = back.program().unwrap();
+        for (z, _) in split.segments.iter().enumerate() {
+            let seg = bp.spec(&format!("monitoring_{}", z + 1)).unwrap();
+            assert_eq!(seg.formula.conjuncts().len(), split.segments[z].pieces.len());
+            let names = &bp.models[0].states;
+            assert_eq!(print::formula(&seg.formula, names), print::formula(&split.segment_formula(z), names));
+        }
+    }
+}
+
+fn all_bit_traces(len: usize) -> impl Iterator<Item = Vec<Vec<f64>>> {
+    (0u32..(1 << len)).map(move |bits| (0..len).map(|k| vec![((bits >> k) & 1) as f64]).collect())
+}
+
+/// All interior split point sets of size ≤ 2 for length `l`.
+fn kappas(l: u32) -> Vec<Vec<u32>> {
+    let mut out = vec![vec![0, l]];
+    for a in 1..l {
+        out.push(vec![0, a, l]);
+        for b in a + 1..l {
+            out.push(vec![0, a, b, l]);
+        }
+    }
+    out
+}
+
+/// Soundness of the complete split, exhaustively: every single progress or
+/// target conjunct with small bounds, every split the tool accepts (≤ 2 interior
+/// points), every τ in 0..=c, every 0/1 trace.
+#[test]
+fn complete_split_is_sound_for_every_accepted_tau_exhaustively() {
+    let mut checked = 0u64;
+    let mut antecedent_held = 0u64;
+    for (template, max_c) in [("G[{a},{b}] F[0,{c}] x >= 1", 3u32), ("F[{a},{b}] G[0,{c}] x >= 1", 2)] {
+        for a in 0..=4u32 {
+            for b in a..=5 {
+                for c in 1..=max_c {
+                    let f = template.replace("{a}", &a.to_string()).replace("{b}", &b.to_string()).replace("{c}", &c.to_string());
+                    let p = program(&format!("model m {{ state x; }}\nspec s = {f};"));
+                    let spec = &p.specs[0];
+                    let l = spec.length;
+                    let traces: Vec<Vec<Vec<f64>>> = all_bit_traces(l as usize + 1).collect();
+                    for ks in kappas(l) {
+                        for tau in 0..=c {
+                            let given = |v: &[u32]| v.iter().map(|k| Given { value: *k as f64, span: spec.span }).collect::<Vec<_>>();
+                            let Ok(plan) = stlc::check::split::validate(spec, &given(&ks), &given(&[tau]), spec.span, &Limits::default()) else {
+                                continue;
+                            };
+                            let split = lower(spec, &plan, Form::Complete).unwrap().formula();
+                            for x in &traces {
+                                checked += 1;
+                                if satisfies(&split, x, 0) {
+                                    antecedent_held += 1;
+                                    assert!(satisfies(&spec.formula, x, 0), "{f} split at {ks:?} tau {tau} unsound on {x:?}");
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 100_000, "{checked}");
+    assert!(antecedent_held > 10_000, "the check must see satisfying traces: {antecedent_held}");
+}
+
+// ----------------------------------------------------------------- generated specs
+
+const GAMMAS: &[&str] = &["x >= 1", "x <= 0", "y >= 1", "(x >= 1 | y >= 1)", "(x >= 1 & y <= 0)", "!(y >= 1)"];
+
+#[derive(Debug, Clone)]
+struct Case {
+    source: String,
+    cuts: Vec<u32>,
+    tau: Vec<u32>,
+    traces: Vec<Vec<Vec<f64>>>,
+}
+
+fn conjunct() -> impl Strategy<Value = String> {
+    let g = prop::sample::select(GAMMAS);
+    prop_oneof![
+        (0u32..12, 0u32..10, g.clone()).prop_map(|(a, w, g)| format!("G[{a},{}] {g}", a + w)),
+        (0u32..12, 0u32..10, 1u32..5, g.clone()).prop_map(|(a, w, c, g)| format!("G[{a},{}] F[0,{c}] {g}", a + w)),
+        (0u32..12, 0u32..10, 0u32..4, g).prop_map(|(a, w, c, g)| format!("F[{a},{}] G[0,{c}] {g}", a + w)),
+    ]
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    (prop::collection::vec(conjunct(), 1..5), prop::collection::vec(1u32..30, 0..4), prop::collection::vec(0u32..5, 4), 0.4f64..1.0)
+        .prop_flat_map(|(cs, cuts, tau, p)| {
+            let source = format!("model m {{ state x, y; }}\nspec s = {};", cs.join(" & "));
+            let traces = prop::collection::vec(prop::collection::vec(prop::collection::vec(prop::bool::weighted(p), 2), 40), 24)
+                .prop_map(|ts| ts.into_iter().map(|t| t.into_iter().map(|s| s.into_iter().map(|b| b as u8 as f64).collect()).collect()).collect());
+            (Just(source), Just(cuts), Just(tau), traces)
+        })
+        .prop_map(|(source, cuts, tau, traces)| Case { source, cuts, tau, traces })
+}
+
+/// The split for a generated case, or `None` when the tool rejects its κ/τ.
+fn split_of(c: &Case, p: &Program, form: Form) -> Option<SplitForm> {
+    let spec = &p.specs[0];
+    let l = spec.length;
+    let mut ks: Vec<u32> = c.cuts.iter().copied().filter(|k| *k < l).collect();
+    ks.push(0);
+    ks.push(l);
+    ks.sort();
+    ks.dedup();
+    let progress = spec.conjuncts.iter().filter(|c| c.kind_name() == "progress").count();
+    let given = |v: &[u32]| v.iter().map(|k| Given { value: *k as f64, span: spec.span }).collect::<Vec<_>>();
+    let plan = stlc::check::split::validate(spec, &given(&ks), &given(&c.tau[..progress.min(c.tau.len())]), spec.span, &Limits::default()).ok()?;
+    Some(lower(spec, &plan, form).unwrap())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// (1) x ⊨ φ ⇔ x ⊨ syntactic separation of φ.
+    #[test]
+    fn syntactic_separation_is_equivalent(c in case()) {
+        let p = program(&c.source);
+        if let Some(sep) = split_of(&c, &p, Form::Syntactic) {
+            let f = sep.formula();
+            for x in &c.traces {
+                prop_assert_eq!(satisfies(&p.specs[0].formula, x, 0), satisfies(&f, x, 0), "{} at {:?}", c.source, sep.plan);
+            }
+        }
+    }
+
+    /// (2) x ⊨ complete split ⇒ x ⊨ φ; (3) the segments' complete intervals lie in
+    /// their segments, so they do not overlap (Lemma 2); (4) L(split) ≤ L(φ), and
+    /// the split never needs a sample past L(φ). (Equality, which the paper states,
+    /// fails when a carry-in F[κ, κ + c − τ] with τ > 0 replaces a progress window
+    /// that ended at L: see `length_of_the_split_can_be_shorter`.)
+    #[test]
+    fn complete_split_is_sound_and_confined(c in case()) {
+        let p = program(&c.source);
+        let spec = &p.specs[0];
+        if let Some(split) = split_of(&c, &p, Form::Complete) {
+            let f = split.formula();
+            for x in &c.traces {
+                if satisfies(&f, x, 0) {
+                    prop_assert!(satisfies(&spec.formula, x, 0), "{} at {:?} unsound on {:?}", c.source, split.plan, x);
+                }
+            }
+            for s in &split.segments {
+                for piece in s.pieces.iter().map(|p| &p.formula).chain(s.targets.iter().flatten().map(|p| &p.formula)) {
+                    let i = support(piece);
+                    prop_assert!(s.start <= i.a && i.b <= s.end, "{} reads [{},{}] outside [{},{}]", c.source, i.a, i.b, s.start, s.end);
+                }
+            }
+            prop_assert!(f.length() <= spec.length as u64);
+        }
+    }
+}
+
+#[test]
+fn length_of_the_split_can_be_shorter() {
+    let p = program("model m { state x; }\nspec s = G[0,10] F[0,5] x >= 1;\nsplit s at 0, 10, 15 tau 3;");
+    let spec = &p.specs[0];
+    let split = lower(spec, spec.split.as_ref().unwrap(), Form::Complete).unwrap();
+    assert_eq!(spec.length, 15);
+    assert_eq!(split.formula().length(), 12, "the carry-in F[10,12] ends before L");
+    let (cp, _) = case_study();
+    let cs = cp.spec("monitoring").unwrap();
+    assert_eq!(lower(cs, cs.split.as_ref().unwrap(), Form::Complete).unwrap().formula().length(), 45);
+}
+
+#[test]
+fn target_ending_at_a_split_point_may_start_there() {
+    let p = program("model m { state x; }\nspec s = G[0,20] x >= 0 & F[4,10] G[0,2] x >= 1;\nsplit s at 0, 10, 20;");
+    let spec = &p.specs[0];
+    let split = lower(spec, spec.split.as_ref().unwrap(), Form::Complete).unwrap();
+    let t = texts(&p, &split);
+    assert_eq!(t[0].1, vec!["F[4,8] G[0,2] x >= 1"]);
+    assert_eq!(t[1].1, vec!["F[10,10] G[0,2] x >= 1"]);
+}
