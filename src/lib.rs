@@ -12,4 +12,6 @@ pub mod check;
 pub mod ir;
 pub mod lint;
 pub mod lower;
+pub mod milp;
 pub mod semantics;
+pub mod synth;

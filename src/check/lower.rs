@@ -67,6 +67,11 @@ impl<'a> Lowerer<'a> {
         Lowerer { names, model, limits, cache: HashMap::new(), diags: Vec::new() }
     }
 
+    /// A definition lowered earlier, if it was lowered without errors.
+    pub fn lowered(&self, name: &str) -> Option<&ir::Formula> {
+        self.cache.get(name).and_then(Option::as_ref)
+    }
+
     /// Lower the body of a definition (region or formula), memoised.
     pub fn definition(&mut self, name: &str) -> Option<ir::Formula> {
         if let Some(done) = self.cache.get(name) {

@@ -185,6 +185,16 @@ impl Spec {
 pub struct Program {
     pub models: Vec<Model>,
     pub specs: Vec<Spec>,
+    /// Regions lowered for a model (by a spec that uses them, or for the only model).
+    pub regions: Vec<Region>,
+}
+
+/// A region's set of states, for a model.
+#[derive(Debug, Clone)]
+pub struct Region {
+    pub name: String,
+    pub model: usize,
+    pub formula: ir::Formula,
 }
 
 impl Program {
@@ -282,6 +292,15 @@ pub fn check(file: &ast::File, limits: &Limits) -> Checked {
             split: None,
             split_span: None,
         });
+    }
+    for (mi, l) in lowerers.iter().enumerate() {
+        for item in &file.items {
+            if let ast::Item::Region(d) = item {
+                if let Some(f) = l.lowered(&d.name.node) {
+                    program.regions.push(Region { name: d.name.node.clone(), model: mi, formula: f.clone() });
+                }
+            }
+        }
     }
     for l in lowerers {
         // Errors reported with an empty message only stop a use of a broken

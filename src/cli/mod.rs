@@ -4,6 +4,7 @@ mod check;
 mod io;
 mod lint;
 mod split;
+mod synth;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -51,6 +52,10 @@ pub enum Command {
     },
     /// Split a spec in time: syntactic separation or the complete split.
     Split(split::SplitArgs),
+    /// Synthesise a trajectory: modular (default), the literal Algorithm 1, or monolithic.
+    Synth(synth::SynthArgs),
+    /// Write the MILP of a spec (or of one segment) as CPLEX LP or MPS.
+    Compile(synth::CompileArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
@@ -85,6 +90,8 @@ pub fn run() -> u8 {
         Command::Check { files } => check::run(&ctx, &files),
         Command::Lint { files, format, deny } => lint::run(&ctx, &files, format, deny.is_some()),
         Command::Split(args) => split::run(&ctx, &args),
+        Command::Synth(args) => synth::run_synth(&ctx, &args),
+        Command::Compile(args) => synth::run_compile(&ctx, &args),
     }
 }
 

@@ -1,0 +1,308 @@
+//! The MILP encoding of STL over affine dynamics.
+//!
+//! Shape of the encoding (sound: a feasible point satisfies the formula with
+//! robustness at least ρ ≥ 0):
+//! - States x_t and inputs u_t are continuous, x_{t+1} = A x_t + B u_t + c, x at
+//!   the first step fixed. Each x_t is bounded by an interval over-approximation of
+//!   the reachable set, which also gives every big-M (no magic constant).
+//! - Formulas are encoded top-down with a polarity (negations are pushed to the
+//!   predicates) and a literal z meaning "this holds at t": conjunctive nodes (∧,
+//!   G, and their duals under negation) pass z to their children, so conjunctions
+//!   of predicates under G need no binary at all; disjunctive nodes (∨, F, U) get a
+//!   binary per option, memoised by (subformula, time), so G[a,b] F[0,c] γ needs
+//!   one binary per time step of γ and F[a,b] G[0,c] γ one per start time.
+//! - A predicate η ≥ 0 under literal z is η(x_t) − ρ ≥ −M (1 − z), with
+//!   M = ρ_max − min η over the reachable box at t.
+
+use std::collections::HashMap;
+
+use crate::check::model::Model as System;
+use crate::ir::{Affine, Formula, Kind};
+use crate::milp::{Model, Sense};
+
+/// What the optimiser minimises.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// Σ_t Σ_j |u_{t,j}| − weight · ρ.
+    Effort { weight: f64 },
+    /// −ρ: the largest robustness margin, whatever the input effort.
+    Robustness,
+    /// No objective, ρ = 0: any satisfying trajectory.
+    Feasibility,
+}
+
+/// A built MILP with the indices of its state, input and margin variables.
+pub struct Encoding {
+    pub model: Model,
+    pub t0: usize,
+    pub t1: usize,
+    /// x[t - t0][i]
+    pub x: Vec<Vec<usize>>,
+    /// u[t - t0][j], for t in t0..t1
+    pub u: Vec<Vec<usize>>,
+    pub rho: usize,
+}
+
+#[derive(Clone, Copy)]
+enum Lit {
+    True,
+    Var(usize),
+}
+
+/// Interval bounds on each state at each step t0..=t1 from x0.
+pub fn reachable_box(sys: &System, x0: &[f64], steps: usize) -> Vec<Vec<(f64, f64)>> {
+    let dynamics = sys.dynamics.as_ref().expect("checked: synthesis requires dynamics");
+    let n = sys.states.len();
+    let mut boxes = vec![x0.iter().map(|v| (*v, *v)).collect::<Vec<_>>()];
+    for _ in 0..steps {
+        let prev = boxes.last().expect("non-empty");
+        let next = (0..n)
+            .map(|i| {
+                let row = &dynamics.rows[i];
+                let (mut lo, mut hi) = (row.constant, row.constant);
+                for (j, c) in row.coeffs.iter().enumerate() {
+                    let (a, b) = if j < n { prev[j] } else { (sys.inputs[j - n].lo, sys.inputs[j - n].hi) };
+                    lo += (c * a).min(c * b);
+                    hi += (c * a).max(c * b);
+                }
+                (lo, hi)
+            })
+            .collect();
+        boxes.push(next);
+    }
+    boxes
+}
+
+fn affine_range(p: &Affine, b: &[(f64, f64)]) -> (f64, f64) {
+    let (mut lo, mut hi) = (p.constant, p.constant);
+    for (c, (a, bb)) in p.coeffs.iter().zip(b) {
+        lo += (c * a).min(c * bb);
+        hi += (c * a).max(c * bb);
+    }
+    (lo, hi)
+}
+
+struct Builder<'a> {
+    m: Model,
+    t0: usize,
+    t1: usize,
+    x: Vec<Vec<usize>>,
+    rho: usize,
+    rho_max: f64,
+    boxes: &'a [Vec<(f64, f64)>],
+    memo: HashMap<(*const Formula, usize, bool), usize>,
+    never: Option<usize>,
+}
+
+impl Builder<'_> {
+    fn clip(&self, t: usize, a: u32, b: u32) -> std::ops::RangeInclusive<usize> {
+        let lo = t + a as usize;
+        let hi = (t + b as usize).min(self.t1);
+        lo..=hi
+    }
+
+    /// A row that cannot hold: the formula is unsatisfiable.
+    fn infeasible(&mut self) {
+        let v = *self.never.get_or_insert_with(|| self.m.var("never", 0.0, 0.0));
+        self.m.row("false", vec![(v, 1.0)], Sense::Ge, 1.0);
+    }
+
+    fn forbid(&mut self, z: Lit) {
+        match z {
+            Lit::True => self.infeasible(),
+            Lit::Var(v) => self.m.row("false_branch", vec![(v, 1.0)], Sense::Le, 0.0),
+        }
+    }
+
+    fn pred(&mut self, p: &Affine, t: usize, positive: bool, z: Lit) {
+        if t > self.t1 || t < self.t0 {
+            // Outside the horizon: as in the reference semantics, a predicate past
+            // the end of the trace does not hold.
+            return self.forbid(z);
+        }
+        let p = if positive { p.clone() } else { p.scale(-1.0) };
+        let mut terms: Vec<(usize, f64)> = p.coeffs.iter().enumerate().map(|(i, c)| (self.x[t - self.t0][i], *c)).collect();
+        terms.push((self.rho, -1.0));
+        match z {
+            // η − ρ ≥ 0
+            Lit::True => self.m.row(format!("pred_t{t}"), terms, Sense::Ge, -p.constant),
+            // η − ρ ≥ −M (1 − z)
+            Lit::Var(v) => {
+                let (eta_min, _) = affine_range(&p, &self.boxes[t - self.t0]);
+                let big_m = (self.rho_max - eta_min).max(0.0);
+                terms.push((v, -big_m));
+                self.m.row(format!("pred_t{t}_b{v}"), terms, Sense::Ge, -big_m - p.constant);
+            }
+        }
+    }
+
+    /// z ⇒ one of the options holds (each option: a list of (formula, time, polarity)
+    /// that must all hold).
+    fn disjunction(&mut self, options: Vec<Vec<(&Formula, usize, bool)>>, z: Lit) {
+        match options.len() {
+            0 => return self.forbid(z),
+            1 => {
+                for (f, t, pos) in &options[0] {
+                    self.enc(f, *t, *pos, z);
+                }
+                return;
+            }
+            _ => {}
+        }
+        let mut lits = Vec::new();
+        for option in options {
+            let b = if let [(f, t, pos)] = option[..] {
+                let key = (f as *const Formula, t, pos);
+                match self.memo.get(&key) {
+                    Some(b) => *b,
+                    None => {
+                        let b = self.m.binary(format!("b{}", self.m.vars.len()));
+                        self.memo.insert(key, b);
+                        self.enc(f, t, pos, Lit::Var(b));
+                        b
+                    }
+                }
+            } else {
+                let b = self.m.binary(format!("b{}", self.m.vars.len()));
+                for (f, t, pos) in option {
+                    self.enc(f, t, pos, Lit::Var(b));
+                }
+                b
+            };
+            lits.push(b);
+        }
+        let mut terms: Vec<(usize, f64)> = lits.iter().map(|b| (*b, 1.0)).collect();
+        match z {
+            Lit::True => self.m.row("or", terms, Sense::Ge, 1.0),
+            Lit::Var(v) => {
+                terms.push((v, -1.0));
+                self.m.row("or", terms, Sense::Ge, 0.0);
+            }
+        }
+    }
+
+    fn enc(&mut self, f: &Formula, t: usize, pos: bool, z: Lit) {
+        match (&f.kind, pos) {
+            (Kind::True, true) | (Kind::False, false) => {}
+            (Kind::True, false) | (Kind::False, true) => self.forbid(z),
+            (Kind::Pred(p), _) => self.pred(p, t, pos, z),
+            (Kind::Not(g), _) => self.enc(g, t, !pos, z),
+            (Kind::And(gs), true) | (Kind::Or(gs), false) => {
+                for g in gs {
+                    self.enc(g, t, pos, z);
+                }
+            }
+            (Kind::Or(gs), true) | (Kind::And(gs), false) => {
+                self.disjunction(gs.iter().map(|g| vec![(g, t, pos)]).collect(), z);
+            }
+            (Kind::Always(i, g), true) | (Kind::Eventually(i, g), false) => {
+                for s in self.clip(t, i.a, i.b) {
+                    self.enc(g, s, pos, z);
+                }
+            }
+            (Kind::Eventually(i, g), true) | (Kind::Always(i, g), false) => {
+                let options = self.clip(t, i.a, i.b).map(|s| vec![(&**g, s, pos)]).collect();
+                self.disjunction(options, z);
+            }
+            (Kind::Until(a, i, b), true) => {
+                // some s in the window: b at s and a on [t, s]
+                let options = self.clip(t, i.a, i.b).map(|s| std::iter::once((&**b, s, true)).chain((t..=s).map(|r| (&**a, r, true))).collect()).collect();
+                self.disjunction(options, z);
+            }
+            (Kind::Until(a, i, b), false) => {
+                // every s in the window: ¬b at s, or ¬a somewhere on [t, s]
+                for s in self.clip(t, i.a, i.b) {
+                    let options = std::iter::once(vec![(&**b, s, false)]).chain((t..=s).map(|r| vec![(&**a, r, false)])).collect();
+                    self.disjunction(options, z);
+                }
+            }
+        }
+    }
+}
+
+fn rho_bound(f: &Formula, pos: bool, union: &[(f64, f64)], acc: &mut f64) {
+    match &f.kind {
+        Kind::Pred(p) => {
+            let p = if pos { p.clone() } else { p.scale(-1.0) };
+            *acc = acc.max(affine_range(&p, union).1);
+        }
+        Kind::Not(g) => rho_bound(g, !pos, union, acc),
+        _ => f.children().into_iter().for_each(|c| rho_bound(c, pos, union, acc)),
+    }
+}
+
+/// Encode "all of `formulas` hold at time 0 (absolute)" over steps t0..=t1 from x0.
+pub fn encode(sys: &System, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], objective: Objective) -> Encoding {
+    let boxes = reachable_box(sys, x0, t1 - t0);
+    let n = sys.states.len();
+    let mut m = Model::default();
+    let x: Vec<Vec<usize>> = (t0..=t1)
+        .map(|t| (0..n).map(|i| m.var(format!("x_{}_{t}", sys.states[i]), boxes[t - t0][i].0, boxes[t - t0][i].1)).collect())
+        .collect();
+    let u: Vec<Vec<usize>> = (t0..t1).map(|t| sys.inputs.iter().map(|inp| m.var(format!("u_{}_{t}", inp.name), inp.lo, inp.hi)).collect()).collect();
+    let union: Vec<(f64, f64)> = (0..n).map(|i| boxes.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| (lo.min(b[i].0), hi.max(b[i].1)))).collect();
+    let mut rho_max: f64 = 0.0;
+    for f in formulas {
+        rho_bound(f, true, &union, &mut rho_max);
+    }
+    let rho_hi = if objective == Objective::Feasibility { 0.0 } else { rho_max };
+    let rho = m.var("rho", 0.0, rho_hi);
+    // Dynamics.
+    let dynamics = sys.dynamics.as_ref().expect("checked: synthesis requires dynamics");
+    for t in t0..t1 {
+        let k = t - t0;
+        for i in 0..n {
+            let row = &dynamics.rows[i];
+            let mut terms = vec![(x[k + 1][i], 1.0)];
+            for (j, c) in row.coeffs.iter().enumerate() {
+                let v = if j < n { x[k][j] } else { u[k][j - n] };
+                terms.push((v, -c));
+            }
+            m.row(format!("dyn_{}_{t}", sys.states[i]), terms, Sense::Eq, row.constant);
+        }
+    }
+    let mut b = Builder { m, t0, t1, x, rho, rho_max, boxes: &boxes, memo: HashMap::new(), never: None };
+    for f in formulas {
+        b.enc(f, 0, true, Lit::True);
+    }
+    let mut m = b.m;
+    match objective {
+        Objective::Effort { weight } => {
+            for (k, row) in u.iter().enumerate() {
+                for (j, uv) in row.iter().enumerate() {
+                    let inp = &sys.inputs[j];
+                    let bound = inp.lo.abs().max(inp.hi.abs());
+                    let a = m.var(format!("abs_u_{}_{}", inp.name, t0 + k), 0.0, bound);
+                    m.row("abs_pos", vec![(a, 1.0), (*uv, -1.0)], Sense::Ge, 0.0);
+                    m.row("abs_neg", vec![(a, 1.0), (*uv, 1.0)], Sense::Ge, 0.0);
+                    m.objective.push((a, 1.0));
+                }
+            }
+            m.objective.push((rho, -weight));
+        }
+        Objective::Robustness => m.objective.push((rho, -1.0)),
+        Objective::Feasibility => {}
+    }
+    Encoding { model: m, t0, t1, x: b.x, u, rho }
+}
+
+/// Simulate the dynamics from x0 with the given inputs (clamped into their
+/// bounds): the trajectory exactly as the model defines it, free of solver drift.
+pub fn simulate(sys: &System, x0: &[f64], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let dynamics = sys.dynamics.as_ref().expect("checked: synthesis requires dynamics");
+    let n = sys.states.len();
+    let mut xs = vec![x0.to_vec()];
+    for u in inputs {
+        let prev = xs.last().expect("non-empty");
+        let u: Vec<f64> = u.iter().zip(&sys.inputs).map(|(v, inp)| v.clamp(inp.lo, inp.hi)).collect();
+        let next = (0..n)
+            .map(|i| {
+                let row = &dynamics.rows[i];
+                row.constant + row.coeffs.iter().enumerate().map(|(j, c)| c * if j < n { prev[j] } else { u[j - n] }).sum::<f64>()
+            })
+            .collect();
+        xs.push(next);
+    }
+    xs
+}
