@@ -195,7 +195,7 @@ pub fn run_synth(ctx: &Context, args: &SynthArgs) -> u8 {
     println!("spec {}: {} ({mode_name}, solver {})", spec.name, status.as_str().unwrap_or("?"), backend.name());
     println!("  {}", result.message);
     if let (Some(r), Some(o)) = (result.robustness, result.objective) {
-        println!("  robustness of the original spec: {r:.6}; objective {o:.6}");
+        println!("  robustness of the original spec: {:.6}; objective {:.6}", r + 0.0, o + 0.0);
     }
     let total_bin: usize = result.problems.iter().map(|p| p.binaries).sum();
     println!("  {} MILP{} solved in {:.3} s (wall {:.3} s); {} binaries in all", result.problems.len(), if result.problems.len() == 1 { "" } else { "s" }, result.solve_seconds, started.elapsed().as_secs_f64(), total_bin);

@@ -287,6 +287,20 @@ pub fn encode(sys: &System, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f
     Encoding { model: m, t0, t1, x: b.x, u, rho }
 }
 
+/// The inputs as [`simulate`] applies them.
+pub fn snapped_inputs(sys: &System, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    inputs.iter().map(|u| u.iter().zip(&sys.inputs).map(|(v, inp)| snap(*v, inp.lo, inp.hi)).collect()).collect()
+}
+
+fn snap(v: f64, lo: f64, hi: f64) -> f64 {
+    let s = ((v * 1e9).round() / 1e9).clamp(lo, hi);
+    if s == 0.0 {
+        0.0
+    } else {
+        s
+    }
+}
+
 /// Simulate the dynamics from x0 with the given inputs (clamped into their
 /// bounds): the trajectory exactly as the model defines it, free of solver drift.
 pub fn simulate(sys: &System, x0: &[f64], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
@@ -295,7 +309,9 @@ pub fn simulate(sys: &System, x0: &[f64], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> 
     let mut xs = vec![x0.to_vec()];
     for u in inputs {
         let prev = xs.last().expect("non-empty");
-        let u: Vec<f64> = u.iter().zip(&sys.inputs).map(|(v, inp)| v.clamp(inp.lo, inp.hi)).collect();
+        // Solver round-off (1e-15 where 0 is meant) is snapped to a 1e-9 grid, then
+        // clamped into the bounds.
+        let u: Vec<f64> = u.iter().zip(&sys.inputs).map(|(v, inp)| snap(*v, inp.lo, inp.hi)).collect();
         let next = (0..n)
             .map(|i| {
                 let row = &dynamics.rows[i];

@@ -130,8 +130,9 @@ impl Run<'_> {
         self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds: out.seconds, status: out.status });
         match (out.status, out.values) {
             (Status::Optimal | Status::Feasible, Some(v)) => {
-                let inputs: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
-                let states = encode::simulate(sys, x0, &inputs);
+                let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
+                let states = encode::simulate(sys, x0, &raw);
+                let inputs = encode::snapped_inputs(sys, &raw);
                 Attempt::Solved { states, inputs }
             }
             (Status::Infeasible, _) => Attempt::Infeasible,

@@ -12,3 +12,4 @@ mod golden;
 mod props;
 mod semantics;
 mod split;
+mod synth;

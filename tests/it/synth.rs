@@ -1,0 +1,205 @@
+//! Synthesis end to end: trajectories re-checked here independently of the
+//! synthesiser's own check (dynamics, input bounds, the reference semantics on the
+//! original formula), failures reported as failures.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use stlc::check::Limits;
+use stlc::driver::analyse;
+use stlc::milp::solve::Backend;
+use stlc::semantics::robustness;
+use stlc::synth::{synthesise, Mode, Objective, Options, Outcome};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn stlc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stlc")).args(args).current_dir(root()).output().unwrap()
+}
+
+fn load(src: &str) -> stlc::check::Program {
+    let a = analyse(src.as_bytes(), &Limits::default(), false);
+    a.program().unwrap_or_else(|| panic!("{:?}", a.diagnostics)).clone()
+}
+
+fn options(mode: Mode, objective: Objective) -> Options {
+    Options { mode, objective, time_limit: 20.0, backend: Backend::best_available() }
+}
+
+/// Check a trajectory against the model and the spec, independently of synth.
+fn recheck(p: &stlc::check::Program, traj: &stlc::synth::Trajectory) -> f64 {
+    let spec = &p.specs[0];
+    let sys = p.model_of(spec);
+    assert_eq!(traj.states.len(), spec.length as usize + 1);
+    assert_eq!(traj.inputs.len(), spec.length as usize);
+    assert_eq!(traj.states[0], sys.init.clone().unwrap());
+    let dyn_rows = &sys.dynamics.as_ref().unwrap().rows;
+    let n = sys.states.len();
+    for k in 0..traj.inputs.len() {
+        for (j, inp) in sys.inputs.iter().enumerate() {
+            assert!(traj.inputs[k][j] >= inp.lo - 1e-9 && traj.inputs[k][j] <= inp.hi + 1e-9);
+        }
+        for i in 0..n {
+            let mut v = dyn_rows[i].constant;
+            for (j, c) in dyn_rows[i].coeffs.iter().enumerate() {
+                v += c * if j < n { traj.states[k][j] } else { traj.inputs[k][j - n] };
+            }
+            assert!((v - traj.states[k + 1][i]).abs() < 1e-9, "dynamics at k={k}");
+        }
+    }
+    robustness(&spec.formula, &traj.states, 0)
+}
+
+#[test]
+fn small_mission_in_every_mode_and_objective() {
+    let p = load(&std::fs::read_to_string(root().join("tests/data/synth_line.stl")).unwrap());
+    let spec = &p.specs[0];
+    for mode in [Mode::Monolithic, Mode::Algorithm1, Mode::Modular] {
+        for objective in [Objective::Effort { weight: 1.0 }, Objective::Robustness, Objective::Feasibility] {
+            let r = synthesise(&p, spec, spec.split.as_ref(), &options(mode, objective), &mut |_| {});
+            assert_eq!(r.outcome, Outcome::Satisfied, "{mode:?} {objective:?}: {}", r.message);
+            let rho = recheck(&p, r.trajectory.as_ref().unwrap());
+            assert!(rho >= -1e-6, "{mode:?} {objective:?}: robustness {rho}");
+            assert!((rho - r.robustness.unwrap()).abs() < 1e-9);
+            assert!(!r.problems.is_empty() && r.problems.iter().all(|p| p.continuous > 0 && p.constraints > 0));
+        }
+    }
+    // The robustness objective finds the most robust trajectory.
+    let best = synthesise(&p, spec, None, &options(Mode::Monolithic, Objective::Robustness), &mut |_| {}).robustness.unwrap();
+    for objective in [Objective::Effort { weight: 1.0 }, Objective::Feasibility] {
+        let other = synthesise(&p, spec, None, &options(Mode::Monolithic, objective), &mut |_| {}).robustness.unwrap();
+        assert!(best >= other - 1e-6, "{best} < {other}");
+    }
+    // F[2,4] x >= 1 from 0 at speed 1: at best x_4 = 4, a margin of 3.
+    let q = load("model m { state x; input u in [-1, 1]; x' = x + u; init x = 0; }\nspec s = F[2,4] x >= 1 & G[0,4] x <= 10;");
+    let r = synthesise(&q, &q.specs[0], None, &options(Mode::Monolithic, Objective::Robustness), &mut |_| {});
+    assert!((r.robustness.unwrap() - 3.0).abs() < 1e-6, "{:?}", r.robustness);
+}
+
+#[test]
+fn compact_encoding_of_the_case_study() {
+    let src = std::fs::read_to_string(root().join("specs/robot_monitoring.stl")).unwrap();
+    let p = load(&src);
+    let spec = &p.specs[0];
+    let sys = p.model_of(spec);
+    let enc = stlc::synth::encode::encode(sys, &[&spec.formula], 0, 45, &[0.0, 5.0], Objective::Effort { weight: 1.0 });
+    let size = enc.model.size();
+    // One binary per time step for each progress γ (41 + 31) and per start time
+    // for the target (23); safety needs none.
+    assert_eq!(size.binaries, 41 + 31 + 23);
+}
+
+#[test]
+fn case_study_modular_effort() {
+    let o = stlc(&["synth", "specs/robot_monitoring.stl", "--time-limit", "20", "--stats", "/dev/stdout"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("spec monitoring: satisfied (modular"), "{out}");
+    let json_start = out.find('{').unwrap();
+    let v: serde_json::Value = serde_json::from_str(&out[json_start..]).unwrap();
+    assert_eq!(v["status"], "satisfied");
+    assert_eq!(v["mode"], "modular");
+    assert!(v["robustness"].as_f64().unwrap() >= -1e-6);
+    for k in ["objective", "solve_seconds"] {
+        assert!(v[k].is_number(), "{k}");
+    }
+    for p in v["problems"].as_array().unwrap() {
+        for k in ["binaries", "continuous", "constraints", "seconds"] {
+            assert!(p[k].is_number(), "{k}");
+        }
+        assert!(p["status"].is_string());
+    }
+    assert!(String::from_utf8_lossy(&o.stderr).contains("segment 3 of 3"), "progress on stderr");
+}
+
+/// The literal Algorithm 1 paints itself into a corner on the case study when
+/// effort does not steer it (algorithms.md); the default modular mode does not.
+#[test]
+fn greedy_algorithm1_fails_where_backtracking_succeeds() {
+    let src = std::fs::read_to_string(root().join("specs/robot_monitoring.stl")).unwrap();
+    let p = load(&src);
+    let spec = &p.specs[0];
+    let mut opts = options(Mode::Algorithm1, Objective::Feasibility);
+    opts.time_limit = 4.0;
+    let greedy = synthesise(&p, spec, spec.split.as_ref(), &opts, &mut |_| {});
+    assert_eq!(greedy.outcome, Outcome::Infeasible, "{}", greedy.message);
+    assert_eq!(greedy.failed_segment, Some(2));
+    assert!(greedy.trajectory.is_none());
+    opts.mode = Mode::Modular;
+    let robust = synthesise(&p, spec, spec.split.as_ref(), &opts, &mut |_| {});
+    assert_eq!(robust.outcome, Outcome::Satisfied, "{}", robust.message);
+    assert!(recheck(&p, robust.trajectory.as_ref().unwrap()) >= -1e-6);
+    assert!(robust.problems.iter().any(|p| p.label == "segments 1+2"), "it backtracked");
+}
+
+#[test]
+fn infeasible_and_unreachable_missions_fail_clearly() {
+    let infeasible = "model m { state x; input u in [-1, 1]; x' = x + u; init x = 0; }\nspec s = G[0,6] x <= 5 & F[0,3] x >= 4;\nsplit s at 0, 3, 6;";
+    let p = load(infeasible);
+    for mode in [Mode::Monolithic, Mode::Modular, Mode::Algorithm1] {
+        let r = synthesise(&p, &p.specs[0], p.specs[0].split.as_ref(), &options(mode, Objective::Feasibility), &mut |_| {});
+        assert!(matches!(r.outcome, Outcome::Infeasible | Outcome::TargetNotMet), "{mode:?}: {:?}", r.outcome);
+        assert!(r.outcome != Outcome::Satisfied);
+    }
+    let dir = std::env::temp_dir().join(format!("stlc-synth-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("inf.stl");
+    std::fs::write(&f, infeasible).unwrap();
+    let o = stlc(&["synth", f.to_str().unwrap(), "--mode", "monolithic", "--out", dir.join("t.csv").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("infeasible"));
+    assert!(!dir.join("t.csv").exists(), "no trajectory is written for a failed run");
+    let o = stlc(&["synth", f.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("target_not_met") || out.contains("segment"), "{out}");
+}
+
+#[test]
+fn synth_needs_a_dynamic_model() {
+    let o = stlc(&["synth", "--color", "never", "specs/recorded_log.stl"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[E0204]"));
+}
+
+#[test]
+fn csv_and_plot_files() {
+    let dir = std::env::temp_dir().join(format!("stlc-synth-out-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv, svg) = (dir.join("t.csv"), dir.join("t.svg"));
+    let o = stlc(&["synth", "tests/data/synth_line.stl", "--out", csv.to_str().unwrap(), "--plot", svg.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("k,x,u"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 13);
+    assert_eq!(rows[12][2], "", "no input after the last state");
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("HIGH") && svg.contains("x over time"));
+}
+
+#[test]
+fn compile_writes_lp_and_mps() {
+    let dir = std::env::temp_dir().join(format!("stlc-compile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let lp = dir.join("m.lp");
+    let o = stlc(&["compile", "specs/robot_monitoring.stl", "--emit", "lp", "-o", lp.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&lp).unwrap();
+    for section in ["Minimize", "Subject To", "Bounds", "General", "End"] {
+        assert!(text.contains(section), "{section}");
+    }
+    assert!(String::from_utf8_lossy(&o.stderr).contains("95 binaries"));
+    let o = stlc(&["compile", "specs/robot_monitoring.stl", "--emit", "mps", "--segment", "3", "--start", "2,5"]);
+    assert_eq!(o.status.code(), Some(0));
+    let mps = String::from_utf8_lossy(&o.stdout);
+    for section in ["NAME", "ROWS", "COLUMNS", "RHS", "BOUNDS", "ENDATA", "MARKER"] {
+        assert!(mps.contains(section), "{section}");
+    }
+    assert!(mps.contains("FX bnd x_x_30 2"), "the segment starts at the given state");
+    assert_eq!(stlc(&["compile", "specs/robot_monitoring.stl", "--emit", "lp", "--segment", "4"]).status.code(), Some(2));
+    assert_eq!(stlc(&["compile", "specs/robot_monitoring.stl", "--emit", "lp", "--start", "1"]).status.code(), Some(2));
+}
