@@ -9,6 +9,7 @@
 
 mod cli;
 mod golden;
+mod lp_files;
 mod props;
 mod semantics;
 mod split;

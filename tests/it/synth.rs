@@ -124,14 +124,16 @@ fn greedy_algorithm1_fails_where_backtracking_succeeds() {
     let mut opts = options(Mode::Algorithm1, Objective::Feasibility);
     opts.time_limit = 4.0;
     let greedy = synthesise(&p, spec, spec.split.as_ref(), &opts, &mut |_| {});
+    // Where it gets stuck depends on which feasible point the solver returns
+    // (segment 2 with microlp, 3 with HiGHS); that it gets stuck does not.
     assert_eq!(greedy.outcome, Outcome::Infeasible, "{}", greedy.message);
-    assert_eq!(greedy.failed_segment, Some(2));
+    assert!(greedy.failed_segment.unwrap() >= 2);
     assert!(greedy.trajectory.is_none());
     opts.mode = Mode::Modular;
     let robust = synthesise(&p, spec, spec.split.as_ref(), &opts, &mut |_| {});
     assert_eq!(robust.outcome, Outcome::Satisfied, "{}", robust.message);
     assert!(recheck(&p, robust.trajectory.as_ref().unwrap()) >= -1e-6);
-    assert!(robust.problems.iter().any(|p| p.label == "segments 1+2"), "it backtracked");
+    assert!(robust.problems.iter().any(|p| p.label.starts_with("segments ")), "it backtracked");
 }
 
 #[test]

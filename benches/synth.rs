@@ -1,0 +1,165 @@
+//! Modular vs monolithic synthesis, as a table (not a timed test).
+//!
+//!     cargo bench --bench synth --features highs            # HiGHS
+//!     cargo bench --bench synth                             # microlp
+//!     STLC_BENCH_TIME_LIMIT=30 STLC_BENCH_QUICK=1 cargo bench --bench synth
+//!
+//! Missions: the case study; the same mission tiled in time (L = 45 … 720, split
+//! every 15 steps); and the case study with more conjuncts (N = 4, 8, 16), the extra
+//! ones implied by the original ones (enlarged regions), so every point stays
+//! feasible while the solver still has to find that out. Each row gives the sizes,
+//! the wall time of each mode and the ratio; a solve that hits the time limit is
+//! reported as such.
+
+use std::time::Instant;
+
+use stlc::check::Limits;
+use stlc::driver::analyse;
+use stlc::milp::solve::Backend;
+use stlc::synth::{synthesise, Mode, Objective, Options, Outcome};
+
+const HEADER: &str = "model robot {
+    state x, y;
+    input ux in [-1, 1];
+    input uy in [-1, 1];
+    x' = x + ux;
+    y' = y + uy;
+    init x = 0, y = 5;
+}
+region SAFE    = box { x in [0, 8], y in [0, 7] };
+region TARGET  = box { x in [1, 3], y in [4, 6] };
+region HOME    = box { x in [5, 7], y in [4, 6] };
+region CHARGER = box { x in [5, 7], y in [1, 3] };
+";
+
+/// The case study stretched to length `l`: patrol and home visits all along, the
+/// charger in the last 25 steps.
+fn tiled(l: u32) -> String {
+    let kappa: Vec<String> = (0..=l).step_by(15).map(|k| k.to_string()).collect();
+    format!(
+        "{HEADER}spec m = G[0,{}] F[0,5] TARGET & G[15,{}] F[0,5] HOME & F[{},{}] G[0,3] CHARGER & G[0,{l}] SAFE;\nsplit m at {} tau 3;\n",
+        l - 10,
+        l - 5,
+        l - 25,
+        l - 3,
+        kappa.join(", ")
+    )
+}
+
+/// The case study with `n` conjuncts: the extra ones use regions that contain
+/// TARGET, HOME or SAFE, so the original four imply them.
+fn wider(n: usize) -> String {
+    let mut regions = String::new();
+    let mut conjuncts = vec![
+        "G[0,35] F[0,5] TARGET".to_string(),
+        "G[15,40] F[0,5] HOME".to_string(),
+        "F[20,42] G[0,3] CHARGER".to_string(),
+        "G[0,45] SAFE".to_string(),
+    ];
+    for i in 0..n.saturating_sub(4) {
+        let grow = 0.25 * (i / 2 + 1) as f64;
+        match i % 2 {
+            0 => {
+                let (base, x0, x1, y0, y1, from, to) =
+                    if i % 4 == 0 { ("TARGET", 1.0, 3.0, 4.0, 6.0, 0, 35) } else { ("HOME", 5.0, 7.0, 4.0, 6.0, 15, 40) };
+                regions.push_str(&format!(
+                    "region R{i} = box {{ x in [{}, {}], y in [{}, {}] }};\n",
+                    x0 - grow,
+                    x1 + grow,
+                    y0 - grow,
+                    y1 + grow
+                ));
+                let _ = base;
+                conjuncts.push(format!("G[{from},{to}] F[0,{}] R{i}", 5 + i % 3));
+            }
+            _ => {
+                regions.push_str(&format!("region R{i} = box {{ x in [{}, {}], y in [{}, {}] }};\n", -grow, 8.0 + grow, -grow, 7.0 + grow));
+                conjuncts.push(format!("G[0,45] R{i}"));
+            }
+        }
+    }
+    format!("{HEADER}{regions}spec m = {};\nsplit m at 0, 15, 30, 45 tau 3;\n", conjuncts.join(" & "))
+}
+
+struct Measured {
+    seconds: f64,
+    outcome: Outcome,
+    binaries: usize,
+    constraints: usize,
+    problems: usize,
+}
+
+fn measure(src: &str, mode: Mode, time_limit: f64, backend: Backend) -> Measured {
+    let a = analyse(src.as_bytes(), &Limits::default(), false);
+    let p = a.program().unwrap_or_else(|| panic!("{:?}", a.diagnostics));
+    let spec = &p.specs[0];
+    let options = Options { mode, objective: Objective::Effort { weight: 1.0 }, time_limit, backend };
+    let start = Instant::now();
+    let r = synthesise(p, spec, spec.split.as_ref(), &options, &mut |_| {});
+    Measured {
+        seconds: start.elapsed().as_secs_f64(),
+        outcome: r.outcome,
+        binaries: r.problems.iter().map(|p| p.binaries).max().unwrap_or(0),
+        constraints: r.problems.iter().map(|p| p.constraints).max().unwrap_or(0),
+        problems: r.problems.len(),
+    }
+}
+
+fn outcome(o: Outcome) -> &'static str {
+    match o {
+        Outcome::Satisfied => "ok",
+        Outcome::Timeout => "timeout",
+        Outcome::Infeasible => "infeasible",
+        Outcome::TargetNotMet => "target not met",
+        Outcome::CheckFailed => "CHECK FAILED",
+        Outcome::Error => "error",
+    }
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; nothing else is read from the command line.
+    let time_limit: f64 = std::env::var("STLC_BENCH_TIME_LIMIT").ok().and_then(|s| s.parse().ok()).unwrap_or(60.0);
+    let quick = std::env::var_os("STLC_BENCH_QUICK").is_some();
+    let backend = Backend::best_available();
+    println!("solver: {}, time limit per solve: {time_limit} s, objective: effort (weight 1)\n", backend.name());
+    println!("| mission | L | N | monolithic: binaries / rows | monolithic | modular: max binaries / rows per problem (problems) | modular | monolithic ÷ modular |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut points: Vec<(String, u32, usize, String)> = Vec::new();
+    for l in [45u32, 90, 180, 360, 720] {
+        if quick && l > 90 {
+            continue;
+        }
+        points.push((if l == 45 { "case study (tiled ×1)".into() } else { format!("tiled ×{}", l / 45) }, l, 4, tiled(l)));
+    }
+    for n in [8usize, 16] {
+        points.push((format!("{n} conjuncts"), 45, n, wider(n)));
+    }
+    for (name, l, n, src) in points {
+        let mono = measure(&src, Mode::Monolithic, time_limit, backend);
+        let modular = measure(&src, Mode::Modular, time_limit, backend);
+        let fmt = |m: &Measured| {
+            if m.outcome == Outcome::Satisfied {
+                format!("{:.2} s", m.seconds)
+            } else {
+                format!("{} ({:.0} s)", outcome(m.outcome), m.seconds)
+            }
+        };
+        let ratio = if mono.outcome == Outcome::Satisfied && modular.outcome == Outcome::Satisfied {
+            format!("{:.1}×", mono.seconds / modular.seconds)
+        } else if modular.outcome == Outcome::Satisfied {
+            format!("> {:.1}×", mono.seconds / modular.seconds)
+        } else {
+            "—".into()
+        };
+        println!(
+            "| {name} | {l} | {n} | {} / {} | {} | {} / {} ({}) | {} | {ratio} |",
+            mono.binaries,
+            mono.constraints,
+            fmt(&mono),
+            modular.binaries,
+            modular.constraints,
+            modular.problems,
+            fmt(&modular)
+        );
+    }
+}
