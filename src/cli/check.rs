@@ -26,8 +26,7 @@ pub fn run(ctx: &Context, files: &[String]) -> u8 {
             let n = analysis.diagnostics.iter().filter(|d| d.is_error()).count();
             eprintln!("{name}: {n} error{}", if n == 1 { "" } else { "s" });
         } else if let Some(program) = analysis.program() {
-            println!("{name}: ok");
-            print!("{}", stlc::emit::summary::check_summary(program));
+            let _ = io::write_output(None, &format!("{name}: ok\n{}", stlc::emit::summary::check_summary(program)));
         }
     }
     status

@@ -50,6 +50,8 @@ pub fn write_output(path: Option<&str>, text: &str) -> u8 {
     };
     match result {
         Ok(()) => super::EXIT_OK,
+        // A reader that stops early (`| head`) is not an error.
+        Err(e) if path.is_none() && e.kind() == std::io::ErrorKind::BrokenPipe => super::EXIT_OK,
         Err(e) => {
             eprintln!("error: cannot write {}: {e}", path.unwrap_or("standard output"));
             super::EXIT_ERROR

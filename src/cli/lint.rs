@@ -35,9 +35,9 @@ pub fn run(ctx: &Context, files: &[String], fmt: LintFormat, deny_warnings: bool
             }
             eprintln!("{} file{} linted: {errors} error{}, {warnings} warning{}", reports.len(), plural(reports.len()), plural(errors), plural(warnings));
         }
-        LintFormat::Json => print!("{}", format::json(&reports)),
-        LintFormat::Github => print!("{}", format::github(&reports)),
-        LintFormat::Sarif => print!("{}", format::sarif(&reports)),
+        LintFormat::Json => status = status.max(io::write_output(None, &format::json(&reports))),
+        LintFormat::Github => status = status.max(io::write_output(None, &format::github(&reports))),
+        LintFormat::Sarif => status = status.max(io::write_output(None, &format::sarif(&reports))),
     }
     if errors > 0 || (deny_warnings && warnings > 0) {
         status = status.max(EXIT_FINDINGS);

@@ -1,5 +1,6 @@
 //! `stlc synth` and `stlc compile --emit lp|mps`.
 
+use std::fmt::Write as _;
 use std::io::Write;
 use std::time::Instant;
 
@@ -192,15 +193,17 @@ pub fn run_synth(ctx: &Context, args: &SynthArgs) -> u8 {
         Mode::Monolithic => "monolithic",
     };
     let status = serde_json::to_value(result.outcome).unwrap_or_default();
-    println!("spec {}: {} ({mode_name}, solver {})", spec.name, status.as_str().unwrap_or("?"), backend.name());
-    println!("  {}", result.message);
+    let mut report = String::new();
+    let _ = writeln!(report, "spec {}: {} ({mode_name}, solver {})", spec.name, status.as_str().unwrap_or("?"), backend.name());
+    let _ = writeln!(report, "  {}", result.message);
     if let (Some(r), Some(o)) = (result.robustness, result.objective) {
-        println!("  robustness of the original spec: {:.6}; objective {:.6}", r + 0.0, o + 0.0);
+        let _ = writeln!(report, "  robustness of the original spec: {:.6}; objective {:.6}", r + 0.0, o + 0.0);
     }
     let total_bin: usize = result.problems.iter().map(|p| p.binaries).sum();
-    println!("  {} MILP{} solved in {:.3} s (wall {:.3} s); {} binaries in all", result.problems.len(), if result.problems.len() == 1 { "" } else { "s" }, result.solve_seconds, started.elapsed().as_secs_f64(), total_bin);
+    let _ = writeln!(report, "  {} MILP{} solved in {:.3} s (wall {:.3} s); {} binaries in all", result.problems.len(), if result.problems.len() == 1 { "" } else { "s" }, result.solve_seconds, started.elapsed().as_secs_f64(), total_bin);
     for p in &result.problems {
-        println!(
+        let _ = writeln!(
+            report,
             "    {:<28} {:>5} binaries {:>5} continuous {:>6} constraints {:>8.3} s  {}",
             p.label,
             p.binaries,
@@ -210,6 +213,7 @@ pub fn run_synth(ctx: &Context, args: &SynthArgs) -> u8 {
             serde_json::to_value(p.status).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
         );
     }
+    let _ = io::write_output(None, &report);
     let mut code = match result.outcome {
         Outcome::Satisfied => EXIT_OK,
         Outcome::Infeasible | Outcome::Timeout | Outcome::TargetNotMet => EXIT_FINDINGS,

@@ -167,8 +167,9 @@ pub fn synthesise(program: &Program, spec: &Spec, plan: Option<&SplitPlan>, opti
     result.problems = run.problems;
     if let Some(traj) = &result.trajectory {
         let rho = semantics::robustness(&spec.formula, &traj.states, 0);
-        result.robustness = Some(rho);
-        result.objective = Some(objective_value(options.objective, &traj.inputs, rho));
+        // `+ 0.0` turns −0 into 0 for the reports.
+        result.robustness = Some(rho + 0.0);
+        result.objective = Some(objective_value(options.objective, &traj.inputs, rho) + 0.0);
         if result.outcome == Outcome::Satisfied && rho < -TOLERANCE {
             result.outcome = Outcome::CheckFailed;
             result.message = format!("internal error: the synthesised trajectory violates the spec (robustness {rho:.6}); please report this with the spec");
