@@ -13,5 +13,6 @@ pub mod ir;
 pub mod lint;
 pub mod lower;
 pub mod milp;
+pub mod monitor;
 pub mod semantics;
 pub mod synth;

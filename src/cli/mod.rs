@@ -3,6 +3,7 @@
 mod check;
 mod io;
 mod lint;
+mod monitor;
 mod split;
 mod synth;
 
@@ -54,6 +55,8 @@ pub enum Command {
     Split(split::SplitArgs),
     /// Synthesise a trajectory: modular (default), the literal Algorithm 1, or monolithic.
     Synth(synth::SynthArgs),
+    /// Monitor a recorded trace: robustness and verdict, per conjunct and per segment.
+    Monitor(monitor::MonitorArgs),
     /// Write the MILP of a spec (or of one segment) as CPLEX LP or MPS.
     Compile(synth::CompileArgs),
 }
@@ -92,6 +95,7 @@ pub fn run() -> u8 {
         Command::Split(args) => split::run(&ctx, &args),
         Command::Synth(args) => synth::run_synth(&ctx, &args),
         Command::Compile(args) => synth::run_compile(&ctx, &args),
+        Command::Monitor(args) => monitor::run(&ctx, &args),
     }
 }
 

@@ -72,6 +72,8 @@ codes! {
     SPLIT_TOO_FEW_POINTS = "E0409", "split-too-few-points", "fewer than two split points";
     SPLIT_MISSING = "E0410", "no-split-points", "an operation that needs split points on a spec with no `split` declaration and no `--kappa`";
     SPEC_NOT_FOUND = "E0411", "no-such-spec", "`--spec` names no spec of the file, or the file has several and none is named";
+    // Traces.
+    BAD_TRACE = "E0501", "bad-trace", "a trace file that is not a CSV of the model's states (missing column, non-numeric cell, ragged row, …)";
     // Lint warnings.
     UNUSED = "W0001", "unused-definition", "a region or formula that nothing uses";
     EMPTY_REGION = "W0002", "empty-region", "a region no state can be in (infeasible bounds)";

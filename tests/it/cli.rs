@@ -300,3 +300,66 @@ fn split_svg_draws_every_piece() {
         assert!(svg.contains(k));
     }
 }
+
+fn case_study_trace() -> PathBuf {
+    // A trajectory of the case study, synthesised once per test process.
+    let p = std::env::temp_dir().join(format!("stlc-cs-{}.csv", std::process::id()));
+    if !p.exists() {
+        let o = stlc(&["synth", "specs/robot_monitoring.stl", "--time-limit", "20", "--out", p.to_str().unwrap()]);
+        assert_eq!(code(&o), 0, "{}", text(&o.stdout));
+    }
+    p
+}
+
+#[test]
+fn monitor_reports_verdicts_per_conjunct_and_segment() {
+    let trace = case_study_trace();
+    let o = stlc(&["monitor", "specs/robot_monitoring.stl", trace.to_str().unwrap(), "--format", "json", "--signal"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["verdict"], "satisfied");
+    assert_eq!(v["samples"], 46);
+    assert_eq!(v["conjuncts"].as_array().unwrap().len(), 4);
+    assert_eq!(v["split_verdict"], "satisfied");
+    assert_eq!(v["segments"][2]["targets"][0], "satisfied");
+    let signal = v["signal"].as_array().unwrap();
+    assert_eq!(signal.len(), 46);
+    assert_eq!(signal[1]["verdict"], "undecided", "step 1 needs 47 samples");
+    // Cut the trace: step 0 becomes undecided by default, decided with --tail truncate.
+    let text_all = std::fs::read_to_string(&trace).unwrap();
+    let short: String = text_all.lines().take(21).map(|l| format!("{l}\n")).collect();
+    let o = stlc_stdin(&["monitor", "specs/robot_monitoring.stl", "-"], short.as_bytes());
+    assert_eq!(code(&o), 1);
+    assert!(text(&o.stdout).contains("at step 0: undecided"), "{}", text(&o.stdout));
+    let o = stlc_stdin(&["monitor", "specs/robot_monitoring.stl", "-", "--tail", "truncate", "--format", "csv"], short.as_bytes());
+    assert_eq!(text(&o.stdout), "k,robustness,verdict\n0,-inf,violated\n");
+}
+
+#[test]
+fn monitor_names_the_failing_conjunct_and_step() {
+    let p = temp("walk.csv", b"k,x,y\n0,0,5\n1,1,5\n2,2,5\n3,9,5\n4,3,5\n5,2,5\n");
+    let spec = temp("walk.stl", b"model log { state x, y; }\nregion ROOM = box { x in [0, 8], y in [0, 7] };\nspec s = G[0,5] ROOM & F[0,5] x >= 2;\n");
+    let o = stlc(&["monitor", spec.to_str().unwrap(), p.to_str().unwrap()]);
+    assert_eq!(code(&o), 1);
+    let out = text(&o.stdout);
+    assert!(out.contains("at step 0: violated (robustness -1)"), "{out}");
+    assert!(out.contains("G[0,5] ROOM") && out.contains("first fails at step 3"), "{out}");
+    assert!(out.contains("F[0,5] x >= 2") && out.contains("satisfied robustness 7"), "max of x - 2 is 9 - 2: {out}");
+}
+
+#[test]
+fn monitor_rejects_bad_traces_with_line_and_column() {
+    let spec = "specs/robot_monitoring.stl";
+    for (csv, needle) in [
+        ("x\n1\n", "no column `y`"),
+        ("x,y\n1,2\n1\n", "row has 1 fields"),
+        ("x,y\n1,2\n1,nan\n", "not a finite number"),
+        ("x,y\n1,2\n1,two\n", "3:3"),
+    ] {
+        let o = stlc_stdin(&["monitor", "--color", "never", spec, "-"], csv.as_bytes());
+        assert_eq!(code(&o), 2, "{csv:?}");
+        let err = text(&o.stderr);
+        assert!(err.contains("[E0501]") && err.contains(needle), "{csv:?}: {err}");
+    }
+    assert_eq!(code(&stlc(&["monitor", spec, "no/such.csv"])), 2);
+}

@@ -84,6 +84,7 @@ const COVERED_ELSEWHERE: &[(&str, &str)] = &[
     ("E0408", "cli::split_refuses_spec_outside_fragment"),
     ("E0410", "cli::split_without_points_is_a_usage_error"),
     ("E0411", "cli::split_needs_spec_choice"),
+    ("E0501", "cli::monitor_rejects_bad_traces_with_line_and_column"),
 ];
 
 #[test]

@@ -10,6 +10,7 @@
 mod cli;
 mod golden;
 mod lp_files;
+mod monitor;
 mod props;
 mod semantics;
 mod split;

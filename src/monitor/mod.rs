@@ -1,0 +1,186 @@
+//! The fast offline monitor: the robustness signal of any formula at every step of
+//! a trace in O(|φ|·n) time, whatever the window lengths.
+//!
+//! Bottom-up, one signal per node. `G`/`F` windows are sliding minima/maxima with a
+//! monotone deque (Lemire 2006). Until uses the decomposition
+//! `f U[a,b] g = G[0,a] f ∧ (f U[0,b−a] g shifted by a)` (exact for the paper's
+//! inclusive until, for robustness as for truth), and `f U[0,w] g` is computed
+//! backwards in time with one deque: moving from k+1 to k caps every candidate by
+//! ρ_f(k), which keeps their order, so capping only collapses the deque's largest
+//! entries into one.
+//!
+//! Windows are cut at the end of the trace as in [`crate::semantics`]; [`Signal`]
+//! records from which step on a value depends on samples the trace does not have
+//! (undecided).
+//!
+//! Boolean verdicts come from the same computation on ±1 values (a predicate is +1
+//! where η ≥ 0), since every operator is a composition of min and max.
+
+pub mod csv;
+pub mod report;
+
+use std::collections::VecDeque;
+
+use crate::ir::{Formula, Interval, Kind};
+
+/// How values whose window reaches past the last sample are reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tail {
+    /// Not a number: the trace is too short to decide (default).
+    Undecided,
+    /// Windows cut at the last sample (empty G = +∞, empty F = −∞), as RTAMT's
+    /// offline monitor does.
+    Truncate,
+}
+
+/// A formula's robustness and verdict at every step of a trace.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Signal {
+    pub robustness: Vec<f64>,
+    pub verdict: Vec<bool>,
+    /// Steps `decided..` depend on samples past the end of the trace.
+    pub decided: usize,
+}
+
+impl Signal {
+    pub fn is_decided(&self, k: usize) -> bool {
+        k < self.decided
+    }
+
+    /// Robustness at `k` under `tail`: `None` when undecided.
+    pub fn at(&self, k: usize, tail: Tail) -> Option<f64> {
+        match tail {
+            Tail::Truncate => self.robustness.get(k).copied(),
+            Tail::Undecided => (k < self.decided).then(|| self.robustness[k]),
+        }
+    }
+}
+
+/// Evaluate `f` on `trace` (samples in the model's state order).
+pub fn monitor(f: &Formula, trace: &[Vec<f64>]) -> Signal {
+    let n = trace.len();
+    let robustness = eval(f, trace, &|eta| eta);
+    let verdict = eval(f, trace, &|eta| if eta >= 0.0 { 1.0 } else { -1.0 }).into_iter().map(|v| v > 0.0).collect();
+    let l = f.length() as usize;
+    Signal { robustness, verdict, decided: n.saturating_sub(l) }
+}
+
+/// The signal of every node, bottom-up; `leaf` maps a predicate's η to its value.
+fn eval(f: &Formula, x: &[Vec<f64>], leaf: &dyn Fn(f64) -> f64) -> Vec<f64> {
+    let n = x.len();
+    match &f.kind {
+        Kind::True => vec![f64::INFINITY; n],
+        Kind::False => vec![f64::NEG_INFINITY; n],
+        Kind::Pred(p) => x.iter().map(|s| leaf(p.eval(s))).collect(),
+        Kind::Not(g) => eval(g, x, leaf).into_iter().map(|v| -v).collect(),
+        Kind::And(gs) => gs.iter().map(|g| eval(g, x, leaf)).reduce(|a, b| a.iter().zip(&b).map(|(p, q)| p.min(*q)).collect()).unwrap_or_else(|| vec![f64::INFINITY; n]),
+        Kind::Or(gs) => gs.iter().map(|g| eval(g, x, leaf)).reduce(|a, b| a.iter().zip(&b).map(|(p, q)| p.max(*q)).collect()).unwrap_or_else(|| vec![f64::NEG_INFINITY; n]),
+        Kind::Always(i, g) => sliding(&eval(g, x, leaf), *i, true),
+        Kind::Eventually(i, g) => sliding(&eval(g, x, leaf), *i, false),
+        Kind::Until(a, i, b) => until(&eval(a, x, leaf), &eval(b, x, leaf), *i),
+    }
+}
+
+/// out[k] = min (or max) of s over [k+a, min(k+b, n−1)]; an empty window gives
+/// +∞ for min and −∞ for max. One pass backwards with a monotone deque.
+pub fn sliding(s: &[f64], i: Interval, is_min: bool) -> Vec<f64> {
+    let n = s.len();
+    let (a, b) = (i.a as usize, i.b as usize);
+    let empty = if is_min { f64::INFINITY } else { f64::NEG_INFINITY };
+    let better = |p: f64, q: f64| if is_min { p <= q } else { p >= q };
+    let mut out = vec![empty; n];
+    // Deque of indices t, values monotone (best at the front = largest t side).
+    let mut dq: VecDeque<usize> = VecDeque::new();
+    let mut next = n; // next index to push (we push t = k + a, going down)
+    for k in (0..n).rev() {
+        let lo = k + a;
+        if lo >= n {
+            continue;
+        }
+        let hi = (k + b).min(n - 1);
+        // Push every t in [lo, next) (only new low indices arrive as k decreases).
+        while next > lo {
+            next -= 1;
+            if next > hi {
+                continue;
+            }
+            while let Some(&t) = dq.back() {
+                if better(s[next], s[t]) {
+                    dq.pop_back();
+                } else {
+                    break;
+                }
+            }
+            dq.push_back(next);
+        }
+        while let Some(&t) = dq.front() {
+            if t > hi {
+                dq.pop_front();
+            } else {
+                break;
+            }
+        }
+        if let Some(&t) = dq.front() {
+            out[k] = s[t];
+        }
+    }
+    out
+}
+
+/// ρ of `f U[a,b] g` at every step (the paper's until, inclusive of k').
+pub fn until(f: &[f64], g: &[f64], i: Interval) -> Vec<f64> {
+    let n = f.len();
+    let (a, w) = (i.a as usize, (i.b - i.a) as usize);
+    let u0 = until_from_zero(f, g, w);
+    if a == 0 {
+        return u0;
+    }
+    let hold = sliding(f, Interval::new(0, i.a), true);
+    (0..n).map(|k| if k + a < n { hold[k].min(u0[k + a]) } else { f64::NEG_INFINITY }).collect()
+}
+
+/// ρ of `f U[0,w] g`: max over t ∈ [k, k+w] of min(g(t), min f over [k, t]).
+fn until_from_zero(f: &[f64], g: &[f64], w: usize) -> Vec<f64> {
+    let n = f.len();
+    let mut out = vec![f64::NEG_INFINITY; n];
+    // (t, value), values non-increasing from front (oldest = largest t) to back.
+    let mut dq: VecDeque<(usize, f64)> = VecDeque::new();
+    for k in (0..n).rev() {
+        // Cap every candidate by f(k): the largest ones collapse into one entry,
+        // kept with the newest (smallest) index among them, which lives longest.
+        let cap = f[k];
+        let mut collapsed: Option<usize> = None;
+        while let Some(&(t, v)) = dq.front() {
+            if v >= cap {
+                collapsed = Some(t);
+                dq.pop_front();
+            } else {
+                break;
+            }
+        }
+        if let Some(t) = collapsed {
+            dq.push_front((t, cap));
+        }
+        // The new candidate t = k.
+        let v = g[k].min(f[k]);
+        while let Some(&(_, u)) = dq.back() {
+            if u <= v {
+                dq.pop_back();
+            } else {
+                break;
+            }
+        }
+        dq.push_back((k, v));
+        while let Some(&(t, _)) = dq.front() {
+            if t > k + w {
+                dq.pop_front();
+            } else {
+                break;
+            }
+        }
+        if let Some(&(_, v)) = dq.front() {
+            out[k] = v;
+        }
+    }
+    out
+}

@@ -1,0 +1,92 @@
+//! The fast monitor against the reference semantics, on generated formulas (every
+//! operator, nested, small and large windows) and traces; and trace parsing.
+
+use proptest::prelude::*;
+
+use stlc::check::Limits;
+use stlc::driver::analyse;
+use stlc::monitor::{csv, monitor, Tail};
+use stlc::semantics::{robustness, satisfies};
+
+fn formula_text() -> impl Strategy<Value = String> {
+    let leaf = prop_oneof![
+        (-3i32..4).prop_map(|c| format!("x >= {c}")),
+        (-3i32..4).prop_map(|c| format!("y <= {c}")),
+        (-2i32..3, -2i32..3).prop_map(|(a, b)| format!("{a}*x + {b}*y >= 1")),
+        Just("true".to_string()),
+        Just("false".to_string()),
+    ];
+    let interval = (0u32..6, 0u32..8).prop_map(|(a, w)| format!("[{a},{}]", a + w));
+    leaf.prop_recursive(4, 24, 2, move |inner| {
+        prop_oneof![
+            inner.clone().prop_map(|f| format!("!({f})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} & {b})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} | {b})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} -> {b})")),
+            (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("G{i} ({f})")),
+            (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("F{i} ({f})")),
+            (inner.clone(), interval.clone(), inner.clone()).prop_map(|(a, i, b)| format!("(({a}) U{i} ({b}))")),
+        ]
+    })
+}
+
+fn trace() -> impl Strategy<Value = Vec<Vec<f64>>> {
+    prop::collection::vec(prop::collection::vec((-4i32..5).prop_map(|v| v as f64 / 2.0), 2), 1..40)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn monitor_equals_reference_semantics(text in formula_text(), x in trace()) {
+        let a = analyse(format!("model m {{ state x, y; }}\nspec s = {text};").as_bytes(), &Limits::default(), false);
+        let f = &a.program().unwrap().specs[0].formula;
+        let sig = monitor(f, &x);
+        for k in 0..x.len() {
+            prop_assert_eq!(sig.robustness[k], robustness(f, &x, k), "{} at k={}", text, k);
+            prop_assert_eq!(sig.verdict[k], satisfies(f, &x, k), "{} at k={}", text, k);
+            prop_assert_eq!(sig.at(k, Tail::Undecided).is_some(), k + f.length() as usize <= x.len() - 1);
+        }
+    }
+}
+
+#[test]
+fn long_windows_cost_no_more() {
+    // A window of 10 000 over 50 000 samples: quadratic work would take minutes.
+    let a = analyse(b"model m { state x; }\nspec s = G[0,10000] F[0,10000] x >= 0 & (x >= -1 U[0,10000] x >= 0.9);", &Limits::default(), false);
+    let f = &a.program().unwrap().specs[0].formula;
+    let x: Vec<Vec<f64>> = (0..50_000).map(|k| vec![((k * 7919) % 1000) as f64 / 1000.0]).collect();
+    let start = std::time::Instant::now();
+    let sig = monitor(f, &x);
+    assert!(start.elapsed().as_secs() < 20);
+    assert_eq!(sig.decided, 50_000 - 20_000);
+    for k in [0, 1234, 29_999] {
+        assert_eq!(sig.robustness[k], robustness(f, &x, k));
+    }
+}
+
+#[test]
+fn csv_traces() {
+    let states = vec!["x".to_string(), "y".to_string()];
+    let t = csv::parse("k,y,x,extra\n0,1,2,a\n1,3,4,b\n", &states).unwrap();
+    assert_eq!(t.samples, vec![vec![2.0, 1.0], vec![4.0, 3.0]]);
+    let t = csv::parse("t, x , y\r\n0.0, 1, 2\r\n0.5, 3, 4\r\n\r\n", &states).unwrap();
+    assert_eq!(t.samples.len(), 2);
+    let cases = [
+        ("x\n1\n", "no column `y`"),
+        ("x,y\n1,2\n3\n", "this row has 1 fields; the header has 2"),
+        ("x,y\n1,NaN\n", "not a finite number"),
+        ("x,y\n1,abc\n", "`abc` in column `y` is not a number"),
+        ("k,x,y\n0,1,2\n2,1,2\n", "expected 1, found 2"),
+        ("t,x,y\n1,1,2\n1,1,2\n", "must increase"),
+        ("", "empty"),
+        ("x,y\n", "no samples"),
+    ];
+    for (text, needle) in cases {
+        let e = csv::parse(text, &states).unwrap_err();
+        assert_eq!(e.code.0, "E0501");
+        assert!(e.message.contains(needle), "{text:?}: {}", e.message);
+    }
+    let e = csv::parse("x,y\n1,2\n3,zz\n", &states).unwrap_err();
+    assert_eq!(stlc::diagnostics::line_col("x,y\n1,2\n3,zz\n", e.primary.span.start), (3, 3));
+}
