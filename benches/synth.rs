@@ -69,8 +69,9 @@ fn wider(n: usize) -> String {
                     y0 - grow,
                     y1 + grow
                 ));
-                let _ = base;
-                conjuncts.push(format!("G[{from},{to}] F[0,{}] R{i}", 5 + i % 3));
+                // Windows no longer than 45 − to, so L stays 45.
+                let c = if base == "TARGET" { 5 + i % 3 } else { 5 };
+                conjuncts.push(format!("G[{from},{to}] F[0,{c}] R{i}"));
             }
             _ => {
                 regions.push_str(&format!("region R{i} = box {{ x in [{}, {}], y in [{}, {}] }};\n", -grow, 8.0 + grow, -grow, 7.0 + grow));
@@ -83,6 +84,8 @@ fn wider(n: usize) -> String {
 
 struct Measured {
     seconds: f64,
+    /// Some solve stopped at the time limit with a solution, not proven optimal.
+    limited: bool,
     outcome: Outcome,
     binaries: usize,
     constraints: usize,
@@ -98,6 +101,7 @@ fn measure(src: &str, mode: Mode, time_limit: f64, backend: Backend) -> Measured
     let r = synthesise(p, spec, spec.split.as_ref(), &options, &mut |_| {});
     Measured {
         seconds: start.elapsed().as_secs_f64(),
+        limited: r.problems.iter().any(|p| p.status == stlc::milp::solve::Status::Feasible),
         outcome: r.outcome,
         binaries: r.problems.iter().map(|p| p.binaries).max().unwrap_or(0),
         constraints: r.problems.iter().map(|p| p.constraints).max().unwrap_or(0),
@@ -138,13 +142,15 @@ fn main() {
         let mono = measure(&src, Mode::Monolithic, time_limit, backend);
         let modular = measure(&src, Mode::Modular, time_limit, backend);
         let fmt = |m: &Measured| {
-            if m.outcome == Outcome::Satisfied {
+            if m.outcome == Outcome::Satisfied && m.limited {
+                format!("{:.2} s (time limit; feasible, not proven optimal)", m.seconds)
+            } else if m.outcome == Outcome::Satisfied {
                 format!("{:.2} s", m.seconds)
             } else {
                 format!("{} ({:.0} s)", outcome(m.outcome), m.seconds)
             }
         };
-        let ratio = if mono.outcome == Outcome::Satisfied && modular.outcome == Outcome::Satisfied {
+        let ratio = if mono.outcome == Outcome::Satisfied && !mono.limited && modular.outcome == Outcome::Satisfied {
             format!("{:.1}×", mono.seconds / modular.seconds)
         } else if modular.outcome == Outcome::Satisfied {
             format!("> {:.1}×", mono.seconds / modular.seconds)

@@ -12,6 +12,7 @@ mod golden;
 mod lp_files;
 mod monitor;
 mod props;
+mod rtamt;
 mod semantics;
 mod split;
 mod synth;
