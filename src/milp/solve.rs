@@ -106,7 +106,8 @@ pub fn solve(m: &Model, backend: Backend, time_limit: f64) -> Outcome {
     let seconds = start.elapsed().as_secs_f64();
     match result {
         Ok((status, values)) => Outcome {
-            status: if matches!(status, SolutionStatus::Optimal) { Status::Optimal } else { Status::Feasible },
+            // GapLimit: optimal within the solver's default relative gap (1e-4 for HiGHS).
+            status: if matches!(status, SolutionStatus::Optimal | SolutionStatus::GapLimit) { Status::Optimal } else { Status::Feasible },
             values: Some(values),
             seconds,
             backend,
