@@ -84,6 +84,10 @@ pub struct SynthArgs {
 pub enum CompileEmit {
     Lp,
     Mps,
+    /// A dependency-free Rust module with a streaming monitor.
+    MonitorRust,
+    /// A C99 header/source pair (`-o BASE` writes BASE.h and BASE.c).
+    MonitorC,
 }
 
 #[derive(clap::Args)]
@@ -288,6 +292,21 @@ pub fn run_compile(ctx: &Context, args: &CompileArgs) -> u8 {
         }
     };
     let sys = program.model_of(spec);
+    match args.emit {
+        CompileEmit::MonitorRust => return io::write_output(args.out.as_deref(), &stlc::emit::monitor_code::rust(&spec.formula, &spec.name, &sys.states)),
+        CompileEmit::MonitorC => {
+            let Some(base) = &args.out else {
+                eprintln!("error: --emit monitor-c writes two files: give their base name with -o BASE (writes BASE.h and BASE.c)");
+                return EXIT_ERROR;
+            };
+            let header = format!("{base}.h");
+            let header_name = std::path::Path::new(&header).file_name().map_or(header.clone(), |n| n.to_string_lossy().into_owned());
+            let prefix: String = format!("stl_{}", spec.name).chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
+            let (h, c) = stlc::emit::monitor_code::c(&spec.formula, &spec.name, &sys.states, &prefix, &header_name);
+            return io::write_output(Some(&header), &h).max(io::write_output(Some(&format!("{base}.c")), &c));
+        }
+        CompileEmit::Lp | CompileEmit::Mps => {}
+    }
     if let Err(d) = sys.require_synthesis() {
         eprint!("{}", render(&[d], &loaded.name, &loaded.analysis.source, ctx.color));
         return EXIT_FINDINGS;
@@ -332,8 +351,8 @@ pub fn run_compile(ctx: &Context, args: &CompileArgs) -> u8 {
     let size = encoding.model.size();
     eprintln!("{} binaries, {} continuous variables, {} constraints", size.binaries, size.continuous, size.constraints);
     let text = match args.emit {
-        CompileEmit::Lp => stlc::milp::write::lp(&encoding.model),
         CompileEmit::Mps => stlc::milp::write::mps(&encoding.model),
+        _ => stlc::milp::write::lp(&encoding.model),
     };
     io::write_output(args.out.as_deref(), &text)
 }

@@ -8,6 +8,8 @@
 //! - `props`: property tests on generated formulas.
 
 mod cli;
+mod codegen;
+mod gen;
 mod golden;
 mod lp_files;
 mod monitor;

@@ -1,0 +1,370 @@
+//! Generated monitors: one dependency-free Rust module, or one C99 header/source
+//! pair with no allocation at all, for a spec. Both stream samples through a network
+//! of nodes, one per IR node, each emitting its value for step t − d (d = the node's
+//! length L) once sample t is in; every buffer is sized from the intervals here, at
+//! generation time:
+//!
+//! - predicate: η(x_t); negation: −v; `&`/`|`: min/max over children, each child
+//!   delayed by a ring buffer to the node's delay;
+//! - `G`/`F[a,b]`: sliding min/max over the child's stream with a monotone deque of
+//!   capacity b − a + 1 (O(1) amortised per sample);
+//! - `f U[a,b] g`: the last b + 1 values of f and g; each step scans them (O(b) per
+//!   sample: until is the one operator whose cost grows with its window).
+//!
+//! The network runs twice per sample: on robustness (leaf η) and on truth values
+//! (leaf ±1), so the verdict is the exact boolean semantics, not `ρ ≥ 0`.
+
+use std::fmt::Write;
+
+use crate::ir::{Formula, Kind};
+
+#[derive(Debug, Clone)]
+enum Op {
+    Const(f64),
+    Pred { coeffs: Vec<f64>, constant: f64 },
+    Not(usize),
+    /// min (`is_min`) or max over children, each with its delay-line length.
+    Nary { is_min: bool, children: Vec<(usize, usize)> },
+    Window { is_min: bool, child: usize, a: u32, b: u32 },
+    Until { f: (usize, usize), g: (usize, usize), a: u32, b: u32 },
+}
+
+#[derive(Debug, Clone)]
+struct Node {
+    op: Op,
+    delay: usize,
+}
+
+/// Nodes in post-order (children first); the last is the root.
+struct Plan {
+    nodes: Vec<Node>,
+}
+
+fn plan(f: &Formula) -> Plan {
+    fn go(f: &Formula, out: &mut Vec<Node>) -> usize {
+        let node = match &f.kind {
+            Kind::True => Node { op: Op::Const(f64::INFINITY), delay: 0 },
+            Kind::False => Node { op: Op::Const(f64::NEG_INFINITY), delay: 0 },
+            Kind::Pred(p) => Node { op: Op::Pred { coeffs: p.coeffs.clone(), constant: p.constant }, delay: 0 },
+            Kind::Not(g) => {
+                let c = go(g, out);
+                Node { op: Op::Not(c), delay: out[c].delay }
+            }
+            Kind::And(gs) | Kind::Or(gs) => {
+                let cs: Vec<usize> = gs.iter().map(|g| go(g, out)).collect();
+                let d = cs.iter().map(|c| out[*c].delay).max().unwrap_or(0);
+                Node { op: Op::Nary { is_min: matches!(f.kind, Kind::And(_)), children: cs.iter().map(|c| (*c, d - out[*c].delay)).collect() }, delay: d }
+            }
+            Kind::Always(i, g) | Kind::Eventually(i, g) => {
+                let c = go(g, out);
+                Node { op: Op::Window { is_min: matches!(f.kind, Kind::Always(..)), child: c, a: i.a, b: i.b }, delay: out[c].delay + i.b as usize }
+            }
+            Kind::Until(fa, i, gb) => {
+                let (cf, cg) = (go(fa, out), go(gb, out));
+                let d = out[cf].delay.max(out[cg].delay);
+                Node { op: Op::Until { f: (cf, d - out[cf].delay), g: (cg, d - out[cg].delay), a: i.a, b: i.b }, delay: d + i.b as usize }
+            }
+        };
+        out.push(node);
+        out.len() - 1
+    }
+    let mut nodes = Vec::new();
+    go(f, &mut nodes);
+    Plan { nodes }
+}
+
+fn lit(v: f64, c: bool) -> String {
+    if v == f64::INFINITY {
+        if c { "INFINITY".into() } else { "f64::INFINITY".into() }
+    } else if v == f64::NEG_INFINITY {
+        if c { "(-INFINITY)".into() } else { "f64::NEG_INFINITY".into() }
+    } else {
+        let s = format!("{v:?}");
+        if c || s.contains('.') || s.contains('e') { s } else { format!("{s}.0") }
+    }
+}
+
+/// Memory of the network in f64/index slots, for the documentation comment.
+fn slots(p: &Plan) -> usize {
+    p.nodes
+        .iter()
+        .map(|n| match &n.op {
+            Op::Nary { children, .. } => children.iter().map(|(_, d)| d + 1).sum::<usize>(),
+            Op::Window { a, b, .. } => 2 * (b - a + 1) as usize,
+            Op::Until { f, g, b, .. } => f.1 + g.1 + 2 + 2 * (*b as usize + 1),
+            _ => 0,
+        } + 2)
+        .sum()
+}
+
+/// `var >= k`, or the constant `true` when k = 0 (no "always true" warnings).
+fn ge_rs(var: &str, k: usize) -> String {
+    if k == 0 { "true".into() } else { format!("{var} >= {k}") }
+}
+
+fn ge_c(var: &str, k: usize) -> String {
+    if k == 0 { "1".into() } else { format!("{var} >= {k}u") }
+}
+
+/// The Rust module. `states` names the sample's components in order.
+pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
+    let p = plan(f);
+    let n = p.nodes.len();
+    let root = n - 1;
+    let mut fields = String::new();
+    let mut init = String::new();
+    let mut step = String::new();
+    for (i, node) in p.nodes.iter().enumerate() {
+        let d = node.delay;
+        match &node.op {
+            Op::Const(v) => {
+                let _ = writeln!(step, "        self.v[{i}] = if boolean {{ if {} > 0.0 {{ 1.0 }} else {{ -1.0 }} }} else {{ {} }}; self.ok[{i}] = true;", lit(*v, false), lit(*v, false));
+            }
+            Op::Pred { coeffs, constant } => {
+                let mut e = lit(*constant, false);
+                for (j, c) in coeffs.iter().enumerate() {
+                    if *c != 0.0 {
+                        let _ = write!(e, " + {} * x[{j}]", lit(*c, false));
+                    }
+                }
+                let _ = writeln!(step, "        {{ let eta: f64 = {e}; self.v[{i}] = if boolean {{ if eta >= 0.0 {{ 1.0 }} else {{ -1.0 }} }} else {{ eta }}; self.ok[{i}] = true; }}");
+            }
+            Op::Not(c) => {
+                let _ = writeln!(step, "        self.v[{i}] = -self.v[{c}]; self.ok[{i}] = self.ok[{c}];");
+            }
+            Op::Nary { is_min, children } => {
+                let (fold, start) = if *is_min { ("min", "f64::INFINITY") } else { ("max", "f64::NEG_INFINITY") };
+                let _ = writeln!(step, "        {{ let mut acc = {start};");
+                for (k, (c, dl)) in children.iter().enumerate() {
+                    if *dl == 0 {
+                        let _ = writeln!(step, "          acc = acc.{fold}(self.v[{c}]);");
+                    } else {
+                        let len = dl + 1;
+                        let _ = writeln!(fields, "    n{i}_line{k}: [f64; {len}],\n    n{i}_pos{k}: usize,");
+                        let _ = writeln!(init, "            n{i}_line{k}: [0.0; {len}], n{i}_pos{k}: 0,");
+                        let _ = writeln!(
+                            step,
+                            "          if self.ok[{c}] {{ self.n{i}_pos{k} = (self.n{i}_pos{k} + 1) % {len}; self.n{i}_line{k}[self.n{i}_pos{k}] = self.v[{c}]; }}\n          acc = acc.{fold}(self.n{i}_line{k}[(self.n{i}_pos{k} + 1) % {len}]);"
+                        );
+                    }
+                }
+                let _ = writeln!(step, "          self.v[{i}] = acc; self.ok[{i}] = {}; }}", ge_rs("t", d));
+            }
+            Op::Window { is_min, child, a, b } => {
+                let w = (b - a + 1) as usize;
+                let _ = writeln!(fields, "    n{i}_idx: [u64; {w}],\n    n{i}_val: [f64; {w}],\n    n{i}_head: usize,\n    n{i}_len: usize,");
+                let _ = writeln!(init, "            n{i}_idx: [0; {w}], n{i}_val: [0.0; {w}], n{i}_head: 0, n{i}_len: 0,");
+                let worse = if *is_min { ">=" } else { "<=" };
+                let _ = writeln!(
+                    step,
+                    "        if self.ok[{child}] {{
+            let s = t - {cd};
+            let val = self.v[{child}];
+            while self.n{i}_len > 0 && {fresh} && self.n{i}_idx[self.n{i}_head] < s - {wm1} {{ self.n{i}_head = (self.n{i}_head + 1) % {w}; self.n{i}_len -= 1; }}
+            while self.n{i}_len > 0 && self.n{i}_val[(self.n{i}_head + self.n{i}_len - 1) % {w}] {worse} val {{ self.n{i}_len -= 1; }}
+            let back = (self.n{i}_head + self.n{i}_len) % {w};
+            self.n{i}_idx[back] = s; self.n{i}_val[back] = val; self.n{i}_len += 1;
+            self.ok[{i}] = {full};
+            self.v[{i}] = self.n{i}_val[self.n{i}_head];
+        }} else {{ self.ok[{i}] = false; }}",
+                    cd = p.nodes[*child].delay,
+                    wm1 = w - 1,
+                    fresh = ge_rs("s", w - 1),
+                    full = ge_rs("s", *b as usize)
+                );
+            }
+            Op::Until { f, g, a, b } => {
+                let len = *b as usize + 1;
+                let _ = writeln!(fields, "    n{i}_f: [f64; {len}],\n    n{i}_g: [f64; {len}],");
+                let _ = writeln!(init, "            n{i}_f: [0.0; {len}], n{i}_g: [0.0; {len}],");
+                let mut aligned = Vec::new();
+                for (k, (c, dl)) in [f, g].iter().enumerate() {
+                    if *dl == 0 {
+                        aligned.push(format!("self.v[{c}]"));
+                    } else {
+                        let ll = dl + 1;
+                        let _ = writeln!(fields, "    n{i}_line{k}: [f64; {ll}],\n    n{i}_pos{k}: usize,");
+                        let _ = writeln!(init, "            n{i}_line{k}: [0.0; {ll}], n{i}_pos{k}: 0,");
+                        let _ = writeln!(step, "        if self.ok[{c}] {{ self.n{i}_pos{k} = (self.n{i}_pos{k} + 1) % {ll}; self.n{i}_line{k}[self.n{i}_pos{k}] = self.v[{c}]; }}");
+                        aligned.push(format!("self.n{i}_line{k}[(self.n{i}_pos{k} + 1) % {ll}]"));
+                    }
+                }
+                let dd = d - *b as usize;
+                let _ = writeln!(
+                    step,
+                    "        if {started} {{
+            let s = t - {dd};
+            self.n{i}_f[(s % {len} as u64) as usize] = {fa};
+            self.n{i}_g[(s % {len} as u64) as usize] = {ga};
+            if {full} {{
+                let k = s - {b};
+                let mut best = f64::NEG_INFINITY;
+                let mut run = f64::INFINITY;
+                for j in 0..{len} as u64 {{
+                    let at = ((k + j) % {len} as u64) as usize;
+                    run = run.min(self.n{i}_f[at]);
+                    if {inwin} {{ best = best.max(self.n{i}_g[at].min(run)); }}
+                }}
+                self.v[{i}] = best; self.ok[{i}] = true;
+            }} else {{ self.ok[{i}] = false; }}
+        }} else {{ self.ok[{i}] = false; }}",
+                    fa = aligned[0],
+                    ga = aligned[1],
+                    started = ge_rs("t", dd),
+                    full = ge_rs("s", *b as usize),
+                    inwin = ge_rs("j", *a as usize)
+                );
+            }
+        }
+    }
+    let l = p.nodes[root].delay;
+    let mut out = String::new();
+    let _ = writeln!(out, "//! Monitor for spec `{spec}`, generated by stlc {}. Do not edit.", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(out, "//!");
+    let _ = writeln!(out, "//! Samples are `[f64; STATES]` in the order {}. `Monitor::push` takes sample t", states.join(", "));
+    let _ = writeln!(out, "//! and returns the verdict for step t − LENGTH once it is decidable (None before).");
+    let _ = writeln!(out, "//! Memory is fixed: {} slots per network, two networks; no allocation.\n", slots(&p));
+    let _ = writeln!(out, "/// Number of state variables in a sample.\npub const STATES: usize = {};", states.len());
+    let _ = writeln!(out, "/// L(φ): a step's verdict needs the samples up to LENGTH steps after it.\npub const LENGTH: u64 = {l};\n");
+    out.push_str("/// The verdict for one step.\n#[derive(Debug, Clone, Copy, PartialEq)]\npub struct Verdict {\n    pub step: u64,\n    pub robustness: f64,\n    pub satisfied: bool,\n}\n\n");
+    let _ = writeln!(out, "#[derive(Clone)]\nstruct Net {{\n    v: [f64; {n}],\n    ok: [bool; {n}],\n{fields}}}\n");
+    let _ = writeln!(out, "impl Net {{\n    fn new() -> Self {{\n        Net {{\n            v: [0.0; {n}], ok: [false; {n}],\n{init}        }}\n    }}\n");
+    let _ = writeln!(out, "    #[allow(unused_variables, clippy::all)]\n    fn step(&mut self, t: u64, x: &[f64; STATES], boolean: bool) -> Option<f64> {{\n{step}        if self.ok[{root}] {{ Some(self.v[{root}]) }} else {{ None }}\n    }}\n}}\n");
+    out.push_str("/// The streaming monitor.\n#[derive(Clone)]\npub struct Monitor {\n    t: u64,\n    robustness: Net,\n    truth: Net,\n}\n\n");
+    out.push_str("impl Default for Monitor {\n    fn default() -> Self {\n        Self::new()\n    }\n}\n\n");
+    out.push_str("impl Monitor {\n    /// A monitor before its first sample.\n    pub fn new() -> Self {\n        Monitor { t: 0, robustness: Net::new(), truth: Net::new() }\n    }\n\n");
+    out.push_str("    /// Take the next sample; the verdict of the step that became decidable, if any.\n    pub fn push(&mut self, x: &[f64; STATES]) -> Option<Verdict> {\n        let t = self.t;\n        self.t += 1;\n        let r = self.robustness.step(t, x, false);\n        let b = self.truth.step(t, x, true);\n        match (r, b) {\n            (Some(robustness), Some(truth)) => Some(Verdict { step: t - LENGTH, robustness, satisfied: truth > 0.0 }),\n            _ => None,\n        }\n    }\n}\n");
+    out
+}
+
+/// The C99 pair: (header, source). `name` prefixes every symbol (`NAME_init`,
+/// `NAME_push`); `header_name` is what the source includes.
+pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &str) -> (String, String) {
+    let p = plan(f);
+    let n = p.nodes.len();
+    let root = n - 1;
+    let l = p.nodes[root].delay;
+    let mut fields = String::new();
+    let mut step = String::new();
+    for (i, node) in p.nodes.iter().enumerate() {
+        let d = node.delay;
+        match &node.op {
+            Op::Const(v) => {
+                let _ = writeln!(step, "    net->v[{i}] = boolean ? ({} > 0 ? 1.0 : -1.0) : {}; net->ok[{i}] = 1;", lit(*v, true), lit(*v, true));
+            }
+            Op::Pred { coeffs, constant } => {
+                let mut e = lit(*constant, true);
+                for (j, c) in coeffs.iter().enumerate() {
+                    if *c != 0.0 {
+                        let _ = write!(e, " + {} * x[{j}]", lit(*c, true));
+                    }
+                }
+                let _ = writeln!(step, "    {{ double eta = {e}; net->v[{i}] = boolean ? (eta >= 0.0 ? 1.0 : -1.0) : eta; net->ok[{i}] = 1; }}");
+            }
+            Op::Not(c) => {
+                let _ = writeln!(step, "    net->v[{i}] = -net->v[{c}]; net->ok[{i}] = net->ok[{c}];");
+            }
+            Op::Nary { is_min, children } => {
+                let (fold, start) = if *is_min { ("fmin", "INFINITY") } else { ("fmax", "(-INFINITY)") };
+                let _ = writeln!(step, "    {{ double acc = {start};");
+                for (k, (c, dl)) in children.iter().enumerate() {
+                    if *dl == 0 {
+                        let _ = writeln!(step, "      acc = {fold}(acc, net->v[{c}]);");
+                    } else {
+                        let len = dl + 1;
+                        let _ = writeln!(fields, "    double n{i}_line{k}[{len}]; size_t n{i}_pos{k};");
+                        let _ = writeln!(
+                            step,
+                            "      if (net->ok[{c}]) {{ net->n{i}_pos{k} = (net->n{i}_pos{k} + 1) % {len}; net->n{i}_line{k}[net->n{i}_pos{k}] = net->v[{c}]; }}\n      acc = {fold}(acc, net->n{i}_line{k}[(net->n{i}_pos{k} + 1) % {len}]);"
+                        );
+                    }
+                }
+                let _ = writeln!(step, "      net->v[{i}] = acc; net->ok[{i}] = {}; }}", ge_c("t", d));
+            }
+            Op::Window { is_min, child, a, b } => {
+                let w = (b - a + 1) as usize;
+                let _ = writeln!(fields, "    uint64_t n{i}_idx[{w}]; double n{i}_val[{w}]; size_t n{i}_head, n{i}_len;");
+                let worse = if *is_min { ">=" } else { "<=" };
+                let _ = writeln!(
+                    step,
+                    "    if (net->ok[{child}]) {{
+        uint64_t s = t - {cd}u;
+        double val = net->v[{child}];
+        size_t back;
+        while (net->n{i}_len > 0 && {fresh} && net->n{i}_idx[net->n{i}_head] < s - {wm1}u) {{ net->n{i}_head = (net->n{i}_head + 1) % {w}; net->n{i}_len--; }}
+        while (net->n{i}_len > 0 && net->n{i}_val[(net->n{i}_head + net->n{i}_len - 1) % {w}] {worse} val) net->n{i}_len--;
+        back = (net->n{i}_head + net->n{i}_len) % {w};
+        net->n{i}_idx[back] = s; net->n{i}_val[back] = val; net->n{i}_len++;
+        net->ok[{i}] = {full};
+        net->v[{i}] = net->n{i}_val[net->n{i}_head];
+    }} else net->ok[{i}] = 0;",
+                    cd = p.nodes[*child].delay,
+                    wm1 = w - 1,
+                    fresh = ge_c("s", w - 1),
+                    full = ge_c("s", *b as usize)
+                );
+            }
+            Op::Until { f, g, a, b } => {
+                let len = *b as usize + 1;
+                let _ = writeln!(fields, "    double n{i}_f[{len}], n{i}_g[{len}];");
+                let mut aligned = Vec::new();
+                for (k, (c, dl)) in [f, g].iter().enumerate() {
+                    if *dl == 0 {
+                        aligned.push(format!("net->v[{c}]"));
+                    } else {
+                        let ll = dl + 1;
+                        let _ = writeln!(fields, "    double n{i}_line{k}[{ll}]; size_t n{i}_pos{k};");
+                        let _ = writeln!(step, "    if (net->ok[{c}]) {{ net->n{i}_pos{k} = (net->n{i}_pos{k} + 1) % {ll}; net->n{i}_line{k}[net->n{i}_pos{k}] = net->v[{c}]; }}");
+                        aligned.push(format!("net->n{i}_line{k}[(net->n{i}_pos{k} + 1) % {ll}]"));
+                    }
+                }
+                let dd = d - *b as usize;
+                let _ = writeln!(
+                    step,
+                    "    if ({started}) {{
+        uint64_t s = t - {dd}u;
+        net->n{i}_f[s % {len}u] = {fa};
+        net->n{i}_g[s % {len}u] = {ga};
+        if ({full}) {{
+            uint64_t k = s - {b}u, j;
+            double best = -INFINITY, run = INFINITY;
+            for (j = 0; j < {len}u; j++) {{
+                size_t at = (size_t)((k + j) % {len}u);
+                run = fmin(run, net->n{i}_f[at]);
+                if ({inwin}) best = fmax(best, fmin(net->n{i}_g[at], run));
+            }}
+            net->v[{i}] = best; net->ok[{i}] = 1;
+        }} else net->ok[{i}] = 0;
+    }} else net->ok[{i}] = 0;",
+                    fa = aligned[0],
+                    ga = aligned[1],
+                    started = ge_c("t", dd),
+                    full = ge_c("s", *b as usize),
+                    inwin = ge_c("j", *a as usize)
+                );
+            }
+        }
+    }
+    let up = name.to_uppercase();
+    let mut h = String::new();
+    let _ = writeln!(h, "/* Monitor for spec `{spec}`, generated by stlc {}. Do not edit.", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(h, " *\n * Samples are double[{up}_STATES] in the order {}.", states.join(", "));
+    let _ = writeln!(h, " * {name}_push takes sample t and, once step t - {up}_LENGTH is decidable, writes its");
+    let _ = writeln!(h, " * verdict and returns 1 (0 before). Fixed memory ({} slots per network, two", slots(&p));
+    let _ = writeln!(h, " * networks), no allocation: a {name}_monitor can live on the stack or in static storage. */");
+    let _ = writeln!(h, "#ifndef {up}_H\n#define {up}_H\n\n#include <stddef.h>\n#include <stdint.h>\n");
+    let _ = writeln!(h, "#define {up}_STATES {}\n#define {up}_LENGTH {l}u\n", states.len());
+    let _ = writeln!(h, "typedef struct {{\n    uint64_t step;\n    double robustness;\n    int satisfied;\n}} {name}_verdict;\n");
+    let _ = writeln!(h, "typedef struct {{\n    double v[{n}];\n    unsigned char ok[{n}];\n{fields}}} {name}_net;\n");
+    let _ = writeln!(h, "typedef struct {{\n    uint64_t t;\n    {name}_net robustness, truth;\n}} {name}_monitor;\n");
+    let _ = writeln!(h, "void {name}_init({name}_monitor *m);\nint {name}_push({name}_monitor *m, const double x[{up}_STATES], {name}_verdict *out);\n\n#endif");
+    let mut c = String::new();
+    let _ = writeln!(c, "/* Generated by stlc {}. Do not edit. */\n#include \"{header_name}\"\n#include <math.h>\n#include <string.h>\n", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(c, "static int {name}_step({name}_net *net, uint64_t t, const double *x, int boolean) {{\n    (void)t; (void)x; (void)boolean;\n{step}    return net->ok[{root}];\n}}\n");
+    let _ = writeln!(c, "void {name}_init({name}_monitor *m) {{\n    memset(m, 0, sizeof *m);\n}}\n");
+    let _ = writeln!(
+        c,
+        "int {name}_push({name}_monitor *m, const double x[{up}_STATES], {name}_verdict *out) {{\n    uint64_t t = m->t++;\n    int r = {name}_step(&m->robustness, t, x, 0);\n    int b = {name}_step(&m->truth, t, x, 1);\n    if (!(r && b)) return 0;\n    out->step = t - {up}_LENGTH;\n    out->robustness = m->robustness.v[{root}];\n    out->satisfied = m->truth.v[{root}] > 0;\n    return 1;\n}}"
+    );
+    (h, c)
+}

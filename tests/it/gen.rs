@@ -1,0 +1,31 @@
+//! Generators shared by the monitor tests: formulas over states x, y in the
+//! surface syntax (every operator, nested) and traces of half-integer samples.
+
+use proptest::prelude::*;
+
+pub fn formula_text() -> impl Strategy<Value = String> {
+    let leaf = prop_oneof![
+        (-3i32..4).prop_map(|c| format!("x >= {c}")),
+        (-3i32..4).prop_map(|c| format!("y <= {c}")),
+        (-2i32..3, -2i32..3).prop_map(|(a, b)| format!("{a}*x + {b}*y >= 1")),
+        Just("true".to_string()),
+        Just("false".to_string()),
+    ];
+    let interval = (0u32..6, 0u32..8).prop_map(|(a, w)| format!("[{a},{}]", a + w));
+    leaf.prop_recursive(4, 24, 2, move |inner| {
+        prop_oneof![
+            inner.clone().prop_map(|f| format!("!({f})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} & {b})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} | {b})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} -> {b})")),
+            (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("G{i} ({f})")),
+            (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("F{i} ({f})")),
+            (inner.clone(), interval.clone(), inner.clone()).prop_map(|(a, i, b)| format!("(({a}) U{i} ({b}))")),
+        ]
+    })
+}
+
+pub fn trace() -> impl Strategy<Value = Vec<Vec<f64>>> {
+    prop::collection::vec(prop::collection::vec((-4i32..5).prop_map(|v| v as f64 / 2.0), 2), 1..40)
+}
+
