@@ -54,22 +54,6 @@ pub fn pieces(i: Interval, points: &[u32]) -> Vec<(usize, Interval)> {
     out
 }
 
-/// The pieces of a target's F-interval: [`pieces`], plus the point [κ_z, κ_z] in
-/// segment z+1 when the interval ends exactly at an inner split point κ_z. That
-/// disjunct is redundant in the separation (F[a,κ] already covers κ) but survives
-/// the complete split, where the piece in segment z is clipped to end by κ_z − c:
-/// without it a target could never start at κ_z.
-pub fn target_pieces(i: Interval, points: &[u32]) -> Vec<(usize, Interval)> {
-    let mut out = pieces(i, points);
-    let last = points.len() - 1;
-    if let Some(z) = points[1..last].iter().position(|k| *k == i.b) {
-        if i.a < i.b {
-            out.push((z + 1, Interval::new(i.b, i.b)));
-        }
-    }
-    out
-}
-
 /// Segments in which a progress conjunct G[a,b] F[0,c] γ has a piece or a carry-in.
 pub fn progress_segments(i: Interval, c: u32, points: &[u32]) -> Vec<usize> {
     let mut zs = Vec::new();

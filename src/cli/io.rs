@@ -58,3 +58,49 @@ pub fn write_output(path: Option<&str>, text: &str) -> u8 {
         }
     }
 }
+
+/// A `.stl` file read, parsed and checked without errors.
+pub struct Loaded {
+    /// The name used in reports.
+    pub name: String,
+    pub analysis: stlc::driver::Analysis,
+}
+
+impl Loaded {
+    pub fn program(&self) -> &stlc::check::Program {
+        self.analysis.program().expect("loaded files have no errors")
+    }
+
+    pub fn file(&self) -> &stlc::syntax::ast::File {
+        self.analysis.file.as_ref().expect("loaded files parsed")
+    }
+
+    /// The spec `--spec` names, or the only one; prints why not (exit 2).
+    pub fn spec(&self, wanted: Option<&str>) -> Result<&stlc::check::Spec, u8> {
+        super::split::choose_spec(self.program(), wanted).map_err(|e| {
+            eprintln!("error: {e}");
+            super::EXIT_ERROR
+        })
+    }
+
+    /// Print diagnostics about this file.
+    pub fn report(&self, diags: &[stlc::diagnostics::Diagnostic], color: bool) {
+        eprint!("{}", stlc::diagnostics::render(diags, &self.name, &self.analysis.source, color));
+    }
+}
+
+/// Read and check `path`; on failure, print why and give the exit code.
+pub fn load(ctx: &super::Context, path: &str) -> Result<Loaded, u8> {
+    let bytes = read_input(path).map_err(|e| {
+        eprintln!("error: {e}");
+        super::EXIT_ERROR
+    })?;
+    let name = report_path(path);
+    let analysis = stlc::driver::analyse(&bytes, &ctx.limits, false);
+    if analysis.program().is_none() {
+        eprint!("{}", stlc::diagnostics::render(&analysis.diagnostics, &name, &analysis.source, ctx.color));
+        let too_large = analysis.diagnostics.iter().any(|d| d.code == stlc::diagnostics::codes::FILE_TOO_LARGE);
+        return Err(if too_large { super::EXIT_ERROR } else { super::EXIT_FINDINGS });
+    }
+    Ok(Loaded { name, analysis })
+}

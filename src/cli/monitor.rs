@@ -6,7 +6,7 @@ use stlc::diagnostics::render;
 use stlc::monitor::report::{report, Verdict};
 use stlc::monitor::{csv, Tail};
 
-use super::split::{choose_spec, plan_for};
+use super::split::plan_for;
 use super::{io, Context, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
@@ -62,25 +62,14 @@ fn word(v: Verdict) -> &'static str {
 }
 
 pub fn run(ctx: &Context, args: &MonitorArgs) -> u8 {
-    let bytes = match io::read_input(&args.file) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
+    let loaded = match io::load(ctx, &args.file) {
+        Ok(l) => l,
+        Err(c) => return c,
     };
-    let name = io::report_path(&args.file);
-    let analysis = stlc::driver::analyse(&bytes, &ctx.limits, false);
-    let (Some(program), Some(file)) = (analysis.program(), analysis.file.as_ref()) else {
-        eprint!("{}", render(&analysis.diagnostics, &name, &analysis.source, ctx.color));
-        return EXIT_FINDINGS;
-    };
-    let spec = match choose_spec(program, args.spec.as_deref()) {
+    let (program, file) = (loaded.program(), loaded.file());
+    let spec = match loaded.spec(args.spec.as_deref()) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
+        Err(c) => return c,
     };
     let trace_bytes = match io::read_input(&args.trace) {
         Ok(b) => b,
@@ -106,7 +95,7 @@ pub fn run(ctx: &Context, args: &MonitorArgs) -> u8 {
         match plan_for(ctx, file, spec, &args.kappa, &args.tau) {
             Ok(plan) => stlc::lower::lower(spec, &plan, stlc::lower::Form::Complete).ok(),
             Err((diags, code)) => {
-                eprint!("{}", render(&diags, &name, &analysis.source, ctx.color));
+                loaded.report(&diags, ctx.color);
                 return code;
             }
         }

@@ -1,7 +1,7 @@
 //! `stlc split FILE [--spec NAME] [--kappa …] [--tau …] [--form …] [--emit …] [-o OUT]`
 
 use stlc::check::split::{validate, Given};
-use stlc::diagnostics::{codes, render, Diagnostic};
+use stlc::diagnostics::{codes, Diagnostic};
 use stlc::lower::{self, Form};
 use stlc::syntax::ast;
 
@@ -103,30 +103,19 @@ pub fn plan_for(
 }
 
 pub fn run(ctx: &Context, args: &SplitArgs) -> u8 {
-    let bytes = match io::read_input(&args.file) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
+    let loaded = match io::load(ctx, &args.file) {
+        Ok(l) => l,
+        Err(c) => return c,
     };
-    let name = io::report_path(&args.file);
-    let analysis = stlc::driver::analyse(&bytes, &ctx.limits, false);
-    let (Some(program), Some(file)) = (analysis.program(), analysis.file.as_ref()) else {
-        eprint!("{}", render(&analysis.diagnostics, &name, &analysis.source, ctx.color));
-        return if analysis.diagnostics.iter().any(|d| d.code == codes::FILE_TOO_LARGE) { EXIT_ERROR } else { EXIT_FINDINGS };
-    };
-    let spec = match choose_spec(program, args.spec.as_deref()) {
+    let (program, file, name) = (loaded.program(), loaded.file(), &loaded.name);
+    let spec = match loaded.spec(args.spec.as_deref()) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
+        Err(c) => return c,
     };
     let plan = match plan_for(ctx, file, spec, &args.kappa, &args.tau) {
         Ok(p) => p,
         Err((diags, code)) => {
-            eprint!("{}", render(&diags, &name, &analysis.source, ctx.color));
+            loaded.report(&diags, ctx.color);
             return code;
         }
     };
@@ -137,12 +126,12 @@ pub fn run(ctx: &Context, args: &SplitArgs) -> u8 {
     let split = match lower::lower(spec, &plan, form) {
         Ok(s) => s,
         Err(d) => {
-            eprint!("{}", render(&[d], &name, &analysis.source, ctx.color));
+            loaded.report(&[d], ctx.color);
             return EXIT_FINDINGS;
         }
     };
     let text = match args.emit {
-        Emit::Text => stlc::emit::split::text(file, program, spec, &split, &name),
+        Emit::Text => stlc::emit::split::text(file, program, spec, &split, name),
         Emit::Json => stlc::emit::split::json(&stlc::emit::split::document(program, spec, &split)),
         Emit::Yaml => stlc::emit::split::yaml(&stlc::emit::split::document(program, spec, &split)),
         Emit::Svg => stlc::emit::timeline::svg(program, spec, &split),

@@ -5,11 +5,10 @@ use std::io::Write;
 use std::time::Instant;
 
 use serde_json::json;
-use stlc::diagnostics::{codes, render};
 use stlc::milp::solve::Backend;
 use stlc::synth::{self, Mode, Objective, Outcome};
 
-use super::split::{choose_spec, plan_for};
+use super::split::plan_for;
 use super::{io, Context, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
@@ -115,25 +114,6 @@ fn objective(a: &SolveArgs) -> Objective {
     }
 }
 
-struct Loaded {
-    name: String,
-    analysis: stlc::driver::Analysis,
-}
-
-fn load(ctx: &Context, path: &str) -> Result<Loaded, u8> {
-    let bytes = io::read_input(path).map_err(|e| {
-        eprintln!("error: {e}");
-        EXIT_ERROR
-    })?;
-    let name = io::report_path(path);
-    let analysis = stlc::driver::analyse(&bytes, &ctx.limits, false);
-    if analysis.program().is_none() {
-        eprint!("{}", render(&analysis.diagnostics, &name, &analysis.source, ctx.color));
-        return Err(if analysis.diagnostics.iter().any(|d| d.code == codes::FILE_TOO_LARGE) { EXIT_ERROR } else { EXIT_FINDINGS });
-    }
-    Ok(Loaded { name, analysis })
-}
-
 fn backend(a: &SolveArgs) -> Result<Backend, u8> {
     let b = match a.solver {
         None => Backend::best_available(),
@@ -148,20 +128,17 @@ fn backend(a: &SolveArgs) -> Result<Backend, u8> {
 }
 
 pub fn run_synth(ctx: &Context, args: &SynthArgs) -> u8 {
-    let loaded = match load(ctx, &args.file) {
+    let loaded = match io::load(ctx, &args.file) {
         Ok(l) => l,
         Err(c) => return c,
     };
-    let (program, file) = (loaded.analysis.program().expect("checked"), loaded.analysis.file.as_ref().expect("parsed"));
-    let spec = match choose_spec(program, args.solve.spec.as_deref()) {
+    let (program, file) = (loaded.program(), loaded.file());
+    let spec = match loaded.spec(args.solve.spec.as_deref()) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
+        Err(c) => return c,
     };
     if let Err(d) = program.model_of(spec).require_synthesis() {
-        eprint!("{}", render(&[d], &loaded.name, &loaded.analysis.source, ctx.color));
+        loaded.report(&[d], ctx.color);
         return EXIT_FINDINGS;
     }
     let backend = match backend(&args.solve) {
@@ -179,7 +156,7 @@ pub fn run_synth(ctx: &Context, args: &SynthArgs) -> u8 {
         match plan_for(ctx, file, spec, &args.solve.kappa, &args.solve.tau) {
             Ok(p) => Some(p),
             Err((diags, code)) => {
-                eprint!("{}", render(&diags, &loaded.name, &loaded.analysis.source, ctx.color));
+                loaded.report(&diags, ctx.color);
                 return code;
             }
         }
@@ -279,17 +256,14 @@ fn csv(model: &stlc::check::Model, traj: &synth::Trajectory) -> String {
 }
 
 pub fn run_compile(ctx: &Context, args: &CompileArgs) -> u8 {
-    let loaded = match load(ctx, &args.file) {
+    let loaded = match io::load(ctx, &args.file) {
         Ok(l) => l,
         Err(c) => return c,
     };
-    let (program, file) = (loaded.analysis.program().expect("checked"), loaded.analysis.file.as_ref().expect("parsed"));
-    let spec = match choose_spec(program, args.solve.spec.as_deref()) {
+    let (program, file) = (loaded.program(), loaded.file());
+    let spec = match loaded.spec(args.solve.spec.as_deref()) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return EXIT_ERROR;
-        }
+        Err(c) => return c,
     };
     let sys = program.model_of(spec);
     match args.emit {
@@ -308,7 +282,7 @@ pub fn run_compile(ctx: &Context, args: &CompileArgs) -> u8 {
         CompileEmit::Lp | CompileEmit::Mps => {}
     }
     if let Err(d) = sys.require_synthesis() {
-        eprint!("{}", render(&[d], &loaded.name, &loaded.analysis.source, ctx.color));
+        loaded.report(&[d], ctx.color);
         return EXIT_FINDINGS;
     }
     let start = match &args.start {
@@ -326,14 +300,14 @@ pub fn run_compile(ctx: &Context, args: &CompileArgs) -> u8 {
             let plan = match plan_for(ctx, file, spec, &args.solve.kappa, &args.solve.tau) {
                 Ok(p) => p,
                 Err((diags, code)) => {
-                    eprint!("{}", render(&diags, &loaded.name, &loaded.analysis.source, ctx.color));
+                    loaded.report(&diags, ctx.color);
                     return code;
                 }
             };
             let split = match stlc::lower::lower(spec, &plan, stlc::lower::Form::Complete) {
                 Ok(s) => s,
                 Err(d) => {
-                    eprint!("{}", render(&[d], &loaded.name, &loaded.analysis.source, ctx.color));
+                    loaded.report(&[d], ctx.color);
                     return EXIT_FINDINGS;
                 }
             };

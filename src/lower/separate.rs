@@ -4,7 +4,7 @@
 //! every trace.
 
 use super::{rewrap, Piece, Role, Segment, SplitForm};
-use crate::check::split::{pieces, target_pieces};
+use crate::check::split::pieces;
 use crate::check::{Class, Spec, SplitPlan};
 
 pub fn separate(spec: &Spec, plan: &SplitPlan) -> SplitForm {
@@ -26,7 +26,7 @@ pub fn separate(spec: &Spec, plan: &SplitPlan) -> SplitForm {
     for (t, n) in target_conjuncts.iter().enumerate() {
         let c = &spec.conjuncts[*n];
         let Class::Target { interval, .. } = &c.class else { unreachable!() };
-        for (z, piece) in target_pieces(*interval, &plan.points) {
+        for (z, piece) in pieces(*interval, &plan.points) {
             segments[z].targets[t] = Some(Piece { formula: rewrap(&c.formula, piece), role: Role::Target, conjunct: *n });
         }
     }

@@ -43,8 +43,28 @@ pub fn decode(bytes: &[u8]) -> Result<&str, Diagnostic> {
 
 /// Parse a whole file. Syntax errors stop the parse: the first one is reported.
 pub fn parse(source: &str) -> Result<ast::File, Diagnostic> {
+    check_parentheses(source)?;
     let tokens = lexer::lex(source).map(|t| t.map_err(|(e, span)| SyntaxError::Lex(e, span)));
     grammar::FileParser::new().parse(tokens).map_err(|e| parse_error(source, e))
+}
+
+/// Parentheses make no tree node, but a file nested deeper than any person writes
+/// is refused like deep operator nesting (E0006), before the parser runs.
+fn check_parentheses(source: &str) -> Result<(), Diagnostic> {
+    let mut depth = 0u32;
+    for (l, tok, r) in lexer::lex(source).flatten() {
+        match tok {
+            Tok::LParen => {
+                depth += 1;
+                if depth > build::MAX_NESTING {
+                    return Err(syntax_error(source, SyntaxError::TooDeep(Span::new(l, r))));
+                }
+            }
+            Tok::RParen => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// How a terminal of the grammar reads in a message.

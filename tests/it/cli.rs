@@ -159,6 +159,7 @@ fn pathological_inputs_fail_cleanly_and_fast() {
         ("50 000 nested G", format!("model m {{ state x; }}\nspec s = {}x >= 0;", "G[0,1] ".repeat(50_000)).into_bytes()),
         ("50 000 implications", format!("model m {{ state x; }}\nspec s = {}x >= 0;", "x >= 0 -> ".repeat(50_000)).into_bytes()),
         ("unclosed parentheses", format!("model m {{ state x; }}\nspec s = {}", "(".repeat(100_000)).into_bytes()),
+        ("50 000 parentheses", format!("model m {{ state x; }}\nspec s = {}x >= 0{};", "(".repeat(50_000), ")".repeat(50_000)).into_bytes()),
         ("10 MB of garbage", (0..10_000_000u32).map(|i| b"#@x( ;"[(i % 6) as usize]).collect()),
     ];
     for (what, input) in cases {
@@ -175,12 +176,13 @@ fn pathological_inputs_fail_cleanly_and_fast() {
 }
 
 #[test]
-fn deep_parentheses_make_no_deep_tree() {
-    // Grouping creates no node, so this is a valid (if odd) spec.
+fn deep_parentheses_are_refused_too() {
     let src = format!("model m {{ state x; }}\nspec s = {}x >= 0{};", "(".repeat(50_000), ")".repeat(50_000));
-    let o = stlc_stdin(&["check", "-"], src.as_bytes());
-    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
-    assert!(text(&o.stdout).contains("safety    x >= 0"));
+    let o = stlc_stdin(&["check", "--color", "never", "-"], src.as_bytes());
+    assert_eq!(code(&o), 1);
+    assert!(text(&o.stderr).contains("[E0006]"), "{}", text(&o.stderr));
+    let ok = format!("model m {{ state x; }}\nspec s = {}x >= 0{};", "(".repeat(200), ")".repeat(200));
+    assert_eq!(code(&stlc_stdin(&["check", "-"], ok.as_bytes())), 0);
 }
 
 #[test]

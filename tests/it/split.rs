@@ -249,11 +249,13 @@ fn length_of_the_split_can_be_shorter() {
 }
 
 #[test]
-fn target_ending_at_a_split_point_may_start_there() {
+fn target_ending_at_a_split_point_stays_in_its_segment() {
+    // As eq. 9 has it: the piece [4,10] lies in segment 1 and is clipped to end by
+    // κ₁ − c = 8; segment 2 has no piece (conservative: a start at 10 is lost).
     let p = program("model m { state x; }\nspec s = G[0,20] x >= 0 & F[4,10] G[0,2] x >= 1;\nsplit s at 0, 10, 20;");
     let spec = &p.specs[0];
     let split = lower(spec, spec.split.as_ref().unwrap(), Form::Complete).unwrap();
     let t = texts(&p, &split);
     assert_eq!(t[0].1, vec!["F[4,8] G[0,2] x >= 1"]);
-    assert_eq!(t[1].1, vec!["F[10,10] G[0,2] x >= 1"]);
+    assert_eq!(t[1].1, vec!["false"]);
 }
