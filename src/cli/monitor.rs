@@ -71,7 +71,7 @@ pub fn run(ctx: &Context, args: &MonitorArgs) -> u8 {
         Ok(s) => s,
         Err(c) => return c,
     };
-    let trace_bytes = match io::read_input(&args.trace) {
+    let trace_bytes = match io::read_data(&args.trace) {
         Ok(b) => b,
         Err(e) => {
             eprintln!("error: {e}");

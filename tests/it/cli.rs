@@ -365,3 +365,19 @@ fn monitor_rejects_bad_traces_with_line_and_column() {
     }
     assert_eq!(code(&stlc(&["monitor", spec, "no/such.csv"])), 2);
 }
+
+#[test]
+fn traces_larger_than_the_source_limit_are_read_whole() {
+    // 20 MB of samples: more than a source file may have, a normal trace.
+    let mut csv = String::from("x,y\n");
+    let mut n = 0;
+    while csv.len() < stlc::syntax::MAX_SOURCE_BYTES + 4_000_000 {
+        csv.push_str("3.25,4.75\n");
+        n += 1;
+    }
+    let spec = temp("big.stl", b"model log { state x, y; }\nspec s = G[0,10] x >= 3;\n");
+    let o = stlc_stdin(&["monitor", spec.to_str().unwrap(), "-", "--format", "json"], csv.as_bytes());
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["samples"], n);
+}
