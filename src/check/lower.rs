@@ -292,7 +292,12 @@ fn first_temporal(f: &ast::Formula) -> Option<Span> {
     }
 }
 
-fn temporal_in_region(body: &ast::Formula, name: &str) -> Diagnostic {
+/// No G, F or U anywhere in the (unresolved) formula.
+pub fn is_temporal_free(f: &ast::Formula) -> bool {
+    first_temporal(f).is_none()
+}
+
+pub fn temporal_in_region(body: &ast::Formula, name: &str) -> Diagnostic {
     let span = first_temporal(body).unwrap_or(body.span);
     Diagnostic::new(codes::REGION_TEMPORAL, span, format!("region `{name}` contains a temporal operator"))
         .label("a region is a set of states: no G, F or U inside")

@@ -245,12 +245,8 @@ pub fn check(file: &ast::File, limits: &Limits) -> Checked {
     } else {
         for item in &file.items {
             if let ast::Item::Region(d) = item {
-                if let Some(span) = first_temporal_ast(&d.body) {
-                    diags.push(
-                        Diagnostic::new(codes::REGION_TEMPORAL, span, format!("region `{}` contains a temporal operator", d.name.node))
-                            .label("a region is a set of states: no G, F or U inside")
-                            .help(format!("declare it as `formula {} = ...;` instead", d.name.node)),
-                    );
+                if !lower::is_temporal_free(&d.body) {
+                    diags.push(lower::temporal_in_region(&d.body, &d.name.node));
                 }
             }
         }
@@ -351,13 +347,6 @@ pub fn check(file: &ast::File, limits: &Limits) -> Checked {
 fn dedup(diags: &mut Vec<Diagnostic>) {
     let mut seen = std::collections::HashSet::new();
     diags.retain(|d| seen.insert((d.code, d.primary.span, d.message.clone())));
-}
-
-fn first_temporal_ast(f: &ast::Formula) -> Option<Span> {
-    match &f.kind {
-        ast::FormulaKind::Always(..) | ast::FormulaKind::Eventually(..) | ast::FormulaKind::Until(..) => Some(f.span),
-        _ => f.children().into_iter().find_map(first_temporal_ast),
-    }
 }
 
 fn resolve_model(s: &ast::SpecDef, names: &Names<'_>, models: &HashMap<&str, usize>, diags: &mut Vec<Diagnostic>) -> Option<usize> {

@@ -324,8 +324,7 @@ fn modular(run: &mut Run<'_>, split: &SplitForm, backtrack: bool) -> Result {
                     "its formula has no solution from there".to_string()
                 };
                 let outcome = if timed_out { Outcome::Timeout } else { Outcome::Infeasible };
-                let at = if joint { z + 1 } else { z + 1 };
-                return failure(run.options, outcome, format!("segment {at} of {segments} (steps {t0}..{t1}) failed from state ({}): {why}", fmt_state(&x0)), Some(at));
+                return failure(run.options, outcome, format!("segment {} of {segments} (steps {t0}..{t1}) failed from state ({}): {why}", z + 1, fmt_state(&x0)), Some(z + 1));
             }
         }
     }
