@@ -16,62 +16,9 @@
 
 use std::fmt::Write;
 
-use crate::ir::{Formula, Kind};
+use crate::ir::Formula;
 
-#[derive(Debug, Clone)]
-enum Op {
-    Const(f64),
-    Pred { coeffs: Vec<f64>, constant: f64 },
-    Not(usize),
-    /// min (`is_min`) or max over children, each with its delay-line length.
-    Nary { is_min: bool, children: Vec<(usize, usize)> },
-    Window { is_min: bool, child: usize, a: u32, b: u32 },
-    Until { f: (usize, usize), g: (usize, usize), a: u32, b: u32 },
-}
-
-#[derive(Debug, Clone)]
-struct Node {
-    op: Op,
-    delay: usize,
-}
-
-/// Nodes in post-order (children first); the last is the root.
-struct Plan {
-    nodes: Vec<Node>,
-}
-
-fn plan(f: &Formula) -> Plan {
-    fn go(f: &Formula, out: &mut Vec<Node>) -> usize {
-        let node = match &f.kind {
-            Kind::True => Node { op: Op::Const(f64::INFINITY), delay: 0 },
-            Kind::False => Node { op: Op::Const(f64::NEG_INFINITY), delay: 0 },
-            Kind::Pred(p) => Node { op: Op::Pred { coeffs: p.coeffs.clone(), constant: p.constant }, delay: 0 },
-            Kind::Not(g) => {
-                let c = go(g, out);
-                Node { op: Op::Not(c), delay: out[c].delay }
-            }
-            Kind::And(gs) | Kind::Or(gs) => {
-                let cs: Vec<usize> = gs.iter().map(|g| go(g, out)).collect();
-                let d = cs.iter().map(|c| out[*c].delay).max().unwrap_or(0);
-                Node { op: Op::Nary { is_min: matches!(f.kind, Kind::And(_)), children: cs.iter().map(|c| (*c, d - out[*c].delay)).collect() }, delay: d }
-            }
-            Kind::Always(i, g) | Kind::Eventually(i, g) => {
-                let c = go(g, out);
-                Node { op: Op::Window { is_min: matches!(f.kind, Kind::Always(..)), child: c, a: i.a, b: i.b }, delay: out[c].delay + i.b as usize }
-            }
-            Kind::Until(fa, i, gb) => {
-                let (cf, cg) = (go(fa, out), go(gb, out));
-                let d = out[cf].delay.max(out[cg].delay);
-                Node { op: Op::Until { f: (cf, d - out[cf].delay), g: (cg, d - out[cg].delay), a: i.a, b: i.b }, delay: d + i.b as usize }
-            }
-        };
-        out.push(node);
-        out.len() - 1
-    }
-    let mut nodes = Vec::new();
-    go(f, &mut nodes);
-    Plan { nodes }
-}
+use crate::monitor::network::{plan, Op, Plan};
 
 fn lit(v: f64, c: bool) -> String {
     if v == f64::INFINITY {

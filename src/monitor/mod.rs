@@ -17,7 +17,9 @@
 //! where η ≥ 0), since every operator is a composition of min and max.
 
 pub mod csv;
+pub mod network;
 pub mod report;
+pub mod stream;
 
 use std::collections::VecDeque;
 

@@ -66,3 +66,25 @@ fn csv_traces() {
     let e = csv::parse("x,y\n1,2\n3,zz\n", &states).unwrap_err();
     assert_eq!(stlc::diagnostics::line_col("x,y\n1,2\n3,zz\n", e.primary.span.start), (3, 3));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// The streaming monitor emits every decided step in order, equal to the
+    /// reference; `finish` gives the rest with windows cut at the end.
+    #[test]
+    fn streaming_monitor_equals_reference_semantics(text in formula_text(), x in trace()) {
+        let a = analyse(format!("model m {{ state x, y; }}\nspec s = {text};").as_bytes(), &Limits::default(), false);
+        let f = &a.program().unwrap().specs[0].formula;
+        let mut s = stlc::monitor::stream::Stream::new(f);
+        let mut steps: Vec<stlc::monitor::stream::Step> = x.iter().filter_map(|sample| s.push(sample)).collect();
+        prop_assert_eq!(steps.len(), x.len().saturating_sub(f.length() as usize));
+        steps.extend(s.finish());
+        prop_assert_eq!(steps.len(), x.len());
+        for (k, st) in steps.iter().enumerate() {
+            prop_assert_eq!(st.step, k);
+            prop_assert_eq!(st.robustness, robustness(f, &x, k), "{} at k={}", text, k);
+            prop_assert_eq!(st.satisfied, satisfies(f, &x, k), "{} at k={}", text, k);
+        }
+    }
+}
