@@ -7,16 +7,9 @@ use stlc::syntax::MAX_SOURCE_BYTES;
 
 /// Read a source file (or standard input for `-`), reading no more than one byte
 /// past the source limit, so the checker can refuse an oversized file (E0008).
+/// Traces are streamed instead (see `monitor`).
 pub fn read_input(path: &str) -> Result<Vec<u8>, String> {
-    read_limited(path, MAX_SOURCE_BYTES as u64 + 1)
-}
-
-/// Read a data file (a trace) whole: traces of millions of samples are normal.
-pub fn read_data(path: &str) -> Result<Vec<u8>, String> {
-    read_limited(path, u64::MAX)
-}
-
-fn read_limited(path: &str, limit: u64) -> Result<Vec<u8>, String> {
+    let limit = MAX_SOURCE_BYTES as u64 + 1;
     let mut buf = Vec::new();
     let result = if path == "-" {
         std::io::stdin().take(limit).read_to_end(&mut buf)

@@ -32,70 +32,121 @@ fn err(span: Span, message: String) -> Diagnostic {
     Diagnostic::new(codes::BAD_TRACE, span, message)
 }
 
-/// Parse `text` for a model with `states`.
-pub fn parse(text: &str, states: &[String]) -> Result<Trace, Diagnostic> {
-    let mut lines = text.split_inclusive('\n').scan(0usize, |pos, l| {
-        let start = *pos;
-        *pos += l.len();
-        Some((start, l.trim_end_matches(['\n', '\r'])))
-    });
-    let (header_at, header) = loop {
-        match lines.next() {
-            Some((at, l)) if !l.trim().is_empty() => break (at, l),
-            Some(_) => continue,
-            None => return Err(err(Span::new(0, 0), "the trace is empty: it needs a header row naming the state variables".into())),
-        }
-    };
-    let header = fields(header, header_at);
-    let mut columns = Vec::new();
-    for s in states {
-        match header.iter().position(|(h, _)| h == s) {
-            Some(c) => columns.push(c),
-            None => {
-                let names: Vec<&str> = header.iter().map(|(h, _)| *h).collect();
-                return Err(err(Span::new(header_at, header_at + header.last().map_or(0, |(_, sp)| sp.end - header_at)), format!("the trace has no column `{s}`"))
-                    .label(format!("columns: {}", names.join(", ")))
-                    .help(format!("the header must name every state of the model: {}", states.join(", "))));
+/// A CSV trace read one line at a time (for streaming); [`parse`] reads a whole text.
+pub struct Reader {
+    header: Vec<String>,
+    columns: Vec<usize>,
+    k_col: Option<usize>,
+    t_col: Option<usize>,
+    last_t: f64,
+    rows: usize,
+}
+
+impl Reader {
+    /// Start from the header line, which begins at byte `offset` of the text.
+    pub fn new(header: &str, offset: usize, states: &[String]) -> Result<Reader, Diagnostic> {
+        let cells = fields(header, offset);
+        let mut columns = Vec::new();
+        for s in states {
+            match cells.iter().position(|(h, _)| h == s) {
+                Some(c) => columns.push(c),
+                None => {
+                    let names: Vec<&str> = cells.iter().map(|(h, _)| *h).collect();
+                    return Err(err(Span::new(offset, offset + header.len()), format!("the trace has no column `{s}`"))
+                        .label(format!("columns: {}", names.join(", ")))
+                        .help(format!("the header must name every state of the model: {}", states.join(", "))));
+                }
             }
         }
+        Ok(Reader {
+            k_col: cells.iter().position(|(h, _)| *h == "k"),
+            t_col: cells.iter().position(|(h, _)| *h == "t"),
+            header: cells.iter().map(|(h, _)| h.to_string()).collect(),
+            columns,
+            last_t: f64::NEG_INFINITY,
+            rows: 0,
+        })
     }
-    let k_col = header.iter().position(|(h, _)| *h == "k");
-    let t_col = header.iter().position(|(h, _)| *h == "t");
-    let mut samples = Vec::new();
-    let mut last_t = f64::NEG_INFINITY;
-    for (at, line) in lines {
+
+    /// Samples read so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The sample on `line` (which begins at byte `offset`), or `None` for a blank line.
+    pub fn row(&mut self, line: &str, offset: usize) -> Result<Option<Vec<f64>>, Diagnostic> {
         if line.trim().is_empty() {
-            continue;
+            return Ok(None);
         }
-        let row = fields(line, at);
-        if row.len() != header.len() {
-            return Err(err(Span::new(at, at + line.len()), format!("this row has {} fields; the header has {}", row.len(), header.len())).label("ragged row"));
+        let row = fields(line, offset);
+        if row.len() != self.header.len() {
+            return Err(err(Span::new(offset, offset + line.len()), format!("this row has {} fields; the header has {}", row.len(), self.header.len())).label("ragged row"));
         }
+        let header = &self.header;
         let number = |c: usize| -> Result<f64, Diagnostic> {
             let (cell, span) = row[c];
             match cell.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
-                Ok(_) => Err(err(span, format!("`{cell}` in column `{}` is not a finite number", header[c].0)).label("NaN and infinities are not samples")),
-                Err(_) => Err(err(span, format!("`{cell}` in column `{}` is not a number", header[c].0)).label("expected a decimal number")),
+                Ok(_) => Err(err(span, format!("`{cell}` in column `{}` is not a finite number", header[c])).label("NaN and infinities are not samples")),
+                Err(_) => Err(err(span, format!("`{cell}` in column `{}` is not a number", header[c])).label("expected a decimal number")),
             }
         };
-        if let Some(c) = k_col {
+        if let Some(c) = self.k_col {
             let k = number(c)?;
-            if k != samples.len() as f64 {
-                return Err(err(row[c].1, format!("column `k` must count 0, 1, 2, …: expected {}, found {k}", samples.len())).label("discrete time steps, one per row"));
+            if k != self.rows as f64 {
+                return Err(err(row[c].1, format!("column `k` must count 0, 1, 2, …: expected {}, found {k}", self.rows)).label("discrete time steps, one per row"));
             }
         }
-        if let Some(c) = t_col {
+        if let Some(c) = self.t_col {
             let t = number(c)?;
-            if t <= last_t {
-                return Err(err(row[c].1, format!("column `t` must increase: {t} follows {last_t}")).label("not after the previous row"));
+            if t <= self.last_t {
+                return Err(err(row[c].1, format!("column `t` must increase: {t} follows {}", self.last_t)).label("not after the previous row"));
             }
-            last_t = t;
+            self.last_t = t;
         }
-        samples.push(columns.iter().map(|c| number(*c)).collect::<Result<Vec<f64>, Diagnostic>>()?);
+        let sample = self.columns.iter().map(|c| number(*c)).collect::<Result<Vec<f64>, Diagnostic>>()?;
+        self.rows += 1;
+        Ok(Some(sample))
+    }
+}
+
+/// Lines of `text` with the byte offset each starts at, line ends removed.
+fn lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.split_inclusive('\n').scan(0usize, |pos, l| {
+        let start = *pos;
+        *pos += l.len();
+        Some((start, l.trim_end_matches(['\n', '\r'])))
+    })
+}
+
+/// Parse a whole trace `text` for a model with `states`.
+pub fn parse(text: &str, states: &[String]) -> Result<Trace, Diagnostic> {
+    let mut lines = lines(text);
+    let mut reader = loop {
+        match lines.next() {
+            Some((at, l)) if !l.trim().is_empty() => break Reader::new(l, at, states)?,
+            Some(_) => continue,
+            None => return Err(empty()),
+        }
+    };
+    let mut samples = Vec::new();
+    for (at, line) in lines {
+        if let Some(s) = reader.row(line, at)? {
+            samples.push(s);
+        }
     }
     if samples.is_empty() {
-        return Err(err(Span::new(text.len(), text.len()), "the trace has a header but no samples".into()));
+        return Err(no_samples(text.len()));
     }
     Ok(Trace { samples })
+}
+
+/// The error for a trace with no header.
+pub fn empty() -> Diagnostic {
+    err(Span::new(0, 0), "the trace is empty: it needs a header row naming the state variables".into())
+}
+
+/// The error for a trace with a header and nothing else (`end`: where the text ends).
+pub fn no_samples(end: usize) -> Diagnostic {
+    err(Span::new(end, end), "the trace has a header but no samples".into())
 }

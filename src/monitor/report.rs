@@ -1,10 +1,13 @@
-//! What `stlc monitor` reports: the verdict at time 0, per conjunct (with the first
-//! failing step where the conjunct is a G or an F), and per segment of a split
-//! (Theorem 2: every segment's φ̄_z and one target piece hold ⇒ the spec holds).
+//! What `stlc monitor` reports, computed while the trace streams in: the verdict at
+//! step 0, per conjunct (with the first failing step where the conjunct is a
+//! `G[a,b] φ`), and per segment of a split (Theorem 2: every segment's φ̄_z and one
+//! target piece hold ⇒ the spec holds; each segment's verdict is known once its
+//! samples are in).
 
 use serde::Serialize;
 
-use super::{monitor, Signal, Tail};
+use super::stream::{Step, Stream};
+use super::Tail;
 use crate::check::{Program, Spec};
 use crate::ir::{print, Kind};
 use crate::lower::SplitForm;
@@ -17,28 +20,47 @@ pub enum Verdict {
     Undecided,
 }
 
-fn verdict(sig: &Signal, k: usize, tail: Tail) -> Verdict {
-    match sig.at(k, tail) {
-        None => Verdict::Undecided,
-        Some(_) if sig.verdict[k] => Verdict::Satisfied,
-        Some(_) => Verdict::Violated,
+impl Verdict {
+    fn of(step: Option<Step>) -> Verdict {
+        match step {
+            None => Verdict::Undecided,
+            Some(s) if s.satisfied => Verdict::Satisfied,
+            Some(_) => Verdict::Violated,
+        }
+    }
+
+    /// Conjunction of verdicts: violated wins, then undecided.
+    fn and(self, other: Verdict) -> Verdict {
+        match (self, other) {
+            (Verdict::Violated, _) | (_, Verdict::Violated) => Verdict::Violated,
+            (Verdict::Undecided, _) | (_, Verdict::Undecided) => Verdict::Undecided,
+            _ => Verdict::Satisfied,
+        }
+    }
+
+    /// Disjunction: satisfied wins, then undecided.
+    fn or(self, other: Verdict) -> Verdict {
+        match (self, other) {
+            (Verdict::Satisfied, _) | (_, Verdict::Satisfied) => Verdict::Satisfied,
+            (Verdict::Undecided, _) | (_, Verdict::Undecided) => Verdict::Undecided,
+            _ => Verdict::Violated,
+        }
     }
 }
 
 /// ±∞ (a G over no samples, say) as ±f64::MAX, which JSON can carry.
-fn finite(v: Option<f64>) -> Option<f64> {
-    v.map(|r| r.clamp(f64::MIN, f64::MAX) + 0.0)
+fn finite(step: Option<Step>) -> Option<f64> {
+    step.map(|s| s.robustness.clamp(f64::MIN, f64::MAX) + 0.0)
 }
 
 #[derive(Debug, Clone, Serialize)]
 pub struct ConjunctReport {
     pub class: &'static str,
     pub formula: String,
-    /// `null` when undecided; ±∞ are reported as ±1.0e308 in JSON.
+    /// `null` when undecided; ±∞ are reported as ±1.7976931348623157e308.
     pub robustness: Option<f64>,
     pub verdict: Verdict,
     /// For a violated `G[a,b] φ`: the first step in the window where φ fails.
-    /// For a violated `F[a,b] φ`: `null` (no step in the window satisfies φ).
     pub first_violation: Option<usize>,
 }
 
@@ -48,7 +70,8 @@ pub struct SegmentReport {
     pub start: u32,
     pub end: u32,
     pub verdict: Verdict,
-    /// One per target conjunct: whether this segment's piece holds.
+    /// One per target conjunct: whether this segment's piece holds (`violated`
+    /// for a piece that is `false`).
     pub targets: Vec<Verdict>,
 }
 
@@ -65,75 +88,190 @@ pub struct Report {
     /// (then the spec holds); `violated` when the split fails (the spec may still
     /// hold: the split is conservative).
     pub split_verdict: Option<Verdict>,
-    #[serde(skip)]
-    pub signal: Signal,
 }
 
-pub fn report(program: &Program, spec: &Spec, trace: &[Vec<f64>], tail: Tail, split: Option<&SplitForm>) -> Report {
-    let names = &program.model_of(spec).states;
-    let signal = monitor(&spec.formula, trace);
-    let conjuncts = spec
-        .conjuncts
-        .iter()
-        .map(|c| {
-            let sig = monitor(&c.formula, trace);
-            let v = verdict(&sig, 0, tail);
-            let first_violation = match (&c.formula.kind, v) {
-                (Kind::Always(i, g), Verdict::Violated) => {
-                    let inner = monitor(g, trace);
-                    (i.a as usize..=(i.b as usize).min(trace.len().saturating_sub(1))).find(|t| !inner.verdict[*t])
-                }
-                _ => None,
-            };
-            ConjunctReport { class: c.kind_name(), formula: print::body(&c.formula, names), robustness: finite(sig.at(0, tail)), verdict: v, first_violation }
-        })
-        .collect();
-    let mut segments = Vec::new();
-    let mut split_verdict = None;
-    if let Some(split) = split {
-        let mut all = Verdict::Satisfied;
-        let mut target_met = vec![Verdict::Violated; split.target_conjuncts.len()];
-        for (z, s) in split.segments.iter().enumerate() {
-            let sig = monitor(&split.segment_formula(z), trace);
-            let v = verdict(&sig, 0, tail);
-            let targets: Vec<Verdict> = s
-                .targets
-                .iter()
-                .map(|t| match t {
-                    None => Verdict::Violated,
-                    Some(p) => verdict(&monitor(&p.formula, trace), 0, tail),
-                })
-                .collect();
-            for (m, t) in target_met.iter_mut().zip(&targets) {
-                if *t == Verdict::Satisfied || (*t == Verdict::Undecided && *m == Verdict::Violated) {
-                    *m = *t;
+/// A formula watched for its value at step 0.
+struct Watch {
+    stream: Stream,
+    at0: Option<Step>,
+}
+
+impl Watch {
+    fn new(f: &crate::ir::Formula) -> Self {
+        Watch { stream: Stream::new(f), at0: None }
+    }
+
+    fn push(&mut self, x: &[f64]) {
+        if let Some(s) = self.stream.push(x) {
+            if s.step == 0 {
+                self.at0 = Some(s);
+            }
+        }
+    }
+
+    fn finish(&mut self, tail: Tail) -> Option<Step> {
+        if self.at0.is_none() && tail == Tail::Truncate {
+            self.at0 = self.stream.finish().into_iter().find(|s| s.step == 0);
+        }
+        self.at0
+    }
+}
+
+struct ConjunctWatch {
+    class: &'static str,
+    formula: String,
+    watch: Watch,
+    /// For `G[a,b] φ`: φ's stream, the window, and the first failing step seen.
+    inner: Option<(Stream, u32, u32, Option<usize>)>,
+}
+
+struct SegmentWatch {
+    index: usize,
+    start: u32,
+    end: u32,
+    watch: Watch,
+    targets: Vec<Option<Watch>>,
+}
+
+/// Monitoring in progress: push samples, then [`Session::finish`].
+pub struct Session {
+    spec: String,
+    length: u32,
+    tail: Tail,
+    samples: usize,
+    whole: Stream,
+    first: Option<Step>,
+    conjuncts: Vec<ConjunctWatch>,
+    segments: Vec<SegmentWatch>,
+    split: bool,
+}
+
+impl Session {
+    pub fn new(program: &Program, spec: &Spec, tail: Tail, split: Option<&SplitForm>) -> Self {
+        let names = &program.model_of(spec).states;
+        let conjuncts = spec
+            .conjuncts
+            .iter()
+            .map(|c| ConjunctWatch {
+                class: c.kind_name(),
+                formula: print::body(&c.formula, names),
+                watch: Watch::new(&c.formula),
+                inner: match &c.formula.kind {
+                    Kind::Always(i, g) => Some((Stream::new(g), i.a, i.b, None)),
+                    _ => None,
+                },
+            })
+            .collect();
+        let segments = split
+            .map(|sp| {
+                sp.segments
+                    .iter()
+                    .enumerate()
+                    .map(|(z, s)| SegmentWatch {
+                        index: z + 1,
+                        start: s.start,
+                        end: s.end,
+                        watch: Watch::new(&sp.segment_formula(z)),
+                        targets: s.targets.iter().map(|t| t.as_ref().map(|p| Watch::new(&p.formula))).collect(),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        Session { spec: spec.name.clone(), length: spec.length, tail, samples: 0, whole: Stream::new(&spec.formula), first: None, conjuncts, segments, split: split.is_some() }
+    }
+
+    /// Take the next sample; the spec's verdict for the step it decided, if any.
+    pub fn push(&mut self, x: &[f64]) -> Option<Step> {
+        self.samples += 1;
+        for c in &mut self.conjuncts {
+            c.watch.push(x);
+            if let Some((stream, a, b, first)) = &mut c.inner {
+                if let Some(s) = stream.push(x) {
+                    if first.is_none() && !s.satisfied && s.step >= *a as usize && s.step <= *b as usize {
+                        *first = Some(s.step);
+                    }
                 }
             }
-            all = match (all, v) {
-                (Verdict::Violated, _) | (_, Verdict::Violated) => Verdict::Violated,
-                (Verdict::Undecided, _) | (_, Verdict::Undecided) => Verdict::Undecided,
-                _ => Verdict::Satisfied,
-            };
-            segments.push(SegmentReport { index: z + 1, start: s.start, end: s.end, verdict: v, targets });
         }
-        for m in target_met {
-            all = match (all, m) {
-                (Verdict::Violated, _) | (_, Verdict::Violated) => Verdict::Violated,
-                (Verdict::Undecided, _) | (_, Verdict::Undecided) => Verdict::Undecided,
-                _ => Verdict::Satisfied,
-            };
+        for s in &mut self.segments {
+            s.watch.push(x);
+            s.targets.iter_mut().flatten().for_each(|t| t.push(x));
         }
-        split_verdict = Some(all);
+        let step = self.whole.push(x);
+        if let Some(s) = step {
+            if s.step == 0 {
+                self.first = Some(s);
+            }
+        }
+        step
     }
-    Report {
-        spec: spec.name.clone(),
-        samples: trace.len(),
-        length: spec.length,
-        robustness: finite(signal.at(0, tail)),
-        verdict: verdict(&signal, 0, tail),
-        conjuncts,
-        segments,
-        split_verdict,
-        signal,
+
+    /// The steps the trace end left undecided: with `Tail::Truncate` their values
+    /// with windows cut at the last sample, with `Tail::Undecided` none.
+    pub fn tail_steps(&self) -> Vec<Step> {
+        match self.tail {
+            Tail::Truncate => self.whole.finish(),
+            Tail::Undecided => Vec::new(),
+        }
     }
+
+    pub fn finish(mut self) -> Report {
+        let tail = self.tail;
+        if self.first.is_none() && tail == Tail::Truncate {
+            self.first = self.whole.finish().into_iter().find(|s| s.step == 0);
+        }
+        let conjuncts = self
+            .conjuncts
+            .iter_mut()
+            .map(|c| {
+                let at0 = c.watch.finish(tail);
+                let verdict = Verdict::of(at0);
+                let first_violation = match &mut c.inner {
+                    Some((stream, a, b, first)) if verdict == Verdict::Violated => {
+                        if first.is_none() && tail == Tail::Truncate {
+                            *first = stream.finish().into_iter().find(|s| !s.satisfied && s.step >= *a as usize && s.step <= *b as usize).map(|s| s.step);
+                        }
+                        *first
+                    }
+                    _ => None,
+                };
+                ConjunctReport { class: c.class, formula: c.formula.clone(), robustness: finite(at0), verdict, first_violation }
+            })
+            .collect();
+        let mut segments = Vec::new();
+        let mut split_verdict = self.split.then_some(Verdict::Satisfied);
+        let ntargets = self.segments.first().map_or(0, |s| s.targets.len());
+        let mut met = vec![Verdict::Violated; ntargets];
+        for s in &mut self.segments {
+            let verdict = Verdict::of(s.watch.finish(tail));
+            let targets: Vec<Verdict> = s.targets.iter_mut().map(|t| t.as_mut().map_or(Verdict::Violated, |w| Verdict::of(w.finish(tail)))).collect();
+            for (m, t) in met.iter_mut().zip(&targets) {
+                *m = m.or(*t);
+            }
+            split_verdict = split_verdict.map(|v| v.and(verdict));
+            segments.push(SegmentReport { index: s.index, start: s.start, end: s.end, verdict, targets });
+        }
+        for m in met {
+            split_verdict = split_verdict.map(|v| v.and(m));
+        }
+        Report {
+            spec: self.spec,
+            samples: self.samples,
+            length: self.length,
+            robustness: finite(self.first),
+            verdict: Verdict::of(self.first),
+            conjuncts,
+            segments,
+            split_verdict,
+        }
+    }
+}
+
+/// Monitor a whole trace at once.
+pub fn report(program: &Program, spec: &Spec, trace: &[Vec<f64>], tail: Tail, split: Option<&SplitForm>) -> Report {
+    let mut session = Session::new(program, spec, tail, split);
+    for x in trace {
+        session.push(x);
+    }
+    session.finish()
 }
