@@ -2,8 +2,9 @@
 //! as it is decidable, memory bounded by the formula's windows (not the trace).
 //!
 //! It interprets the same node network as the generated monitors
-//! ([`super::network`]): `G`/`F` windows cost O(1) amortised per sample, an until
-//! O(b). For the truncate convention, [`Stream::finish`] evaluates the steps the
+//! ([`super::network`]), with O(1) amortised work per node and sample whatever the
+//! windows: `G`/`F` by monotone deques, until by sliding-window aggregation of
+//! [`Stretch`] summaries. For the truncate convention, [`Stream::finish`] evaluates the steps the
 //! trace end left undecided on the last L(φ) samples it keeps, with the offline
 //! monitor: a step's value depends only on samples from that step on.
 
@@ -46,7 +47,69 @@ enum State {
     None,
     Nary(Vec<Line>),
     Window(VecDeque<(usize, f64)>),
-    Until { lines: [Line; 2], f: Vec<f64>, g: Vec<f64> },
+    Until { lines: [Line; 2], window: UntilWindow, before: VecDeque<(usize, f64)> },
+}
+
+/// Summary of `f U g` over a stretch of steps i..j: m = min f on it, u = the
+/// until's value at i with witnesses in the stretch. Stretches compose (earlier
+/// first) by (m₁, u₁) ⊕ (m₂, u₂) = (min(m₁, m₂), max(u₁, min(m₁, u₂))), an
+/// associative operation, so a sliding window of them is a two-stack queue with
+/// O(1) amortised work per step (sliding-window aggregation).
+#[derive(Debug, Clone, Copy)]
+struct Stretch {
+    m: f64,
+    u: f64,
+}
+
+impl Stretch {
+    const EMPTY: Stretch = Stretch { m: f64::INFINITY, u: f64::NEG_INFINITY };
+
+    fn step(f: f64, g: f64) -> Stretch {
+        Stretch { m: f, u: g.min(f) }
+    }
+
+    fn then(self, later: Stretch) -> Stretch {
+        Stretch { m: self.m.min(later.m), u: self.u.max(self.m.min(later.u)) }
+    }
+}
+
+/// The window [k+a, k+b] of (f, g) steps as a two-stack queue of stretches.
+#[derive(Debug, Clone, Default)]
+struct UntilWindow {
+    /// Oldest on top; each with the summary of itself and everything newer in `front`.
+    front: Vec<(usize, f64, Stretch)>,
+    /// Newest last; `back_sum` summarises all of it.
+    back: Vec<(usize, f64, f64)>,
+    back_sum: Option<Stretch>,
+}
+
+impl UntilWindow {
+    fn len(&self) -> usize {
+        self.front.len() + self.back.len()
+    }
+
+    fn push(&mut self, s: usize, f: f64, g: f64) {
+        self.back.push((s, f, g));
+        self.back_sum = Some(self.back_sum.unwrap_or(Stretch::EMPTY).then(Stretch::step(f, g)));
+    }
+
+    /// Remove the oldest step; its index and f value.
+    fn pop(&mut self) -> Option<(usize, f64)> {
+        if self.front.is_empty() {
+            let mut acc = Stretch::EMPTY;
+            while let Some((s, f, g)) = self.back.pop() {
+                acc = Stretch::step(f, g).then(acc);
+                self.front.push((s, f, acc));
+            }
+            self.back_sum = None;
+        }
+        self.front.pop().map(|(s, f, _)| (s, f))
+    }
+
+    fn value(&self) -> f64 {
+        let front = self.front.last().map_or(Stretch::EMPTY, |e| e.2);
+        front.then(self.back_sum.unwrap_or(Stretch::EMPTY)).u
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -64,7 +127,7 @@ impl Net {
             .map(|n| match &n.op {
                 Op::Nary { children, .. } => State::Nary(children.iter().map(|(_, d)| Line::new(*d)).collect()),
                 Op::Window { a, b, .. } => State::Window(VecDeque::with_capacity((b - a + 1) as usize)),
-                Op::Until { f, g, b, .. } => State::Until { lines: [Line::new(f.1), Line::new(g.1)], f: vec![0.0; *b as usize + 1], g: vec![0.0; *b as usize + 1] },
+                Op::Until { f, g, .. } => State::Until { lines: [Line::new(f.1), Line::new(g.1)], window: UntilWindow::default(), before: VecDeque::new() },
                 _ => State::None,
             })
             .collect();
@@ -112,7 +175,7 @@ impl Net {
                         (0.0, false)
                     }
                 }
-                (Op::Until { f, g, a, b }, State::Until { lines, f: fb, g: gb }) => {
+                (Op::Until { f, g, a, b }, State::Until { lines, window, before }) => {
                     let mut aligned = [0.0; 2];
                     for (k, ((c, d), line)) in [f, g].into_iter().zip(lines.iter_mut()).enumerate() {
                         aligned[k] = if *d == 0 {
@@ -124,23 +187,26 @@ impl Net {
                             line.oldest()
                         };
                     }
-                    let dd = node.delay - *b as usize;
+                    let (a, b) = (*a as usize, *b as usize);
+                    let dd = node.delay - b;
                     if t >= dd {
+                        // Output k = s − b: f U[0,b−a] g over [k+a, s] in `window`,
+                        // and f on [k, k+a−1] (the steps that left it) as a sliding min.
                         let s = t - dd;
-                        let len = *b as usize + 1;
-                        fb[s % len] = aligned[0];
-                        gb[s % len] = aligned[1];
-                        if s >= *b as usize {
-                            let k = s - *b as usize;
-                            let (mut best, mut run) = (f64::NEG_INFINITY, f64::INFINITY);
-                            for j in 0..len {
-                                let at = (k + j) % len;
-                                run = run.min(fb[at]);
-                                if j >= *a as usize {
-                                    best = best.max(gb[at].min(run));
-                                }
+                        window.push(s, aligned[0], aligned[1]);
+                        if window.len() > b - a + 1 {
+                            let (idx, fv) = window.pop().expect("non-empty");
+                            while before.back().is_some_and(|(_, u)| *u >= fv) {
+                                before.pop_back();
                             }
-                            (best, true)
+                            before.push_back((idx, fv));
+                        }
+                        if s >= b {
+                            while before.front().is_some_and(|(idx, _)| *idx < s - b) {
+                                before.pop_front();
+                            }
+                            let hold = if a == 0 { f64::INFINITY } else { before.front().map_or(f64::INFINITY, |(_, u)| *u) };
+                            (hold.min(window.value()), true)
                         } else {
                             (0.0, false)
                         }

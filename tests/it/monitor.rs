@@ -39,6 +39,15 @@ fn long_windows_cost_no_more() {
     for k in [0, 1234, 29_999] {
         assert_eq!(sig.robustness[k], robustness(f, &x, k));
     }
+    // The streaming monitor too, until included.
+    let start = std::time::Instant::now();
+    let mut s = stlc::monitor::stream::Stream::new(f);
+    let steps: Vec<_> = x.iter().filter_map(|v| s.push(v)).collect();
+    assert!(start.elapsed().as_secs() < 20);
+    assert_eq!(steps.len(), 30_000);
+    for k in [0, 1234, 29_999] {
+        assert_eq!(steps[k].robustness, sig.robustness[k]);
+    }
 }
 
 #[test]
