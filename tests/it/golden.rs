@@ -127,3 +127,22 @@ fn case_study_is_classified_as_in_the_paper() {
     assert_eq!(plan.points, vec![0, 15, 30, 45]);
     assert_eq!(plan.tau, vec![3, 3]);
 }
+
+#[test]
+fn editor_grammars_know_every_keyword() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("editors");
+    let vim = std::fs::read_to_string(root.join("vim/syntax/stl.vim")).unwrap();
+    let tm = std::fs::read_to_string(root.join("textmate/stl.tmLanguage.json")).unwrap();
+    let tm: serde_json::Value = serde_json::from_str(&tm).expect("the TextMate grammar is JSON");
+    let patterns = tm["patterns"].to_string();
+    for kw in stlc::syntax::lexer::KEYWORDS {
+        let toks: Vec<_> = stlc::syntax::lexer::lex(kw).collect();
+        assert!(matches!(toks[..], [Ok((_, ref t, _))] if !matches!(t, stlc::syntax::lexer::Tok::Ident(_))), "`{kw}` is a keyword of the lexer");
+        let in_vim = vim.lines().any(|l| l.starts_with("syn keyword") && l.split_whitespace().skip(3).any(|w| w == *kw));
+        assert!(in_vim, "editors/vim/syntax/stl.vim lacks keyword `{kw}`");
+        assert!(patterns.contains(&format!("|{kw}|")) || patterns.contains(&format!("({kw}|")) || patterns.contains(&format!("|{kw})")), "the TextMate grammar lacks `{kw}`");
+    }
+    for op in stlc::syntax::lexer::OPERATOR_LETTERS {
+        assert!(vim.contains("[GFU]") && patterns.contains("[GFU]"), "operator letter {op}");
+    }
+}

@@ -1,0 +1,1 @@
+au BufRead,BufNewFile *.stl set filetype=stl
