@@ -8,8 +8,9 @@
 //!   delayed by a ring buffer to the node's delay;
 //! - `G`/`F[a,b]`: sliding min/max over the child's stream with a monotone deque of
 //!   capacity b − a + 1 (O(1) amortised per sample);
-//! - `f U[a,b] g`: the last b + 1 values of f and g; each step scans them (O(b) per
-//!   sample: until is the one operator whose cost grows with its window).
+//! - `f U[a,b] g`: sliding-window aggregation of until summaries in a two-stack
+//!   queue of capacity b − a + 2, and a sliding min of f over the a steps before it
+//!   (O(1) amortised per sample, as in [`crate::monitor::stream`]).
 //!
 //! The network runs twice per sample: on robustness (leaf η) and on truth values
 //! (leaf ±1), so the verdict is the exact boolean semantics, not `ρ ≥ 0`.
@@ -38,7 +39,7 @@ fn slots(p: &Plan) -> usize {
         .map(|n| match &n.op {
             Op::Nary { children, .. } => children.iter().map(|(_, d)| d + 1).sum::<usize>(),
             Op::Window { a, b, .. } => 2 * (b - a + 1) as usize,
-            Op::Until { f, g, b, .. } => f.1 + g.1 + 2 + 2 * (*b as usize + 1),
+            Op::Until { f, g, a, b } => f.1 + g.1 + 2 + 7 * (b - a + 2) as usize + 2 * (*a as usize + 1),
             _ => 0,
         } + 2)
         .sum()
@@ -121,9 +122,20 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
                 );
             }
             Op::Until { f, g, a, b } => {
-                let len = *b as usize + 1;
-                let _ = writeln!(fields, "    n{i}_f: [f64; {len}],\n    n{i}_g: [f64; {len}],");
-                let _ = writeln!(init, "            n{i}_f: [0.0; {len}], n{i}_g: [0.0; {len}],");
+                // Sliding-window aggregation (see `monitor::stream`): a two-stack
+                // queue of until summaries over [k+a, k+b], and the steps that left
+                // it, [k, k+a−1], as a sliding min of f.
+                let (a, b) = (*a as usize, *b as usize);
+                let cap = b - a + 2;
+                let h = a + 1;
+                let _ = writeln!(
+                    fields,
+                    "    n{i}_fi: [u64; {cap}], n{i}_ff: [f64; {cap}], n{i}_fm: [f64; {cap}], n{i}_fu: [f64; {cap}], n{i}_fl: usize,\n    n{i}_bi: [u64; {cap}], n{i}_bf: [f64; {cap}], n{i}_bg: [f64; {cap}], n{i}_bl: usize, n{i}_bm: f64, n{i}_bu: f64,\n    n{i}_hi: [u64; {h}], n{i}_hv: [f64; {h}], n{i}_hh: usize, n{i}_hn: usize,"
+                );
+                let _ = writeln!(
+                    init,
+                    "            n{i}_fi: [0; {cap}], n{i}_ff: [0.0; {cap}], n{i}_fm: [0.0; {cap}], n{i}_fu: [0.0; {cap}], n{i}_fl: 0,\n            n{i}_bi: [0; {cap}], n{i}_bf: [0.0; {cap}], n{i}_bg: [0.0; {cap}], n{i}_bl: 0, n{i}_bm: f64::INFINITY, n{i}_bu: f64::NEG_INFINITY,\n            n{i}_hi: [0; {h}], n{i}_hv: [0.0; {h}], n{i}_hh: 0, n{i}_hn: 0,"
+                );
                 let mut aligned = Vec::new();
                 for (k, (c, dl)) in [f, g].iter().enumerate() {
                     if *dl == 0 {
@@ -136,30 +148,61 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
                         aligned.push(format!("self.n{i}_line{k}[(self.n{i}_pos{k} + 1) % {ll}]"));
                     }
                 }
-                let dd = d - *b as usize;
+                let dd = d - b;
+                let keep = if a > 0 {
+                    format!(
+                        "while self.n{i}_hn > 0 && self.n{i}_hv[(self.n{i}_hh + self.n{i}_hn - 1) % {h}] >= pf {{ self.n{i}_hn -= 1; }}
+                let back = (self.n{i}_hh + self.n{i}_hn) % {h}; self.n{i}_hi[back] = pi; self.n{i}_hv[back] = pf; self.n{i}_hn += 1;"
+                    )
+                } else {
+                    "let _ = (pi, pf);".to_string()
+                };
+                let hold = if a > 0 {
+                    format!(
+                        "while self.n{i}_hn > 0 && self.n{i}_hi[self.n{i}_hh] < s - {b} {{ self.n{i}_hh = (self.n{i}_hh + 1) % {h}; self.n{i}_hn -= 1; }}
+                let hold = if self.n{i}_hn > 0 {{ self.n{i}_hv[self.n{i}_hh] }} else {{ f64::INFINITY }};"
+                    )
+                } else {
+                    "let hold = f64::INFINITY;".to_string()
+                };
                 let _ = writeln!(
                     step,
                     "        if {started} {{
             let s = t - {dd};
-            self.n{i}_f[(s % {len} as u64) as usize] = {fa};
-            self.n{i}_g[(s % {len} as u64) as usize] = {ga};
-            if {full} {{
-                let k = s - {b};
-                let mut best = f64::NEG_INFINITY;
-                let mut run = f64::INFINITY;
-                for j in 0..{len} as u64 {{
-                    let at = ((k + j) % {len} as u64) as usize;
-                    run = run.min(self.n{i}_f[at]);
-                    if {inwin} {{ best = best.max(self.n{i}_g[at].min(run)); }}
+            let (fv, gv) = ({fa}, {ga});
+            let bl = self.n{i}_bl;
+            self.n{i}_bi[bl] = s; self.n{i}_bf[bl] = fv; self.n{i}_bg[bl] = gv; self.n{i}_bl = bl + 1;
+            self.n{i}_bu = self.n{i}_bu.max(self.n{i}_bm.min(gv.min(fv)));
+            self.n{i}_bm = self.n{i}_bm.min(fv);
+            if self.n{i}_fl + self.n{i}_bl > {w1} {{
+                if self.n{i}_fl == 0 {{
+                    let (mut am, mut au) = (f64::INFINITY, f64::NEG_INFINITY);
+                    while self.n{i}_bl > 0 {{
+                        self.n{i}_bl -= 1;
+                        let j = self.n{i}_bl;
+                        let (ef, eg) = (self.n{i}_bf[j], self.n{i}_bg[j]);
+                        au = eg.min(ef).max(ef.min(au));
+                        am = ef.min(am);
+                        let fl = self.n{i}_fl;
+                        self.n{i}_fi[fl] = self.n{i}_bi[j]; self.n{i}_ff[fl] = ef; self.n{i}_fm[fl] = am; self.n{i}_fu[fl] = au; self.n{i}_fl = fl + 1;
+                    }}
+                    self.n{i}_bm = f64::INFINITY; self.n{i}_bu = f64::NEG_INFINITY;
                 }}
-                self.v[{i}] = best; self.ok[{i}] = true;
+                self.n{i}_fl -= 1;
+                let (pi, pf) = (self.n{i}_fi[self.n{i}_fl], self.n{i}_ff[self.n{i}_fl]);
+                {keep}
+            }}
+            if {full} {{
+                {hold}
+                let (fm, fu) = if self.n{i}_fl > 0 {{ (self.n{i}_fm[self.n{i}_fl - 1], self.n{i}_fu[self.n{i}_fl - 1]) }} else {{ (f64::INFINITY, f64::NEG_INFINITY) }};
+                self.v[{i}] = hold.min(fu.max(fm.min(self.n{i}_bu))); self.ok[{i}] = true;
             }} else {{ self.ok[{i}] = false; }}
         }} else {{ self.ok[{i}] = false; }}",
                     fa = aligned[0],
                     ga = aligned[1],
                     started = ge_rs("t", dd),
-                    full = ge_rs("s", *b as usize),
-                    inwin = ge_rs("j", *a as usize)
+                    full = ge_rs("s", b),
+                    w1 = b - a + 1
                 );
             }
         }
@@ -193,6 +236,8 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
     let l = p.nodes[root].delay;
     let mut fields = String::new();
     let mut step = String::new();
+    // Fields whose start value is not zero.
+    let mut net_init = String::new();
     for (i, node) in p.nodes.iter().enumerate() {
         let d = node.delay;
         match &node.op {
@@ -252,8 +297,15 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
                 );
             }
             Op::Until { f, g, a, b } => {
-                let len = *b as usize + 1;
-                let _ = writeln!(fields, "    double n{i}_f[{len}], n{i}_g[{len}];");
+                // As in the Rust module: a two-stack queue of until summaries.
+                let (a, b) = (*a as usize, *b as usize);
+                let cap = b - a + 2;
+                let h = a + 1;
+                let _ = writeln!(
+                    fields,
+                    "    uint64_t n{i}_fi[{cap}]; double n{i}_ff[{cap}], n{i}_fm[{cap}], n{i}_fu[{cap}]; size_t n{i}_fl;\n    uint64_t n{i}_bi[{cap}]; double n{i}_bf[{cap}], n{i}_bg[{cap}]; size_t n{i}_bl; double n{i}_bm, n{i}_bu;\n    uint64_t n{i}_hi[{h}]; double n{i}_hv[{h}]; size_t n{i}_hh, n{i}_hn;"
+                );
+                let _ = writeln!(net_init, "    net->n{i}_bm = INFINITY; net->n{i}_bu = -INFINITY;");
                 let mut aligned = Vec::new();
                 for (k, (c, dl)) in [f, g].iter().enumerate() {
                     if *dl == 0 {
@@ -265,29 +317,61 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
                         aligned.push(format!("net->n{i}_line{k}[(net->n{i}_pos{k} + 1) % {ll}]"));
                     }
                 }
-                let dd = d - *b as usize;
+                let dd = d - b;
+                let keep = if a > 0 {
+                    format!(
+                        "while (net->n{i}_hn > 0 && net->n{i}_hv[(net->n{i}_hh + net->n{i}_hn - 1) % {h}] >= pf) net->n{i}_hn--;
+                {{ size_t back = (net->n{i}_hh + net->n{i}_hn) % {h}; net->n{i}_hi[back] = pi; net->n{i}_hv[back] = pf; net->n{i}_hn++; }}"
+                    )
+                } else {
+                    "(void)pi; (void)pf;".to_string()
+                };
+                let hold = if a > 0 {
+                    format!(
+                        "while (net->n{i}_hn > 0 && net->n{i}_hi[net->n{i}_hh] < s - {b}u) {{ net->n{i}_hh = (net->n{i}_hh + 1) % {h}; net->n{i}_hn--; }}
+                hold = net->n{i}_hn > 0 ? net->n{i}_hv[net->n{i}_hh] : INFINITY;"
+                    )
+                } else {
+                    "hold = INFINITY;".to_string()
+                };
                 let _ = writeln!(
                     step,
                     "    if ({started}) {{
         uint64_t s = t - {dd}u;
-        net->n{i}_f[s % {len}u] = {fa};
-        net->n{i}_g[s % {len}u] = {ga};
-        if ({full}) {{
-            uint64_t k = s - {b}u, j;
-            double best = -INFINITY, run = INFINITY;
-            for (j = 0; j < {len}u; j++) {{
-                size_t at = (size_t)((k + j) % {len}u);
-                run = stl_min(run, net->n{i}_f[at]);
-                if ({inwin}) best = stl_max(best, stl_min(net->n{i}_g[at], run));
+        double fv = {fa}, gv = {ga};
+        size_t bl = net->n{i}_bl;
+        net->n{i}_bi[bl] = s; net->n{i}_bf[bl] = fv; net->n{i}_bg[bl] = gv; net->n{i}_bl = bl + 1;
+        net->n{i}_bu = stl_max(net->n{i}_bu, stl_min(net->n{i}_bm, stl_min(gv, fv)));
+        net->n{i}_bm = stl_min(net->n{i}_bm, fv);
+        if (net->n{i}_fl + net->n{i}_bl > {w1}u) {{
+            uint64_t pi; double pf;
+            if (net->n{i}_fl == 0) {{
+                double am = INFINITY, au = -INFINITY;
+                while (net->n{i}_bl > 0) {{
+                    size_t j = --net->n{i}_bl, fl = net->n{i}_fl;
+                    double ef = net->n{i}_bf[j], eg = net->n{i}_bg[j];
+                    au = stl_max(stl_min(eg, ef), stl_min(ef, au));
+                    am = stl_min(ef, am);
+                    net->n{i}_fi[fl] = net->n{i}_bi[j]; net->n{i}_ff[fl] = ef; net->n{i}_fm[fl] = am; net->n{i}_fu[fl] = au; net->n{i}_fl = fl + 1;
+                }}
+                net->n{i}_bm = INFINITY; net->n{i}_bu = -INFINITY;
             }}
-            net->v[{i}] = best; net->ok[{i}] = 1;
+            net->n{i}_fl--;
+            pi = net->n{i}_fi[net->n{i}_fl]; pf = net->n{i}_ff[net->n{i}_fl];
+            {keep}
+        }}
+        if ({full}) {{
+            double hold, fm = INFINITY, fu = -INFINITY;
+            {hold}
+            if (net->n{i}_fl > 0) {{ fm = net->n{i}_fm[net->n{i}_fl - 1]; fu = net->n{i}_fu[net->n{i}_fl - 1]; }}
+            net->v[{i}] = stl_min(hold, stl_max(fu, stl_min(fm, net->n{i}_bu))); net->ok[{i}] = 1;
         }} else net->ok[{i}] = 0;
     }} else net->ok[{i}] = 0;",
                     fa = aligned[0],
                     ga = aligned[1],
                     started = ge_c("t", dd),
-                    full = ge_c("s", *b as usize),
-                    inwin = ge_c("j", *a as usize)
+                    full = ge_c("s", b),
+                    w1 = b - a + 1
                 );
             }
         }
@@ -308,7 +392,8 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
     let mut c = String::new();
     let _ = writeln!(c, "/* Generated by stlc {}. Do not edit. */\n#include \"{header_name}\"\n#include <math.h>\n#include <string.h>\n\n/* Plain comparisons: samples are finite, so fmin/fmax's NaN rules are not needed. */\nstatic inline double stl_min(double a, double b) {{ return a < b ? a : b; }}\nstatic inline double stl_max(double a, double b) {{ return a > b ? a : b; }}\n", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(c, "static int {name}_step({name}_net *net, uint64_t t, const double *x, int boolean) {{\n    (void)t; (void)x; (void)boolean;\n{step}    return net->ok[{root}];\n}}\n");
-    let _ = writeln!(c, "void {name}_init({name}_monitor *m) {{\n    memset(m, 0, sizeof *m);\n}}\n");
+    let _ = writeln!(c, "static void {name}_net_init({name}_net *net) {{\n    (void)net;\n{net_init}}}\n");
+    let _ = writeln!(c, "void {name}_init({name}_monitor *m) {{\n    memset(m, 0, sizeof *m);\n    {name}_net_init(&m->robustness);\n    {name}_net_init(&m->truth);\n}}\n");
     let _ = writeln!(
         c,
         "int {name}_push({name}_monitor *m, const double x[{up}_STATES], {name}_verdict *out) {{\n    uint64_t t = m->t++;\n    int r = {name}_step(&m->robustness, t, x, 0);\n    int b = {name}_step(&m->truth, t, x, 1);\n    if (!(r && b)) return 0;\n    out->step = t - {up}_LENGTH;\n    out->robustness = m->robustness.v[{root}];\n    out->satisfied = m->truth.v[{root}] > 0;\n    return 1;\n}}"
