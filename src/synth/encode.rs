@@ -50,11 +50,14 @@ enum Lit {
     Var(usize),
 }
 
-/// Interval bounds on each state at each step t0..=t1 from x0.
-pub fn reachable_box(sys: &System, x0: &[f64], steps: usize) -> Vec<Vec<(f64, f64)>> {
+/// Relative slack on a start state handed over from an earlier segment.
+pub const HANDOVER_SLACK: f64 = 1e-8;
+
+/// Interval bounds on each state at each step from the start box `x0`.
+pub fn reachable_box(sys: &System, x0: &[(f64, f64)], steps: usize) -> Vec<Vec<(f64, f64)>> {
     let dynamics = sys.dynamics.as_ref().expect("checked: synthesis requires dynamics");
     let n = sys.states.len();
-    let mut boxes = vec![x0.iter().map(|v| (*v, *v)).collect::<Vec<_>>()];
+    let mut boxes = vec![x0.to_vec()];
     for _ in 0..steps {
         let prev = boxes.last().expect("non-empty");
         let next = (0..n)
@@ -233,8 +236,16 @@ fn rho_bound(f: &Formula, pos: bool, union: &[(f64, f64)], acc: &mut f64) {
 }
 
 /// Encode "all of `formulas` hold at time 0 (absolute)" over steps t0..=t1 from x0.
+///
+/// A start state after step 0 comes from an earlier segment's solution and is
+/// known only to solver precision: it is given a relative slack of
+/// [`HANDOVER_SLACK`], so that a state that ended exactly on a region's boundary
+/// does not make the next segment infeasible by round-off. (The trajectory is then
+/// simulated from the exact state and checked against the spec with tolerance.)
 pub fn encode(sys: &System, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], objective: Objective) -> Encoding {
-    let boxes = reachable_box(sys, x0, t1 - t0);
+    let slack = |v: f64| if t0 > 0 { HANDOVER_SLACK * v.abs().max(1.0) } else { 0.0 };
+    let start: Vec<(f64, f64)> = x0.iter().map(|v| (v - slack(*v), v + slack(*v))).collect();
+    let boxes = reachable_box(sys, &start, t1 - t0);
     let n = sys.states.len();
     let mut m = Model::default();
     let x: Vec<Vec<usize>> = (t0..=t1)
