@@ -50,9 +50,6 @@ enum Lit {
     Var(usize),
 }
 
-/// Relative slack on a start state handed over from an earlier segment.
-pub const HANDOVER_SLACK: f64 = 1e-8;
-
 /// Interval bounds on each state at each step from the start box `x0`.
 pub fn reachable_box(sys: &System, x0: &[(f64, f64)], steps: usize) -> Vec<Vec<(f64, f64)>> {
     let dynamics = sys.dynamics.as_ref().expect("checked: synthesis requires dynamics");
@@ -236,15 +233,8 @@ fn rho_bound(f: &Formula, pos: bool, union: &[(f64, f64)], acc: &mut f64) {
 }
 
 /// Encode "all of `formulas` hold at time 0 (absolute)" over steps t0..=t1 from x0.
-///
-/// A start state after step 0 comes from an earlier segment's solution and is
-/// known only to solver precision: it is given a relative slack of
-/// [`HANDOVER_SLACK`], so that a state that ended exactly on a region's boundary
-/// does not make the next segment infeasible by round-off. (The trajectory is then
-/// simulated from the exact state and checked against the spec with tolerance.)
 pub fn encode(sys: &System, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], objective: Objective) -> Encoding {
-    let slack = |v: f64| if t0 > 0 { HANDOVER_SLACK * v.abs().max(1.0) } else { 0.0 };
-    let start: Vec<(f64, f64)> = x0.iter().map(|v| (v - slack(*v), v + slack(*v))).collect();
+    let start: Vec<(f64, f64)> = x0.iter().map(|v| (*v, *v)).collect();
     let boxes = reachable_box(sys, &start, t1 - t0);
     let n = sys.states.len();
     let mut m = Model::default();
@@ -304,7 +294,14 @@ pub fn snapped_inputs(sys: &System, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
 }
 
 fn snap(v: f64, lo: f64, hi: f64) -> f64 {
-    let s = ((v * 1e9).round() / 1e9).clamp(lo, hi);
+    to_grid(v).clamp(lo, hi)
+}
+
+/// `v` on the 1e-9 grid (and never −0). Solver round-off (1e-15 where 0 or a
+/// region's bound is meant) disappears, which matters where a value is handed on:
+/// an input applied to the model, a state that starts the next segment.
+pub fn to_grid(v: f64) -> f64 {
+    let s = (v * 1e9).round() / 1e9;
     if s == 0.0 {
         0.0
     } else {

@@ -201,6 +201,16 @@ fn hint(backend: Backend) -> &'static str {
     }
 }
 
+/// microlp has been seen to call feasible MILPs infeasible (specs/thermal_zone.stl,
+/// segment 3 from T = 20, which HiGHS solves): say so where it matters.
+fn infeasible_hint(backend: Backend) -> &'static str {
+    if backend == Backend::Microlp {
+        " (infeasibility as reported by microlp, which can be wrong: a build with `--features highs` confirms it)"
+    } else {
+        ""
+    }
+}
+
 fn monolithic(run: &mut Run<'_>) -> Result {
     let spec = run.spec;
     let sys = run.program.model_of(spec);
@@ -208,7 +218,12 @@ fn monolithic(run: &mut Run<'_>) -> Result {
     (run.progress)(Progress { segment: 1, segments: 1, label: "monolithic".into() });
     match run.attempt(&[&spec.formula], 0, spec.length as usize, &x0, "monolithic".into()) {
         Attempt::Solved { states, inputs } => success(run.options, Trajectory { segment: vec![0; states.len()], states, inputs }),
-        Attempt::Infeasible => failure(run.options, Outcome::Infeasible, format!("no trajectory of model `{}` satisfies spec `{}` from its initial state", sys.name, spec.name), None),
+        Attempt::Infeasible => failure(
+            run.options,
+            Outcome::Infeasible,
+            format!("no trajectory of model `{}` satisfies spec `{}` from its initial state{}", sys.name, spec.name, infeasible_hint(run.options.backend)),
+            None,
+        ),
         Attempt::Timeout => failure(run.options, Outcome::Timeout, format!("the solver found no solution within {} s{}", run.options.time_limit, hint(run.options.backend)), None),
         Attempt::Error(e) => failure(run.options, Outcome::Error, format!("solver error: {e}"), None),
     }
@@ -290,6 +305,13 @@ fn modular(run: &mut Run<'_>, split: &SplitForm, backtrack: bool) -> Result {
                 states.extend(seg_states.into_iter().skip(1).take(steps));
                 inputs.extend(seg_inputs.into_iter().take(steps));
                 segment_of.extend(std::iter::repeat_n(z, steps));
+                // The state that starts the next segment, without round-off: a state
+                // that ended on a region's bound (20 − 4e-15 for 20) would otherwise
+                // make the next segment infeasible. The step it introduces into the
+                // dynamics is below 1e-9.
+                if let Some(last) = states.last_mut() {
+                    last.iter_mut().for_each(|v| *v = encode::to_grid(*v));
+                }
                 for (t, m) in met.iter_mut().enumerate() {
                     if m.is_none() {
                         if let Some(p) = &seg.targets[t] {
@@ -319,9 +341,9 @@ fn modular(run: &mut Run<'_>, split: &SplitForm, backtrack: bool) -> Result {
                 let why = if timed_out {
                     format!("the solver found no solution within {} s{}", run.options.time_limit, hint(run.options.backend))
                 } else if joint {
-                    format!("no solution of segments {} and {} together from there either", z + 1, z + 2)
+                    format!("no solution of segments {} and {} together from there either{}", z + 1, z + 2, infeasible_hint(run.options.backend))
                 } else {
-                    "its formula has no solution from there".to_string()
+                    format!("its formula has no solution from there{}", infeasible_hint(run.options.backend))
                 };
                 let outcome = if timed_out { Outcome::Timeout } else { Outcome::Infeasible };
                 return failure(run.options, outcome, format!("segment {} of {segments} (steps {t0}..{t1}) failed from state ({}): {why}", z + 1, fmt_state(&x0)), Some(z + 1));
