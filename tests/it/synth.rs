@@ -205,3 +205,21 @@ fn compile_writes_lp_and_mps() {
     assert_eq!(stlc(&["compile", "specs/robot_monitoring.stl", "--emit", "lp", "--segment", "4"]).status.code(), Some(2));
     assert_eq!(stlc(&["compile", "specs/robot_monitoring.stl", "--emit", "lp", "--start", "1"]).status.code(), Some(2));
 }
+
+#[cfg(not(feature = "highs"))]
+#[test]
+fn asking_for_highs_without_it_is_a_usage_error() {
+    let o = stlc(&["synth", "tests/data/synth_line.stl", "--solver", "highs"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--features highs"));
+}
+
+#[test]
+fn synth_flags_are_checked() {
+    for args in [vec!["--time-limit", "x"], vec!["--mode", "greedy"], vec!["--objective", "speed"], vec!["--kappa", "0,5"]] {
+        let mut all = vec!["synth", "--color", "never", "tests/data/synth_line.stl"];
+        all.extend(args.iter());
+        let o = stlc(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+}
