@@ -54,6 +54,31 @@ fn ge_c(var: &str, k: usize) -> String {
     if k == 0 { "1".into() } else { format!("{var} >= {k}u") }
 }
 
+/// Child `c` of node `i` delayed by `dl` steps: declares its delay line `k` (Rust
+/// field and initialiser), writes the line's update into `step`, and returns the
+/// expression for the delayed value.
+fn delayed_rs(i: usize, k: usize, c: usize, dl: usize, fields: &mut String, init: &mut String, step: &mut String) -> String {
+    if dl == 0 {
+        return format!("self.v[{c}]");
+    }
+    let len = dl + 1;
+    let _ = writeln!(fields, "    n{i}_line{k}: [f64; {len}],\n    n{i}_pos{k}: usize,");
+    let _ = writeln!(init, "            n{i}_line{k}: [0.0; {len}], n{i}_pos{k}: 0,");
+    let _ = writeln!(step, "        if self.ok[{c}] {{ self.n{i}_pos{k} = (self.n{i}_pos{k} + 1) % {len}; self.n{i}_line{k}[self.n{i}_pos{k}] = self.v[{c}]; }}");
+    format!("self.n{i}_line{k}[(self.n{i}_pos{k} + 1) % {len}]")
+}
+
+/// [`delayed_rs`] for C (the struct is zeroed, so no initialiser).
+fn delayed_c(i: usize, k: usize, c: usize, dl: usize, fields: &mut String, step: &mut String) -> String {
+    if dl == 0 {
+        return format!("net->v[{c}]");
+    }
+    let len = dl + 1;
+    let _ = writeln!(fields, "    double n{i}_line{k}[{len}]; size_t n{i}_pos{k};");
+    let _ = writeln!(step, "    if (net->ok[{c}]) {{ net->n{i}_pos{k} = (net->n{i}_pos{k} + 1) % {len}; net->n{i}_line{k}[net->n{i}_pos{k}] = net->v[{c}]; }}");
+    format!("net->n{i}_line{k}[(net->n{i}_pos{k} + 1) % {len}]")
+}
+
 /// The Rust module. `states` names the sample's components in order.
 pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
     let p = plan(f);
@@ -84,17 +109,8 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
                 let (fold, start) = if *is_min { ("min", "f64::INFINITY") } else { ("max", "f64::NEG_INFINITY") };
                 let _ = writeln!(step, "        {{ let mut acc = {start};");
                 for (k, (c, dl)) in children.iter().enumerate() {
-                    if *dl == 0 {
-                        let _ = writeln!(step, "          acc = acc.{fold}(self.v[{c}]);");
-                    } else {
-                        let len = dl + 1;
-                        let _ = writeln!(fields, "    n{i}_line{k}: [f64; {len}],\n    n{i}_pos{k}: usize,");
-                        let _ = writeln!(init, "            n{i}_line{k}: [0.0; {len}], n{i}_pos{k}: 0,");
-                        let _ = writeln!(
-                            step,
-                            "          if self.ok[{c}] {{ self.n{i}_pos{k} = (self.n{i}_pos{k} + 1) % {len}; self.n{i}_line{k}[self.n{i}_pos{k}] = self.v[{c}]; }}\n          acc = acc.{fold}(self.n{i}_line{k}[(self.n{i}_pos{k} + 1) % {len}]);"
-                        );
-                    }
+                    let val = delayed_rs(i, k, *c, *dl, &mut fields, &mut init, &mut step);
+                    let _ = writeln!(step, "          acc = acc.{fold}({val});");
                 }
                 let _ = writeln!(step, "          self.v[{i}] = acc; self.ok[{i}] = {}; }}", ge_rs("t", d));
             }
@@ -136,18 +152,7 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
                     init,
                     "            n{i}_fi: [0; {cap}], n{i}_ff: [0.0; {cap}], n{i}_fm: [0.0; {cap}], n{i}_fu: [0.0; {cap}], n{i}_fl: 0,\n            n{i}_bi: [0; {cap}], n{i}_bf: [0.0; {cap}], n{i}_bg: [0.0; {cap}], n{i}_bl: 0, n{i}_bm: f64::INFINITY, n{i}_bu: f64::NEG_INFINITY,\n            n{i}_hi: [0; {h}], n{i}_hv: [0.0; {h}], n{i}_hh: 0, n{i}_hn: 0,"
                 );
-                let mut aligned = Vec::new();
-                for (k, (c, dl)) in [f, g].iter().enumerate() {
-                    if *dl == 0 {
-                        aligned.push(format!("self.v[{c}]"));
-                    } else {
-                        let ll = dl + 1;
-                        let _ = writeln!(fields, "    n{i}_line{k}: [f64; {ll}],\n    n{i}_pos{k}: usize,");
-                        let _ = writeln!(init, "            n{i}_line{k}: [0.0; {ll}], n{i}_pos{k}: 0,");
-                        let _ = writeln!(step, "        if self.ok[{c}] {{ self.n{i}_pos{k} = (self.n{i}_pos{k} + 1) % {ll}; self.n{i}_line{k}[self.n{i}_pos{k}] = self.v[{c}]; }}");
-                        aligned.push(format!("self.n{i}_line{k}[(self.n{i}_pos{k} + 1) % {ll}]"));
-                    }
-                }
+                let aligned: Vec<String> = [f, g].iter().enumerate().map(|(k, (c, dl))| delayed_rs(i, k, *c, *dl, &mut fields, &mut init, &mut step)).collect();
                 let dd = d - b;
                 let keep = if a > 0 {
                     format!(
@@ -260,16 +265,8 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
                 let (fold, start) = if *is_min { ("stl_min", "INFINITY") } else { ("stl_max", "(-INFINITY)") };
                 let _ = writeln!(step, "    {{ double acc = {start};");
                 for (k, (c, dl)) in children.iter().enumerate() {
-                    if *dl == 0 {
-                        let _ = writeln!(step, "      acc = {fold}(acc, net->v[{c}]);");
-                    } else {
-                        let len = dl + 1;
-                        let _ = writeln!(fields, "    double n{i}_line{k}[{len}]; size_t n{i}_pos{k};");
-                        let _ = writeln!(
-                            step,
-                            "      if (net->ok[{c}]) {{ net->n{i}_pos{k} = (net->n{i}_pos{k} + 1) % {len}; net->n{i}_line{k}[net->n{i}_pos{k}] = net->v[{c}]; }}\n      acc = {fold}(acc, net->n{i}_line{k}[(net->n{i}_pos{k} + 1) % {len}]);"
-                        );
-                    }
+                    let val = delayed_c(i, k, *c, *dl, &mut fields, &mut step);
+                    let _ = writeln!(step, "      acc = {fold}(acc, {val});");
                 }
                 let _ = writeln!(step, "      net->v[{i}] = acc; net->ok[{i}] = {}; }}", ge_c("t", d));
             }
@@ -306,17 +303,7 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
                     "    uint64_t n{i}_fi[{cap}]; double n{i}_ff[{cap}], n{i}_fm[{cap}], n{i}_fu[{cap}]; size_t n{i}_fl;\n    uint64_t n{i}_bi[{cap}]; double n{i}_bf[{cap}], n{i}_bg[{cap}]; size_t n{i}_bl; double n{i}_bm, n{i}_bu;\n    uint64_t n{i}_hi[{h}]; double n{i}_hv[{h}]; size_t n{i}_hh, n{i}_hn;"
                 );
                 let _ = writeln!(net_init, "    net->n{i}_bm = INFINITY; net->n{i}_bu = -INFINITY;");
-                let mut aligned = Vec::new();
-                for (k, (c, dl)) in [f, g].iter().enumerate() {
-                    if *dl == 0 {
-                        aligned.push(format!("net->v[{c}]"));
-                    } else {
-                        let ll = dl + 1;
-                        let _ = writeln!(fields, "    double n{i}_line{k}[{ll}]; size_t n{i}_pos{k};");
-                        let _ = writeln!(step, "    if (net->ok[{c}]) {{ net->n{i}_pos{k} = (net->n{i}_pos{k} + 1) % {ll}; net->n{i}_line{k}[net->n{i}_pos{k}] = net->v[{c}]; }}");
-                        aligned.push(format!("net->n{i}_line{k}[(net->n{i}_pos{k} + 1) % {ll}]"));
-                    }
-                }
+                let aligned: Vec<String> = [f, g].iter().enumerate().map(|(k, (c, dl))| delayed_c(i, k, *c, *dl, &mut fields, &mut step)).collect();
                 let dd = d - b;
                 let keep = if a > 0 {
                     format!(

@@ -40,6 +40,17 @@ impl Line {
     fn oldest(&self) -> f64 {
         self.buf[(self.pos + 1) % self.buf.len()]
     }
+
+    /// A child's value `delay` steps late: recorded when the child emitted one.
+    fn delayed(&mut self, value: f64, emitted: bool, delay: usize) -> f64 {
+        if delay == 0 {
+            return value;
+        }
+        if emitted {
+            self.push(value);
+        }
+        self.oldest()
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -146,14 +157,7 @@ impl Net {
                 (Op::Nary { is_min, children }, State::Nary(lines)) => {
                     let mut acc = if *is_min { f64::INFINITY } else { f64::NEG_INFINITY };
                     for ((c, d), line) in children.iter().zip(lines.iter_mut()) {
-                        let val = if *d == 0 {
-                            self.v[*c]
-                        } else {
-                            if self.ok[*c] {
-                                line.push(self.v[*c]);
-                            }
-                            line.oldest()
-                        };
+                        let val = line.delayed(self.v[*c], self.ok[*c], *d);
                         acc = if *is_min { acc.min(val) } else { acc.max(val) };
                     }
                     (acc, t >= node.delay)
@@ -178,14 +182,7 @@ impl Net {
                 (Op::Until { f, g, a, b }, State::Until { lines, window, before }) => {
                     let mut aligned = [0.0; 2];
                     for (k, ((c, d), line)) in [f, g].into_iter().zip(lines.iter_mut()).enumerate() {
-                        aligned[k] = if *d == 0 {
-                            self.v[*c]
-                        } else {
-                            if self.ok[*c] {
-                                line.push(self.v[*c]);
-                            }
-                            line.oldest()
-                        };
+                        aligned[k] = line.delayed(self.v[*c], self.ok[*c], *d);
                     }
                     let (a, b) = (*a as usize, *b as usize);
                     let dd = node.delay - b;
