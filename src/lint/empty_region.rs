@@ -9,7 +9,6 @@
 use crate::check::Checked;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::ir::{Formula, Kind};
-use crate::syntax::ast;
 
 /// Whether `f` (temporal-free) is certainly empty.
 pub fn is_empty_region(f: &Formula) -> bool {
@@ -51,28 +50,21 @@ fn flatten_and(f: &Formula) -> Vec<&Formula> {
     }
 }
 
-pub fn check(file: &ast::File, checked: &Checked) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
-    let Some(model) = checked.program.models.first() else { return out };
+/// The checker has already lowered every region (for the file's model); with
+/// several models, regions are not tied to one and are not judged here.
+pub fn check(checked: &Checked) -> Vec<Diagnostic> {
     if checked.program.models.len() != 1 {
-        return out;
+        return Vec::new();
     }
-    let mut diags = Vec::new();
-    let names = crate::check::Names::collect(file, &mut diags);
-    let limits = crate::check::Limits::default();
-    let mut lowerer = crate::check::lower::Lowerer::new(&names, model, &limits);
-    for item in &file.items {
-        if let ast::Item::Region(d) = item {
-            if let Some(f) = lowerer.definition(&d.name.node) {
-                if is_empty_region(&f) {
-                    out.push(
-                        Diagnostic::new(codes::EMPTY_REGION, d.body.span, format!("region `{}` is empty: no state satisfies it", d.name.node))
-                            .label("these bounds cannot all hold")
-                            .help("check the order of each `[lo, hi]` and that the bounds overlap"),
-                    );
-                }
-            }
-        }
-    }
-    out
+    checked
+        .program
+        .regions
+        .iter()
+        .filter(|r| is_empty_region(&r.formula))
+        .map(|r| {
+            Diagnostic::new(codes::EMPTY_REGION, r.formula.span, format!("region `{}` is empty: no state satisfies it", r.name))
+                .label("these bounds cannot all hold")
+                .help("check the order of each `[lo, hi]` and that the bounds overlap")
+        })
+        .collect()
 }

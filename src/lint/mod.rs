@@ -19,7 +19,7 @@ pub fn lint(source: &str, file: &ast::File, checked: &Checked) -> Vec<Diagnostic
     let mut out = Vec::new();
     out.extend(unused::check(file));
     out.extend(spelling::check(source));
-    out.extend(empty_region::check(file, checked));
+    out.extend(empty_region::check(checked));
     out.extend(vacuous::check(checked));
     out.extend(split_fragment::check(checked));
     diagnostics::sort(&mut out);
