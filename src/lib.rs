@@ -4,6 +4,7 @@
 //! models, intervals, fragment) → [`ir`] (the formula IR every later stage shares).
 //! The library does no I/O; the `stlc` binary is a thin shell over it.
 
+pub mod span;
 pub mod diagnostics;
 pub mod driver;
 pub mod emit;

@@ -3,7 +3,7 @@
 use crate::diagnostics::{codes, Diagnostic};
 use crate::ir::Affine;
 use crate::syntax::ast::{Arith, ArithKind, ArithOp};
-use crate::syntax::span::Span;
+use crate::span::Span;
 
 /// How a variable name resolves in the current context.
 pub enum VarResolution {

@@ -56,10 +56,7 @@ fn class_of(f: &Formula) -> Class {
         Kind::Always(i, g) if g.is_boolean() => Class::Safety { interval: *i, gamma: (**g).clone() },
         Kind::Always(i, g) => match &g.kind {
             Kind::Eventually(j, h) if h.is_boolean() && j.a == 0 => Class::Progress { interval: *i, c: j.b, gamma: (**h).clone() },
-            Kind::Eventually(j, h) if h.is_boolean() => {
-                let _ = j;
-                general("the F inside G must start at 0, as in G[a,b] F[0,c] γ")
-            }
+            Kind::Eventually(_, h) if h.is_boolean() => general("the F inside G must start at 0, as in G[a,b] F[0,c] γ"),
             _ => general("G applies to a formula that is neither temporal-free nor F[0,c] γ"),
         },
         Kind::Eventually(i, g) if g.is_boolean() => Class::Target { interval: *i, c: 0, gamma: (**g).clone() },
@@ -73,5 +70,112 @@ fn class_of(f: &Formula) -> Class {
         Kind::Not(_) => general("a negated temporal formula (push the negation inside: !G f is F !f)"),
         Kind::Or(_) => general("a disjunction of temporal formulas"),
         _ => general("not of the form G[a,b] γ, G[a,b] F[0,c] γ or F[a,b] G[0,c] γ"),
+    }
+}
+
+/// The shape of a conjunct in the fragment, with its inner window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shape {
+    /// `G[a,b] γ` (a bare γ is `G[0,0] γ`).
+    Safety,
+    /// `G[a,b] F[0,c] γ`.
+    Progress {
+        /// The window c of the inner `F[0,c]`.
+        c: u32,
+    },
+    /// `F[a,b] G[0,c] γ` (a bare `F[a,b] γ` has c = 0).
+    Target {
+        /// The hold time c of the inner `G[0,c]`.
+        c: u32,
+    },
+}
+
+/// A conjunct proven to be safety, progress or target: what the split and the MILP
+/// need, with no other case left to handle.
+#[derive(Debug, Clone, Copy)]
+pub struct FragmentConjunct<'s> {
+    /// Its index among the spec's conjuncts.
+    pub index: usize,
+    /// Safety, progress or target.
+    pub shape: Shape,
+    /// The outer interval [a,b].
+    pub interval: Interval,
+    /// The temporal-free γ.
+    pub gamma: &'s Formula,
+    /// Where the user wrote the conjunct.
+    pub span: crate::span::Span,
+}
+
+impl FragmentConjunct<'_> {
+    /// The conjunct with its outer interval replaced by `i`: `G[i] γ`,
+    /// `G[i] F[0,c] γ` or `F[i] G[0,c] γ` (`F[i] γ` when c = 0). Pieces keep the
+    /// conjunct's span, so a diagnostic on a piece points at what the user wrote.
+    pub fn over(&self, i: Interval) -> Formula {
+        let gamma = self.gamma.clone();
+        match self.shape {
+            Shape::Safety => Formula::always(i, gamma, self.span),
+            Shape::Progress { c } => Formula::always(i, Formula::eventually(Interval::new(0, c), gamma, self.span), self.span),
+            Shape::Target { c: 0 } => Formula::eventually(i, gamma, self.span),
+            Shape::Target { c } => Formula::eventually(i, Formula::always(Interval::new(0, c), gamma, self.span), self.span),
+        }
+    }
+
+    /// `F[i] γ`: a progress obligation handed across a split point.
+    pub fn gamma_eventually(&self, i: Interval) -> Formula {
+        Formula::eventually(i, self.gamma.clone(), self.span)
+    }
+
+    /// The inner window c (0 for safety).
+    pub fn window(&self) -> u32 {
+        match self.shape {
+            Shape::Safety => 0,
+            Shape::Progress { c } | Shape::Target { c } => c,
+        }
+    }
+}
+
+/// A spec proven to lie in the safety/progress/target fragment (made by
+/// [`super::Spec::fragment`]). Splitting and modular synthesis take this type, so
+/// a general conjunct cannot reach them.
+#[derive(Debug, Clone)]
+pub struct FragmentSpec<'s> {
+    spec: &'s super::Spec,
+    conjuncts: Vec<FragmentConjunct<'s>>,
+}
+
+impl<'s> FragmentSpec<'s> {
+    /// The typed view of `spec`, or the first conjunct outside the fragment and why.
+    pub(super) fn new(spec: &'s super::Spec) -> Result<Self, (&'s Conjunct, &'s str)> {
+        let mut conjuncts = Vec::with_capacity(spec.conjuncts.len());
+        for (index, c) in spec.conjuncts.iter().enumerate() {
+            let (shape, interval, gamma) = match &c.class {
+                Class::Safety { interval, gamma } => (Shape::Safety, *interval, gamma),
+                Class::Progress { interval, c, gamma } => (Shape::Progress { c: *c }, *interval, gamma),
+                Class::Target { interval, c, gamma } => (Shape::Target { c: *c }, *interval, gamma),
+                Class::General { reason } => return Err((c, reason)),
+            };
+            conjuncts.push(FragmentConjunct { index, shape, interval, gamma, span: c.formula.span });
+        }
+        Ok(FragmentSpec { spec, conjuncts })
+    }
+
+    /// The checked spec this view is of.
+    pub fn spec(&self) -> &'s super::Spec {
+        self.spec
+    }
+
+    /// Every conjunct, in the spec's order.
+    pub fn conjuncts(&self) -> &[FragmentConjunct<'s>] {
+        &self.conjuncts
+    }
+
+    /// The progress conjuncts, in order (τ values are given in this order).
+    pub fn progress(&self) -> impl Iterator<Item = &FragmentConjunct<'s>> + '_ {
+        self.conjuncts.iter().filter(|c| matches!(c.shape, Shape::Progress { .. }))
+    }
+
+    /// The target conjuncts, in order.
+    pub fn targets(&self) -> impl Iterator<Item = &FragmentConjunct<'s>> + '_ {
+        self.conjuncts.iter().filter(|c| matches!(c.shape, Shape::Target { .. }))
     }
 }

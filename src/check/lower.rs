@@ -8,7 +8,7 @@ use super::{Limits, NameKind, Names};
 use crate::diagnostics::{codes, Diagnostic};
 use crate::ir::{self, Affine, Kind};
 use crate::syntax::ast::{self, CmpOp, FormulaKind};
-use crate::syntax::span::Span;
+use crate::span::Span;
 
 /// Check an interval's bounds: whole, non-negative, ordered, within the horizon.
 pub fn interval(i: &ast::Interval, limits: &Limits) -> Result<ir::Interval, Diagnostic> {

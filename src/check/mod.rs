@@ -16,10 +16,10 @@ use std::collections::HashMap;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::ir;
 use crate::syntax::ast;
-use crate::syntax::span::Span;
-pub use fragment::{Class, Conjunct};
-pub use model::Model;
-pub use split::SplitPlan;
+use crate::span::Span;
+pub use fragment::{Class, Conjunct, FragmentConjunct, FragmentSpec, Shape};
+pub use model::{Model, Plant};
+pub use split::{SplitPlan, SplitRequest};
 
 /// Explicit limits, so that a huge horizon is an error rather than an
 /// out-of-memory later in the pipeline.
@@ -29,11 +29,31 @@ pub struct Limits {
     pub max_horizon: u32,
     /// Largest formula, in IR nodes, once names are inlined.
     pub max_nodes: usize,
+    /// Largest MILP a synthesis job may build, in constraint entries (an upper
+    /// bound computed from the formula before anything is allocated).
+    pub max_milp_entries: u64,
+    /// Largest memory a monitor may hold, in buffered values (window deques,
+    /// delay lines and the last L samples).
+    pub max_monitor_values: u64,
+}
+
+impl Limits {
+    /// The default horizon limit, in steps.
+    pub const DEFAULT_HORIZON: u32 = 100_000;
+    /// The default MILP limit: 2·10⁷ entries, about 320 MB.
+    pub const DEFAULT_MILP_ENTRIES: u64 = 20_000_000;
+    /// The default monitor limit: 10⁷ values, about 160 MB.
+    pub const DEFAULT_MONITOR_VALUES: u64 = 10_000_000;
 }
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_horizon: 100_000, max_nodes: 1_000_000 }
+        Limits {
+            max_horizon: Limits::DEFAULT_HORIZON,
+            max_nodes: 1_000_000,
+            max_milp_entries: Limits::DEFAULT_MILP_ENTRIES,
+            max_monitor_values: Limits::DEFAULT_MONITOR_VALUES,
+        }
     }
 }
 
@@ -148,10 +168,10 @@ pub struct Spec {
     /// L(φ).
     pub length: u32,
     pub conjuncts: Vec<Conjunct>,
-    /// The file's `split` declaration for this spec, validated.
+    /// The file's `split` declaration for this spec, validated (fragment specs only).
     pub split: Option<SplitPlan>,
-    /// Span of the `split` declaration, validated or not.
-    pub split_span: Option<Span>,
+    /// The `split` declaration as written, validated or not.
+    pub split_request: Option<SplitRequest>,
 }
 
 impl Spec {
@@ -160,22 +180,24 @@ impl Spec {
         self.conjuncts.iter().all(|c| !matches!(c.class, Class::General { .. }))
     }
 
-    /// A diagnostic for an operation that needs the fragment, naming the first
-    /// conjunct outside it and why.
-    pub fn require_fragment(&self, operation: &str) -> Result<(), Diagnostic> {
-        match self.conjuncts.iter().find_map(|c| match &c.class {
-            Class::General { reason } => Some((c, reason)),
-            _ => None,
-        }) {
-            None => Ok(()),
-            Some((c, reason)) => Err(Diagnostic::new(
+    /// The typed view of a spec in the fragment, for an operation that needs it
+    /// (`operation` names it in the diagnostic); otherwise a diagnostic naming the
+    /// first conjunct outside the fragment and why.
+    pub fn fragment(&self, operation: &str) -> Result<FragmentSpec<'_>, Diagnostic> {
+        FragmentSpec::new(self).map_err(|(c, reason)| {
+            Diagnostic::new(
                 codes::SPLIT_OUTSIDE_FRAGMENT,
                 c.formula.span,
                 format!("{operation} needs a spec in the safety/progress/target fragment; `{}` is outside it", self.name),
             )
             .label(format!("this conjunct is not safety, progress or target: {reason}"))
-            .help("conjuncts must read G[a,b] γ, G[a,b] F[0,c] γ or F[a,b] G[0,c] γ with γ free of temporal operators; monitoring and monolithic synthesis accept any formula")),
-        }
+            .help("conjuncts must read G[a,b] γ, G[a,b] F[0,c] γ or F[a,b] G[0,c] γ with γ free of temporal operators; monitoring and monolithic synthesis accept any formula")
+        })
+    }
+
+    /// Span of the `split` declaration, if the file has one for this spec.
+    pub fn split_span(&self) -> Option<Span> {
+        self.split_request.as_ref().map(|r| r.at)
     }
 }
 
@@ -198,8 +220,21 @@ pub struct Region {
 }
 
 impl Program {
+    /// The spec called `name`.
     pub fn spec(&self, name: &str) -> Option<&Spec> {
         self.specs.iter().find(|s| s.name == name)
+    }
+
+    /// The spec `--spec` names (`wanted`), or the only one.
+    pub fn select_spec(&self, wanted: Option<&str>) -> Result<&Spec, Diagnostic> {
+        let names: Vec<&str> = self.specs.iter().map(|s| s.name.as_str()).collect();
+        match wanted {
+            Some(n) => self.spec(n).ok_or_else(|| {
+                Diagnostic::unlocated(codes::SPEC_NOT_FOUND, format!("no spec `{n}` in the file")).help(format!("its specs are: {}", names.join(", ")))
+            }),
+            None if self.specs.len() == 1 => Ok(&self.specs[0]),
+            None => Err(Diagnostic::unlocated(codes::SPEC_NOT_FOUND, format!("the file has several specs ({})", names.join(", "))).help("choose one with --spec NAME")),
+        }
     }
 
     pub fn model_of(&self, spec: &Spec) -> &Model {
@@ -286,7 +321,7 @@ pub fn check(file: &ast::File, limits: &Limits) -> Checked {
             length: length as u32,
             conjuncts,
             split: None,
-            split_span: None,
+            split_request: None,
         });
     }
     for (mi, l) in lowerers.iter().enumerate() {
@@ -325,18 +360,20 @@ pub fn check(file: &ast::File, limits: &Limits) -> Checked {
             continue;
         }
         seen_split.insert(spec.name.clone(), decl.span);
-        spec.split_span = Some(decl.span);
-        // Outside the fragment the split cannot apply; lint says so (W0006) and the
-        // operations that need it refuse the spec (E0408).
-        if !spec.in_fragment() {
-            continue;
-        }
-        let points: Vec<split::Given> = decl.points.iter().map(|n| split::Given { value: n.value, span: n.span }).collect();
-        let tau: Vec<split::Given> = decl.tau.iter().map(|n| split::Given { value: n.value, span: n.span }).collect();
-        match split::validate(spec, &points, &tau, decl.span, limits) {
-            Ok(plan) => spec.split = Some(plan),
+        let given = |ns: &[ast::Number]| ns.iter().map(|n| split::Given { value: n.value, span: n.span }).collect();
+        let request = SplitRequest { points: given(&decl.points), tau: given(&decl.tau), at: decl.span };
+        // The points must fit the spec whatever its class; τ and Lemma 2 only mean
+        // something in the fragment. Outside it, lint says the split cannot apply
+        // (W0006) and the operations that need one refuse the spec (E0408).
+        let validated = match FragmentSpec::new(spec) {
+            Ok(fragment) => split::validate(&fragment, &request, limits).map(Some),
+            Err(_) => split::check_points(spec.length, &spec.name, spec.name_span, &request.points, request.at, limits).map(|_| None),
+        };
+        match validated {
+            Ok(plan) => spec.split = plan,
             Err(errs) => diags.extend(errs),
         }
+        spec.split_request = Some(request);
     }
     program.specs = specs;
     dedup(&mut diags);
@@ -346,7 +383,7 @@ pub fn check(file: &ast::File, limits: &Limits) -> Checked {
 
 fn dedup(diags: &mut Vec<Diagnostic>) {
     let mut seen = std::collections::HashSet::new();
-    diags.retain(|d| seen.insert((d.code, d.primary.span, d.message.clone())));
+    diags.retain(|d| seen.insert((d.code, d.span(), d.message.clone())));
 }
 
 fn resolve_model(s: &ast::SpecDef, names: &Names<'_>, models: &HashMap<&str, usize>, diags: &mut Vec<Diagnostic>) -> Option<usize> {

@@ -6,7 +6,7 @@ use super::affine::{linearize, VarResolution};
 use crate::diagnostics::{codes, Diagnostic};
 use crate::ir::Affine;
 use crate::syntax::ast;
-use crate::syntax::span::Span;
+use crate::span::Span;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Input {
@@ -45,8 +45,12 @@ impl Model {
         self.inputs.iter().position(|s| s.name == name)
     }
 
-    /// What synthesis needs that this model lacks, as a diagnostic.
-    pub fn require_synthesis(&self) -> Result<(), Diagnostic> {
+    /// The model as a plant for synthesis, or a diagnostic saying what synthesis
+    /// needs that it lacks (inputs, equations, an initial state).
+    pub fn plant(&self) -> Result<Plant<'_>, Diagnostic> {
+        if let (false, Some(dynamics), Some(init)) = (self.inputs.is_empty(), &self.dynamics, &self.init) {
+            return Ok(Plant { model: self, dynamics, init });
+        }
         let mut missing = Vec::new();
         if self.inputs.is_empty() {
             missing.push("inputs (`input u in [lo, hi];`)");
@@ -57,12 +61,34 @@ impl Model {
         if self.init.is_none() {
             missing.push("an initial state (`init x = ...;`)");
         }
-        if missing.is_empty() {
-            return Ok(());
-        }
         Err(Diagnostic::new(codes::MODEL_NO_DYNAMICS, self.span, format!("model `{}` cannot be used for synthesis", self.name))
             .label(format!("this model has no {}", missing.join(", no ")))
             .help("monitoring needs only the states; synthesis needs inputs, an equation for every state and its initial value"))
+    }
+}
+
+/// A model proven ready for synthesis: it has inputs, an equation for every state
+/// and an initial state (made by [`Model::plant`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Plant<'m> {
+    /// The checked model.
+    pub model: &'m Model,
+    /// Its next-state equations.
+    pub dynamics: &'m Dynamics,
+    /// Its initial state, one value per state.
+    pub init: &'m [f64],
+}
+
+impl Plant<'_> {
+    /// Number of states.
+    pub fn states(&self) -> usize {
+        self.model.states.len()
+    }
+
+    /// x_{k+1} from x_k and u_k.
+    pub fn next(&self, x: &[f64], u: &[f64]) -> Vec<f64> {
+        let xu: Vec<f64> = x.iter().chain(u).copied().collect();
+        self.dynamics.rows.iter().map(|r| r.eval(&xu)).collect()
     }
 }
 
@@ -71,8 +97,7 @@ fn const_value(e: &ast::Arith, diags: &mut Vec<Diagnostic>, what: &str) -> Optio
         Ok(a) => Some(a.constant),
         Err(mut d) => {
             if d.code == codes::VAR_UNKNOWN {
-                d = Diagnostic::new(codes::MODEL_UNKNOWN_VARIABLE, d.primary.span, format!("{what} must be a constant"))
-                    .label("a variable is not allowed here");
+                d = d.recode(codes::MODEL_UNKNOWN_VARIABLE, format!("{what} must be a constant")).label("a variable is not allowed here");
             }
             diags.push(d);
             None
@@ -166,8 +191,8 @@ pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
                     Ok(a) => rows[i] = Some(Affine { coeffs: extend(a.coeffs, n + inputs.len()), constant: a.constant }),
                     Err(mut e) => {
                         if e.code == codes::VAR_UNKNOWN {
-                            e = Diagnostic::new(codes::MODEL_UNKNOWN_VARIABLE, e.primary.span, e.message.clone())
-                                .label("not a state or input of this model");
+                            let message = e.message.clone();
+                            e = e.recode(codes::MODEL_UNKNOWN_VARIABLE, message).label("not a state or input of this model");
                         }
                         diags.push(e);
                     }
@@ -221,12 +246,9 @@ pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
             }
         }
     }
-    let dynamics = if any_equation && rows.iter().all(Option::is_some) {
-        Some(Dynamics { rows: rows.into_iter().map(|r| r.expect("checked")).collect() })
-    } else {
-        None
-    };
-    let init = if any_init && init.iter().all(Option::is_some) { Some(init.into_iter().map(|v| v.expect("checked")).collect()) } else { None };
+    // `collect` into Option: every row (every value) present, or none.
+    let dynamics = if any_equation { rows.into_iter().collect::<Option<Vec<_>>>().map(|rows| Dynamics { rows }) } else { None };
+    let init = if any_init { init.into_iter().collect::<Option<Vec<f64>>>() } else { None };
     Model { name: m.name.node.clone(), span: m.span, states, state_spans, inputs, dynamics, init }
 }
 

@@ -1,11 +1,11 @@
 //! Validation of split points κ and τ values, from a `split` declaration or from the
 //! command line (Lemma 2's preconditions).
 
-use super::fragment::Class;
-use super::{Limits, Spec};
+use super::fragment::FragmentSpec;
+use super::Limits;
 use crate::diagnostics::{codes, Diagnostic};
 use crate::ir::Interval;
-use crate::syntax::span::Span;
+use crate::span::Span;
 
 /// A number as given, with where it was given.
 #[derive(Debug, Clone, Copy)]
@@ -15,17 +15,41 @@ pub struct Given {
 }
 
 /// Validated split points 0 = κ₀ < … < κ_l = L and one τ per progress conjunct
-/// (in conjunct order).
+/// (in conjunct order). Made only by [`validate`], so a plan in hand satisfies
+/// Lemma 2's preconditions for the spec it was validated against.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SplitPlan {
-    pub points: Vec<u32>,
-    pub tau: Vec<u32>,
+    points: Vec<u32>,
+    tau: Vec<u32>,
 }
 
 impl SplitPlan {
+    /// The split points κ₀ = 0 < … < κ_l = L.
+    pub fn points(&self) -> &[u32] {
+        &self.points
+    }
+
+    /// One τ per progress conjunct, in conjunct order.
+    pub fn tau(&self) -> &[u32] {
+        &self.tau
+    }
+
+    /// The segments [κ_z, κ_{z+1}].
     pub fn segments(&self) -> impl Iterator<Item = Interval> + '_ {
         self.points.windows(2).map(|w| Interval::new(w[0], w[1]))
     }
+}
+
+/// Split points and τ values as the user gave them, before validation: a `split`
+/// declaration, or `--kappa`/`--tau` (then `at` is the spec's name).
+#[derive(Debug, Clone)]
+pub struct SplitRequest {
+    /// κ₀, …, κ_l.
+    pub points: Vec<Given>,
+    /// τ values: none (the default), one for all, or one per progress conjunct.
+    pub tau: Vec<Given>,
+    /// Where the request was made.
+    pub at: Span,
 }
 
 /// The default τ for a progress window c: ⌈c/2⌉, which splits the window across the
@@ -79,15 +103,15 @@ fn whole(g: &Given, what: &str, limits: &Limits) -> Result<u32, Diagnostic> {
     Ok(v as u32)
 }
 
-/// Validate split points and τ values for a spec in the fragment. `at` is where the
-/// request came from (the declaration, or the spec's name for command-line flags).
-pub fn validate(spec: &Spec, points: &[Given], tau: &[Given], at: Span, limits: &Limits) -> Result<SplitPlan, Vec<Diagnostic>> {
+/// The checks on split points that hold whatever the spec's class: at least two
+/// points, whole numbers within the horizon, from 0, strictly increasing, ending
+/// at the spec's length `l`. `name` and `name_span` say which spec.
+pub fn check_points(l: u32, name: &str, name_span: Span, points: &[Given], at: Span, limits: &Limits) -> Result<Vec<u32>, Vec<Diagnostic>> {
     let mut errs = Vec::new();
-    let l = spec.length;
     if points.len() < 2 {
         return Err(vec![Diagnostic::new(codes::SPLIT_TOO_FEW_POINTS, at, format!("a split needs at least two points, 0 and L = {l}"))
             .label(format!("{} point(s) given", points.len()))
-            .help(format!("write e.g. `split {} at 0, {l};` (one segment) or more points between", spec.name))]);
+            .help(format!("write e.g. `split {name} at 0, {l};` (one segment) or more points between"))]);
     }
     let mut ks = Vec::new();
     for g in points {
@@ -111,28 +135,32 @@ pub fn validate(spec: &Spec, points: &[Given], tau: &[Given], at: Span, limits: 
             );
         }
     }
-    let last = *ks.last().expect("two points");
+    let last = ks[ks.len() - 1];
     if last != l {
         errs.push(
             Diagnostic::new(codes::SPLIT_WRONG_END, points[points.len() - 1].span, format!("the last split point must be the spec's length L = {l}, not {last}"))
                 .label("last point")
-                .with_secondary(spec.name_span, format!("`{}` has length {l}", spec.name))
+                .with_secondary(name_span, format!("`{name}` has length {l}"))
                 .help(format!("end the split points with {l}")),
         );
     }
-    if !errs.is_empty() {
-        return Err(errs);
+    if errs.is_empty() {
+        Ok(ks)
+    } else {
+        Err(errs)
     }
+}
+
+/// Validate a split request for a spec in the fragment: the point checks, τ within
+/// 0..c for each progress conjunct, and every segment a progress conjunct lives in
+/// at least its window c long (Lemma 2).
+pub fn validate(fragment: &FragmentSpec<'_>, request: &SplitRequest, limits: &Limits) -> Result<SplitPlan, Vec<Diagnostic>> {
+    let spec = fragment.spec();
+    let (points, tau) = (&request.points, &request.tau);
+    let ks = check_points(spec.length, &spec.name, spec.name_span, points, request.at, limits)?;
+    let mut errs = Vec::new();
     // One τ for all progress conjuncts, one each, or the default.
-    let progress: Vec<(usize, Interval, u32)> = spec
-        .conjuncts
-        .iter()
-        .enumerate()
-        .filter_map(|(n, c)| match &c.class {
-            Class::Progress { interval, c, .. } => Some((n, *interval, *c)),
-            _ => None,
-        })
-        .collect();
+    let progress: Vec<(Span, Interval, u32)> = fragment.progress().map(|p| (p.span, p.interval, p.window())).collect();
     let mut taus = Vec::new();
     if !tau.is_empty() && tau.len() != 1 && tau.len() != progress.len() {
         errs.push(
@@ -141,7 +169,7 @@ pub fn validate(spec: &Spec, points: &[Given], tau: &[Given], at: Span, limits: 
         );
         return Err(errs);
     }
-    for (j, (n, _, c)) in progress.iter().enumerate() {
+    for (j, (at, _, c)) in progress.iter().enumerate() {
         let t = match tau.len() {
             0 => default_tau(*c),
             1 => match whole(&tau[0], "τ", limits) {
@@ -158,20 +186,20 @@ pub fn validate(spec: &Spec, points: &[Given], tau: &[Given], at: Span, limits: 
             errs.push(
                 Diagnostic::new(codes::SPLIT_BAD_TAU, g.span, format!("τ = {t} is outside 0..{c}"))
                     .label("too large for this progress conjunct")
-                    .with_secondary(spec.conjuncts[*n].formula.span, format!("F[0,{c}] here: τ must lie in 0..{c}")),
+                    .with_secondary(*at, format!("F[0,{c}] here: τ must lie in 0..{c}")),
             );
         }
         taus.push(t);
     }
     // Lemma 2: every segment a progress conjunct lives in is at least its c long.
-    for (n, i, c) in &progress {
+    for (at, i, c) in &progress {
         for z in progress_segments(*i, *c, &ks) {
             let (k0, k1) = (ks[z], ks[z + 1]);
             if k1 - k0 < *c {
                 errs.push(
                     Diagnostic::new(codes::SPLIT_SEGMENT_TOO_SHORT, points[z].span.to(points[z + 1].span), format!("segment [{k0},{k1}] is {} steps long, shorter than the window c = {c} of a progress conjunct in it", k1 - k0))
                         .label("this segment")
-                        .with_secondary(spec.conjuncts[*n].formula.span, format!("needs segments of at least {c} steps"))
+                        .with_secondary(*at, format!("needs segments of at least {c} steps"))
                         .help("move the split points apart: each segment must be at least as long as the F[0,c] windows in it (Lemma 2)"),
                 );
             }
@@ -182,4 +210,50 @@ pub fn validate(spec: &Spec, points: &[Given], tau: &[Given], at: Span, limits: 
     } else {
         Err(errs)
     }
+}
+
+/// Why no split plan could be made for an operation.
+#[derive(Debug)]
+pub struct PlanError {
+    /// What is wrong, with spans into the file (flags point at the spec's name).
+    pub diagnostics: Vec<Diagnostic>,
+    /// The fault is in the command line (a usage error), not in the file.
+    pub from_flags: bool,
+}
+
+/// The split plan an operation on `fragment` uses: `--kappa`/`--tau` values
+/// (`kappa`, `tau`) override the file's `split` declaration; either alone keeps
+/// the other from the declaration.
+pub fn plan(fragment: &FragmentSpec<'_>, kappa: Option<&[f64]>, tau: Option<&[f64]>, limits: &Limits) -> Result<SplitPlan, PlanError> {
+    let spec = fragment.spec();
+    let declared = spec.split_request.as_ref();
+    if kappa.is_none() && tau.is_none() {
+        if let Some(plan) = &spec.split {
+            return Ok(plan.clone());
+        }
+    }
+    let from_flags = |v: &[f64]| v.iter().map(|x| Given { value: *x, span: spec.name_span }).collect::<Vec<_>>();
+    let points = match (kappa, declared) {
+        (Some(k), _) => from_flags(k),
+        (None, Some(d)) => d.points.clone(),
+        (None, None) => {
+            return Err(PlanError {
+                diagnostics: vec![Diagnostic::new(codes::SPLIT_MISSING, spec.name_span, format!("no split points for spec `{}`", spec.name))
+                    .label("this spec has no `split` declaration")
+                    .help(format!("pass --kappa 0,…,{} or declare `split {} at 0, …, {};`", spec.length, spec.name, spec.length))],
+                from_flags: true,
+            })
+        }
+    };
+    let flags_used = kappa.is_some() || tau.is_some();
+    let tau = match (tau, declared) {
+        (Some(t), _) => from_flags(t),
+        (None, Some(d)) => d.tau.clone(),
+        (None, None) => Vec::new(),
+    };
+    let request = SplitRequest { points, tau, at: declared.map_or(spec.name_span, |d| d.at) };
+    validate(fragment, &request, limits).map_err(|errs| PlanError {
+        diagnostics: if flags_used { errs.into_iter().map(|d| Diagnostic { message: format!("{} (from the command line)", d.message), ..d }).collect() } else { errs },
+        from_flags: flags_used,
+    })
 }

@@ -1,28 +1,29 @@
-//! Reading inputs and naming them in reports.
+//! Reading inputs, writing outputs (atomically) and naming files in reports.
 
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
+use stlc::diagnostics::{codes, Diagnostic, Source};
 use stlc::syntax::MAX_SOURCE_BYTES;
+
+use super::context::{Context, EXIT_ERROR};
+
+fn io_error(what: &str, path: &str, e: &std::io::Error) -> Diagnostic {
+    Diagnostic::unlocated(codes::IO, format!("cannot {what} `{path}`: {e}"))
+}
 
 /// Read a source file (or standard input for `-`), reading no more than one byte
 /// past the source limit, so the checker can refuse an oversized file (E0008).
 /// Traces are streamed instead (see `monitor`).
-pub fn read_input(path: &str) -> Result<Vec<u8>, String> {
+pub fn read_input(path: &str) -> Result<Vec<u8>, Diagnostic> {
     let limit = MAX_SOURCE_BYTES as u64 + 1;
     let mut buf = Vec::new();
     let result = if path == "-" {
         std::io::stdin().take(limit).read_to_end(&mut buf)
     } else {
-        match std::fs::File::open(path) {
-            Ok(f) => f.take(limit).read_to_end(&mut buf),
-            Err(e) => return Err(format!("cannot read `{path}`: {e}")),
-        }
+        std::fs::File::open(path).and_then(|f| f.take(limit).read_to_end(&mut buf))
     };
-    match result {
-        Ok(_) => Ok(buf),
-        Err(e) => Err(format!("cannot read `{path}`: {e}")),
-    }
+    result.map(|_| buf).map_err(|e| io_error("read", path, &e))
 }
 
 /// The name of a file in reports: relative to the repository root (the nearest
@@ -42,21 +43,86 @@ pub fn report_path(path: &str) -> String {
     }
 }
 
-/// Write `text` to `path`, or to standard output; the exit code for the outcome.
-pub fn write_output(path: Option<&str>, text: &str) -> u8 {
-    use std::io::Write;
-    let result = match path {
-        None | Some("-") => std::io::stdout().write_all(text.as_bytes()),
-        Some(p) => std::fs::write(p, text),
-    };
-    match result {
-        Ok(()) => super::EXIT_OK,
-        // A reader that stops early (`| head`) is not an error.
-        Err(e) if path.is_none() && e.kind() == std::io::ErrorKind::BrokenPipe => super::EXIT_OK,
-        Err(e) => {
-            eprintln!("error: cannot write {}: {e}", path.unwrap_or("standard output"));
-            super::EXIT_ERROR
+/// Write `text` to standard output. A reader that stops early (`| head`) is not
+/// an error.
+pub fn print(text: &str) -> Result<(), Diagnostic> {
+    match std::io::stdout().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(io_error("write", "standard output", &e)),
+        _ => Ok(()),
+    }
+}
+
+/// A file being written: its content goes to a temporary file beside it, which
+/// replaces the target only when complete.
+struct Staged {
+    target: PathBuf,
+    temp: PathBuf,
+}
+
+impl Staged {
+    fn new(path: &str, text: &str) -> Result<Staged, Diagnostic> {
+        let target = PathBuf::from(path);
+        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let temp = target.with_file_name(format!(".{name}.stlc-{}.tmp", std::process::id()));
+        let written = std::fs::File::create(&temp).and_then(|mut f| {
+            f.write_all(text.as_bytes())?;
+            f.sync_all()
+        });
+        match written {
+            Ok(()) => Ok(Staged { target, temp }),
+            Err(e) => {
+                let _ = std::fs::remove_file(&temp);
+                Err(io_error("write", path, &e))
+            }
         }
+    }
+
+    fn discard(self) {
+        let _ = std::fs::remove_file(&self.temp);
+    }
+}
+
+/// Write every `(path, text)` or none: all are staged first, then renamed into
+/// place; if a rename fails, the files already replaced get their old content
+/// back. On failure no temporary file is left and no existing file is changed.
+pub fn write_files(files: &[(&str, &str)]) -> Result<(), Diagnostic> {
+    let mut staged = Vec::new();
+    for (path, text) in files {
+        match Staged::new(path, text) {
+            Ok(s) => staged.push(s),
+            Err(d) => {
+                staged.into_iter().for_each(Staged::discard);
+                return Err(d);
+            }
+        }
+    }
+    // Old contents of the files replaced so far, to restore on a failed rename.
+    let mut replaced: Vec<(PathBuf, Option<Vec<u8>>)> = Vec::new();
+    let mut pending = staged.into_iter();
+    while let Some(s) = pending.next() {
+        let old = std::fs::read(&s.target).ok();
+        if let Err(e) = std::fs::rename(&s.temp, &s.target) {
+            let path = s.target.display().to_string();
+            s.discard();
+            pending.for_each(Staged::discard);
+            for (target, old) in replaced {
+                match old {
+                    Some(bytes) => drop(std::fs::write(&target, bytes)),
+                    None => drop(std::fs::remove_file(&target)),
+                }
+            }
+            return Err(io_error("write", &path, &e));
+        }
+        replaced.push((s.target, old));
+    }
+    Ok(())
+}
+
+/// Write `text` to `path` atomically, or to standard output for `None` or `-`.
+pub fn write_output(path: Option<&str>, text: &str) -> Result<(), Diagnostic> {
+    match path {
+        None | Some("-") => print(text),
+        Some(p) => write_files(&[(p, text)]),
     }
 }
 
@@ -64,44 +130,43 @@ pub fn write_output(path: Option<&str>, text: &str) -> u8 {
 pub struct Loaded {
     /// The name used in reports.
     pub name: String,
-    pub analysis: stlc::driver::Analysis,
+    pub source: String,
+    pub file: stlc::syntax::ast::File,
+    pub program: stlc::check::Program,
 }
 
 impl Loaded {
-    pub fn program(&self) -> &stlc::check::Program {
-        self.analysis.program().expect("loaded files have no errors")
+    /// The source the spans of this file's diagnostics point into.
+    pub fn source(&self) -> Source<'_> {
+        Source::file(&self.name, &self.source)
     }
 
-    pub fn file(&self) -> &stlc::syntax::ast::File {
-        self.analysis.file.as_ref().expect("loaded files parsed")
+    /// Report diagnostics about this file.
+    pub fn fail(&self, ctx: &Context, diags: &[Diagnostic]) -> u8 {
+        ctx.fail(diags, Some(&self.source()))
     }
 
-    /// The spec `--spec` names, or the only one; prints why not (exit 2).
-    pub fn spec(&self, wanted: Option<&str>) -> Result<&stlc::check::Spec, u8> {
-        super::split::choose_spec(self.program(), wanted).map_err(|e| {
-            eprintln!("error: {e}");
-            super::EXIT_ERROR
+    /// The spec `--spec` names, or the only one.
+    pub fn spec(&self, ctx: &Context, wanted: Option<&str>) -> Result<&stlc::check::Spec, u8> {
+        self.program.select_spec(wanted).map_err(|d| {
+            // A wrong --spec is a usage error, whatever the code's class.
+            ctx.report(&[d], None);
+            EXIT_ERROR
         })
-    }
-
-    /// Print diagnostics about this file.
-    pub fn report(&self, diags: &[stlc::diagnostics::Diagnostic], color: bool) {
-        eprint!("{}", stlc::diagnostics::render(diags, &self.name, &self.analysis.source, color));
     }
 }
 
-/// Read and check `path`; on failure, print why and give the exit code.
-pub fn load(ctx: &super::Context, path: &str) -> Result<Loaded, u8> {
-    let bytes = read_input(path).map_err(|e| {
-        eprintln!("error: {e}");
-        super::EXIT_ERROR
-    })?;
+/// Read and check `path`; on failure, report why and give the exit code.
+pub fn load(ctx: &Context, path: &str) -> Result<Loaded, u8> {
+    let bytes = read_input(path).map_err(|d| ctx.fail(&[d], None))?;
     let name = report_path(path);
     let analysis = stlc::driver::analyse(&bytes, &ctx.limits, false);
     if analysis.program().is_none() {
-        eprint!("{}", stlc::diagnostics::render(&analysis.diagnostics, &name, &analysis.source, ctx.color));
-        let too_large = analysis.diagnostics.iter().any(|d| d.code == stlc::diagnostics::codes::FILE_TOO_LARGE);
-        return Err(if too_large { super::EXIT_ERROR } else { super::EXIT_FINDINGS });
+        return Err(ctx.fail(&analysis.diagnostics, Some(&Source::file(&name, &analysis.source))));
     }
-    Ok(Loaded { name, analysis })
+    let stlc::driver::Analysis { source, checked, file, .. } = analysis;
+    match (checked, file) {
+        (Some(checked), Some(file)) => Ok(Loaded { name, source, file, program: checked.program }),
+        _ => Err(ctx.fail(&[Diagnostic::unlocated(codes::INTERNAL, "a file without errors has no checked program")], None)),
+    }
 }

@@ -1,6 +1,10 @@
-//! Command-line parsing and the subcommands.
+//! Command-line parsing and the subcommands. Each subcommand parses its flags,
+//! calls the library, prints, and maps the outcome to an exit code; every error
+//! goes through [`Context::report`] as a [`Diagnostic`].
 
+mod args;
 mod check;
+mod context;
 mod io;
 mod lint;
 mod monitor;
@@ -8,10 +12,10 @@ mod split;
 mod synth;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use stlc::check::Limits;
+use stlc::diagnostics::{codes, Diagnostic};
 
-pub const EXIT_OK: u8 = 0;
-pub const EXIT_FINDINGS: u8 = 1;
-pub const EXIT_ERROR: u8 = 2;
+use context::{Context, EXIT_OK};
 
 #[derive(Parser)]
 #[command(name = "stlc", version, about = "Compiler and toolchain for Signal Temporal Logic specifications")]
@@ -19,9 +23,19 @@ pub struct Cli {
     /// When to colour diagnostics.
     #[arg(long, value_enum, default_value_t = Color::Auto, global = true)]
     pub color: Color,
+    /// How diagnostics are written to standard error: rendered for people, or one
+    /// JSON object per line.
+    #[arg(long, value_enum, default_value_t = MessageFormat::Human, global = true)]
+    pub message_format: MessageFormat,
     /// Largest time bound and formula length accepted, in steps.
-    #[arg(long, default_value_t = 100_000, global = true, value_name = "STEPS")]
+    #[arg(long, default_value_t = Limits::DEFAULT_HORIZON, global = true, value_name = "STEPS")]
     pub max_horizon: u32,
+    /// Largest MILP synthesis may build, in constraint entries.
+    #[arg(long, default_value_t = Limits::DEFAULT_MILP_ENTRIES, global = true, value_name = "N")]
+    pub max_milp_entries: u64,
+    /// Largest memory a monitor may hold, in buffered values.
+    #[arg(long, default_value_t = Limits::DEFAULT_MONITOR_VALUES, global = true, value_name = "N")]
+    pub max_monitor_values: u64,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -31,6 +45,12 @@ pub enum Color {
     Auto,
     Always,
     Never,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub enum MessageFormat {
+    Human,
+    Json,
 }
 
 #[derive(Subcommand)]
@@ -45,8 +65,8 @@ pub enum Command {
     Lint {
         #[arg(required = true)]
         files: Vec<String>,
-        #[arg(long, value_enum, default_value_t = LintFormat::Human)]
-        format: LintFormat,
+        #[arg(long, value_enum, default_value_t = lint::LintFormat::Human)]
+        format: lint::LintFormat,
         /// `--deny warnings`: warnings count as findings (exit 1).
         #[arg(long, value_name = "warnings")]
         deny: Option<Deny>,
@@ -57,16 +77,8 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// Monitor a recorded trace: robustness and verdict, per conjunct and per segment.
     Monitor(monitor::MonitorArgs),
-    /// Write the MILP of a spec (or of one segment) as CPLEX LP or MPS.
+    /// Write the MILP of a spec (or of one segment) as CPLEX LP or MPS, or a monitor as code.
     Compile(synth::CompileArgs),
-}
-
-#[derive(Clone, Copy, ValueEnum, PartialEq)]
-pub enum LintFormat {
-    Human,
-    Json,
-    Github,
-    Sarif,
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
@@ -74,21 +86,33 @@ pub enum Deny {
     Warnings,
 }
 
+/// `--message-format json` as written on the command line, for errors that
+/// happen before the flags are parsed.
+fn json_requested(args: &[String]) -> bool {
+    args.windows(2).any(|w| w[0] == "--message-format" && w[1] == "json") || args.iter().any(|a| a == "--message-format=json")
+}
+
 pub fn run() -> u8 {
-    let cli = match Cli::try_parse() {
+    let args: Vec<String> = std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect();
+    let cli = match Cli::try_parse_from(&args) {
         Ok(c) => c,
-        Err(e) => {
+        Err(e) if !e.use_stderr() => {
+            // --help and --version.
             let _ = e.print();
-            return if e.use_stderr() { EXIT_ERROR } else { EXIT_OK };
+            return EXIT_OK;
+        }
+        Err(e) => {
+            let ctx = Context { limits: Limits::default(), color: false, json: json_requested(&args) };
+            return ctx.fail(&[usage_error(&e)], None);
         }
     };
-    let limits = stlc::check::Limits { max_horizon: cli.max_horizon, ..Default::default() };
+    let limits = Limits { max_horizon: cli.max_horizon, max_milp_entries: cli.max_milp_entries, max_monitor_values: cli.max_monitor_values, ..Default::default() };
     let color = match cli.color {
         Color::Always => true,
         Color::Never => false,
         Color::Auto => std::io::IsTerminal::is_terminal(&std::io::stderr()) && std::env::var_os("NO_COLOR").is_none(),
     };
-    let ctx = Context { limits, color };
+    let ctx = Context { limits, color, json: cli.message_format == MessageFormat::Json };
     match cli.command {
         Command::Check { files } => check::run(&ctx, &files),
         Command::Lint { files, format, deny } => lint::run(&ctx, &files, format, deny.is_some()),
@@ -99,7 +123,18 @@ pub fn run() -> u8 {
     }
 }
 
-pub struct Context {
-    pub limits: stlc::check::Limits,
-    pub color: bool,
+/// A clap error as a diagnostic: its first line as the message, the rest
+/// (usage line, tips) as the help.
+fn usage_error(e: &clap::Error) -> Diagnostic {
+    let text = e.render().to_string();
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let message = lines.next().unwrap_or("invalid command line").trim_start_matches("error: ").to_string();
+    let rest: Vec<&str> = lines.map(str::trim).filter(|l| !l.starts_with("For more information")).collect();
+    let d = Diagnostic::unlocated(codes::USAGE, message);
+    if rest.is_empty() {
+        d.help("run `stlc --help`")
+    } else {
+        d.help(format!("{}; run `stlc --help` for more", rest.join("; ")))
+    }
 }
+

@@ -1,14 +1,16 @@
 //! `stlc monitor FILE TRACE [--spec NAME] [--signal] [--tail undecided|truncate] [--format text|csv|json]`
 
-use std::fmt::Write as _;
+use std::io::Write;
 
-
+use stlc::diagnostics::{codes, Diagnostic, Source};
+use stlc::emit::report;
 use stlc::monitor::report::{Session, Verdict};
 use stlc::monitor::stream::Step;
 use stlc::monitor::{csv, Tail};
 
-use super::split::plan_for;
-use super::{io, Context, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
+use super::args;
+use super::context::{Context, EXIT_FINDINGS, EXIT_OK};
+use super::io;
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
 pub enum TailArg {
@@ -38,264 +40,142 @@ pub struct MonitorArgs {
     pub tail: TailArg,
     #[arg(long, value_enum, default_value_t = MonitorFormat::Text)]
     pub format: MonitorFormat,
-    /// Split points κ for modular monitoring (override the file's `split`).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub kappa: Option<Vec<f64>>,
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub tau: Option<Vec<f64>>,
+    /// Split points κ for modular monitoring, comma-separated (override the file's `split`).
+    #[arg(long, allow_hyphen_values = true, value_name = "K0,K1,…")]
+    pub kappa: Option<String>,
+    /// τ values for modular monitoring (override the file's `split`).
+    #[arg(long, allow_hyphen_values = true, value_name = "T,…")]
+    pub tau: Option<String>,
 }
 
-fn num(v: Option<f64>) -> String {
-    match v {
-        None => "undecided".into(),
-        Some(r) if r >= f64::MAX => "+inf".into(),
-        Some(r) if r <= f64::MIN => "-inf".into(),
-        Some(r) => format!("{r}"),
-    }
-}
-
-fn word(v: Verdict) -> &'static str {
-    match v {
-        Verdict::Satisfied => "satisfied",
-        Verdict::Violated => "violated",
-        Verdict::Undecided => "undecided",
-    }
-}
-
-pub fn run(ctx: &Context, args: &MonitorArgs) -> u8 {
-    let loaded = match io::load(ctx, &args.file) {
+pub fn run(ctx: &Context, a: &MonitorArgs) -> u8 {
+    let loaded = match io::load(ctx, &a.file) {
         Ok(l) => l,
         Err(c) => return c,
     };
-    let (program, file) = (loaded.program(), loaded.file());
-    let spec = match loaded.spec(args.spec.as_deref()) {
+    let program = &loaded.program;
+    let spec = match loaded.spec(ctx, a.spec.as_deref()) {
         Ok(s) => s,
         Err(c) => return c,
     };
+    let states = &program.model_of(spec).states;
+    if let Err(d) = stlc::monitor::check_limits(spec, states.len(), &ctx.limits) {
+        return loaded.fail(ctx, &[d]);
+    }
     // Modular monitoring when the spec has a split (declared or from flags).
-    let split = if spec.in_fragment() && (spec.split.is_some() || args.kappa.is_some()) {
-        match plan_for(ctx, file, spec, &args.kappa, &args.tau) {
-            Ok(plan) => stlc::lower::lower(spec, &plan, stlc::lower::Form::Complete).ok(),
-            Err((diags, code)) => {
-                loaded.report(&diags, ctx.color);
-                return code;
+    let split = match spec.split.is_some() || a.kappa.is_some() || a.tau.is_some() {
+        true => {
+            let fragment = match args::fragment(ctx, &loaded, spec, "modular monitoring (--kappa)") {
+                Ok(f) => f,
+                Err(c) => return c,
+            };
+            match args::split_plan(ctx, &loaded, &fragment, &a.kappa, &a.tau) {
+                Ok(plan) => Some(stlc::lower::complete(&fragment, &plan)),
+                Err(c) => return c,
             }
         }
-    } else {
-        None
+        false => None,
     };
-    let tail = match args.tail {
+    let tail = match a.tail {
         TailArg::Undecided => Tail::Undecided,
         TailArg::Truncate => Tail::Truncate,
     };
-    let trace_name = io::report_path(&args.trace);
+    let trace_name = io::report_path(&a.trace);
     let mut session = Session::new(program, spec, tail, split.as_ref());
-    let mut signal: Vec<Step> = Vec::new();
-    let streamed = args.signal && args.format != MonitorFormat::Json;
-    let mut printer = SignalPrinter::new(args.format, streamed);
-    let read = stream_trace(&args.trace, &program.model_of(spec).states, |x| {
+    let mut signal: Vec<Option<Step>> = Vec::new();
+    let streamed = a.signal && a.format != MonitorFormat::Json;
+    let csv_out = a.format == MonitorFormat::Csv;
+    let mut out = std::io::BufWriter::new(std::io::stdout());
+    // A reader that stops early (`| head`) ends the output, not the run.
+    if streamed {
+        let _ = writeln!(out, "{}", if csv_out { "k,robustness,verdict" } else { "k robustness verdict" });
+    }
+    let read = stream_trace(&a.trace, states, |x| {
         if let Some(step) = session.push(x) {
             if streamed {
-                printer.step(&step, true);
-            } else if args.signal {
-                signal.push(step);
+                let _ = writeln!(out, "{}", report::signal_line(step.step, Some(&step), csv_out));
+            } else if a.signal {
+                signal.push(Some(step));
             }
         }
     });
     if let Err(e) = read {
-        printer.flush();
-        eprint!("{}", e.render(&trace_name));
-        return EXIT_ERROR;
+        let _ = out.flush();
+        let source = e.excerpt.as_ref().map(|(line, offset, text)| Source { name: &trace_name, text, first_line: line - 1, offset: *offset });
+        return ctx.fail(&[e.diagnostic], source.as_ref());
     }
     let decided = session.tail_steps();
     let r = session.finish();
-    if args.signal {
+    if a.signal {
         // Steps the trace end left open: cut windows, or undecided.
-        let first_open = r.samples.saturating_sub(r.length as usize);
-        let open: Vec<Option<Step>> = (first_open..r.samples).map(|k| decided.iter().find(|s| s.step == k).copied()).collect();
-        if streamed {
-            for (k, s) in (first_open..).zip(&open) {
-                match s {
-                    Some(s) => printer.step(s, true),
-                    None => printer.undecided(k),
-                }
+        for k in r.samples.saturating_sub(r.length as usize)..r.samples {
+            let s = decided.iter().find(|s| s.step == k).copied();
+            if streamed {
+                let _ = writeln!(out, "{}", report::signal_line(k, s.as_ref(), csv_out));
+            } else {
+                signal.push(s);
             }
-        } else {
-            signal.extend(open.into_iter().flatten());
         }
     }
-    printer.flush();
-    let steps = 0..r.samples;
-    let mut out = String::new();
-    match args.format {
-        MonitorFormat::Json => {
-            let mut v = serde_json::to_value(&r).unwrap_or_default();
-            if args.signal {
-                let values: Vec<serde_json::Value> = steps
-                    .map(|k| match signal.get(k) {
-                        Some(s) => serde_json::json!({"k": k, "robustness": s.robustness.clamp(f64::MIN, f64::MAX), "verdict": if s.satisfied { "satisfied" } else { "violated" }}),
-                        None => serde_json::json!({"k": k, "robustness": null, "verdict": "undecided"}),
-                    })
-                    .collect();
-                v["signal"] = serde_json::Value::Array(values);
-            }
-            out = serde_json::to_string_pretty(&v).unwrap_or_default() + "\n";
-        }
-        MonitorFormat::Csv => {
-            if !args.signal {
-                let _ = writeln!(out, "k,robustness,verdict\n0,{},{}", r.robustness.map_or(String::new(), |x| num(Some(x))), word(r.verdict));
-            }
-        }
-        MonitorFormat::Text => {
-            let _ = writeln!(out, "spec {} on {trace_name}: {} samples, L = {}", r.spec, r.samples, r.length);
-            let _ = writeln!(out, "  at step 0: {} (robustness {})", word(r.verdict), num(r.robustness));
-            if r.verdict == Verdict::Undecided {
-                let _ = writeln!(out, "  the trace needs {} samples to decide step 0 (--tail truncate cuts the windows instead)", r.length + 1);
-            }
-            let width = r.conjuncts.iter().map(|c| c.formula.chars().count()).max().unwrap_or(0);
-            for c in &r.conjuncts {
-                let _ = write!(out, "    {:<9} {:<width$}  {:<9} robustness {}", c.class, c.formula, word(c.verdict), num(c.robustness));
-                if let Some(t) = c.first_violation {
-                    let _ = write!(out, "; first fails at step {t}");
-                }
-                out.push('\n');
-            }
-            if !r.segments.is_empty() {
-                let _ = writeln!(out, "  complete split (Theorem 2: every segment and one target piece ⇒ the spec):");
-                for s in &r.segments {
-                    let t: Vec<&str> = s.targets.iter().map(|v| word(*v)).collect();
-                    let _ = writeln!(out, "    segment {} [{}, {}]: {}{}", s.index, s.start, s.end, word(s.verdict), if t.is_empty() { String::new() } else { format!("; target piece {}", t.join(", ")) });
-                }
-                let _ = writeln!(
-                    out,
-                    "  split: {}",
-                    match r.split_verdict {
-                        Some(Verdict::Satisfied) => "holds, so the spec holds",
-                        Some(Verdict::Violated) => "fails (the split is conservative: the spec itself may still hold)",
-                        _ => "undecided",
-                    }
-                );
-            }
-            let _ = steps;
-        }
+    let _ = out.flush();
+    let text = match a.format {
+        MonitorFormat::Json => report::monitor_json(&r, a.signal.then_some(&signal[..])),
+        MonitorFormat::Csv if a.signal => String::new(),
+        MonitorFormat::Csv => report::monitor_csv(&r),
+        MonitorFormat::Text => report::monitor_text(&r, &trace_name),
+    };
+    if let Err(d) = io::print(&text) {
+        return ctx.fail(&[d], None);
     }
-    let code = io::write_output(None, &out);
-    code.max(match r.verdict {
+    match r.verdict {
         Verdict::Satisfied => EXIT_OK,
         _ => EXIT_FINDINGS,
-    })
-}
-
-/// Prints the signal as it streams (text and CSV), buffered.
-struct SignalPrinter {
-    out: std::io::BufWriter<std::io::Stdout>,
-    format: MonitorFormat,
-}
-
-impl SignalPrinter {
-    fn new(format: MonitorFormat, active: bool) -> Self {
-        let mut p = SignalPrinter { out: std::io::BufWriter::new(std::io::stdout()), format };
-        if active {
-            p.line(match format {
-                MonitorFormat::Csv => "k,robustness,verdict".to_string(),
-                _ => "k robustness verdict".to_string(),
-            });
-        }
-        p
-    }
-
-    fn line(&mut self, text: String) {
-        use std::io::Write;
-        // A reader that stops early (`| head`) ends the output, not the run.
-        let _ = writeln!(self.out, "{text}");
-    }
-
-    fn step(&mut self, s: &Step, _decided: bool) {
-        let verdict = if s.satisfied { "satisfied" } else { "violated" };
-        let sep = if self.format == MonitorFormat::Csv { "," } else { " " };
-        self.line(format!("{}{sep}{}{sep}{verdict}", s.step, num(Some(s.robustness))));
-    }
-
-    fn undecided(&mut self, k: usize) {
-        let sep = if self.format == MonitorFormat::Csv { "," } else { " " };
-        self.line(format!("{k}{sep}{}{sep}undecided", if self.format == MonitorFormat::Csv { "" } else { "undecided" }));
-    }
-
-    fn flush(&mut self) {
-        use std::io::Write;
-        let _ = self.out.flush();
     }
 }
 
-/// A trace error at a line and column (the trace is not kept, so the report shows
-/// the offending line only).
+/// A trace error, with the line it is on (1-based number, byte offset, text)
+/// when there is one: the trace is streamed, not kept, so the report shows that
+/// line only.
 struct TraceError {
-    diagnostic: stlc::diagnostics::Diagnostic,
-    line: usize,
-    column: usize,
-    text: String,
-}
-
-impl TraceError {
-    fn render(&self, name: &str) -> String {
-        let d = &self.diagnostic;
-        let width = d.primary.span.end.saturating_sub(d.primary.span.start).max(1);
-        let mut s = format!("[{}] Error: {}\n  --> {name}:{}:{}\n", d.code.0, d.message, self.line, self.column);
-        if !self.text.is_empty() {
-            s.push_str(&format!("   |\n{:>3}| {}\n   | {}{} {}\n", self.line, self.text, " ".repeat(self.column - 1), "^".repeat(width.min(self.text.len().max(1))), d.primary.message));
-        }
-        if let Some(h) = &d.help {
-            s.push_str(&format!("   = help: {h}\n"));
-        }
-        s
-    }
+    diagnostic: Diagnostic,
+    excerpt: Option<(usize, usize, String)>,
 }
 
 /// Read the trace line by line, handing each sample to `sink`.
 fn stream_trace(path: &str, states: &[String], mut sink: impl FnMut(&[f64])) -> Result<(), TraceError> {
     use std::io::BufRead;
+    let unreadable = |e: std::io::Error| TraceError { diagnostic: Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}")), excerpt: None };
     let input: Box<dyn BufRead> = if path == "-" {
         Box::new(std::io::BufReader::new(std::io::stdin()))
     } else {
-        match std::fs::File::open(path) {
-            Ok(f) => Box::new(std::io::BufReader::with_capacity(1 << 16, f)),
-            Err(e) => {
-                return Err(TraceError {
-                    diagnostic: stlc::diagnostics::Diagnostic::new(stlc::diagnostics::codes::BAD_TRACE, Default::default(), format!("cannot read `{path}`: {e}")),
-                    line: 1,
-                    column: 1,
-                    text: String::new(),
-                })
-            }
-        }
-    };
-    let at = |d: stlc::diagnostics::Diagnostic, line_no: usize, text: &str| {
-        let start = d.primary.span.start.min(text.len());
-        let column = text.get(..start).map_or(1, |p| p.chars().count() + 1);
-        TraceError { diagnostic: d, line: line_no, column, text: text.to_string() }
+        Box::new(std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).map_err(unreadable)?))
     };
     let mut reader: Option<csv::Reader> = None;
-    let mut line_no = 0;
+    let (mut line_no, mut offset) = (0, 0);
     for line in input.split(b'\n') {
         line_no += 1;
-        let line = line.map_err(|e| at(stlc::diagnostics::Diagnostic::new(stlc::diagnostics::codes::BAD_TRACE, Default::default(), format!("cannot read `{path}`: {e}")), line_no, ""))?;
+        let line = line.map_err(unreadable)?;
+        let start = offset;
+        offset += line.len() + 1;
         let Ok(text) = std::str::from_utf8(&line) else {
-            return Err(at(stlc::diagnostics::Diagnostic::new(stlc::diagnostics::codes::BAD_TRACE, Default::default(), "this line is not UTF-8 text"), line_no, ""));
+            let d = Diagnostic::new(codes::BAD_TRACE, stlc::span::Span::new(start, start + line.len()), "this line is not UTF-8 text");
+            return Err(TraceError { diagnostic: d, excerpt: Some((line_no, start, String::from_utf8_lossy(&line).into_owned())) });
         };
         let text = text.trim_end_matches('\r');
+        let at = |d: Diagnostic| TraceError { diagnostic: d, excerpt: Some((line_no, start, text.to_string())) };
         match &mut reader {
             None if text.trim().is_empty() => {}
-            None => reader = Some(csv::Reader::new(text, 0, states).map_err(|d| at(d, line_no, text))?),
+            None => reader = Some(csv::Reader::new(text, start, states).map_err(at)?),
             Some(r) => {
-                if let Some(x) = r.row(text, 0).map_err(|d| at(d, line_no, text))? {
+                if let Some(x) = r.row(text, start).map_err(at)? {
                     sink(&x);
                 }
             }
         }
     }
     match reader {
-        None => Err(at(csv::empty(), 1, "")),
-        Some(r) if r.rows() == 0 => Err(at(csv::no_samples(0), line_no, "")),
+        None => Err(TraceError { diagnostic: csv::empty(), excerpt: None }),
+        Some(r) if r.rows() == 0 => Err(TraceError { diagnostic: csv::no_samples(offset.saturating_sub(1)), excerpt: None }),
         Some(_) => Ok(()),
     }
 }

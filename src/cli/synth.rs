@@ -1,15 +1,16 @@
 //! `stlc synth` and `stlc compile --emit lp|mps`.
 
-use std::fmt::Write as _;
 use std::io::Write;
 use std::time::Instant;
 
-use serde_json::json;
+use stlc::diagnostics::{codes, Diagnostic};
+use stlc::emit::report;
 use stlc::milp::solve::Backend;
-use stlc::synth::{self, Mode, Objective, Outcome};
+use stlc::synth::{self, Method, Objective, Outcome};
 
-use super::split::plan_for;
-use super::{io, Context, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
+use super::args;
+use super::context::{Context, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
+use super::io;
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
 pub enum ModeArg {
@@ -50,12 +51,12 @@ pub struct SolveArgs {
     /// MILP solver (default: HiGHS when built with `--features highs`, else microlp).
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
-    /// Split points κ (override the file's `split`).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub kappa: Option<Vec<f64>>,
+    /// Split points κ, comma-separated (override the file's `split`).
+    #[arg(long, allow_hyphen_values = true, value_name = "K0,K1,…")]
+    pub kappa: Option<String>,
     /// τ values (override the file's `split`).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub tau: Option<Vec<f64>>,
+    #[arg(long, allow_hyphen_values = true, value_name = "T,…")]
+    pub tau: Option<String>,
 }
 
 #[derive(clap::Args)]
@@ -65,10 +66,10 @@ pub struct SynthArgs {
     pub mode: ModeArg,
     #[command(flatten)]
     pub solve: SolveArgs,
-    /// Seconds per solver call.
+    /// Seconds per MILP solved; a run that hits it says so.
     #[arg(long, default_value_t = 60.0)]
     pub time_limit: f64,
-    /// Write the trajectory as CSV (`k,<states>,<inputs>`).
+    /// Write the trajectory as CSV (`k,<states>,<inputs>`; values read back exactly).
     #[arg(long)]
     pub out: Option<String>,
     /// Write an SVG plot of the trajectory and the regions.
@@ -99,9 +100,9 @@ pub struct CompileArgs {
     /// Emit the model of this segment of the complete split (1-based) instead of the monolithic one.
     #[arg(long)]
     pub segment: Option<usize>,
-    /// Start state of the segment (default: the model's `init`).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub start: Option<Vec<f64>>,
+    /// Start state of the segment, comma-separated (default: the model's `init`).
+    #[arg(long, allow_hyphen_values = true, value_name = "X,…")]
+    pub start: Option<String>,
     #[command(flatten)]
     pub solve: SolveArgs,
 }
@@ -114,219 +115,198 @@ fn objective(a: &SolveArgs) -> Objective {
     }
 }
 
-fn backend(a: &SolveArgs) -> Result<Backend, u8> {
+fn backend(a: &SolveArgs) -> Result<Backend, Diagnostic> {
     let b = match a.solver {
         None => Backend::best_available(),
         Some(SolverArg::Microlp) => Backend::Microlp,
         Some(SolverArg::Highs) => Backend::Highs,
     };
     if !b.is_available() {
-        eprintln!("error: this stlc was built without HiGHS; rebuild with `cargo build --release --features highs` (needs cmake and libclang)");
-        return Err(EXIT_ERROR);
+        return Err(Diagnostic::unlocated(codes::SOLVER, "this stlc was built without HiGHS").help("rebuild with `cargo build --release --features highs` (needs cmake and libclang), or use --solver microlp"));
     }
     Ok(b)
 }
 
-pub fn run_synth(ctx: &Context, args: &SynthArgs) -> u8 {
-    let loaded = match io::load(ctx, &args.file) {
+pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
+    let loaded = match io::load(ctx, &a.file) {
         Ok(l) => l,
         Err(c) => return c,
     };
-    let (program, file) = (loaded.program(), loaded.file());
-    let spec = match loaded.spec(args.solve.spec.as_deref()) {
+    let program = &loaded.program;
+    let spec = match loaded.spec(ctx, a.solve.spec.as_deref()) {
         Ok(s) => s,
         Err(c) => return c,
     };
-    if let Err(d) = program.model_of(spec).require_synthesis() {
-        loaded.report(&[d], ctx.color);
-        return EXIT_FINDINGS;
-    }
-    let backend = match backend(&args.solve) {
+    let plant = match program.model_of(spec).plant() {
+        Ok(p) => p,
+        Err(d) => return loaded.fail(ctx, &[d]),
+    };
+    let backend = match backend(&a.solve) {
         Ok(b) => b,
-        Err(c) => return c,
+        Err(d) => return ctx.fail(&[d], None),
     };
-    let mode = match args.mode {
-        ModeArg::Modular => Mode::Modular,
-        ModeArg::Algorithm1 => Mode::Algorithm1,
-        ModeArg::Monolithic => Mode::Monolithic,
-    };
-    let plan = if mode == Mode::Monolithic {
+    if !(a.time_limit > 0.0 && a.time_limit.is_finite()) {
+        return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--time-limit {}: must be a positive number of seconds", a.time_limit))], None);
+    }
+    // Modular modes need the typed fragment and a plan; monolithic takes any spec.
+    let split = if a.mode == ModeArg::Monolithic {
         None
     } else {
-        match plan_for(ctx, file, spec, &args.solve.kappa, &args.solve.tau) {
-            Ok(p) => Some(p),
-            Err((diags, code)) => {
-                loaded.report(&diags, ctx.color);
-                return code;
-            }
+        let fragment = match args::fragment(ctx, &loaded, spec, "modular synthesis") {
+            Ok(f) => f,
+            Err(c) => return c,
+        };
+        match args::split_plan(ctx, &loaded, &fragment, &a.solve.kappa, &a.solve.tau) {
+            Ok(plan) => Some((stlc::lower::complete(&fragment, &plan), plan)),
+            Err(c) => return c,
         }
     };
-    let options = synth::Options { mode, objective: objective(&args.solve), time_limit: args.time_limit, backend };
+    let method = match (&split, a.mode) {
+        (Some((s, _)), ModeArg::Modular) => Method::Modular(s),
+        (Some((s, _)), _) => Method::Algorithm1(s),
+        (None, _) => Method::Monolithic,
+    };
+    let options = synth::Options { objective: objective(&a.solve), time_limit: a.time_limit, backend };
     let started = Instant::now();
+    let quiet = ctx.json;
     let mut progress = |p: synth::Progress| {
-        let mut e = std::io::stderr();
-        let _ = writeln!(e, "[{:>6.1}s] segment {} of {}: solving {}", started.elapsed().as_secs_f64(), p.segment, p.segments, p.label);
+        if !quiet {
+            let _ = writeln!(std::io::stderr(), "[{:>6.1}s] segment {} of {}: solving {}", started.elapsed().as_secs_f64(), p.segment, p.segments, p.label);
+        }
     };
-    let result = synth::synthesise(program, spec, plan.as_ref(), &options, &mut progress);
-    let mode_name = match mode {
-        Mode::Modular => "modular",
-        Mode::Algorithm1 => "algorithm1",
-        Mode::Monolithic => "monolithic",
+    let result = match synth::synthesise(&plant, spec, method, &options, &ctx.limits, &mut progress) {
+        Ok(r) => r,
+        Err(d) => return loaded.fail(ctx, &[d]),
     };
-    let status = serde_json::to_value(result.outcome).unwrap_or_default();
-    let mut report = String::new();
-    let _ = writeln!(report, "spec {}: {} ({mode_name}, solver {})", spec.name, status.as_str().unwrap_or("?"), backend.name());
-    let _ = writeln!(report, "  {}", result.message);
-    if let (Some(r), Some(o)) = (result.robustness, result.objective) {
-        let _ = writeln!(report, "  robustness of the original spec: {:.6}; objective {:.6}", r + 0.0, o + 0.0);
-    }
-    let total_bin: usize = result.problems.iter().map(|p| p.binaries).sum();
-    let _ = writeln!(report, "  {} MILP{} solved in {:.3} s (wall {:.3} s); {} binaries in all", result.problems.len(), if result.problems.len() == 1 { "" } else { "s" }, result.solve_seconds, started.elapsed().as_secs_f64(), total_bin);
-    for p in &result.problems {
-        let _ = writeln!(
-            report,
-            "    {:<28} {:>5} binaries {:>5} continuous {:>6} constraints {:>8.3} s  {}",
-            p.label,
-            p.binaries,
-            p.continuous,
-            p.constraints,
-            p.seconds,
-            serde_json::to_value(p.status).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
-        );
-    }
-    let _ = io::write_output(None, &report);
+    let wall = started.elapsed().as_secs_f64();
     let mut code = match result.outcome {
         Outcome::Satisfied => EXIT_OK,
-        Outcome::Infeasible | Outcome::Timeout | Outcome::TargetNotMet => EXIT_FINDINGS,
+        Outcome::Infeasible | Outcome::Timeout | Outcome::TargetNotMet | Outcome::RoundOff => EXIT_FINDINGS,
         Outcome::CheckFailed | Outcome::Error => EXIT_ERROR,
     };
-    if let Some(path) = &args.stats {
-        let stats = json!({
-            "spec": spec.name,
-            "mode": mode_name,
-            "solver": backend.name(),
-            "status": result.outcome,
-            "message": result.message,
-            "failed_segment": result.failed_segment,
-            "robustness": result.robustness,
-            "objective": result.objective,
-            "objective_kind": options.objective,
-            "solve_seconds": result.solve_seconds,
-            "wall_seconds": started.elapsed().as_secs_f64(),
-            "kappa": plan.as_ref().map(|p| p.points.clone()),
-            "tau": plan.as_ref().map(|p| p.tau.clone()),
-            "problems": result.problems,
-        });
-        code = code.max(io::write_output(Some(path), &(serde_json::to_string_pretty(&stats).unwrap_or_default() + "\n")));
+    let mut failures = Vec::new();
+    if let Err(d) = io::print(&report::synth_text(&spec.name, &result, wall)) {
+        failures.push(d);
+    }
+    if result.outcome == Outcome::Error {
+        failures.push(Diagnostic::unlocated(codes::SOLVER, result.message.clone()));
+    } else if result.outcome == Outcome::CheckFailed {
+        failures.push(Diagnostic::unlocated(codes::INTERNAL, result.message.clone()));
+    }
+    if let Some(path) = &a.stats {
+        if let Err(d) = io::write_output(Some(path), &report::synth_stats(&spec.name, options.objective, split.as_ref().map(|s| &s.1), &result, wall)) {
+            failures.push(d);
+        }
     }
     if let (Outcome::Satisfied, Some(traj)) = (result.outcome, &result.trajectory) {
-        if let Some(path) = &args.out {
-            code = code.max(io::write_output(Some(path), &csv(program.model_of(spec), traj)));
+        if let Some(path) = &a.out {
+            if let Err(d) = io::write_output(Some(path), &report::trajectory_csv(plant.model, traj)) {
+                failures.push(d);
+            }
         }
-        if let Some(path) = &args.plot {
-            code = code.max(io::write_output(Some(path), &stlc::emit::plot::svg(program, spec, traj)));
+        if let Some(path) = &a.plot {
+            if let Err(d) = io::write_output(Some(path), &stlc::emit::plot::svg(program, spec, traj)) {
+                failures.push(d);
+            }
         }
+    }
+    if !failures.is_empty() {
+        code = code.max(ctx.fail(&failures, None));
     }
     code
 }
 
-fn csv(model: &stlc::check::Model, traj: &synth::Trajectory) -> String {
-    let mut out = String::from("k");
-    for s in &model.states {
-        out.push(',');
-        out.push_str(s);
-    }
-    for u in &model.inputs {
-        out.push(',');
-        out.push_str(&u.name);
-    }
-    out.push('\n');
-    for (k, x) in traj.states.iter().enumerate() {
-        out.push_str(&k.to_string());
-        for v in x {
-            out.push_str(&format!(",{v}"));
-        }
-        match traj.inputs.get(k) {
-            Some(u) => u.iter().for_each(|v| out.push_str(&format!(",{v}"))),
-            None => model.inputs.iter().for_each(|_| out.push(',')),
-        }
-        out.push('\n');
-    }
-    out
-}
-
-pub fn run_compile(ctx: &Context, args: &CompileArgs) -> u8 {
-    let loaded = match io::load(ctx, &args.file) {
+pub fn run_compile(ctx: &Context, a: &CompileArgs) -> u8 {
+    let loaded = match io::load(ctx, &a.file) {
         Ok(l) => l,
         Err(c) => return c,
     };
-    let (program, file) = (loaded.program(), loaded.file());
-    let spec = match loaded.spec(args.solve.spec.as_deref()) {
+    let program = &loaded.program;
+    let spec = match loaded.spec(ctx, a.solve.spec.as_deref()) {
         Ok(s) => s,
         Err(c) => return c,
     };
     let sys = program.model_of(spec);
-    match args.emit {
-        CompileEmit::MonitorRust => return io::write_output(args.out.as_deref(), &stlc::emit::monitor_code::rust(&spec.formula, &spec.name, &sys.states)),
+    let written = match a.emit {
+        CompileEmit::MonitorRust => {
+            if let Err(d) = stlc::monitor::check_limits(spec, sys.states.len(), &ctx.limits) {
+                return loaded.fail(ctx, &[d]);
+            }
+            io::write_output(a.out.as_deref(), &stlc::emit::monitor_code::rust(&spec.formula, &spec.name, &sys.states))
+        }
         CompileEmit::MonitorC => {
-            let Some(base) = &args.out else {
-                eprintln!("error: --emit monitor-c writes two files: give their base name with -o BASE (writes BASE.h and BASE.c)");
-                return EXIT_ERROR;
+            let Some(base) = &a.out else {
+                return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, "--emit monitor-c writes two files").help("give their base name with -o BASE (writes BASE.h and BASE.c)")], None);
             };
-            let header = format!("{base}.h");
+            if let Err(d) = stlc::monitor::check_limits(spec, sys.states.len(), &ctx.limits) {
+                return loaded.fail(ctx, &[d]);
+            }
+            let (header, source) = (format!("{base}.h"), format!("{base}.c"));
             let header_name = std::path::Path::new(&header).file_name().map_or(header.clone(), |n| n.to_string_lossy().into_owned());
             let prefix: String = format!("stl_{}", spec.name).chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
             let (h, c) = stlc::emit::monitor_code::c(&spec.formula, &spec.name, &sys.states, &prefix, &header_name);
-            return io::write_output(Some(&header), &h).max(io::write_output(Some(&format!("{base}.c")), &c));
+            // Both files or neither: a header without its source is worse than none.
+            io::write_files(&[(&header, &h), (&source, &c)])
         }
-        CompileEmit::Lp | CompileEmit::Mps => {}
-    }
-    if let Err(d) = sys.require_synthesis() {
-        loaded.report(&[d], ctx.color);
-        return EXIT_FINDINGS;
-    }
-    let start = match &args.start {
-        Some(s) if s.len() != sys.states.len() => {
-            eprintln!("error: --start has {} values; model `{}` has {} states ({})", s.len(), sys.name, sys.states.len(), sys.states.join(", "));
-            return EXIT_ERROR;
-        }
-        Some(s) => s.clone(),
-        None => sys.init.clone().expect("checked"),
+        CompileEmit::Lp | CompileEmit::Mps => return compile_milp(ctx, &loaded, spec, a),
     };
-    let objective = objective(&args.solve);
-    let encoding = match args.segment {
-        None => stlc::synth::encode::encode(sys, &[&spec.formula], 0, spec.length as usize, &start, objective),
-        Some(z) => {
-            let plan = match plan_for(ctx, file, spec, &args.solve.kappa, &args.solve.tau) {
-                Ok(p) => p,
-                Err((diags, code)) => {
-                    loaded.report(&diags, ctx.color);
-                    return code;
-                }
-            };
-            let split = match stlc::lower::lower(spec, &plan, stlc::lower::Form::Complete) {
-                Ok(s) => s,
-                Err(d) => {
-                    loaded.report(&[d], ctx.color);
-                    return EXIT_FINDINGS;
-                }
-            };
-            if z == 0 || z > split.segments.len() {
-                eprintln!("error: --segment {z}: the split has segments 1..{}", split.segments.len());
-                return EXIT_ERROR;
+    match written {
+        Ok(()) => EXIT_OK,
+        Err(d) => ctx.fail(&[d], None),
+    }
+}
+
+fn compile_milp(ctx: &Context, loaded: &io::Loaded, spec: &stlc::check::Spec, a: &CompileArgs) -> u8 {
+    let plant = match loaded.program.model_of(spec).plant() {
+        Ok(p) => p,
+        Err(d) => return loaded.fail(ctx, &[d]),
+    };
+    let start = match args::optional_list("--start", &a.start) {
+        Ok(Some(s)) if s.len() != plant.states() => {
+            let sys = plant.model;
+            return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--start has {} values; model `{}` has {} states ({})", s.len(), sys.name, sys.states.len(), sys.states.join(", ")))], None);
+        }
+        Ok(Some(s)) => s,
+        Ok(None) => plant.init.to_vec(),
+        Err(d) => return ctx.fail(&[d], None),
+    };
+    let objective = objective(&a.solve);
+    let encoding = match a.segment {
+        None => {
+            if let Err(d) = synth::preflight(&plant, spec, Method::Monolithic, &ctx.limits) {
+                return loaded.fail(ctx, &[d]);
             }
-            let seg = &split.segments[z - 1];
-            let mut formulas = vec![split.segment_formula(z - 1)];
-            formulas.extend(seg.targets.iter().flatten().map(|p| p.formula.clone()));
-            let refs: Vec<&stlc::ir::Formula> = formulas.iter().collect();
-            stlc::synth::encode::encode(sys, &refs, seg.start as usize, seg.end as usize, &start, objective)
+            synth::monolithic_encoding(&plant, spec, &start, objective)
+        }
+        Some(z) => {
+            let fragment = match args::fragment(ctx, loaded, spec, "a segment's MILP") {
+                Ok(f) => f,
+                Err(c) => return c,
+            };
+            let plan = match args::split_plan(ctx, loaded, &fragment, &a.solve.kappa, &a.solve.tau) {
+                Ok(p) => p,
+                Err(c) => return c,
+            };
+            let split = stlc::lower::complete(&fragment, &plan);
+            if z == 0 || z > split.segments.len() {
+                return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--segment {z}: the split has segments 1..{}", split.segments.len()))], None);
+            }
+            if let Err(d) = synth::preflight(&plant, spec, Method::Modular(&split), &ctx.limits) {
+                return loaded.fail(ctx, &[d]);
+            }
+            synth::segment_encoding(&plant, &split, z - 1, &start, objective)
         }
     };
     let size = encoding.model.size();
-    eprintln!("{} binaries, {} continuous variables, {} constraints", size.binaries, size.continuous, size.constraints);
-    let text = match args.emit {
+    if !ctx.json {
+        eprintln!("{} binaries, {} continuous variables, {} constraints", size.binaries, size.continuous, size.constraints);
+    }
+    let text = match a.emit {
         CompileEmit::Mps => stlc::milp::write::mps(&encoding.model),
         _ => stlc::milp::write::lp(&encoding.model),
     };
-    io::write_output(args.out.as_deref(), &text)
+    match io::write_output(a.out.as_deref(), &text) {
+        Ok(()) => EXIT_OK,
+        Err(d) => ctx.fail(&[d], None),
+    }
 }

@@ -60,6 +60,7 @@ codes! {
     INTERVAL_NOT_INTEGER = "E0303", "non-integer-bound", "a time bound that is not a whole number";
     HORIZON_LIMIT = "E0304", "horizon-limit", "a time bound or formula length beyond the horizon limit";
     SIZE_LIMIT = "E0305", "size-limit", "a spec that is too large once its names are inlined";
+    JOB_LIMIT = "E0306", "job-limit", "a synthesis or monitoring job whose MILP or monitor memory, known from the formula, exceeds its limit";
     // Split declarations and the fragment.
     SPLIT_UNKNOWN_SPEC = "E0401", "split-unknown-spec", "a split for a spec that does not exist";
     SPLIT_NOT_FROM_ZERO = "E0402", "split-start", "split points that do not start at 0";
@@ -74,6 +75,11 @@ codes! {
     SPEC_NOT_FOUND = "E0411", "no-such-spec", "`--spec` names no spec of the file, or the file has several and none is named";
     // Traces.
     BAD_TRACE = "E0501", "bad-trace", "a trace file that is not a CSV of the model's states (missing column, non-numeric cell, ragged row, …)";
+    // Running stlc: exit code 2.
+    USAGE = "E0601", "usage", "a command line that is not valid: an unknown flag, a missing argument, a flag value that does not parse";
+    IO = "E0602", "io", "a file that cannot be read or written";
+    SOLVER = "E0603", "solver", "the MILP solver failed, or is not part of this build";
+    INTERNAL = "E0604", "internal", "an internal error: a bug in stlc, to be reported with the input";
     // Lint warnings.
     UNUSED = "W0001", "unused-definition", "a region or formula that nothing uses";
     EMPTY_REGION = "W0002", "empty-region", "a region no state can be in (infeasible bounds)";
@@ -88,6 +94,13 @@ impl Code {
         ALL.iter().find(|i| i.code == self).expect("every Code constant is in ALL")
     }
 
+    /// About how stlc was run or what it could read, write or solve (exit code
+    /// 2), rather than about the specification (exit code 1).
+    pub fn is_usage_or_io(self) -> bool {
+        self == FILE_TOO_LARGE || self == BAD_TRACE || self.0.starts_with("E06")
+    }
+
+    /// Error for `E…` codes, warning for `W…`.
     pub fn severity(self) -> Severity {
         if self.0.starts_with('W') {
             Severity::Warning

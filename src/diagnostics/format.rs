@@ -6,7 +6,7 @@
 
 use serde_json::{json, Value};
 
-use super::{codes, Diagnostic, LineIndex, Severity};
+use super::{codes, Diagnostic, LineIndex, Severity, Source};
 
 /// The diagnostics of one source file.
 pub struct FileReport<'a> {
@@ -16,9 +16,41 @@ pub struct FileReport<'a> {
 }
 
 fn position(index: &LineIndex<'_>, d: &Diagnostic) -> (usize, usize, usize, usize) {
-    let (l1, c1) = index.line_col(d.primary.span.start);
-    let (l2, c2) = index.line_col(d.primary.span.end);
+    let span = d.span().unwrap_or_default();
+    let (l1, c1) = index.line_col(span.start);
+    let (l2, c2) = index.line_col(span.end);
     (l1, c1, l2, c2)
+}
+
+/// One diagnostic as the documented JSON object. `index` indexes `source`'s text.
+pub(super) fn entry(d: &Diagnostic, source: Option<&Source<'_>>, index: &LineIndex<'_>) -> Value {
+    let at = |offset: usize| source.map(|s| s.line_col(index, offset));
+    let labels: Vec<Value> = d
+        .primary
+        .iter()
+        .chain(&d.secondary)
+        .map(|l| {
+            let lc = at(l.span.start);
+            json!({"start": l.span.start, "end": l.span.end, "line": lc.map(|p| p.0), "column": lc.map(|p| p.1), "message": l.message})
+        })
+        .collect();
+    let span = d.span().filter(|_| source.is_some());
+    let (start, end) = (span.map(|s| at(s.start)).flatten(), span.map(|s| at(s.end)).flatten());
+    json!({
+        "file": source.map(|s| s.name),
+        "code": d.code.0,
+        "rule": d.code.info().rule,
+        "severity": d.severity,
+        "message": d.message,
+        "help": d.help,
+        "start": span.map(|s| s.start),
+        "end": span.map(|s| s.end),
+        "line": start.map(|p| p.0),
+        "column": start.map(|p| p.1),
+        "end_line": end.map(|p| p.0),
+        "end_column": end.map(|p| p.1),
+        "labels": labels,
+    })
 }
 
 /// The documented JSON format (`docs/cli.md`): one object with every diagnostic and
@@ -28,34 +60,13 @@ pub fn json(files: &[FileReport<'_>]) -> String {
     let (mut errors, mut warnings) = (0, 0);
     for f in files {
         let index = LineIndex::new(f.source);
+        let source = Source::file(f.path, f.source);
         for d in f.diagnostics {
             match d.severity {
                 Severity::Error => errors += 1,
                 Severity::Warning => warnings += 1,
             }
-            let (line, column, end_line, end_column) = position(&index, d);
-            let labels: Vec<Value> = std::iter::once(&d.primary)
-                .chain(&d.secondary)
-                .map(|l| {
-                    let (line, column) = index.line_col(l.span.start);
-                    json!({"start": l.span.start, "end": l.span.end, "line": line, "column": column, "message": l.message})
-                })
-                .collect();
-            all.push(json!({
-                "file": f.path,
-                "code": d.code.0,
-                "rule": d.code.info().rule,
-                "severity": d.severity,
-                "message": d.message,
-                "help": d.help,
-                "start": d.primary.span.start,
-                "end": d.primary.span.end,
-                "line": line,
-                "column": column,
-                "end_line": end_line,
-                "end_column": end_column,
-                "labels": labels,
-            }));
+            all.push(entry(d, Some(&source), &index));
         }
     }
     let doc = json!({"version": 1, "diagnostics": all, "errors": errors, "warnings": warnings});

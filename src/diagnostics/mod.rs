@@ -7,7 +7,7 @@ pub mod format;
 
 use serde::Serialize;
 
-use crate::syntax::span::Span;
+use crate::span::Span;
 pub use codes::Code;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, PartialOrd, Ord)]
@@ -24,36 +24,52 @@ pub struct Label {
     pub message: String,
 }
 
+/// One error or warning.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Diagnostic {
+    /// Its stable code.
     pub code: Code,
+    /// Error or warning (follows from the code).
     pub severity: Severity,
+    /// What is wrong, in one sentence.
     pub message: String,
-    /// Where the problem is. Every diagnostic has one, so every report can
-    /// underline source.
-    pub primary: Label,
+    /// Where the problem is in the file the diagnostic is about; `None` for a
+    /// problem with no place in a file (a flag, an unreadable file, the solver).
+    pub primary: Option<Label>,
     pub secondary: Vec<Label>,
     /// What to write instead, where stlc can tell.
     pub help: Option<String>,
 }
 
 impl Diagnostic {
+    /// A diagnostic about the text at `span`.
     pub fn new(code: Code, span: Span, message: impl Into<String>) -> Self {
-        let message = message.into();
-        Diagnostic {
-            severity: code.severity(),
-            code,
-            primary: Label { span, message: String::new() },
-            message,
-            secondary: Vec::new(),
-            help: None,
-        }
+        Diagnostic { primary: Some(Label { span, message: String::new() }), ..Diagnostic::unlocated(code, message) }
+    }
+
+    /// A diagnostic with no place in a file: a command-line flag, an unreadable
+    /// file, a solver failure.
+    pub fn unlocated(code: Code, message: impl Into<String>) -> Self {
+        Diagnostic { severity: code.severity(), code, message: message.into(), primary: None, secondary: Vec::new(), help: None }
     }
 
     /// The text under the primary span (defaults to the message).
     pub fn label(mut self, text: impl Into<String>) -> Self {
-        self.primary.message = text.into();
+        if let Some(p) = &mut self.primary {
+            p.message = text.into();
+        }
         self
+    }
+
+    /// The same place, another code and message (for a diagnostic from a shared
+    /// helper that means something more precise where it is used).
+    pub fn recode(self, code: Code, message: impl Into<String>) -> Self {
+        Diagnostic { code, severity: code.severity(), message: message.into(), ..self }
+    }
+
+    /// The primary span, if the diagnostic has a place in the file.
+    pub fn span(&self) -> Option<Span> {
+        self.primary.as_ref().map(|p| p.span)
     }
 
     pub fn with_secondary(mut self, span: Span, text: impl Into<String>) -> Self {
@@ -66,14 +82,21 @@ impl Diagnostic {
         self
     }
 
+    /// An error, not a warning.
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
+    }
+
+    /// A diagnostic about how stlc was run or what it could read, write or
+    /// solve, rather than about the specification: exit code 2, not 1.
+    pub fn is_usage_or_io(&self) -> bool {
+        self.code.is_usage_or_io()
     }
 }
 
 /// A list of diagnostics in source order.
 pub fn sort(diags: &mut [Diagnostic]) {
-    diags.sort_by(|a, b| (a.primary.span.start, a.code.0).cmp(&(b.primary.span.start, b.code.0)));
+    diags.sort_by_key(|d| (d.span().map(|s| s.start), d.code.0));
 }
 
 /// Line starts of a source text, to turn byte offsets into lines and columns in
@@ -107,33 +130,73 @@ pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
     LineIndex::new(source).line_col(offset)
 }
 
+/// The text a diagnostic's spans point into: a whole source file, or one line of
+/// a trace (which is streamed, not kept), with where that line starts.
+#[derive(Debug, Clone, Copy)]
+pub struct Source<'a> {
+    /// The name shown in reports.
+    pub name: &'a str,
+    /// The text.
+    pub text: &'a str,
+    /// Line number of the text's first line, 0-based (0 for a whole file).
+    pub first_line: usize,
+    /// Byte offset of the text in its file (0 for a whole file).
+    pub offset: usize,
+}
+
+impl<'a> Source<'a> {
+    /// A whole file.
+    pub fn file(name: &'a str, text: &'a str) -> Self {
+        Source { name, text, first_line: 0, offset: 0 }
+    }
+
+    /// 1-based line and column of a byte offset in the file.
+    fn line_col(&self, index: &LineIndex<'_>, at: usize) -> (usize, usize) {
+        let (l, c) = index.line_col(at.saturating_sub(self.offset));
+        (l + self.first_line, c)
+    }
+}
+
 /// How many diagnostics one file renders as text.
 pub const RENDER_LIMIT: usize = 200;
 
 /// Render diagnostics as text with ariadne: the message, the code, the source with
-/// the spans underlined, and the help. `color` only where the output is a terminal.
-/// At most [`RENDER_LIMIT`] diagnostics are rendered; a count of the rest follows.
-pub fn render(diags: &[Diagnostic], path: &str, source: &str, color: bool) -> String {
-    use ariadne::{Config, IndexType, Label as ALabel, Report, ReportKind, Source};
+/// the spans underlined, and the help. `source` is what the spans point into
+/// (`None` when the diagnostics have no place in a file); `color` only where the
+/// output is a terminal. At most [`RENDER_LIMIT`] diagnostics are rendered; a
+/// count of the rest follows.
+pub fn render(diags: &[Diagnostic], source: Option<&Source<'_>>, color: bool) -> String {
+    use ariadne::{Config, IndexType, Label as ALabel, Report, ReportKind};
     let mut out = Vec::new();
+    let (path, text, first_line, offset) = source.map_or(("", "", 0, 0), |s| (s.name, s.text, s.first_line, s.offset));
     // Built once: it indexes the lines of the whole file.
-    let src = Source::from(source);
+    let src = ariadne::Source::from(text).with_display_line_offset(first_line);
     for d in diags.iter().take(RENDER_LIMIT) {
         let kind = match d.severity {
             Severity::Error => ReportKind::Error,
             Severity::Warning => ReportKind::Warning,
         };
         let clamp = |s: Span| {
-            let end = s.end.min(source.len());
-            let start = s.start.min(end);
+            let end = s.end.saturating_sub(offset).min(text.len());
+            let start = s.start.saturating_sub(offset).min(end);
             start..end
         };
-        let primary_text = if d.primary.message.is_empty() { d.message.clone() } else { d.primary.message.clone() };
-        let mut report = Report::build(kind, (path, clamp(d.primary.span)))
-            .with_config(Config::default().with_index_type(IndexType::Byte).with_color(color))
+        let config = Config::default().with_index_type(IndexType::Byte).with_color(color);
+        let (Some(primary), Some(_)) = (&d.primary, source) else {
+            // Nothing to underline: ariadne's header (it prints no help without a
+            // label), then the help.
+            let _ = Report::build(kind, (path, 0..0)).with_config(config).with_code(d.code.0).with_message(&d.message).finish().write((path, &src), &mut out);
+            if let Some(help) = &d.help {
+                out.extend_from_slice(format!("    help: {help}\n").as_bytes());
+            }
+            continue;
+        };
+        let primary_text = if primary.message.is_empty() { d.message.clone() } else { primary.message.clone() };
+        let mut report = Report::build(kind, (path, clamp(primary.span)))
+            .with_config(config)
             .with_code(d.code.0)
             .with_message(&d.message)
-            .with_label(ALabel::new((path, clamp(d.primary.span))).with_message(primary_text));
+            .with_label(ALabel::new((path, clamp(primary.span))).with_message(primary_text));
         for s in &d.secondary {
             report = report.with_label(ALabel::new((path, clamp(s.span))).with_message(&s.message));
         }
@@ -145,7 +208,21 @@ pub fn render(diags: &[Diagnostic], path: &str, source: &str, color: bool) -> St
     }
     let mut text = String::from_utf8_lossy(&out).into_owned();
     if diags.len() > RENDER_LIMIT {
-        text.push_str(&format!("… and {} more diagnostics in {path} (use --format json for all of them)\n", diags.len() - RENDER_LIMIT));
+        let whence = if path.is_empty() { String::new() } else { format!(" in {path}") };
+        text.push_str(&format!("… and {} more diagnostics{whence} (use --message-format json for all of them)\n", diags.len() - RENDER_LIMIT));
     }
     text
+}
+
+/// Diagnostics as JSON Lines, one object per diagnostic with the fields of the
+/// `lint --format json` entries (`docs/cli.md`); `file`, `line` and `column` are
+/// null for a diagnostic with no place in a file.
+pub fn json_lines(diags: &[Diagnostic], source: Option<&Source<'_>>) -> String {
+    let index = LineIndex::new(source.map_or("", |s| s.text));
+    let mut out = String::new();
+    for d in diags {
+        out.push_str(&serde_json::to_string(&format::entry(d, source, &index)).unwrap_or_default());
+        out.push('\n');
+    }
+    out
 }

@@ -2,6 +2,7 @@
 
 pub mod monitor_code;
 pub mod plot;
+pub mod report;
 pub mod split;
 pub mod summary;
 pub mod timeline;

@@ -59,8 +59,8 @@ pub fn document(program: &Program, spec: &Spec, split: &SplitForm) -> SplitDoc {
         model: program.model_of(spec).name.clone(),
         form: split.form,
         length: spec.length,
-        kappa: split.plan.points.clone(),
-        tau: split.plan.tau.clone(),
+        kappa: split.plan.points().to_vec(),
+        tau: split.plan.tau().to_vec(),
         segments,
     }
 }
@@ -127,8 +127,8 @@ pub fn text(file: &ast::File, program: &Program, spec: &Spec, split: &SplitForm,
         Form::Syntactic => "Syntactic timing separation",
         Form::Complete => "Complete split",
     };
-    let kappa: Vec<String> = split.plan.points.iter().map(|k| k.to_string()).collect();
-    let tau: Vec<String> = split.plan.tau.iter().map(|k| k.to_string()).collect();
+    let kappa: Vec<String> = split.plan.points().iter().map(|k| k.to_string()).collect();
+    let tau: Vec<String> = split.plan.tau().iter().map(|k| k.to_string()).collect();
     let mut out = String::new();
     let _ = writeln!(out, "// {form} of spec `{}` from {source_name}", spec.name);
     let _ = writeln!(out, "// at {}{}; all times absolute.", kappa.join(", "), if tau.is_empty() { String::new() } else { format!(", tau {}", tau.join(", ")) });

@@ -29,8 +29,8 @@ pub fn check_summary(program: &Program) -> String {
             out.push('\n');
         }
         if let Some(plan) = &spec.split {
-            let points: Vec<String> = plan.points.iter().map(|k| k.to_string()).collect();
-            let tau: Vec<String> = plan.tau.iter().map(|k| k.to_string()).collect();
+            let points: Vec<String> = plan.points().iter().map(|k| k.to_string()).collect();
+            let tau: Vec<String> = plan.tau().iter().map(|k| k.to_string()).collect();
             let _ = write!(out, "  split at {}", points.join(", "));
             if !tau.is_empty() {
                 let _ = write!(out, "; tau {}", tau.join(", "));

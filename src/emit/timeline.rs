@@ -84,7 +84,7 @@ pub fn svg(program: &Program, spec: &Spec, split: &SplitForm) -> String {
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="monospace" font-size="12">"#
     );
     let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(out, "<title>Split of {} at {:?}</title>", escape(&spec.name), split.plan.points);
+    let _ = writeln!(out, "<title>Split of {} at {:?}</title>", escape(&spec.name), split.plan.points());
     let _ = writeln!(out, r##"<text x="8" y="16" fill="#555">solid: syntactic interval   pale: complete interval   dashed: split points κ</text>"##);
     // Time axis.
     let step = [1u32, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 5000, 10000].into_iter().find(|s| spec.length / s <= 20).unwrap_or(50000);
@@ -94,7 +94,7 @@ pub fn svg(program: &Program, spec: &Spec, split: &SplitForm) -> String {
         let _ = writeln!(out, r##"<text x="{:.1}" y="{:.1}" text-anchor="middle" fill="#777">{t}</text>"##, x(t), height - 10.0);
         t += step;
     }
-    for k in &split.plan.points {
+    for k in split.plan.points() {
         let _ = writeln!(out, r##"<line x1="{0:.1}" y1="{1:.1}" x2="{0:.1}" y2="{2:.1}" stroke="#000" stroke-dasharray="4 3"/>"##, x(*k), top - 18.0, height - 25.0);
         let _ = writeln!(out, r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">κ={k}</text>"#, x(*k), top - 22.0);
     }

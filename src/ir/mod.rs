@@ -5,7 +5,7 @@
 
 pub mod print;
 
-use crate::syntax::span::Span;
+use crate::span::Span;
 
 /// η(x) = coeffs · x + constant; the predicate holds where η(x) ≥ 0.
 #[derive(Debug, Clone, PartialEq)]

@@ -3,7 +3,7 @@
 
 use crate::diagnostics::{codes, Diagnostic};
 use crate::syntax::lexer::{lex, Tok};
-use crate::syntax::span::Span;
+use crate::span::Span;
 
 pub fn check(source: &str) -> Vec<Diagnostic> {
     let mut out = Vec::new();

@@ -6,7 +6,7 @@ use crate::diagnostics::{codes, Diagnostic};
 pub fn check(checked: &Checked) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     for spec in &checked.program.specs {
-        let Some(at) = spec.split_span else { continue };
+        let Some(at) = spec.split_span() else { continue };
         if let Some((c, reason)) = spec.conjuncts.iter().find_map(|c| match &c.class {
             Class::General { reason } => Some((c, reason)),
             _ => None,

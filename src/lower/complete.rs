@@ -13,19 +13,15 @@
 //! not only the paper's [κ_z − b, c]; the property tests check this exhaustively.
 //! A target piece F[p,q] G[0,c] γ becomes F[p, min(q, κ_z − c)] G[0,c] γ, or false.
 
-use super::{rewrap, separate, Piece, Role, SplitForm};
-use crate::check::{Class, Spec, SplitPlan};
-use crate::ir::{Formula, Interval, Kind};
+use super::{separate, CompleteSplit, Piece, Role};
+use crate::check::{FragmentSpec, SplitPlan};
+use crate::ir::Interval;
 
-fn gamma_eventually(c: &crate::check::Conjunct, i: Interval) -> Formula {
-    let Class::Progress { gamma, .. } = &c.class else { unreachable!() };
-    Formula { kind: Kind::Eventually(i, Box::new(gamma.clone())), span: c.formula.span, name: None }
-}
-
-pub fn split(spec: &Spec, plan: &SplitPlan) -> SplitForm {
-    let mut form = separate::separate(spec, plan);
+/// The complete split of `fragment` at `plan`.
+pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> CompleteSplit {
+    let mut form = separate::separate(fragment, plan);
     form.form = super::Form::Complete;
-    let progress_index: Vec<usize> = (0..spec.conjuncts.len()).filter(|n| matches!(spec.conjuncts[*n].class, Class::Progress { .. })).collect();
+    let conjuncts = fragment.conjuncts();
     let segments = form.segments.len();
     let mut carry_in: Vec<Vec<Piece>> = vec![Vec::new(); segments];
     for z in 0..segments {
@@ -35,37 +31,40 @@ pub fn split(spec: &Spec, plan: &SplitPlan) -> SplitForm {
         // Safety pieces stay.
         new.extend(old.iter().filter(|p| p.role == Role::Safety).cloned());
         // Progress conjuncts in order: carry-in, the (cut) piece, carry-out.
-        for &n in &progress_index {
-            let c = &spec.conjuncts[n];
-            let Class::Progress { c: window, .. } = c.class else { unreachable!() };
+        for (j, c) in fragment.progress().enumerate() {
+            let (n, window, tau) = (c.index, c.window(), plan.tau()[j]);
             new.extend(carry_in[z].iter().filter(|p| p.conjunct == n).cloned());
             for p in old.iter().filter(|p| p.role == Role::Progress && p.conjunct == n) {
-                let Kind::Always(i, _) = p.formula.kind else { unreachable!() };
+                let i = p.interval;
                 if i.b + window <= end {
                     new.push(p.clone());
                     continue;
                 }
-                let tau = plan.tau[progress_index.iter().position(|m| *m == n).expect("a progress conjunct")];
                 let hi = (end as i64 - window as i64).min(i.b as i64);
                 if hi >= i.a as i64 {
-                    new.push(Piece { formula: rewrap(&p.formula, Interval::new(i.a, hi as u32)), role: Role::Progress, conjunct: n });
+                    let cut = Interval::new(i.a, hi as u32);
+                    new.push(Piece { formula: c.over(cut), interval: cut, role: Role::Progress, conjunct: n });
                 }
-                new.push(Piece { formula: gamma_eventually(c, Interval::new(end - tau, end)), role: Role::CarryOut, conjunct: n });
+                let out = Interval::new(end - tau, end);
+                new.push(Piece { formula: c.gamma_eventually(out), interval: out, role: Role::CarryOut, conjunct: n });
                 if z + 1 < segments {
-                    carry_in[z + 1].push(Piece { formula: gamma_eventually(c, Interval::new(end, end + window - tau)), role: Role::CarryIn, conjunct: n });
+                    let into = Interval::new(end, end + window - tau);
+                    carry_in[z + 1].push(Piece { formula: c.gamma_eventually(into), interval: into, role: Role::CarryIn, conjunct: n });
                 }
             }
         }
         form.segments[z].pieces = new;
         for target in form.segments[z].targets.iter_mut() {
             let Some(p) = target.take() else { continue };
-            let Class::Target { c: hold, .. } = spec.conjuncts[p.conjunct].class else { unreachable!() };
-            let Kind::Eventually(i, _) = p.formula.kind else { unreachable!() };
+            let c = &conjuncts[p.conjunct];
+            let hold = c.window();
+            let i = p.interval;
             let hi = (end as i64 - hold as i64).min(i.b as i64);
             if hi >= i.a as i64 {
-                *target = Some(Piece { formula: rewrap(&p.formula, Interval::new(i.a, hi as u32)), ..p });
+                let cut = Interval::new(i.a, hi as u32);
+                *target = Some(Piece { formula: c.over(cut), interval: cut, ..p });
             }
         }
     }
-    form
+    CompleteSplit(form)
 }

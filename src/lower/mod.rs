@@ -8,9 +8,9 @@
 pub mod complete;
 pub mod separate;
 
-use crate::check::{Spec, SplitPlan};
-use crate::ir::{Formula, Interval, Kind};
-use crate::syntax::span::Span;
+use crate::check::{FragmentSpec, SplitPlan};
+use crate::ir::{Formula, Interval};
+use crate::span::Span;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -34,7 +34,10 @@ pub enum Role {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Piece {
+    /// The piece as a formula.
     pub formula: Formula,
+    /// Its outer interval (for a carry-in or carry-out, the F's interval).
+    pub interval: Interval,
     pub role: Role,
     /// Index of the spec's conjunct this piece comes from.
     pub conjunct: usize,
@@ -77,21 +80,39 @@ impl SplitForm {
     }
 }
 
-/// `outer[i] inner` with the temporal operator of `template` (G or F).
-pub(crate) fn rewrap(template: &Formula, i: Interval) -> Formula {
-    let kind = match &template.kind {
-        Kind::Always(_, g) => Kind::Always(i, g.clone()),
-        Kind::Eventually(_, g) => Kind::Eventually(i, g.clone()),
-        _ => unreachable!("fragment conjuncts are G or F at the top"),
-    };
-    Formula { kind, span: template.span, name: None }
+/// A split in the complete form (eq. 9): sound for the spec, what modular
+/// synthesis and modular monitoring need. Made only by [`complete`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompleteSplit(SplitForm);
+
+impl std::ops::Deref for CompleteSplit {
+    type Target = SplitForm;
+    fn deref(&self) -> &SplitForm {
+        &self.0
+    }
 }
 
-/// Validate that `spec` can be split with `plan` (the fragment is required).
-pub fn lower(spec: &Spec, plan: &SplitPlan, form: Form) -> Result<SplitForm, crate::diagnostics::Diagnostic> {
-    spec.require_fragment("splitting")?;
-    Ok(match form {
-        Form::Syntactic => separate::separate(spec, plan),
-        Form::Complete => complete::split(spec, plan),
-    })
+impl CompleteSplit {
+    /// The split form itself.
+    pub fn into_form(self) -> SplitForm {
+        self.0
+    }
+}
+
+/// The syntactic timing separation of `fragment` at `plan` (equivalent to the spec).
+pub fn separate(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> SplitForm {
+    separate::separate(fragment, plan)
+}
+
+/// The complete split of `fragment` at `plan` (sound for the spec).
+pub fn complete(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> CompleteSplit {
+    complete::split(fragment, plan)
+}
+
+/// `fragment` in the form asked for.
+pub fn lower(fragment: &FragmentSpec<'_>, plan: &SplitPlan, form: Form) -> SplitForm {
+    match form {
+        Form::Syntactic => separate(fragment, plan),
+        Form::Complete => complete(fragment, plan).into_form(),
+    }
 }

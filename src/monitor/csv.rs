@@ -3,7 +3,7 @@
 //! `k` column, if present, must count 0, 1, 2, …, and a `t` column must increase.
 
 use crate::diagnostics::{codes, Diagnostic};
-use crate::syntax::span::Span;
+use crate::span::Span;
 
 /// Samples in the model's state order.
 #[derive(Debug, Clone, PartialEq)]

@@ -186,3 +186,19 @@ fn until_from_zero(f: &[f64], g: &[f64], w: usize) -> Vec<f64> {
     }
     out
 }
+
+/// Refuse, before anything is allocated, a monitor of `spec` whose buffers would
+/// exceed `limits.max_monitor_values`: the two networks and the last L samples.
+pub fn check_limits(spec: &crate::check::Spec, states: usize, limits: &crate::check::Limits) -> Result<(), crate::diagnostics::Diagnostic> {
+    let values = 2 * network::plan(&spec.formula).buffered_values() + (spec.length as u64 + 1) * states as u64;
+    if values <= limits.max_monitor_values {
+        return Ok(());
+    }
+    Err(crate::diagnostics::Diagnostic::new(
+        crate::diagnostics::codes::JOB_LIMIT,
+        spec.span,
+        format!("monitoring `{}` would buffer {values} values, beyond the limit of {}", spec.name, limits.max_monitor_values),
+    )
+    .label("the windows of this formula are too long to monitor in bounded memory")
+    .help("shorten the windows, or raise the limit with --max-monitor-values N"))
+}

@@ -10,7 +10,7 @@ use super::stream::{Step, Stream};
 use super::Tail;
 use crate::check::{Program, Spec};
 use crate::ir::{print, Kind};
-use crate::lower::SplitForm;
+use crate::lower::CompleteSplit;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -147,7 +147,7 @@ pub struct Session {
 }
 
 impl Session {
-    pub fn new(program: &Program, spec: &Spec, tail: Tail, split: Option<&SplitForm>) -> Self {
+    pub fn new(program: &Program, spec: &Spec, tail: Tail, split: Option<&CompleteSplit>) -> Self {
         let names = &program.model_of(spec).states;
         let conjuncts = spec
             .conjuncts
@@ -268,7 +268,7 @@ impl Session {
 }
 
 /// Monitor a whole trace at once.
-pub fn report(program: &Program, spec: &Spec, trace: &[Vec<f64>], tail: Tail, split: Option<&SplitForm>) -> Report {
+pub fn report(program: &Program, spec: &Spec, trace: &[Vec<f64>], tail: Tail, split: Option<&CompleteSplit>) -> Report {
     let mut session = Session::new(program, spec, tail, split);
     for x in trace {
         session.push(x);

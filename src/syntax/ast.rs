@@ -1,7 +1,7 @@
 //! The abstract syntax tree, exactly as written (names unresolved, sugar kept), with a
 //! byte span on every node.
 
-use super::span::{Span, Spanned};
+use crate::span::{Span, Spanned};
 
 /// A name as written, with its span.
 pub type Ident = Spanned<String>;

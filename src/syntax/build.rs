@@ -8,7 +8,7 @@ use lalrpop_util::ParseError;
 
 use super::ast::*;
 use super::lexer::LexError;
-use super::span::{Span, Spanned};
+use crate::span::{Span, Spanned};
 
 /// Deepest nesting of formula or arithmetic nodes a file may contain. Far above
 /// anything written by hand; it keeps every recursive pass within its stack.

@@ -9,7 +9,7 @@
 
 use logos::Logos;
 
-use super::span::Span;
+use crate::span::Span;
 
 /// A lexical error: what was found, where.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -186,10 +186,10 @@ impl Tok<'_> {
 }
 
 /// One token or error with its byte span, in the form LALRPOP's external lexer takes.
-pub type Spanned<'s> = Result<(usize, Tok<'s>, usize), (LexError, Span)>;
+pub type LexItem<'s> = Result<(usize, Tok<'s>, usize), (LexError, Span)>;
 
 /// Tokenise `source`, skipping whitespace and comments.
-pub fn lex(source: &str) -> impl Iterator<Item = Spanned<'_>> {
+pub fn lex(source: &str) -> impl Iterator<Item = LexItem<'_>> {
     Tok::lexer(source).spanned().map(|(tok, range)| match tok {
         Ok(tok) => Ok((range.start, tok, range.end)),
         Err(err) => Err((err, Span::new(range.start, range.end))),

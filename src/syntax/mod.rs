@@ -4,14 +4,14 @@ pub mod ast;
 pub mod build;
 pub mod lexer;
 pub mod printer;
-pub mod span;
+
 
 use lalrpop_util::ParseError;
 
 use crate::diagnostics::{codes, Diagnostic};
 use build::SyntaxError;
 use lexer::{LexError, Tok};
-use span::Span;
+use crate::span::Span;
 
 lalrpop_util::lalrpop_mod!(
     #[allow(clippy::all, unused_parens, dead_code)]

@@ -16,7 +16,7 @@
 
 use std::collections::HashMap;
 
-use crate::check::model::Model as System;
+use crate::check::Plant;
 use crate::ir::{Affine, Formula, Kind};
 use crate::milp::{Model, Sense};
 
@@ -32,16 +32,13 @@ pub enum Objective {
     Feasibility,
 }
 
-/// A built MILP with the indices of its state, input and margin variables.
+/// A built MILP with the indices of its input variables (the states follow from
+/// them by simulation).
 pub struct Encoding {
+    /// The MILP.
     pub model: Model,
-    pub t0: usize,
-    pub t1: usize,
-    /// x[t - t0][i]
-    pub x: Vec<Vec<usize>>,
-    /// u[t - t0][j], for t in t0..t1
+    /// u[t - t0][j], for t in t0..t1.
     pub u: Vec<Vec<usize>>,
-    pub rho: usize,
 }
 
 #[derive(Clone, Copy)]
@@ -51,26 +48,27 @@ enum Lit {
 }
 
 /// Interval bounds on each state at each step from the start box `x0`.
-pub fn reachable_box(sys: &System, x0: &[(f64, f64)], steps: usize) -> Vec<Vec<(f64, f64)>> {
-    let dynamics = sys.dynamics.as_ref().expect("checked: synthesis requires dynamics");
-    let n = sys.states.len();
-    let mut boxes = vec![x0.to_vec()];
+pub fn reachable_box(plant: &Plant<'_>, x0: &[(f64, f64)], steps: usize) -> Vec<Vec<(f64, f64)>> {
+    let (dynamics, inputs) = (plant.dynamics, &plant.model.inputs);
+    let n = plant.states();
+    let mut boxes = Vec::with_capacity(steps + 1);
+    let mut prev = x0.to_vec();
     for _ in 0..steps {
-        let prev = boxes.last().expect("non-empty");
-        let next = (0..n)
+        let next: Vec<(f64, f64)> = (0..n)
             .map(|i| {
                 let row = &dynamics.rows[i];
                 let (mut lo, mut hi) = (row.constant, row.constant);
                 for (j, c) in row.coeffs.iter().enumerate() {
-                    let (a, b) = if j < n { prev[j] } else { (sys.inputs[j - n].lo, sys.inputs[j - n].hi) };
+                    let (a, b) = if j < n { prev[j] } else { (inputs[j - n].lo, inputs[j - n].hi) };
                     lo += (c * a).min(c * b);
                     hi += (c * a).max(c * b);
                 }
                 (lo, hi)
             })
             .collect();
-        boxes.push(next);
+        boxes.push(std::mem::replace(&mut prev, next));
     }
+    boxes.push(prev);
     boxes
 }
 
@@ -90,6 +88,7 @@ struct Builder<'a> {
     x: Vec<Vec<usize>>,
     rho: usize,
     rho_max: f64,
+    margin: f64,
     boxes: &'a [Vec<(f64, f64)>],
     memo: HashMap<(*const Formula, usize, bool), usize>,
     never: Option<usize>,
@@ -124,15 +123,18 @@ impl Builder<'_> {
         let p = if positive { p.clone() } else { p.scale(-1.0) };
         let mut terms: Vec<(usize, f64)> = p.coeffs.iter().enumerate().map(|(i, c)| (self.x[t - self.t0][i], *c)).collect();
         terms.push((self.rho, -1.0));
+        // The start state is a constant, so its predicates are exact; later states
+        // are simulated, and a margin keeps their round-off on the right side.
+        let margin = if t > self.t0 { self.margin } else { 0.0 };
         match z {
-            // η − ρ ≥ 0
-            Lit::True => self.m.row(format!("pred_t{t}"), terms, Sense::Ge, -p.constant),
-            // η − ρ ≥ −M (1 − z)
+            // η − ρ ≥ margin
+            Lit::True => self.m.row(format!("pred_t{t}"), terms, Sense::Ge, margin - p.constant),
+            // η − ρ ≥ margin − M (1 − z)
             Lit::Var(v) => {
                 let (eta_min, _) = affine_range(&p, &self.boxes[t - self.t0]);
-                let big_m = (self.rho_max - eta_min).max(0.0);
+                let big_m = (self.rho_max + margin - eta_min).max(0.0);
                 terms.push((v, -big_m));
-                self.m.row(format!("pred_t{t}_b{v}"), terms, Sense::Ge, -big_m - p.constant);
+                self.m.row(format!("pred_t{t}_b{v}"), terms, Sense::Ge, margin - big_m - p.constant);
             }
         }
     }
@@ -232,10 +234,12 @@ fn rho_bound(f: &Formula, pos: bool, union: &[(f64, f64)], acc: &mut f64) {
     }
 }
 
-/// Encode "all of `formulas` hold at time 0 (absolute)" over steps t0..=t1 from x0.
-pub fn encode(sys: &System, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], objective: Objective) -> Encoding {
+/// Encode "all of `formulas` hold at time 0 (absolute)" over steps t0..=t1 from x0,
+/// every predicate after t0 with at least `margin` to spare (0 for none).
+pub fn encode(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], objective: Objective, margin: f64) -> Encoding {
     let start: Vec<(f64, f64)> = x0.iter().map(|v| (*v, *v)).collect();
-    let boxes = reachable_box(sys, &start, t1 - t0);
+    let boxes = reachable_box(plant, &start, t1 - t0);
+    let sys = plant.model;
     let n = sys.states.len();
     let mut m = Model::default();
     let x: Vec<Vec<usize>> = (t0..=t1)
@@ -250,7 +254,7 @@ pub fn encode(sys: &System, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f
     let rho_hi = if objective == Objective::Feasibility { 0.0 } else { rho_max };
     let rho = m.var("rho", 0.0, rho_hi);
     // Dynamics.
-    let dynamics = sys.dynamics.as_ref().expect("checked: synthesis requires dynamics");
+    let dynamics = plant.dynamics;
     for t in t0..t1 {
         let k = t - t0;
         for i in 0..n {
@@ -263,7 +267,7 @@ pub fn encode(sys: &System, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f
             m.row(format!("dyn_{}_{t}", sys.states[i]), terms, Sense::Eq, row.constant);
         }
     }
-    let mut b = Builder { m, t0, t1, x, rho, rho_max, boxes: &boxes, memo: HashMap::new(), never: None };
+    let mut b = Builder { m, t0, t1, x, rho, rho_max, margin, boxes: &boxes, memo: HashMap::new(), never: None };
     for f in formulas {
         b.enc(f, 0, true, Lit::True);
     }
@@ -285,12 +289,12 @@ pub fn encode(sys: &System, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f
         Objective::Robustness => m.objective.push((rho, -1.0)),
         Objective::Feasibility => {}
     }
-    Encoding { model: m, t0, t1, x: b.x, u, rho }
+    Encoding { model: m, u }
 }
 
 /// The inputs as [`simulate`] applies them.
-pub fn snapped_inputs(sys: &System, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    inputs.iter().map(|u| u.iter().zip(&sys.inputs).map(|(v, inp)| snap(*v, inp.lo, inp.hi)).collect()).collect()
+pub fn snapped_inputs(plant: &Plant<'_>, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    inputs.iter().map(|u| u.iter().zip(&plant.model.inputs).map(|(v, inp)| snap(*v, inp.lo, inp.hi)).collect()).collect()
 }
 
 fn snap(v: f64, lo: f64, hi: f64) -> f64 {
@@ -301,7 +305,8 @@ fn snap(v: f64, lo: f64, hi: f64) -> f64 {
 /// region's bound is meant) disappears, which matters where a value is handed on:
 /// an input applied to the model, a state that starts the next segment.
 pub fn to_grid(v: f64) -> f64 {
-    let s = (v * 1e9).round() / 1e9;
+    const STEPS_PER_UNIT: f64 = 1e9;
+    let s = (v * STEPS_PER_UNIT).round() / STEPS_PER_UNIT;
     if s == 0.0 {
         0.0
     } else {
@@ -309,24 +314,47 @@ pub fn to_grid(v: f64) -> f64 {
     }
 }
 
-/// Simulate the dynamics from x0 with the given inputs (clamped into their
-/// bounds): the trajectory exactly as the model defines it, free of solver drift.
-pub fn simulate(sys: &System, x0: &[f64], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    let dynamics = sys.dynamics.as_ref().expect("checked: synthesis requires dynamics");
-    let n = sys.states.len();
-    let mut xs = vec![x0.to_vec()];
-    for u in inputs {
-        let prev = xs.last().expect("non-empty");
-        // Solver round-off (1e-15 where 0 is meant) is snapped to a 1e-9 grid, then
-        // clamped into the bounds.
-        let u: Vec<f64> = u.iter().zip(&sys.inputs).map(|(v, inp)| snap(*v, inp.lo, inp.hi)).collect();
-        let next = (0..n)
-            .map(|i| {
-                let row = &dynamics.rows[i];
-                row.constant + row.coeffs.iter().enumerate().map(|(j, c)| c * if j < n { prev[j] } else { u[j - n] }).sum::<f64>()
-            })
-            .collect();
+/// Simulate the dynamics from x0 with the given inputs (snapped and clamped into
+/// their bounds, as [`snapped_inputs`]): the trajectory exactly as the model
+/// defines it, free of solver drift.
+pub fn simulate(plant: &Plant<'_>, x0: &[f64], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let mut xs = Vec::with_capacity(inputs.len() + 1);
+    xs.push(x0.to_vec());
+    for u in snapped_inputs(plant, inputs) {
+        let next = plant.next(&xs[xs.len() - 1], &u);
         xs.push(next);
     }
     xs
+}
+
+/// An upper bound on the constraint entries the encoding of `f` at one step adds,
+/// computed from the formula alone (no memoisation assumed, windows not clipped),
+/// saturating: what [`check_limits`] compares with the limit before building.
+pub fn entries_bound(f: &Formula) -> u64 {
+    match &f.kind {
+        Kind::True | Kind::False => 1,
+        Kind::Pred(p) => p.coeffs.len() as u64 + 3,
+        Kind::Not(g) => entries_bound(g),
+        Kind::And(gs) | Kind::Or(gs) => gs.iter().map(entries_bound).fold(gs.len() as u64, u64::saturating_add),
+        Kind::Always(i, g) | Kind::Eventually(i, g) => (i.b as u64 - i.a as u64 + 1).saturating_mul(entries_bound(g).saturating_add(1)),
+        Kind::Until(a, i, b) => {
+            let w = i.b as u64 - i.a as u64 + 1;
+            let per = entries_bound(b).saturating_add((i.b as u64 + 1).saturating_mul(entries_bound(a)));
+            w.saturating_mul(per.saturating_add(1))
+        }
+    }
+}
+
+/// Refuse, before anything is allocated, a MILP of `formulas` over `steps` steps
+/// of `plant` larger than `limits.max_milp_entries`.
+pub fn check_limits(plant: &Plant<'_>, formulas: &[&Formula], steps: usize, limits: &crate::check::Limits, span: crate::span::Span) -> Result<(), crate::diagnostics::Diagnostic> {
+    let n = plant.states() as u64;
+    let per_step = n * (n + plant.model.inputs.len() as u64 + 1) + 3 * plant.model.inputs.len() as u64;
+    let entries = formulas.iter().map(|f| entries_bound(f)).fold((steps as u64).saturating_mul(per_step), u64::saturating_add);
+    if entries <= limits.max_milp_entries {
+        return Ok(());
+    }
+    Err(crate::diagnostics::Diagnostic::new(crate::diagnostics::codes::JOB_LIMIT, span, format!("the MILP would have up to {entries} constraint entries, beyond the limit of {}", limits.max_milp_entries))
+        .label("nested windows of this formula multiply into a MILP too large to build")
+        .help("split the spec (modular synthesis builds one segment at a time), shorten the windows, or raise the limit with --max-milp-entries N"))
 }

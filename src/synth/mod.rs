@@ -19,17 +19,25 @@
 
 pub mod encode;
 
-use crate::check::{Program, Spec, SplitPlan};
+use crate::check::{Limits, Plant, Spec};
+use crate::diagnostics::Diagnostic;
 use crate::ir::Formula;
-use crate::lower::{self, Form, SplitForm};
+use crate::lower::CompleteSplit;
 use crate::milp::solve::{solve, Backend, Status};
 use crate::milp::Size;
 use crate::semantics;
-pub use encode::Objective;
+pub use encode::{Encoding, Objective};
 
-/// Robustness at or above −TOLERANCE counts as satisfied: solvers meet constraints
-/// to about 1e-9, and the boundary of a region (ρ = 0) satisfies it.
-pub const TOLERANCE: f64 = 1e-6;
+/// Solvers meet constraints to about 1e-7 (HiGHS' default feasibility tolerance),
+/// so a solved segment whose robustness is at or above −SOLVER_TOLERANCE has met
+/// its target as far as the solver can tell.
+pub const SOLVER_TOLERANCE: f64 = 1e-6;
+
+/// The margin demanded of every predicate after the start state when the plain
+/// solution satisfies the spec only up to round-off: large enough to cover the
+/// solver's tolerance and the simulation's round-off, small enough to cost nothing
+/// where the spec leaves room.
+pub const ROUND_OFF_MARGIN: f64 = 1e-6;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -39,9 +47,32 @@ pub enum Mode {
     Monolithic,
 }
 
+/// How to synthesise: one MILP, or segment by segment over a complete split.
+#[derive(Debug, Clone, Copy)]
+pub enum Method<'a> {
+    /// One MILP of the whole formula over the whole horizon.
+    Monolithic,
+    /// The paper's Algorithm 1, greedy.
+    Algorithm1(&'a CompleteSplit),
+    /// Algorithm 1 with backtracking.
+    Modular(&'a CompleteSplit),
+}
+
+impl Method<'_> {
+    /// The mode this method runs.
+    pub fn mode(&self) -> Mode {
+        match self {
+            Method::Monolithic => Mode::Monolithic,
+            Method::Algorithm1(_) => Mode::Algorithm1,
+            Method::Modular(_) => Mode::Modular,
+        }
+    }
+}
+
+/// What the solver is asked for and how long it may take.
 #[derive(Debug, Clone)]
 pub struct Options {
-    pub mode: Mode,
+    /// What the MILPs minimise.
     pub objective: Objective,
     /// Seconds per solver call.
     pub time_limit: f64,
@@ -55,6 +86,9 @@ pub enum Outcome {
     Infeasible,
     Timeout,
     TargetNotMet,
+    /// The trajectory satisfies the spec only up to round-off (robustness just
+    /// below 0), and no trajectory with a margin of [`ROUND_OFF_MARGIN`] exists.
+    RoundOff,
     /// The returned trajectory failed the check against the spec: a bug in stlc.
     CheckFailed,
     Error,
@@ -82,8 +116,9 @@ pub struct Trajectory {
     pub segment: Vec<usize>,
 }
 
+/// What a synthesis run produced.
 #[derive(Debug, Clone)]
-pub struct Result {
+pub struct Synthesis {
     pub mode: Mode,
     pub outcome: Outcome,
     pub message: String,
@@ -107,9 +142,11 @@ pub struct Progress {
 }
 
 struct Run<'a> {
-    program: &'a Program,
+    plant: &'a Plant<'a>,
     spec: &'a Spec,
     options: &'a Options,
+    mode: Mode,
+    margin: f64,
     problems: Vec<ProblemStats>,
     progress: &'a mut dyn FnMut(Progress),
 }
@@ -123,16 +160,15 @@ enum Attempt {
 
 impl Run<'_> {
     fn attempt(&mut self, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], label: String) -> Attempt {
-        let sys = self.program.model_of(self.spec);
-        let enc = encode::encode(sys, formulas, t0, t1, x0, self.options.objective);
+        let enc = encode::encode(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin);
         let size: Size = enc.model.size();
         let out = solve(&enc.model, self.options.backend, self.options.time_limit);
         self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds: out.seconds, status: out.status });
         match (out.status, out.values) {
             (Status::Optimal | Status::Feasible, Some(v)) => {
                 let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
-                let states = encode::simulate(sys, x0, &raw);
-                let inputs = encode::snapped_inputs(sys, &raw);
+                let states = encode::simulate(self.plant, x0, &raw);
+                let inputs = encode::snapped_inputs(self.plant, &raw);
                 Attempt::Solved { states, inputs }
             }
             (Status::Infeasible, _) => Attempt::Infeasible,
@@ -150,18 +186,59 @@ fn objective_value(objective: Objective, inputs: &[Vec<f64>], rho: f64) -> f64 {
     }
 }
 
-/// Synthesise a trajectory for `spec`. `plan` is needed by the modular modes.
-pub fn synthesise(program: &Program, spec: &Spec, plan: Option<&SplitPlan>, options: &Options, progress: &mut dyn FnMut(Progress)) -> Result {
-    let mut run = Run { program, spec, options, problems: Vec::new(), progress };
-    let mut result = match options.mode {
-        Mode::Monolithic => monolithic(&mut run),
-        Mode::Modular | Mode::Algorithm1 => {
-            let plan = plan.expect("modular synthesis needs a split plan");
-            match lower::lower(spec, plan, Form::Complete) {
-                Ok(split) => modular(&mut run, &split, options.mode == Mode::Modular),
-                Err(d) => failure(options, Outcome::Error, d.message, None),
-            }
-        }
+/// Synthesise a trajectory of `plant` for `spec` with `method`.
+///
+/// A trajectory is reported satisfying only when it satisfies the spec exactly
+/// (the reference boolean semantics on the states as simulated, which is what
+/// `stlc monitor` reads back). When the solver's answer meets the spec only up to
+/// round-off, the run is repeated with every predicate after the start demanded
+/// to hold by [`ROUND_OFF_MARGIN`].
+///
+/// Fails before solving anything when a MILP it would build exceeds
+/// `limits.max_milp_entries`.
+pub fn synthesise(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, options: &Options, limits: &Limits, progress: &mut dyn FnMut(Progress)) -> Result<Synthesis, Diagnostic> {
+    preflight(plant, spec, method, limits)?;
+    let first = run_once(plant, spec, method, options, 0.0, progress);
+    if first.outcome != Outcome::RoundOff {
+        return Ok(first);
+    }
+    let mut second = run_once(plant, spec, method, options, ROUND_OFF_MARGIN, progress);
+    let mut problems = first.problems;
+    problems.append(&mut second.problems);
+    second.solve_seconds += first.solve_seconds;
+    second.problems = problems;
+    if second.outcome != Outcome::Satisfied {
+        return Ok(Synthesis { problems: second.problems, solve_seconds: second.solve_seconds, ..first });
+    }
+    second.message = format!("satisfied (solved again with a margin of {ROUND_OFF_MARGIN:e} on every predicate: the first solution met the spec only up to round-off)");
+    Ok(second)
+}
+
+/// The largest MILPs `method` builds, checked against the limit: the whole
+/// formula (monolithic), or each pair of neighbouring segments with their targets
+/// (the joint solves of backtracking are the largest modular ones).
+pub fn preflight(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, limits: &Limits) -> Result<(), Diagnostic> {
+    let split = match method {
+        Method::Monolithic => return encode::check_limits(plant, &[&spec.formula], spec.length as usize, limits, spec.span),
+        Method::Algorithm1(split) | Method::Modular(split) => split,
+    };
+    let targets: Vec<&Formula> = split.segments.iter().flat_map(|s| s.targets.iter().flatten().map(|p| &p.formula)).collect();
+    let formulas: Vec<Formula> = (0..split.segments.len()).map(|z| split.segment_formula(z)).collect();
+    for z in 0..formulas.len() {
+        let pair: Vec<&Formula> = formulas[z..(z + 2).min(formulas.len())].iter().chain(targets.iter().copied()).collect();
+        let steps = split.segments[(z + 1).min(formulas.len() - 1)].end - split.segments[z].start;
+        encode::check_limits(plant, &pair, steps as usize, limits, spec.span)?;
+    }
+    Ok(())
+}
+
+fn run_once(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, options: &Options, margin: f64, progress: &mut dyn FnMut(Progress)) -> Synthesis {
+    let mode = method.mode();
+    let mut run = Run { plant, spec, options, mode, margin, problems: Vec::new(), progress };
+    let mut result = match method {
+        Method::Monolithic => monolithic(&mut run),
+        Method::Modular(split) => modular(&mut run, split, true),
+        Method::Algorithm1(split) => modular(&mut run, split, false),
     };
     result.solve_seconds = run.problems.iter().map(|p| p.seconds).sum();
     result.problems = run.problems;
@@ -170,17 +247,39 @@ pub fn synthesise(program: &Program, spec: &Spec, plan: Option<&SplitPlan>, opti
         // `+ 0.0` turns −0 into 0 for the reports.
         result.robustness = Some(rho + 0.0);
         result.objective = Some(objective_value(options.objective, &traj.inputs, rho) + 0.0);
-        if result.outcome == Outcome::Satisfied && rho < -TOLERANCE {
-            result.outcome = Outcome::CheckFailed;
-            result.message = format!("internal error: the synthesised trajectory violates the spec (robustness {rho:.6}); please report this with the spec");
+        if result.outcome == Outcome::Satisfied && !semantics::satisfies(&spec.formula, &traj.states, 0) {
+            if rho >= -SOLVER_TOLERANCE {
+                result.outcome = Outcome::RoundOff;
+                result.message = format!(
+                    "the trajectory meets the spec only up to round-off (robustness {rho:e}), and none meets it with a margin of {ROUND_OFF_MARGIN:e}"
+                );
+            } else {
+                result.outcome = Outcome::CheckFailed;
+                result.message = format!("internal error: the synthesised trajectory violates the spec (robustness {rho:.6}); please report this with the spec");
+            }
         }
     }
     result
 }
 
-fn failure(options: &Options, outcome: Outcome, message: String, segment: Option<usize>) -> Result {
-    Result {
-        mode: options.mode,
+/// The MILP of the whole formula over the whole horizon from `start`.
+pub fn monolithic_encoding(plant: &Plant<'_>, spec: &Spec, start: &[f64], objective: Objective) -> Encoding {
+    encode::encode(plant, &[&spec.formula], 0, spec.length as usize, start, objective, 0.0)
+}
+
+/// The MILP of segment `z` (0-based) of a complete split from `start`, with the
+/// segment's target pieces: what modular synthesis solves first in that segment.
+pub fn segment_encoding(plant: &Plant<'_>, split: &CompleteSplit, z: usize, start: &[f64], objective: Objective) -> Encoding {
+    let seg = &split.segments[z];
+    let mut formulas = vec![split.segment_formula(z)];
+    formulas.extend(seg.targets.iter().flatten().map(|p| p.formula.clone()));
+    let refs: Vec<&Formula> = formulas.iter().collect();
+    encode::encode(plant, &refs, seg.start as usize, seg.end as usize, start, objective, 0.0)
+}
+
+fn failure(run: &Run<'_>, outcome: Outcome, message: String, segment: Option<usize>) -> Synthesis {
+    Synthesis {
+        mode: run.mode,
         outcome,
         message,
         trajectory: None,
@@ -188,7 +287,7 @@ fn failure(options: &Options, outcome: Outcome, message: String, segment: Option
         objective: None,
         solve_seconds: 0.0,
         problems: Vec::new(),
-        backend: options.backend,
+        backend: run.options.backend,
         failed_segment: segment,
     }
 }
@@ -211,26 +310,25 @@ fn infeasible_hint(backend: Backend) -> &'static str {
     }
 }
 
-fn monolithic(run: &mut Run<'_>) -> Result {
-    let spec = run.spec;
-    let sys = run.program.model_of(spec);
-    let x0 = sys.init.clone().expect("checked: synthesis requires init");
+fn monolithic(run: &mut Run<'_>) -> Synthesis {
+    let (spec, sys) = (run.spec, run.plant.model);
+    let x0 = run.plant.init.to_vec();
     (run.progress)(Progress { segment: 1, segments: 1, label: "monolithic".into() });
     match run.attempt(&[&spec.formula], 0, spec.length as usize, &x0, "monolithic".into()) {
-        Attempt::Solved { states, inputs } => success(run.options, Trajectory { segment: vec![0; states.len()], states, inputs }),
+        Attempt::Solved { states, inputs } => success(run, Trajectory { segment: vec![0; states.len()], states, inputs }),
         Attempt::Infeasible => failure(
-            run.options,
+            run,
             Outcome::Infeasible,
             format!("no trajectory of model `{}` satisfies spec `{}` from its initial state{}", sys.name, spec.name, infeasible_hint(run.options.backend)),
             None,
         ),
-        Attempt::Timeout => failure(run.options, Outcome::Timeout, format!("the solver found no solution within {} s{}", run.options.time_limit, hint(run.options.backend)), None),
-        Attempt::Error(e) => failure(run.options, Outcome::Error, format!("solver error: {e}"), None),
+        Attempt::Timeout => failure(run, Outcome::Timeout, format!("the solver found no solution within {} s{}", run.options.time_limit, hint(run.options.backend)), None),
+        Attempt::Error(e) => failure(run, Outcome::Error, format!("solver error: {e}"), None),
     }
 }
 
-fn success(options: &Options, trajectory: Trajectory) -> Result {
-    Result { outcome: Outcome::Satisfied, message: "satisfied".into(), trajectory: Some(trajectory), ..failure(options, Outcome::Satisfied, String::new(), None) }
+fn success(run: &Run<'_>, trajectory: Trajectory) -> Synthesis {
+    Synthesis { outcome: Outcome::Satisfied, message: "satisfied".into(), trajectory: Some(trajectory), ..failure(run, Outcome::Satisfied, String::new(), None) }
 }
 
 enum Step {
@@ -242,7 +340,7 @@ enum Step {
 /// Solve segment `z` from `x0` (with the next segment too when `joint`), trying the
 /// open targets' pieces first. The returned states and inputs may run past the
 /// segment (joint solves); the caller keeps the segment's own steps.
-fn step(run: &mut Run<'_>, split: &SplitForm, z: usize, x0: &[f64], met: &[Option<usize>], joint: bool) -> Step {
+fn step(run: &mut Run<'_>, split: &CompleteSplit, z: usize, x0: &[f64], met: &[Option<usize>], joint: bool) -> Step {
     let segments = split.segments.len();
     let open = |zz: usize| -> Vec<Formula> {
         (0..met.len()).filter(|t| met[*t].is_none()).filter_map(|t| split.segments[zz].targets[t].as_ref().map(|p| p.formula.clone())).collect()
@@ -283,9 +381,8 @@ fn step(run: &mut Run<'_>, split: &SplitForm, z: usize, x0: &[f64], met: &[Optio
 /// Algorithm 1 over the complete split; with `backtrack`, a segment that cannot be
 /// solved from where the previous one ended makes the previous one be solved again
 /// together with it (once per segment), keeping only the previous segment's part.
-fn modular(run: &mut Run<'_>, split: &SplitForm, backtrack: bool) -> Result {
-    let sys = run.program.model_of(run.spec);
-    let mut states = vec![sys.init.clone().expect("checked: synthesis requires init")];
+fn modular(run: &mut Run<'_>, split: &CompleteSplit, backtrack: bool) -> Synthesis {
+    let mut states = vec![run.plant.init.to_vec()];
     let mut inputs: Vec<Vec<f64>> = Vec::new();
     let mut segment_of = vec![0];
     let segments = split.segments.len();
@@ -298,7 +395,8 @@ fn modular(run: &mut Run<'_>, split: &SplitForm, backtrack: bool) -> Result {
     while z < segments {
         let seg = &split.segments[z];
         let (t0, t1) = (seg.start as usize, seg.end as usize);
-        let x0 = states.last().expect("non-empty").clone();
+        // `states` starts with the initial state and only ever grows past it.
+        let x0 = states[states.len() - 1].clone();
         match step(run, split, z, &x0, &met, joint) {
             Step::Solved(seg_states, seg_inputs) => {
                 let steps = t1 - t0;
@@ -315,7 +413,7 @@ fn modular(run: &mut Run<'_>, split: &SplitForm, backtrack: bool) -> Result {
                 for (t, m) in met.iter_mut().enumerate() {
                     if m.is_none() {
                         if let Some(p) = &seg.targets[t] {
-                            if semantics::robustness(&p.formula, &states, 0) >= -TOLERANCE {
+                            if semantics::robustness(&p.formula, &states, 0) >= -SOLVER_TOLERANCE {
                                 *m = Some(z);
                             }
                         }
@@ -324,7 +422,7 @@ fn modular(run: &mut Run<'_>, split: &SplitForm, backtrack: bool) -> Result {
                 z += 1;
                 joint = false;
             }
-            Step::Error(e) => return failure(run.options, Outcome::Error, format!("solver error in segment {}: {e}", z + 1), Some(z + 1)),
+            Step::Error(e) => return failure(run, Outcome::Error, format!("solver error in segment {}: {e}", z + 1), Some(z + 1)),
             Step::Failed { timed_out } => {
                 if backtrack && !joint && z > 0 && !rescued[z - 1] {
                     // Undo the previous segment and solve it again with this one.
@@ -346,15 +444,15 @@ fn modular(run: &mut Run<'_>, split: &SplitForm, backtrack: bool) -> Result {
                     format!("its formula has no solution from there{}", infeasible_hint(run.options.backend))
                 };
                 let outcome = if timed_out { Outcome::Timeout } else { Outcome::Infeasible };
-                return failure(run.options, outcome, format!("segment {} of {segments} (steps {t0}..{t1}) failed from state ({}): {why}", z + 1, fmt_state(&x0)), Some(z + 1));
+                return failure(run, outcome, format!("segment {} of {segments} (steps {t0}..{t1}) failed from state ({}): {why}", z + 1, fmt_state(&x0)), Some(z + 1));
             }
         }
     }
     let trajectory = Trajectory { states, inputs, segment: segment_of };
     if met.iter().all(Option::is_some) {
-        success(run.options, trajectory)
+        success(run, trajectory)
     } else {
-        let mut r = failure(run.options, Outcome::TargetNotMet, "every segment was solved, but no segment met the target: the split is too conservative here (try other split points or τ, or --mode monolithic)".into(), None);
+        let mut r = failure(run, Outcome::TargetNotMet, "every segment was solved, but no segment met the target: the split is too conservative here (try other split points or τ, or --mode monolithic)".into(), None);
         r.trajectory = Some(trajectory);
         r
     }

@@ -1,7 +1,7 @@
 use proptest::prelude::*;
 
 use stlc::syntax::ast::*;
-use stlc::syntax::span::Span;
+use stlc::span::Span;
 use stlc::syntax::{parse, printer};
 
 fn sp() -> Span {

@@ -1,0 +1,46 @@
+//! What every subcommand shares: the limits, how diagnostics are reported, and
+//! the exit codes (0 clean, 1 findings, 2 usage, I/O or internal error).
+
+use stlc::check::Limits;
+use stlc::diagnostics::{self, Diagnostic, Source};
+
+pub const EXIT_OK: u8 = 0;
+pub const EXIT_FINDINGS: u8 = 1;
+pub const EXIT_ERROR: u8 = 2;
+
+/// What every subcommand needs: the limits and how to report.
+pub struct Context {
+    pub limits: Limits,
+    pub color: bool,
+    pub json: bool,
+}
+
+impl Context {
+    /// Write diagnostics to standard error, rendered or as JSON Lines.
+    pub fn report(&self, diags: &[Diagnostic], source: Option<&Source<'_>>) {
+        if diags.is_empty() {
+            return;
+        }
+        let text = if self.json { diagnostics::json_lines(diags, source) } else { diagnostics::render(diags, source, self.color) };
+        eprint!("{text}");
+    }
+
+    /// Report diagnostics that stop the command; the exit code they mean.
+    pub fn fail(&self, diags: &[Diagnostic], source: Option<&Source<'_>>) -> u8 {
+        self.report(diags, source);
+        exit_code(diags)
+    }
+}
+
+/// 2 when any diagnostic is about usage, I/O, the solver or stlc itself; else 1
+/// when any is an error; else 0.
+pub fn exit_code(diags: &[Diagnostic]) -> u8 {
+    if diags.iter().any(Diagnostic::is_usage_or_io) {
+        EXIT_ERROR
+    } else if diags.iter().any(Diagnostic::is_error) {
+        EXIT_FINDINGS
+    } else {
+        EXIT_OK
+    }
+}
+

@@ -1,0 +1,185 @@
+//! Reports of synthesis and monitoring runs: the text people read, the JSON and
+//! CSV that tools read (formats in `docs/cli.md`).
+
+use std::fmt::Write as _;
+
+use serde_json::json;
+
+use crate::check::Model;
+use crate::monitor::report::{Report, Verdict};
+use crate::monitor::stream::Step;
+use crate::synth::{Mode, Objective, Synthesis, Trajectory};
+
+/// The name of a synthesis mode on the command line and in reports.
+pub fn mode_name(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Modular => "modular",
+        Mode::Algorithm1 => "algorithm1",
+        Mode::Monolithic => "monolithic",
+    }
+}
+
+fn status_name<T: serde::Serialize>(v: T) -> String {
+    serde_json::to_value(v).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
+}
+
+/// What `stlc synth` prints: the outcome, the robustness of the original spec and
+/// every MILP solved.
+pub fn synth_text(spec: &str, result: &Synthesis, wall_seconds: f64) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "spec {spec}: {} ({}, solver {})", status_name(result.outcome), mode_name(result.mode), result.backend.name());
+    let _ = writeln!(out, "  {}", result.message);
+    if let (Some(r), Some(o)) = (result.robustness, result.objective) {
+        let _ = writeln!(out, "  robustness of the original spec: {:.6} ({r:e}); objective {:.6}", r + 0.0, o + 0.0);
+    }
+    let total_bin: usize = result.problems.iter().map(|p| p.binaries).sum();
+    let n = result.problems.len();
+    let _ = writeln!(out, "  {n} MILP{} solved in {:.3} s (wall {wall_seconds:.3} s); {total_bin} binaries in all", if n == 1 { "" } else { "s" }, result.solve_seconds);
+    for p in &result.problems {
+        let _ = writeln!(
+            out,
+            "    {:<28} {:>5} binaries {:>5} continuous {:>6} constraints {:>8.3} s  {}",
+            p.label,
+            p.binaries,
+            p.continuous,
+            p.constraints,
+            p.seconds,
+            status_name(p.status)
+        );
+    }
+    out
+}
+
+/// `stlc synth --stats`: the run as JSON.
+pub fn synth_stats(spec: &str, objective: Objective, plan: Option<&crate::check::SplitPlan>, result: &Synthesis, wall_seconds: f64) -> String {
+    let stats = json!({
+        "spec": spec,
+        "mode": mode_name(result.mode),
+        "solver": result.backend.name(),
+        "status": result.outcome,
+        "message": result.message,
+        "failed_segment": result.failed_segment,
+        "robustness": result.robustness,
+        "objective": result.objective,
+        "objective_kind": objective,
+        "solve_seconds": result.solve_seconds,
+        "wall_seconds": wall_seconds,
+        "kappa": plan.map(|p| p.points().to_vec()),
+        "tau": plan.map(|p| p.tau().to_vec()),
+        "problems": result.problems,
+    });
+    serde_json::to_string_pretty(&stats).unwrap_or_default() + "\n"
+}
+
+/// A trajectory as CSV, `k,<states>,<inputs>`, every value written so that it
+/// reads back exactly (Rust's shortest round-trip formatting), so `stlc monitor`
+/// checks the very states synthesis checked.
+pub fn trajectory_csv(model: &Model, traj: &Trajectory) -> String {
+    let mut out = String::from("k");
+    for s in &model.states {
+        out.push(',');
+        out.push_str(s);
+    }
+    for u in &model.inputs {
+        out.push(',');
+        out.push_str(&u.name);
+    }
+    out.push('\n');
+    for (k, x) in traj.states.iter().enumerate() {
+        let _ = write!(out, "{k}");
+        for v in x {
+            let _ = write!(out, ",{v}");
+        }
+        match traj.inputs.get(k) {
+            Some(u) => u.iter().for_each(|v| {
+                let _ = write!(out, ",{v}");
+            }),
+            None => model.inputs.iter().for_each(|_| out.push(',')),
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// A robustness value in a report: `undecided`, `±inf`, or the number.
+pub fn number(v: Option<f64>) -> String {
+    match v {
+        None => "undecided".into(),
+        Some(r) if r >= f64::MAX => "+inf".into(),
+        Some(r) if r <= f64::MIN => "-inf".into(),
+        Some(r) => format!("{r}"),
+    }
+}
+
+/// A verdict in a report.
+pub fn word(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Satisfied => "satisfied",
+        Verdict::Violated => "violated",
+        Verdict::Undecided => "undecided",
+    }
+}
+
+/// What `stlc monitor` prints by default.
+pub fn monitor_text(r: &Report, trace_name: &str) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "spec {} on {trace_name}: {} samples, L = {}", r.spec, r.samples, r.length);
+    let _ = writeln!(out, "  at step 0: {} (robustness {})", word(r.verdict), number(r.robustness));
+    if r.verdict == Verdict::Undecided {
+        let _ = writeln!(out, "  the trace needs {} samples to decide step 0 (--tail truncate cuts the windows instead)", r.length + 1);
+    }
+    let width = r.conjuncts.iter().map(|c| c.formula.chars().count()).max().unwrap_or(0);
+    for c in &r.conjuncts {
+        let _ = write!(out, "    {:<9} {:<width$}  {:<9} robustness {}", c.class, c.formula, word(c.verdict), number(c.robustness));
+        if let Some(t) = c.first_violation {
+            let _ = write!(out, "; first fails at step {t}");
+        }
+        out.push('\n');
+    }
+    if !r.segments.is_empty() {
+        let _ = writeln!(out, "  complete split (Theorem 2: every segment and one target piece ⇒ the spec):");
+        for s in &r.segments {
+            let t: Vec<&str> = s.targets.iter().map(|v| word(*v)).collect();
+            let _ = writeln!(out, "    segment {} [{}, {}]: {}{}", s.index, s.start, s.end, word(s.verdict), if t.is_empty() { String::new() } else { format!("; target piece {}", t.join(", ")) });
+        }
+        let verdict = match r.split_verdict {
+            Some(Verdict::Satisfied) => "holds, so the spec holds",
+            Some(Verdict::Violated) => "fails (the split is conservative: the spec itself may still hold)",
+            _ => "undecided",
+        };
+        let _ = writeln!(out, "  split: {verdict}");
+    }
+    out
+}
+
+/// `stlc monitor --format json`: the report, with the signal at every step when
+/// `signal` is given (`None` entries are undecided steps).
+pub fn monitor_json(r: &Report, signal: Option<&[Option<Step>]>) -> String {
+    let mut v = serde_json::to_value(r).unwrap_or_default();
+    if let Some(signal) = signal {
+        let values: Vec<serde_json::Value> = signal
+            .iter()
+            .enumerate()
+            .map(|(k, s)| match s {
+                Some(s) => json!({"k": k, "robustness": s.robustness.clamp(f64::MIN, f64::MAX), "verdict": if s.satisfied { "satisfied" } else { "violated" }}),
+                None => json!({"k": k, "robustness": null, "verdict": "undecided"}),
+            })
+            .collect();
+        v["signal"] = serde_json::Value::Array(values);
+    }
+    serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"
+}
+
+/// `stlc monitor --format csv` without `--signal`: step 0 only.
+pub fn monitor_csv(r: &Report) -> String {
+    format!("k,robustness,verdict\n0,{},{}\n", r.robustness.map_or(String::new(), |x| number(Some(x))), word(r.verdict))
+}
+
+/// One line of the streamed signal (`--signal`), text or CSV.
+pub fn signal_line(k: usize, step: Option<&Step>, csv: bool) -> String {
+    let sep = if csv { "," } else { " " };
+    match step {
+        Some(s) => format!("{k}{sep}{}{sep}{}", number(Some(s.robustness)), if s.satisfied { "satisfied" } else { "violated" }),
+        None => format!("{k}{sep}{}{sep}undecided", if csv { "" } else { "undecided" }),
+    }
+}
