@@ -16,7 +16,7 @@ use std::time::Instant;
 use stlc::check::Limits;
 use stlc::driver::analyse;
 use stlc::milp::solve::Backend;
-use stlc::synth::{synthesise, Mode, Objective, Options, Outcome};
+use stlc::synth::{synthesise, Method, Mode, Objective, Options, Outcome};
 
 const HEADER: &str = "model robot {
     state x, y;
@@ -96,9 +96,15 @@ fn measure(src: &str, mode: Mode, time_limit: f64, backend: Backend) -> Measured
     let a = analyse(src.as_bytes(), &Limits::default(), false);
     let p = a.program().unwrap_or_else(|| panic!("{:?}", a.diagnostics));
     let spec = &p.specs[0];
-    let options = Options { mode, objective: Objective::Effort { weight: 1.0 }, time_limit, backend };
+    let options = Options { objective: Objective::Effort { weight: 1.0 }, time_limit, backend };
+    let plant = p.model_of(spec).plant().unwrap();
+    let split = spec.split.as_ref().map(|plan| stlc::lower::complete(&spec.fragment("bench").unwrap(), plan));
+    let method = match (mode, &split) {
+        (Mode::Modular, Some(s)) => Method::Modular(s),
+        _ => Method::Monolithic,
+    };
     let start = Instant::now();
-    let r = synthesise(p, spec, spec.split.as_ref(), &options, &mut |_| {});
+    let r = synthesise(&plant, spec, method, &options, &Limits::default(), &mut |_| {}).unwrap();
     Measured {
         seconds: start.elapsed().as_secs_f64(),
         limited: r.problems.iter().any(|p| p.status == stlc::milp::solve::Status::Feasible),

@@ -12,13 +12,7 @@ fn main() -> ExitCode {
     let worker = std::thread::Builder::new().stack_size(256 * 1024 * 1024).spawn(cli::run);
     match worker.map(|h| h.join()) {
         Ok(Ok(code)) => ExitCode::from(code),
-        Ok(Err(_)) => {
-            eprintln!("error: internal error in stlc (this is a bug; please report it with the input that caused it)");
-            ExitCode::from(2)
-        }
-        Err(e) => {
-            eprintln!("error: cannot start: {e}");
-            ExitCode::from(2)
-        }
+        Ok(Err(_)) => ExitCode::from(cli::internal_error("stlc stopped on an internal error (a bug: please report it with the input that caused it)")),
+        Err(e) => ExitCode::from(cli::internal_error(&format!("cannot start: {e}"))),
     }
 }

@@ -82,12 +82,30 @@ impl Staged {
     }
 }
 
+/// Where `path` really is: a symlink to a file is followed (renaming over the
+/// link would replace the link, not the file); `None` for something that is not
+/// a file and cannot be replaced by renaming (a pipe, `/dev/stdout`, a device),
+/// which is written in place.
+fn rename_target(path: &str) -> Option<PathBuf> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => Some(std::fs::canonicalize(path).unwrap_or_else(|_| PathBuf::from(path))),
+        Ok(m) if !m.is_dir() => None,
+        _ => Some(PathBuf::from(path)),
+    }
+}
+
 /// Write every `(path, text)` or none: all are staged first, then renamed into
 /// place; if a rename fails, the files already replaced get their old content
 /// back. On failure no temporary file is left and no existing file is changed.
+/// Targets that are not files (a pipe, `/dev/stdout`) are written in place.
 pub fn write_files(files: &[(&str, &str)]) -> Result<(), Diagnostic> {
     let mut staged = Vec::new();
     for (path, text) in files {
+        let Some(target) = rename_target(path) else {
+            std::fs::write(path, text).map_err(|e| io_error("write", path, &e))?;
+            continue;
+        };
+        let path = &target.to_string_lossy().into_owned();
         match Staged::new(path, text) {
             Ok(s) => staged.push(s),
             Err(d) => {
@@ -100,6 +118,7 @@ pub fn write_files(files: &[(&str, &str)]) -> Result<(), Diagnostic> {
     let mut replaced: Vec<(PathBuf, Option<Vec<u8>>)> = Vec::new();
     let mut pending = staged.into_iter();
     while let Some(s) = pending.next() {
+        // Only regular files are staged, so reading the old content cannot block.
         let old = std::fs::read(&s.target).ok();
         if let Err(e) = std::fs::rename(&s.temp, &s.target) {
             let path = s.target.display().to_string();

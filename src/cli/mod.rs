@@ -123,6 +123,14 @@ pub fn run() -> u8 {
     }
 }
 
+/// Report an internal error (E0604) where no context is left: after a panic, or
+/// when the worker thread cannot start. The exit code is 2.
+pub fn internal_error(message: &str) -> u8 {
+    let args: Vec<String> = std::env::args().collect();
+    let ctx = Context { limits: Limits::default(), color: false, json: json_requested(&args) };
+    ctx.fail(&[Diagnostic::unlocated(codes::INTERNAL, message)], None)
+}
+
 /// A clap error as a diagnostic: its first line as the message, the rest
 /// (usage line, tips) as the help.
 fn usage_error(e: &clap::Error) -> Diagnostic {

@@ -38,7 +38,7 @@ fn ok_inputs_check_clean_and_match_their_summaries() {
     assert!(!files.is_empty());
     for path in files {
         let a = analyse(&std::fs::read(&path).unwrap(), &Limits::default(), true);
-        assert!(a.diagnostics.iter().all(|d| !d.is_error()), "{}:\n{}", path.display(), render(&a.diagnostics, &rel(&path), &a.source, false));
+        assert!(a.diagnostics.iter().all(|d| !d.is_error()), "{}:\n{}", path.display(), render(&a.diagnostics, Some(&stlc::diagnostics::Source::file(&rel(&path), &a.source)), false));
         let mut out = printer::file(a.file.as_ref().unwrap());
         out.push_str("---\n");
         out.push_str(&check_summary(a.program().unwrap()));
@@ -57,7 +57,7 @@ fn shipped_specs_are_lint_clean() {
         }
         n += 1;
         let a = analyse(&std::fs::read(&path).unwrap(), &Limits::default(), true);
-        assert!(a.diagnostics.is_empty(), "{}:\n{}", path.display(), render(&a.diagnostics, &rel(&path), &a.source, false));
+        assert!(a.diagnostics.is_empty(), "{}:\n{}", path.display(), render(&a.diagnostics, Some(&stlc::diagnostics::Source::file(&rel(&path), &a.source)), false));
     }
     assert!(n >= 5, "the case study and at least four more missions");
 }
@@ -73,7 +73,7 @@ fn err_inputs_report_their_code_and_match_their_renderings() {
         if code.starts_with('E') {
             assert!(a.has_errors());
         }
-        expect(&path, "err", &render(&a.diagnostics, &rel(&path), &a.source, false));
+        expect(&path, "err", &render(&a.diagnostics, Some(&stlc::diagnostics::Source::file(&rel(&path), &a.source)), false));
     }
 }
 
@@ -84,7 +84,12 @@ const COVERED_ELSEWHERE: &[(&str, &str)] = &[
     ("E0408", "cli::split_refuses_spec_outside_fragment"),
     ("E0410", "cli::split_without_points_is_a_usage_error"),
     ("E0411", "cli::split_needs_spec_choice"),
+    ("E0306", "hardening::jobs_over_a_limit_are_refused_before_they_are_built"),
     ("E0501", "cli::monitor_rejects_bad_traces_with_line_and_column"),
+    ("E0601", "hardening::every_error_is_a_diagnostic_with_a_code_in_json"),
+    ("E0602", "hardening::every_error_is_a_diagnostic_with_a_code_in_json"),
+    ("E0603", "synth::asking_for_highs_without_it_is_a_usage_error"),
+    ("E0604", "hardening::internal_errors_render_with_their_code"),
 ];
 
 #[test]
@@ -109,11 +114,12 @@ fn synthesis_needs_dynamics() {
     let src = b"model log { state x; }\nspec s = G[0,3] x >= 0;\n";
     let a = analyse(src, &Limits::default(), false);
     let program = a.program().unwrap();
-    let err = program.models[0].require_synthesis().unwrap_err();
+    let err = program.models[0].plant().unwrap_err();
     assert_eq!(err.code, codes::MODEL_NO_DYNAMICS);
-    assert!(err.primary.message.contains("no inputs"), "{}", err.primary.message);
+    let label = &err.primary.as_ref().unwrap().message;
+    assert!(label.contains("no inputs"), "{label}");
     let full = analyse(&std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/robot_monitoring.stl")).unwrap(), &Limits::default(), false);
-    assert!(full.program().unwrap().models[0].require_synthesis().is_ok());
+    assert!(full.program().unwrap().models[0].plant().is_ok());
 }
 
 #[test]
@@ -124,8 +130,8 @@ fn case_study_is_classified_as_in_the_paper() {
     let classes: Vec<(&str, u32, u32)> = spec.conjuncts.iter().map(|c| (c.kind_name(), c.complete_interval().a, c.complete_interval().b)).collect();
     assert_eq!(classes, vec![("progress", 0, 40), ("progress", 15, 45), ("target", 20, 45), ("safety", 0, 45)]);
     let plan = spec.split.as_ref().unwrap();
-    assert_eq!(plan.points, vec![0, 15, 30, 45]);
-    assert_eq!(plan.tau, vec![3, 3]);
+    assert_eq!(plan.points(), [0, 15, 30, 45]);
+    assert_eq!(plan.tau(), [3, 3]);
 }
 
 #[test]

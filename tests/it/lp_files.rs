@@ -36,16 +36,16 @@ fn highs_reads_our_files_and_finds_the_same_optimum() {
         let a = analyse(&src, &Limits::default(), false);
         let p = a.program().unwrap();
         let spec = &p.specs[0];
-        let sys = p.model_of(spec);
+        let plant = p.model_of(spec).plant().unwrap();
         let (t0, t1, x0, formulas) = match segment {
-            None => (0, spec.length as usize, sys.init.clone().unwrap(), vec![spec.formula.clone()]),
+            None => (0, spec.length as usize, plant.init.to_vec(), vec![spec.formula.clone()]),
             Some((t0, t1, x0)) => {
-                let split = stlc::lower::lower(spec, spec.split.as_ref().unwrap(), stlc::lower::Form::Complete).unwrap();
+                let split = stlc::lower::complete(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap());
                 (t0, t1, x0, vec![split.segment_formula(2), split.segments[2].targets[0].clone().unwrap().formula])
             }
         };
         let refs: Vec<&stlc::ir::Formula> = formulas.iter().collect();
-        let enc = encode(sys, &refs, t0, t1, &x0, Objective::Effort { weight: 1.0 });
+        let enc = encode(&plant, &refs, t0, t1, &x0, Objective::Effort { weight: 1.0 }, 0.0);
         let inproc = solve(&enc.model, Backend::Highs, 60.0);
         assert_eq!(inproc.status, Status::Optimal, "{file}");
         let expected = enc.model.objective_value(inproc.values.as_ref().unwrap());

@@ -11,6 +11,7 @@ mod cli;
 mod codegen;
 mod gen;
 mod golden;
+mod hardening;
 mod lp_files;
 mod monitor;
 mod props;

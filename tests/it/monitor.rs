@@ -73,7 +73,7 @@ fn csv_traces() {
         assert!(e.message.contains(needle), "{text:?}: {}", e.message);
     }
     let e = csv::parse("x,y\n1,2\n3,zz\n", &states).unwrap_err();
-    assert_eq!(stlc::diagnostics::line_col("x,y\n1,2\n3,zz\n", e.primary.span.start), (3, 3));
+    assert_eq!(stlc::diagnostics::line_col("x,y\n1,2\n3,zz\n", e.span().unwrap().start), (3, 3));
 }
 
 proptest! {

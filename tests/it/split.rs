@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 
-use stlc::check::{split::Given, Limits, Program};
+use stlc::check::{split::Given, Limits, Program, SplitRequest};
 use stlc::driver::analyse;
 use stlc::ir::print;
 use stlc::lower::{lower, Form, SplitForm};
@@ -40,7 +40,7 @@ fn texts(p: &Program, form: &SplitForm) -> Vec<(Vec<String>, Vec<String>)> {
 fn case_study_complete_split_is_the_papers() {
     let (p, _) = case_study();
     let spec = p.spec("monitoring").unwrap();
-    let form = lower(spec, spec.split.as_ref().unwrap(), Form::Complete).unwrap();
+    let form = lower(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap(), Form::Complete);
     let got = texts(&p, &form);
     let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
     assert_eq!(got[0], (s(&["G[0,15] SAFE", "G[0,10] F[0,5] TARGET", "F[12,15] TARGET"]), s(&["false"])));
@@ -64,7 +64,7 @@ fn case_study_complete_split_is_the_papers() {
 fn case_study_syntactic_separation() {
     let (p, _) = case_study();
     let spec = p.spec("monitoring").unwrap();
-    let form = lower(spec, spec.split.as_ref().unwrap(), Form::Syntactic).unwrap();
+    let form = lower(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap(), Form::Syntactic);
     let got = texts(&p, &form);
     assert_eq!(got[0].0, vec!["G[0,15] SAFE", "G[0,15] F[0,5] TARGET"]);
     assert_eq!(got[1].0, vec!["G[15,30] SAFE", "G[15,30] F[0,5] TARGET", "G[15,30] F[0,5] HOME"]);
@@ -77,7 +77,7 @@ fn text_form_parses_back_to_the_same_segments() {
     let (p, file) = case_study();
     let spec = p.spec("monitoring").unwrap();
     for form in [Form::Syntactic, Form::Complete] {
-        let split = lower(spec, spec.split.as_ref().unwrap(), form).unwrap();
+        let split = lower(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap(), form);
         let text = stlc::emit::split::text(&file, &p, spec, &split, "specs/robot_monitoring.stl");
         let back = analyse(text.as_bytes(), &Limits::default(), true);
         assert!(back.diagnostics.is_empty(), "{text}\n{:?}", back.diagnostics);
@@ -122,14 +122,15 @@ fn complete_split_is_sound_for_every_accepted_tau_exhaustively() {
                     let p = program(&format!("model m {{ state x; }}\nspec s = {f};"));
                     let spec = &p.specs[0];
                     let l = spec.length;
+                    let fragment = spec.fragment("test").unwrap();
                     let traces: Vec<Vec<Vec<f64>>> = all_bit_traces(l as usize + 1).collect();
                     for ks in kappas(l) {
                         for tau in 0..=c {
                             let given = |v: &[u32]| v.iter().map(|k| Given { value: *k as f64, span: spec.span }).collect::<Vec<_>>();
-                            let Ok(plan) = stlc::check::split::validate(spec, &given(&ks), &given(&[tau]), spec.span, &Limits::default()) else {
+                            let Ok(plan) = stlc::check::split::validate(&fragment, &SplitRequest { points: given(&ks), tau: given(&[tau]), at: spec.span }, &Limits::default()) else {
                                 continue;
                             };
-                            let split = lower(spec, &plan, Form::Complete).unwrap().formula();
+                            let split = lower(&fragment, &plan, Form::Complete).formula();
                             for x in &traces {
                                 checked += 1;
                                 if satisfies(&split, x, 0) {
@@ -190,8 +191,10 @@ fn split_of(c: &Case, p: &Program, form: Form) -> Option<SplitForm> {
     ks.dedup();
     let progress = spec.conjuncts.iter().filter(|c| c.kind_name() == "progress").count();
     let given = |v: &[u32]| v.iter().map(|k| Given { value: *k as f64, span: spec.span }).collect::<Vec<_>>();
-    let plan = stlc::check::split::validate(spec, &given(&ks), &given(&c.tau[..progress.min(c.tau.len())]), spec.span, &Limits::default()).ok()?;
-    Some(lower(spec, &plan, form).unwrap())
+    let fragment = spec.fragment("test").ok()?;
+    let request = SplitRequest { points: given(&ks), tau: given(&c.tau[..progress.min(c.tau.len())]), at: spec.span };
+    let plan = stlc::check::split::validate(&fragment, &request, &Limits::default()).ok()?;
+    Some(lower(&fragment, &plan, form))
 }
 
 proptest! {
@@ -240,12 +243,12 @@ proptest! {
 fn length_of_the_split_can_be_shorter() {
     let p = program("model m { state x; }\nspec s = G[0,10] F[0,5] x >= 1;\nsplit s at 0, 10, 15 tau 3;");
     let spec = &p.specs[0];
-    let split = lower(spec, spec.split.as_ref().unwrap(), Form::Complete).unwrap();
+    let split = lower(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap(), Form::Complete);
     assert_eq!(spec.length, 15);
     assert_eq!(split.formula().length(), 12, "the carry-in F[10,12] ends before L");
     let (cp, _) = case_study();
     let cs = cp.spec("monitoring").unwrap();
-    assert_eq!(lower(cs, cs.split.as_ref().unwrap(), Form::Complete).unwrap().formula().length(), 45);
+    assert_eq!(lower(&cs.fragment("test").unwrap(), cs.split.as_ref().unwrap(), Form::Complete).formula().length(), 45);
 }
 
 #[test]
@@ -254,7 +257,7 @@ fn target_ending_at_a_split_point_stays_in_its_segment() {
     // κ₁ − c = 8; segment 2 has no piece (conservative: a start at 10 is lost).
     let p = program("model m { state x; }\nspec s = G[0,20] x >= 0 & F[4,10] G[0,2] x >= 1;\nsplit s at 0, 10, 20;");
     let spec = &p.specs[0];
-    let split = lower(spec, spec.split.as_ref().unwrap(), Form::Complete).unwrap();
+    let split = lower(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap(), Form::Complete);
     let t = texts(&p, &split);
     assert_eq!(t[0].1, vec!["F[4,8] G[0,2] x >= 1"]);
     assert_eq!(t[1].1, vec!["false"]);

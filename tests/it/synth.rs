@@ -9,7 +9,7 @@ use stlc::check::Limits;
 use stlc::driver::analyse;
 use stlc::milp::solve::Backend;
 use stlc::semantics::robustness;
-use stlc::synth::{synthesise, Mode, Objective, Options, Outcome};
+use stlc::synth::{Method, Mode, Objective, Options, Outcome, Synthesis};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -24,8 +24,21 @@ fn load(src: &str) -> stlc::check::Program {
     a.program().unwrap_or_else(|| panic!("{:?}", a.diagnostics)).clone()
 }
 
-fn options(mode: Mode, objective: Objective) -> Options {
-    Options { mode, objective, time_limit: 20.0, backend: Backend::best_available() }
+fn options(objective: Objective) -> Options {
+    Options { objective, time_limit: 20.0, backend: Backend::best_available() }
+}
+
+/// Synthesise `spec` of `p` in `mode` with the file's own split.
+fn synthesise(p: &stlc::check::Program, spec: &stlc::check::Spec, mode: Mode, options: &Options) -> Synthesis {
+    let plant = p.model_of(spec).plant().unwrap();
+    let split = spec.split.as_ref().map(|plan| stlc::lower::complete(&spec.fragment("test").unwrap(), plan));
+    let method = match (mode, &split) {
+        (Mode::Monolithic, _) => Method::Monolithic,
+        (Mode::Modular, Some(s)) => Method::Modular(s),
+        (Mode::Algorithm1, Some(s)) => Method::Algorithm1(s),
+        _ => panic!("modular synthesis needs the file's split"),
+    };
+    stlc::synth::synthesise(&plant, spec, method, options, &Limits::default(), &mut |_| {}).unwrap()
 }
 
 /// Check a trajectory against the model and the spec, independently of synth.
@@ -58,7 +71,7 @@ fn small_mission_in_every_mode_and_objective() {
     let spec = &p.specs[0];
     for mode in [Mode::Monolithic, Mode::Algorithm1, Mode::Modular] {
         for objective in [Objective::Effort { weight: 1.0 }, Objective::Robustness, Objective::Feasibility] {
-            let r = synthesise(&p, spec, spec.split.as_ref(), &options(mode, objective), &mut |_| {});
+            let r = synthesise(&p, spec, mode, &options(objective));
             assert_eq!(r.outcome, Outcome::Satisfied, "{mode:?} {objective:?}: {}", r.message);
             let rho = recheck(&p, r.trajectory.as_ref().unwrap());
             assert!(rho >= -1e-6, "{mode:?} {objective:?}: robustness {rho}");
@@ -67,14 +80,14 @@ fn small_mission_in_every_mode_and_objective() {
         }
     }
     // The robustness objective finds the most robust trajectory.
-    let best = synthesise(&p, spec, None, &options(Mode::Monolithic, Objective::Robustness), &mut |_| {}).robustness.unwrap();
+    let best = synthesise(&p, spec, Mode::Monolithic, &options(Objective::Robustness)).robustness.unwrap();
     for objective in [Objective::Effort { weight: 1.0 }, Objective::Feasibility] {
-        let other = synthesise(&p, spec, None, &options(Mode::Monolithic, objective), &mut |_| {}).robustness.unwrap();
+        let other = synthesise(&p, spec, Mode::Monolithic, &options(objective)).robustness.unwrap();
         assert!(best >= other - 1e-6, "{best} < {other}");
     }
     // F[2,4] x >= 1 from 0 at speed 1: at best x_4 = 4, a margin of 3.
     let q = load("model m { state x; input u in [-1, 1]; x' = x + u; init x = 0; }\nspec s = F[2,4] x >= 1 & G[0,4] x <= 10;");
-    let r = synthesise(&q, &q.specs[0], None, &options(Mode::Monolithic, Objective::Robustness), &mut |_| {});
+    let r = synthesise(&q, &q.specs[0], Mode::Monolithic, &options(Objective::Robustness));
     assert!((r.robustness.unwrap() - 3.0).abs() < 1e-6, "{:?}", r.robustness);
 }
 
@@ -83,8 +96,8 @@ fn compact_encoding_of_the_case_study() {
     let src = std::fs::read_to_string(root().join("specs/robot_monitoring.stl")).unwrap();
     let p = load(&src);
     let spec = &p.specs[0];
-    let sys = p.model_of(spec);
-    let enc = stlc::synth::encode::encode(sys, &[&spec.formula], 0, 45, &[0.0, 5.0], Objective::Effort { weight: 1.0 });
+    let plant = p.model_of(spec).plant().unwrap();
+    let enc = stlc::synth::encode::encode(&plant, &[&spec.formula], 0, 45, &[0.0, 5.0], Objective::Effort { weight: 1.0 }, 0.0);
     let size = enc.model.size();
     // One binary per time step for each progress γ (41 + 31) and per start time
     // for the target (23); safety needs none.
@@ -121,16 +134,15 @@ fn greedy_algorithm1_fails_where_backtracking_succeeds() {
     let src = std::fs::read_to_string(root().join("specs/robot_monitoring.stl")).unwrap();
     let p = load(&src);
     let spec = &p.specs[0];
-    let mut opts = options(Mode::Algorithm1, Objective::Feasibility);
+    let mut opts = options(Objective::Feasibility);
     opts.time_limit = 4.0;
-    let greedy = synthesise(&p, spec, spec.split.as_ref(), &opts, &mut |_| {});
+    let greedy = synthesise(&p, spec, Mode::Algorithm1, &opts);
     // Where it gets stuck depends on which feasible point the solver returns
     // (segment 2 with microlp, 3 with HiGHS); that it gets stuck does not.
     assert_eq!(greedy.outcome, Outcome::Infeasible, "{}", greedy.message);
     assert!(greedy.failed_segment.unwrap() >= 2);
     assert!(greedy.trajectory.is_none());
-    opts.mode = Mode::Modular;
-    let robust = synthesise(&p, spec, spec.split.as_ref(), &opts, &mut |_| {});
+    let robust = synthesise(&p, spec, Mode::Modular, &opts);
     assert_eq!(robust.outcome, Outcome::Satisfied, "{}", robust.message);
     assert!(recheck(&p, robust.trajectory.as_ref().unwrap()) >= -1e-6);
     assert!(robust.problems.iter().any(|p| p.label.starts_with("segments ")), "it backtracked");
@@ -141,7 +153,7 @@ fn infeasible_and_unreachable_missions_fail_clearly() {
     let infeasible = "model m { state x; input u in [-1, 1]; x' = x + u; init x = 0; }\nspec s = G[0,6] x <= 5 & F[0,3] x >= 4;\nsplit s at 0, 3, 6;";
     let p = load(infeasible);
     for mode in [Mode::Monolithic, Mode::Modular, Mode::Algorithm1] {
-        let r = synthesise(&p, &p.specs[0], p.specs[0].split.as_ref(), &options(mode, Objective::Feasibility), &mut |_| {});
+        let r = synthesise(&p, &p.specs[0], mode, &options(Objective::Feasibility));
         assert!(matches!(r.outcome, Outcome::Infeasible | Outcome::TargetNotMet), "{mode:?}: {:?}", r.outcome);
         assert!(r.outcome != Outcome::Satisfied);
     }
@@ -211,7 +223,8 @@ fn compile_writes_lp_and_mps() {
 fn asking_for_highs_without_it_is_a_usage_error() {
     let o = stlc(&["synth", "tests/data/synth_line.stl", "--solver", "highs"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--features highs"));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("--features highs") && e.contains("E0603"), "{e}");
 }
 
 #[test]

@@ -1,0 +1,186 @@
+//! What issue-level hardening promises: typed stages (a bare conjunct splits),
+//! split points checked whatever the spec's class, one diagnostic path with JSON
+//! on every command, outputs never half-written, synth and monitor agreeing, and
+//! jobs over a limit refused before they are built.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn stlc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stlc")).args(args).current_dir(root()).output().unwrap()
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("exited, not killed by a signal")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("stlc-hardening-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(d: &Path, name: &str, contents: &str) -> String {
+    let p = d.join(name);
+    std::fs::write(&p, contents).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+const BARE: &str = "model m { state x; input u in [-1,1]; x' = x + u; init x = 0; }
+spec s for m = x >= 0 & G[0,10] x <= 5;
+split s at 0, 5, 10;
+";
+
+#[test]
+fn a_bare_conjunct_with_a_split_goes_through_every_command() {
+    let d = dir("bare");
+    let f = write(&d, "bare.stl", BARE);
+    let split = stlc(&["split", &f]);
+    assert_eq!(code(&split), 0, "{}", text(&split.stderr));
+    // The bare γ is the safety G[0,0] γ, in the first segment only.
+    assert!(text(&split.stdout).contains("G[0,0] x >= 0"), "{}", text(&split.stdout));
+    let traj = d.join("t.csv").to_string_lossy().into_owned();
+    let synth = stlc(&["synth", &f, "--out", &traj]);
+    assert_eq!(code(&synth), 0, "{}{}", text(&synth.stdout), text(&synth.stderr));
+    let monitor = stlc(&["monitor", &f, &traj]);
+    assert_eq!(code(&monitor), 0, "{}{}", text(&monitor.stdout), text(&monitor.stderr));
+    assert!(text(&monitor.stdout).contains("split: holds"), "{}", text(&monitor.stdout));
+}
+
+#[test]
+fn split_points_are_checked_for_specs_outside_the_fragment() {
+    let d = dir("general");
+    let f = write(&d, "g.stl", "model m { state x; }\nspec s = (x >= 0) U[0,20] (x >= 1);\nsplit s at 0, 10, 22;\n");
+    let o = stlc(&["check", "--color", "never", &f]);
+    assert_eq!(code(&o), 1, "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("E0404"), "{}", text(&o.stderr));
+    let f = write(&d, "h.stl", "model m { state x; }\nspec s = (x >= 0) U[0,20] (x >= 1);\nsplit s at 3, 2, 20;\n");
+    let e = text(&stlc(&["check", "--color", "never", &f]).stderr);
+    assert!(e.contains("E0402") && e.contains("E0403"), "{e}");
+}
+
+#[test]
+fn every_error_is_a_diagnostic_with_a_code_in_json() {
+    let d = dir("json");
+    let bad_trace = write(&d, "bad.csv", "x,y\n1,2\n1,two\n");
+    let cases: Vec<(Vec<&str>, &str, i32)> = vec![
+        (vec!["split", "specs/robot_monitoring.stl", "--kappa", "0,x"], "E0601", 2),
+        (vec!["synth", "specs/robot_monitoring.stl", "--tau", "a"], "E0601", 2),
+        (vec!["check", "no/such/file.stl"], "E0602", 2),
+        (vec!["monitor", "specs/robot_monitoring.stl", &bad_trace], "E0501", 2),
+        (vec!["split", "--bogus"], "E0601", 2),
+        (vec!["split", "specs/robot_monitoring.stl", "--kappa", "0,3,45"], "E0405", 2),
+        (vec!["check", "tests/data/err/E0101_undefined_name.stl"], "E0101", 1),
+    ];
+    for (args, expected, exit) in cases {
+        let mut all = vec!["--message-format", "json"];
+        all.extend(&args);
+        let o = stlc(&all);
+        assert_eq!(code(&o), exit, "{args:?}: {}", text(&o.stderr));
+        let lines: Vec<serde_json::Value> = text(&o.stderr).lines().map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{args:?}: {e}: {l}"))).collect();
+        assert!(lines.iter().any(|v| v["code"] == expected), "{args:?}: {lines:?}");
+        assert!(lines.iter().all(|v| v["code"].as_str().is_some_and(|c| c.len() == 5)), "{lines:?}");
+    }
+    // The trace error points into the trace: line 3, column 3.
+    let o = stlc(&["--message-format", "json", "monitor", "specs/robot_monitoring.stl", &bad_trace]);
+    let v: serde_json::Value = serde_json::from_str(text(&o.stderr).lines().next().unwrap()).unwrap();
+    assert_eq!((v["line"].as_u64(), v["column"].as_u64()), (Some(3), Some(3)), "{v}");
+    assert_eq!(v["start"].as_u64(), Some(14), "{v}");
+}
+
+#[test]
+fn human_rendering_of_an_unlocated_error_has_its_code_and_help() {
+    let o = stlc(&["--color", "never", "split", "specs/robot_monitoring.stl", "--kappa", "0,x"]);
+    let e = text(&o.stderr);
+    assert!(e.contains("[E0601] Error: --kappa 0,x: `x` is not a number"), "{e}");
+    assert!(e.contains("help: give --kappa as comma-separated numbers"), "{e}");
+}
+
+#[test]
+fn a_failed_write_leaves_no_partial_file_and_existing_files_untouched() {
+    let d = dir("atomic");
+    // -o into a directory that does not exist: an I/O error, nothing written.
+    let missing = d.join("nope/out.lp").to_string_lossy().into_owned();
+    let o = stlc(&["compile", "specs/robot_monitoring.stl", "--emit", "lp", "-o", &missing]);
+    assert_eq!(code(&o), 2, "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("E0602"), "{}", text(&o.stderr));
+    assert!(!d.join("nope").exists());
+    // The C pair: BASE.c is a directory, so it cannot be replaced; BASE.h keeps
+    // its old content and no temporary file is left.
+    let base = d.join("mon").to_string_lossy().into_owned();
+    std::fs::write(format!("{base}.h"), "old header").unwrap();
+    std::fs::create_dir(format!("{base}.c")).unwrap();
+    std::fs::write(d.join("mon.c/keep"), "x").unwrap();
+    let o = stlc(&["compile", "specs/recorded_log.stl", "--emit", "monitor-c", "-o", &base]);
+    assert_eq!(code(&o), 2, "{}", text(&o.stderr));
+    assert_eq!(std::fs::read_to_string(format!("{base}.h")).unwrap(), "old header");
+    let left: Vec<String> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(left.iter().all(|n| !n.ends_with(".tmp")), "{left:?}");
+    // And a successful write replaces the file whole.
+    std::fs::remove_dir_all(format!("{base}.c")).unwrap();
+    let o = stlc(&["compile", "specs/recorded_log.stl", "--emit", "monitor-c", "-o", &base]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    assert!(std::fs::read_to_string(format!("{base}.h")).unwrap().contains("#ifndef"));
+    assert!(std::fs::read_to_string(format!("{base}.c")).unwrap().contains("#include"));
+}
+
+#[test]
+fn jobs_over_a_limit_are_refused_before_they_are_built() {
+    let d = dir("limits");
+    let f = write(&d, "big.stl", "model m { state x; input u in [-1, 1]; x' = x + u; init x = 0; }\nspec s = G[0,50000] F[0,49000] x >= 0;\n");
+    let started = std::time::Instant::now();
+    let o = stlc(&["--color", "never", "synth", &f, "--mode", "monolithic"]);
+    assert_eq!(code(&o), 1, "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(e.contains("E0306") && e.contains("--max-milp-entries"), "{e}");
+    let o = stlc(&["--color", "never", "compile", &f, "--emit", "lp"]);
+    assert!(text(&o.stderr).contains("E0306"), "{}", text(&o.stderr));
+    let o = stlc(&["--color", "never", "--max-monitor-values", "1000", "monitor", &f, "-"]);
+    assert_eq!(code(&o), 1, "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("--max-monitor-values"), "{}", text(&o.stderr));
+    // Refused up front, not after building: well under the time a build would take.
+    assert!(started.elapsed().as_secs() < 30);
+}
+
+/// What synth reports as satisfying, monitor confirms, for every shipped mission
+/// that synthesises.
+#[test]
+fn synth_and_monitor_agree_on_every_shipped_mission() {
+    let d = dir("agree");
+    let mut confirmed = 0;
+    for entry in std::fs::read_dir(root().join("specs")).unwrap() {
+        let path = entry.unwrap().path();
+        let f = path.to_string_lossy().into_owned();
+        let traj = d.join(format!("{}.csv", path.file_stem().unwrap().to_string_lossy())).to_string_lossy().into_owned();
+        let o = stlc(&["synth", &f, "--out", &traj, "--time-limit", "20"]);
+        if code(&o) != 0 {
+            continue;
+        }
+        assert!(text(&o.stdout).contains("satisfied"), "{}", text(&o.stdout));
+        let m = stlc(&["monitor", &f, &traj]);
+        assert_eq!(code(&m), 0, "{f}: synth said satisfied, monitor says:\n{}{}", text(&m.stdout), text(&m.stderr));
+        confirmed += 1;
+    }
+    assert!(confirmed >= 3, "only {confirmed} shipped missions synthesised");
+}
+
+/// E0604 cannot be triggered on purpose (it reports a bug); its rendering is
+/// the one every unlocated diagnostic takes, code and help included.
+#[test]
+fn internal_errors_render_with_their_code() {
+    use stlc::diagnostics::{codes, json_lines, render, Diagnostic};
+    let d = Diagnostic::unlocated(codes::INTERNAL, "something broke").help("report it");
+    let text = render(std::slice::from_ref(&d), None, false);
+    assert!(text.contains("[E0604] Error: something broke") && text.contains("help: report it"), "{text}");
+    let v: serde_json::Value = serde_json::from_str(json_lines(&[d], None).trim()).unwrap();
+    assert_eq!((v["code"].as_str(), v["rule"].as_str(), v["file"].is_null()), (Some("E0604"), Some("internal"), true));
+}
