@@ -8,6 +8,7 @@
 //! - `stlc monitor`: the release CLI end to end on a CSV file (parsing included);
 //! - generated Rust / C: the monitor from `stlc compile --emit monitor-rust|monitor-c`,
 //!   compiled with -O / -O2, fed samples computed in-process (monitor cost only).
+//!
 //! Samples per second and peak resident memory (GNU time's maximum RSS).
 
 use std::path::{Path, PathBuf};

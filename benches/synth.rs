@@ -121,6 +121,7 @@ fn outcome(o: Outcome) -> &'static str {
         Outcome::Timeout => "timeout",
         Outcome::Infeasible => "infeasible",
         Outcome::TargetNotMet => "target not met",
+        Outcome::RoundOff => "round-off",
         Outcome::CheckFailed => "CHECK FAILED",
         Outcome::Error => "error",
     }

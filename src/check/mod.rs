@@ -141,8 +141,8 @@ fn edit_distance(a: &str, b: &str) -> usize {
     for (i, row) in d.iter_mut().enumerate() {
         row[0] = i;
     }
-    for j in 0..=b.len() {
-        d[0][j] = j;
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j;
     }
     for i in 1..=a.len() {
         for j in 1..=b.len() {
@@ -297,7 +297,7 @@ pub fn check(file: &ast::File, limits: &Limits) -> Checked {
     let mut specs = Vec::new();
     for (position, item) in file.items.iter().enumerate() {
         let ast::Item::Spec(s) = item else { continue };
-        if !names.get(&s.name.node).is_some_and(|e| e.span == s.name.span) {
+        if names.get(&s.name.node).is_none_or(|e| e.span != s.name.span) {
             continue;
         }
         let Some(mi) = resolve_model(s, &names, &model_index, &mut diags) else { continue };

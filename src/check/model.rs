@@ -134,17 +134,15 @@ pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
                     }
                 }
             }
-            ast::ModelDecl::Input { name, lo, hi, span } => {
-                if declare(name, diags) {
-                    if lo.value > hi.value {
-                        diags.push(
-                            Diagnostic::new(codes::MODEL_BAD_INPUT, lo.span.to(hi.span), format!("input `{}` has an empty range", name.node))
-                                .label(format!("{} is greater than {}", lo.value, hi.value))
-                                .help(format!("write `input {} in [{}, {}];`", name.node, hi.value, lo.value)),
-                        );
-                    }
-                    inputs.push(Input { name: name.node.clone(), lo: lo.value, hi: hi.value, span: *span });
+            ast::ModelDecl::Input { name, lo, hi, span } if declare(name, diags) => {
+                if lo.value > hi.value {
+                    diags.push(
+                        Diagnostic::new(codes::MODEL_BAD_INPUT, lo.span.to(hi.span), format!("input `{}` has an empty range", name.node))
+                            .label(format!("{} is greater than {}", lo.value, hi.value))
+                            .help(format!("write `input {} in [{}, {}];`", name.node, hi.value, lo.value)),
+                    );
                 }
+                inputs.push(Input { name: name.node.clone(), lo: lo.value, hi: hi.value, span: *span });
             }
             _ => {}
         }

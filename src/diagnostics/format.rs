@@ -35,7 +35,7 @@ pub(super) fn entry(d: &Diagnostic, source: Option<&Source<'_>>, index: &LineInd
         })
         .collect();
     let span = d.span().filter(|_| source.is_some());
-    let (start, end) = (span.map(|s| at(s.start)).flatten(), span.map(|s| at(s.end)).flatten());
+    let (start, end) = (span.and_then(|s| at(s.start)), span.and_then(|s| at(s.end)));
     json!({
         "file": source.map(|s| s.name),
         "code": d.code.0,

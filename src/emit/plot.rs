@@ -69,7 +69,7 @@ pub fn svg(program: &Program, spec: &Spec, traj: &Trajectory) -> String {
     let time_h = 150.0;
     let plane = n >= 2;
     let width = if plane { 2.0 * panel + 190.0 } else { panel + 100.0 };
-    let height = 60.0 + (n as f64) * (time_h + 30.0) + if plane { 0.0 } else { 0.0 };
+    let height = 60.0 + (n as f64) * (time_h + 30.0);
     let height = height.max(if plane { panel + 100.0 } else { 0.0 });
     let mut out = String::new();
     let _ = writeln!(out, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" font-family="sans-serif" font-size="12">"#);

@@ -21,7 +21,7 @@ proptest! {
         for k in 0..x.len() {
             prop_assert_eq!(sig.robustness[k], robustness(f, &x, k), "{} at k={}", text, k);
             prop_assert_eq!(sig.verdict[k], satisfies(f, &x, k), "{} at k={}", text, k);
-            prop_assert_eq!(sig.at(k, Tail::Undecided).is_some(), k + f.length() as usize <= x.len() - 1);
+            prop_assert_eq!(sig.at(k, Tail::Undecided).is_some(), k + (f.length() as usize) < x.len());
         }
     }
 }

@@ -101,7 +101,8 @@ fn robustness_agrees_with_rtamt_on_g_f_and_boolean_operators() {
         return;
     }
     let mut runner = TestRunner::deterministic();
-    let cases: Vec<((String, String), Vec<Vec<f64>>)> =
+    type Case = ((String, String), Vec<Vec<f64>>);
+    let cases: Vec<Case> =
         (0..300).map(|_| (pair().new_tree(&mut runner).unwrap().current(), traces().new_tree(&mut runner).unwrap().current())).collect();
     let jobs: Vec<(String, Vec<Vec<f64>>)> = cases.iter().map(|((_, r), x)| (r.clone(), x.clone())).collect();
     let theirs = rtamt(&jobs);
@@ -132,7 +133,7 @@ fn until_differs_from_rtamt_exactly_by_the_witness_step() {
     let mut params = Vec::new();
     for _ in 0..100 {
         let x = traces().new_tree(&mut runner).unwrap().current();
-        let (a, w, c1, c2) = ((0usize..3, 0usize..4, -2i32..3, -2i32..3)).new_tree(&mut runner).unwrap().current();
+        let (a, w, c1, c2) = (0usize..3, 0usize..4, -2i32..3, -2i32..3).new_tree(&mut runner).unwrap().current();
         jobs.push((format!("((x >= {c1}) until[{a},{}] (y <= {c2}))", a + w), x.clone()));
         params.push((a, a + w, c1, c2, x));
     }

@@ -54,9 +54,9 @@ fn recheck(p: &stlc::check::Program, traj: &stlc::synth::Trajectory) -> f64 {
         for (j, inp) in sys.inputs.iter().enumerate() {
             assert!(traj.inputs[k][j] >= inp.lo - 1e-9 && traj.inputs[k][j] <= inp.hi + 1e-9);
         }
-        for i in 0..n {
-            let mut v = dyn_rows[i].constant;
-            for (j, c) in dyn_rows[i].coeffs.iter().enumerate() {
+        for (i, row) in dyn_rows.iter().enumerate() {
+            let mut v = row.constant;
+            for (j, c) in row.coeffs.iter().enumerate() {
                 v += c * if j < n { traj.states[k][j] } else { traj.inputs[k][j - n] };
             }
             assert!((v - traj.states[k + 1][i]).abs() < 1e-9, "dynamics at k={k}");
