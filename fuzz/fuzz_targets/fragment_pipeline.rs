@@ -87,6 +87,8 @@ fuzz_target!(|input: Input| {
         }
     }
     let mut modular = Session::new(program, spec, Tail::Undecided, Some(&complete));
-    trace.iter().for_each(|x| drop(modular.push(x)));
+    for x in &trace {
+        let _ = modular.push(x);
+    }
     let _ = modular.finish();
 });

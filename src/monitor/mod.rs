@@ -45,10 +45,6 @@ pub struct Signal {
 }
 
 impl Signal {
-    pub fn is_decided(&self, k: usize) -> bool {
-        k < self.decided
-    }
-
     /// Robustness at `k` under `tail`: `None` when undecided.
     pub fn at(&self, k: usize, tail: Tail) -> Option<f64> {
         match tail {

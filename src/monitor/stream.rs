@@ -241,11 +241,6 @@ impl Stream {
         Stream { formula: f.clone(), robustness: Net::new(&plan), truth: Net::new(&plan), plan, t: 0, recent: VecDeque::with_capacity(length + 1), length }
     }
 
-    /// L(φ): step k is decided by sample k + L.
-    pub fn length(&self) -> usize {
-        self.length
-    }
-
     /// Take the next sample; the verdict of the step it decided, if any.
     pub fn push(&mut self, x: &[f64]) -> Option<Step> {
         let t = self.t;
