@@ -11,6 +11,8 @@ use stlc::milp::solve::{solve, Backend, Status};
 use stlc::milp::write;
 use stlc::synth::encode::{encode, Objective};
 
+// The only unsafe code in the project: HiGHS's C API, to read a written file back.
+#[allow(unsafe_code)]
 fn optimum_from_file(path: &std::path::Path) -> f64 {
     let c = CString::new(path.to_str().unwrap()).unwrap();
     let opt = CString::new("output_flag").unwrap();
