@@ -38,6 +38,15 @@ impl SplitPlan {
     pub fn segments(&self) -> impl Iterator<Item = Interval> + '_ {
         self.points.windows(2).map(|w| Interval::new(w[0], w[1]))
     }
+
+    /// A plan that has not been validated, for sizing one hypothetical segment of
+    /// a split being searched for (`synth::autosplit`); never handed to synthesis.
+    /// The caller guarantees what lowering needs: increasing points from 0 and,
+    /// around the segment sized, segments at least as long as the progress windows
+    /// in them.
+    pub(crate) fn unvalidated(points: Vec<u32>, tau: Vec<u32>) -> SplitPlan {
+        SplitPlan { points, tau }
+    }
 }
 
 /// Split points and τ values as the user gave them, before validation: a `split`

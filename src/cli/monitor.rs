@@ -40,7 +40,7 @@ pub struct MonitorArgs {
     pub tail: TailArg,
     #[arg(long, value_enum, default_value_t = MonitorFormat::Text)]
     pub format: MonitorFormat,
-    /// Split points κ for modular monitoring, comma-separated (override the file's `split`).
+    /// Split points κ for modular monitoring, comma-separated, or `auto` (override the file's `split`).
     #[arg(long, allow_hyphen_values = true, value_name = "K0,K1,…")]
     pub kappa: Option<String>,
     /// τ values for modular monitoring (override the file's `split`).
@@ -69,8 +69,8 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> u8 {
                 Ok(f) => f,
                 Err(c) => return c,
             };
-            match args::split_plan(ctx, &loaded, &fragment, &a.kappa, &a.tau) {
-                Ok(plan) => Some(stlc::lower::complete(&fragment, &plan)),
+            match args::split_plan(ctx, &loaded, &fragment, &a.kappa, &a.tau, args::Missing::Refuse) {
+                Ok(planned) => Some(stlc::lower::complete(&fragment, &planned.plan)),
                 Err(c) => return c,
             }
         }

@@ -21,7 +21,8 @@ pub struct SplitArgs {
     /// Which spec (needed when the file has several).
     #[arg(long)]
     pub spec: Option<String>,
-    /// Split points κ₀,…,κ_l, comma-separated (override the file's `split`).
+    /// Split points κ₀,…,κ_l, comma-separated, or `auto` to choose them (override
+    /// the file's `split`).
     #[arg(long, allow_hyphen_values = true, value_name = "K0,K1,…")]
     pub kappa: Option<String>,
     /// τ for every progress conjunct, or one per progress conjunct in order.
@@ -34,6 +35,10 @@ pub struct SplitArgs {
     /// Write to this file instead of standard output.
     #[arg(short, long)]
     pub out: Option<String>,
+    /// With `--kappa auto`: list the splits compared and their estimated MILP
+    /// sizes (on standard output before a text split, else on standard error).
+    #[arg(long)]
+    pub explain: bool,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
@@ -55,10 +60,18 @@ pub fn run(ctx: &Context, a: &SplitArgs) -> u8 {
         Ok(f) => f,
         Err(c) => return c,
     };
-    let plan = match args::split_plan(ctx, &loaded, &fragment, &a.kappa, &a.tau) {
+    let planned = match args::split_plan(ctx, &loaded, &fragment, &a.kappa, &a.tau, args::Missing::Refuse) {
         Ok(p) => p,
         Err(c) => return c,
     };
+    let plan = planned.plan;
+    let mut explanation = String::new();
+    if a.explain {
+        match &planned.auto {
+            Some(auto) => explanation = stlc::emit::report::autosplit_text(&spec.name, spec.length, auto),
+            None => return ctx.fail(&[stlc::diagnostics::Diagnostic::unlocated(stlc::diagnostics::codes::USAGE, "--explain explains an automatic split").help("add --kappa auto")], None),
+        }
+    }
     let form = match a.form {
         FormArg::Syntactic => Form::Syntactic,
         FormArg::Complete => Form::Complete,
@@ -71,7 +84,16 @@ pub fn run(ctx: &Context, a: &SplitArgs) -> u8 {
         Emit::Yaml => stlc::emit::split::yaml(&stlc::emit::split::document(program, spec, &split)),
         Emit::Svg => stlc::emit::timeline::svg(program, spec, &split),
     };
-    match io::write_output(a.out.as_deref(), &text) {
+    // The explanation goes where it does not corrupt a machine-readable output.
+    let written = if explanation.is_empty() {
+        io::write_output(a.out.as_deref(), &text)
+    } else if a.out.is_some() || a.emit == Emit::Text {
+        io::print(&explanation).and_then(|()| io::write_output(a.out.as_deref(), &format!("\n{text}")))
+    } else {
+        eprint!("{explanation}");
+        io::write_output(None, &text)
+    };
+    match written {
         Ok(()) => super::context::EXIT_OK,
         Err(d) => ctx.fail(&[d], None),
     }

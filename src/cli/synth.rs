@@ -6,7 +6,7 @@ use std::time::Instant;
 use stlc::diagnostics::{codes, Diagnostic};
 use stlc::emit::report;
 use stlc::milp::solve::Backend;
-use stlc::synth::{self, Method, Objective, Outcome};
+use stlc::synth::{self, autosplit, Method, Objective, Outcome};
 
 use super::args;
 use super::context::{Context, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
@@ -51,7 +51,8 @@ pub struct SolveArgs {
     /// MILP solver (default: HiGHS when built with `--features highs`, else microlp).
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
-    /// Split points κ, comma-separated (override the file's `split`).
+    /// Split points κ, comma-separated, or `auto` (override the file's `split`;
+    /// without either, modular synthesis chooses them).
     #[arg(long, allow_hyphen_values = true, value_name = "K0,K1,…")]
     pub kappa: Option<String>,
     /// τ values (override the file's `split`).
@@ -148,24 +149,6 @@ pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
     if !(a.time_limit > 0.0 && a.time_limit.is_finite()) {
         return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--time-limit {}: must be a positive number of seconds", a.time_limit))], None);
     }
-    // Modular modes need the typed fragment and a plan; monolithic takes any spec.
-    let split = if a.mode == ModeArg::Monolithic {
-        None
-    } else {
-        let fragment = match args::fragment(ctx, &loaded, spec, "modular synthesis") {
-            Ok(f) => f,
-            Err(c) => return c,
-        };
-        match args::split_plan(ctx, &loaded, &fragment, &a.solve.kappa, &a.solve.tau) {
-            Ok(plan) => Some((stlc::lower::complete(&fragment, &plan), plan)),
-            Err(c) => return c,
-        }
-    };
-    let method = match (&split, a.mode) {
-        (Some((s, _)), ModeArg::Modular) => Method::Modular(s),
-        (Some((s, _)), _) => Method::Algorithm1(s),
-        (None, _) => Method::Monolithic,
-    };
     let options = synth::Options { objective: objective(&a.solve), time_limit: a.time_limit, backend };
     let started = Instant::now();
     let quiet = ctx.json;
@@ -174,7 +157,35 @@ pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
             let _ = writeln!(std::io::stderr(), "[{:>6.1}s] segment {} of {}: solving {}", started.elapsed().as_secs_f64(), p.segment, p.segments, p.label);
         }
     };
-    let result = match synth::synthesise(&plant, spec, method, &options, &ctx.limits, &mut progress) {
+    // Modular modes need the typed fragment and a plan; monolithic takes any spec.
+    // An automatic split is made coarser when it fails; a given one is kept.
+    let solved = if a.mode == ModeArg::Monolithic {
+        synth::synthesise(&plant, spec, Method::Monolithic, &options, &ctx.limits, &mut progress).map(|r| (r, None, Vec::new()))
+    } else {
+        let fragment = match args::fragment(ctx, &loaded, spec, "modular synthesis") {
+            Ok(f) => f,
+            Err(c) => return c,
+        };
+        let planned = match args::split_plan(ctx, &loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose) {
+            Ok(p) => p,
+            Err(c) => return c,
+        };
+        let backtrack = a.mode == ModeArg::Modular;
+        if planned.auto.is_some() {
+            let mut announce = |c: &synth::Coarsening| {
+                if !quiet {
+                    let why = if c.outcome == Outcome::TargetNotMet { "a target was not met" } else { "a segment has no solution" };
+                    eprintln!("split {} failed ({why}); merging segments into [{},{}] and trying again", autosplit::describe(&c.plan), c.merged.0, c.merged.1);
+                }
+            };
+            synth::synthesise_coarsening(&plant, &fragment, planned.plan, backtrack, &options, &ctx.limits, &mut progress, &mut announce).map(|(r, p, h)| (r, Some(p), h))
+        } else {
+            let split = stlc::lower::complete(&fragment, &planned.plan);
+            let method = if backtrack { Method::Modular(&split) } else { Method::Algorithm1(&split) };
+            synth::synthesise(&plant, spec, method, &options, &ctx.limits, &mut progress).map(|r| (r, Some(planned.plan), Vec::new()))
+        }
+    };
+    let (result, plan, coarsenings) = match solved {
         Ok(r) => r,
         Err(d) => return loaded.fail(ctx, &[d]),
     };
@@ -185,7 +196,13 @@ pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
         Outcome::CheckFailed | Outcome::Error => EXIT_ERROR,
     };
     let mut failures = Vec::new();
-    if let Err(d) = io::print(&report::synth_text(&spec.name, &result, wall)) {
+    let mut text = String::new();
+    if let (Some(plan), false) = (&plan, coarsenings.is_empty()) {
+        let verb = if result.outcome == Outcome::Satisfied { "worked" } else { "was tried last" };
+        text = format!("split that {verb}: {} (the automatic split made coarser {} time(s))\n", autosplit::describe(plan), coarsenings.len());
+    }
+    text.push_str(&report::synth_text(&spec.name, &result, wall));
+    if let Err(d) = io::print(&text) {
         failures.push(d);
     }
     if result.outcome == Outcome::Error {
@@ -194,7 +211,7 @@ pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
         failures.push(Diagnostic::unlocated(codes::INTERNAL, result.message.clone()));
     }
     if let Some(path) = &a.stats {
-        if let Err(d) = io::write_output(Some(path), &report::synth_stats(&spec.name, options.objective, split.as_ref().map(|s| &s.1), &result, wall)) {
+        if let Err(d) = io::write_output(Some(path), &report::synth_stats(&spec.name, options.objective, plan.as_ref(), &coarsenings, &result, wall)) {
             failures.push(d);
         }
     }
@@ -283,8 +300,8 @@ fn compile_milp(ctx: &Context, loaded: &io::Loaded, spec: &stlc::check::Spec, a:
                 Ok(f) => f,
                 Err(c) => return c,
             };
-            let plan = match args::split_plan(ctx, loaded, &fragment, &a.solve.kappa, &a.solve.tau) {
-                Ok(p) => p,
+            let plan = match args::split_plan(ctx, loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose) {
+                Ok(p) => p.plan,
                 Err(c) => return c,
             };
             let split = stlc::lower::complete(&fragment, &plan);

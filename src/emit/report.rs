@@ -51,7 +51,11 @@ pub fn synth_text(spec: &str, result: &Synthesis, wall_seconds: f64) -> String {
 }
 
 /// `stlc synth --stats`: the run as JSON.
-pub fn synth_stats(spec: &str, objective: Objective, plan: Option<&crate::check::SplitPlan>, result: &Synthesis, wall_seconds: f64) -> String {
+pub fn synth_stats(spec: &str, objective: Objective, plan: Option<&crate::check::SplitPlan>, coarsenings: &[crate::synth::Coarsening], result: &Synthesis, wall_seconds: f64) -> String {
+    let tried: Vec<_> = coarsenings
+        .iter()
+        .map(|c| json!({"kappa": c.plan.points(), "tau": c.plan.tau(), "status": c.outcome, "message": c.message, "merged": [c.merged.0, c.merged.1]}))
+        .collect();
     let stats = json!({
         "spec": spec,
         "mode": mode_name(result.mode),
@@ -66,6 +70,7 @@ pub fn synth_stats(spec: &str, objective: Objective, plan: Option<&crate::check:
         "wall_seconds": wall_seconds,
         "kappa": plan.map(|p| p.points().to_vec()),
         "tau": plan.map(|p| p.tau().to_vec()),
+        "splits_failed": tried,
         "problems": result.problems,
     });
     serde_json::to_string_pretty(&stats).unwrap_or_default() + "\n"
@@ -182,4 +187,33 @@ pub fn signal_line(k: usize, step: Option<&Step>, csv: bool) -> String {
         Some(s) => format!("{k}{sep}{}{sep}{}", number(Some(s.robustness)), if s.satisfied { "satisfied" } else { "violated" }),
         None => format!("{k}{sep}{}{sep}undecided", if csv { "" } else { "undecided" }),
     }
+}
+
+/// `--explain` for an automatic split: the rule, the split chosen with its
+/// segments' estimated MILP sizes, and the other splits priced for comparison.
+pub fn autosplit_text(spec: &str, length: u32, auto: &crate::synth::autosplit::AutoSplit) -> String {
+    use crate::synth::autosplit::{describe, Cost};
+    let mut out = String::new();
+    let size = |c: Cost| format!("{} binaries, {} rows", c.binaries, c.rows);
+    let count = |n: usize| if n == 1 { "1 segment".to_string() } else { format!("{n} segments") };
+    let _ = writeln!(out, "automatic split of `{spec}` (L = {length}): {} segments priced", auto.segments_priced);
+    let _ = writeln!(out, "rule: fewest binaries in the largest segment's MILP, then fewest segments, then fewest rows in the largest");
+    let _ = writeln!(out, "chosen: {}  ({}, largest {})", describe(&auto.plan), count(auto.segments.len()), size(auto.largest()));
+    for s in &auto.segments {
+        let _ = writeln!(out, "  segment [{},{}]: {}", s.start, s.end, size(s.cost));
+    }
+    if !auto.alternatives.is_empty() {
+        let _ = writeln!(out, "compared with:");
+        let width = auto.alternatives.iter().map(|c| c.label.chars().count()).max().unwrap_or(0);
+        for c in &auto.alternatives {
+            let points = c.points.iter().map(u32::to_string).collect::<Vec<_>>().join(",");
+            let verdict = match (&c.priced, c.largest()) {
+                (Ok(segs), Some(l)) => format!("{}, largest {}", count(segs.len()), size(l)),
+                (Err(why), _) => format!("not a candidate: {why}"),
+                (Ok(_), None) => "no segments".to_string(),
+            };
+            let _ = writeln!(out, "  {:<width$}  {points}  ({verdict})", c.label);
+        }
+    }
+    out
 }

@@ -17,9 +17,10 @@
 //! checked against the ORIGINAL formula with the reference semantics before it is
 //! reported as satisfying; a trajectory that fails the check is reported as a bug.
 
+pub mod autosplit;
 pub mod encode;
 
-use crate::check::{Limits, Plant, Spec};
+use crate::check::{FragmentSpec, Limits, Plant, Spec, SplitPlan};
 use crate::diagnostics::Diagnostic;
 use crate::ir::Formula;
 use crate::lower::CompleteSplit;
@@ -130,8 +131,10 @@ pub struct Synthesis {
     pub solve_seconds: f64,
     pub problems: Vec<ProblemStats>,
     pub backend: Backend,
-    /// Which segment failed, for modular modes.
+    /// Which segment failed (1-based), for modular modes.
     pub failed_segment: Option<usize>,
+    /// The spec conjunct (index) of a target no segment met, for `TargetNotMet`.
+    pub unmet_target: Option<usize>,
 }
 
 /// Progress of a long run, for a caller that wants to show it.
@@ -214,6 +217,69 @@ pub fn synthesise(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, options: &
     Ok(second)
 }
 
+/// A split that failed in [`synthesise_coarsening`], and the merge that followed.
+#[derive(Debug, Clone)]
+pub struct Coarsening {
+    /// The split tried.
+    pub plan: SplitPlan,
+    /// How it failed (infeasible or target not met) and the run's message.
+    pub outcome: Outcome,
+    pub message: String,
+    /// The two segments merged for the next try, as the merged segment [start, end].
+    pub merged: (u32, u32),
+}
+
+/// Modular synthesis over an automatically chosen split (`backtrack` false runs
+/// Algorithm 1 literally). A split that fails — a segment infeasible even after
+/// backtracking, or a target no segment met — is made coarser by merging two
+/// neighbouring segments ([`autosplit::coarser`]) and the run is repeated, until
+/// it succeeds, fails otherwise (a timeout), or one segment is left (the spec
+/// itself). Every split tried is sound (validated by the same checks as a
+/// declared one) and every trajectory is checked against the original formula.
+/// `on_coarsen` is told of each merge; the result holds every MILP solved.
+pub fn synthesise_coarsening(
+    plant: &Plant<'_>,
+    fragment: &FragmentSpec<'_>,
+    plan: SplitPlan,
+    backtrack: bool,
+    options: &Options,
+    limits: &Limits,
+    progress: &mut dyn FnMut(Progress),
+    on_coarsen: &mut dyn FnMut(&Coarsening),
+) -> Result<(Synthesis, SplitPlan, Vec<Coarsening>), Diagnostic> {
+    let spec = fragment.spec();
+    let mut plan = plan;
+    let mut history: Vec<Coarsening> = Vec::new();
+    let mut problems = Vec::new();
+    let mut seconds = 0.0;
+    let mut split = crate::lower::complete(fragment, &plan);
+    let mut result = loop {
+        let method = if backtrack { Method::Modular(&split) } else { Method::Algorithm1(&split) };
+        let mut result = synthesise(plant, spec, method, options, limits, progress)?;
+        problems.append(&mut result.problems);
+        seconds += result.solve_seconds;
+        let failure = match result.outcome {
+            Outcome::Infeasible => result.failed_segment.map(|z| autosplit::Failure::Segment(z - 1)),
+            Outcome::TargetNotMet => result.unmet_target.map(autosplit::Failure::Target),
+            _ => None,
+        };
+        let Some((next, merged)) = failure.and_then(|f| autosplit::coarser(fragment, plant.model, &plan, f, options.objective, limits)) else { break result };
+        let next_split = crate::lower::complete(fragment, &next);
+        // A coarser split whose MILPs exceed the limit is not tried: the failure stands.
+        let method = if backtrack { Method::Modular(&next_split) } else { Method::Algorithm1(&next_split) };
+        if preflight(plant, spec, method, limits).is_err() {
+            break result;
+        }
+        let c = Coarsening { plan: std::mem::replace(&mut plan, next), outcome: result.outcome, message: result.message, merged };
+        on_coarsen(&c);
+        history.push(c);
+        split = next_split;
+    };
+    result.problems = problems;
+    result.solve_seconds = seconds;
+    Ok((result, plan, history))
+}
+
 /// The largest MILPs `method` builds, checked against the limit: the whole
 /// formula (monolithic), or each pair of neighbouring segments with their targets
 /// (the joint solves of backtracking are the largest modular ones).
@@ -289,6 +355,7 @@ fn failure(run: &Run<'_>, outcome: Outcome, message: String, segment: Option<usi
         problems: Vec::new(),
         backend: run.options.backend,
         failed_segment: segment,
+        unmet_target: None,
     }
 }
 
@@ -453,6 +520,7 @@ fn modular(run: &mut Run<'_>, split: &CompleteSplit, backtrack: bool) -> Synthes
         success(run, trajectory)
     } else {
         let mut r = failure(run, Outcome::TargetNotMet, "every segment was solved, but no segment met the target: the split is too conservative here (try other split points or τ, or --mode monolithic)".into(), None);
+        r.unmet_target = met.iter().position(Option::is_none).map(|t| split.target_conjuncts[t]);
         r.trajectory = Some(trajectory);
         r
     }

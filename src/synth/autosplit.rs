@@ -1,0 +1,483 @@
+//! Automatic split points: `--kappa auto`, and what modular synthesis uses when a
+//! fragment spec has no `split` declaration.
+//!
+//! Candidates are the splits the paper's conditions allow: points 0 = κ₀ < … <
+//! κ_l = L on whole steps, every segment a progress conjunct lives in at least its
+//! window c long (Lemma 2), τ as given or ⌈c/2⌉ per progress conjunct, and every
+//! target keeping a piece in some segment (eq. 9 clips each target piece to end in
+//! its segment; a target with no piece left would make the split unsatisfiable).
+//!
+//! Each candidate is priced without solving anything, by the MILP modular
+//! synthesis builds first for each segment (its pieces and its target pieces, as
+//! [`super::segment_encoding`]), counted by the real encoder:
+//! 1. the largest number of binaries in any segment (branching is exponential in
+//!    them), smallest first;
+//! 2. then the number of segments (each is a solver call and a greedy commitment
+//!    of the end state), fewest first;
+//! 3. then the largest number of rows in any segment.
+//!
+//! The encoder's size does not depend on the start state (the reachable-set
+//! bounds only set big-M values), so a segment's price is a function of its two
+//! end points, and the best split is found exactly by two passes of dynamic
+//! programming over the split points (the smallest largest-binaries, then the
+//! fewest segments under it), not by enumerating splits. A segment grows with its
+//! length, so from each point the search stops at the first longer segment that
+//! is dearer than a split already known; pieces are priced once per shape, so a
+//! mission of repeated conjuncts costs little more to split than one copy.
+
+use std::collections::HashMap;
+
+use super::encode::{self, Objective};
+use crate::check::model::Dynamics;
+use crate::check::{FragmentSpec, Limits, Model, Plant, Shape, SplitPlan, SplitRequest};
+use crate::diagnostics::{codes, Diagnostic};
+use crate::ir::{print, Affine};
+use crate::lower::{self, Piece, Role};
+
+/// The size of a segment's MILP, as the search weighs it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, serde::Serialize)]
+pub struct Cost {
+    pub binaries: usize,
+    pub rows: usize,
+}
+
+impl Cost {
+    fn plus(self, o: Cost) -> Cost {
+        Cost { binaries: self.binaries + o.binaries, rows: self.rows + o.rows }
+    }
+
+    fn minus(self, o: Cost) -> Cost {
+        Cost { binaries: self.binaries.saturating_sub(o.binaries), rows: self.rows.saturating_sub(o.rows) }
+    }
+}
+
+/// One segment of a priced split.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SegmentCost {
+    pub start: u32,
+    pub end: u32,
+    pub cost: Cost,
+}
+
+/// A split priced for the explanation.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Candidate {
+    /// Where it comes from: `chosen`, `declared`, `one segment`, `4 equal segments`.
+    pub label: String,
+    pub points: Vec<u32>,
+    /// Its segments' costs, or why it is not a candidate.
+    pub priced: Result<Vec<SegmentCost>, String>,
+}
+
+impl Candidate {
+    /// The largest binaries and rows over its segments.
+    pub fn largest(&self) -> Option<Cost> {
+        let segs = self.priced.as_ref().ok()?;
+        Some(Cost { binaries: segs.iter().map(|s| s.cost.binaries).max()?, rows: segs.iter().map(|s| s.cost.rows).max()? })
+    }
+}
+
+/// The split chosen, with what the choice was based on.
+#[derive(Debug, Clone)]
+pub struct AutoSplit {
+    pub plan: SplitPlan,
+    /// The chosen split's segments and their costs.
+    pub segments: Vec<SegmentCost>,
+    /// How many (start, end) segments the search priced.
+    pub segments_priced: usize,
+    /// Other splits priced the same way, for comparison (declared, one segment,
+    /// equal segments).
+    pub alternatives: Vec<Candidate>,
+}
+
+impl AutoSplit {
+    /// The largest binaries and rows over the chosen segments.
+    pub fn largest(&self) -> Cost {
+        Cost { binaries: self.segments.iter().map(|s| s.cost.binaries).max().unwrap_or(0), rows: self.segments.iter().map(|s| s.cost.rows).max().unwrap_or(0) }
+    }
+
+    /// `0,15,30,45 τ 3`: the plan as the reports show it.
+    pub fn describe(&self) -> String {
+        describe(&self.plan)
+    }
+}
+
+/// `0,15,30,45 τ 3` (τ listed once when all agree, none without progress conjuncts).
+pub fn describe(plan: &SplitPlan) -> String {
+    let points = plan.points().iter().map(u32::to_string).collect::<Vec<_>>().join(",");
+    let tau = plan.tau();
+    match tau.first() {
+        None => points,
+        Some(t) if tau.iter().all(|x| x == t) => format!("{points} τ {t}"),
+        Some(_) => format!("{points} τ {}", tau.iter().map(u32::to_string).collect::<Vec<_>>().join(",")),
+    }
+}
+
+/// Prices segments of one fragment spec.
+pub struct Pricer<'a> {
+    fragment: &'a FragmentSpec<'a>,
+    plant: Plant<'a>,
+    objective: Objective,
+    tau: Vec<u32>,
+    length: u32,
+    /// Per conjunct: the index of its γ among the distinct γ of the spec.
+    gamma: Vec<usize>,
+    pieces: HashMap<(usize, u8, u32, u32, u32), Cost>,
+    base: HashMap<u32, Cost>,
+    segments: HashMap<(u32, u32), Option<Cost>>,
+}
+
+/// What the pricer needs of a model: its dynamics, or x' = x when it has none
+/// (the formula's part of the MILP does not depend on the dynamics), and a start
+/// state (the encoding's size does not depend on it).
+pub struct PricingModel {
+    dynamics: Dynamics,
+    start: Vec<f64>,
+}
+
+impl PricingModel {
+    pub fn new(model: &Model) -> PricingModel {
+        let n = model.states.len();
+        let width = n + model.inputs.len();
+        let identity = || Dynamics {
+            rows: (0..n)
+                .map(|i| {
+                    let mut a = Affine::constant(width, 0.0);
+                    a.coeffs[i] = 1.0;
+                    a
+                })
+                .collect(),
+        };
+        PricingModel { dynamics: model.dynamics.clone().unwrap_or_else(identity), start: model.init.clone().unwrap_or_else(|| vec![0.0; n]) }
+    }
+}
+
+impl<'a> Pricer<'a> {
+    /// A pricer for `fragment` with τ as given (`tau`: none, one, or one per
+    /// progress conjunct), MILPs with `objective`. Fails when τ is invalid.
+    pub fn new(fragment: &'a FragmentSpec<'a>, model: &'a Model, pricing: &'a PricingModel, tau: Option<&[f64]>, objective: Objective, limits: &Limits) -> Result<Pricer<'a>, Vec<Diagnostic>> {
+        let spec = fragment.spec();
+        let given = |v: &[f64]| v.iter().map(|x| crate::check::split::Given { value: *x, span: spec.name_span }).collect::<Vec<_>>();
+        let one = given(&[0.0, spec.length as f64]);
+        // τ resolved by the same rules as a declaration: validate the one-segment split.
+        let request = SplitRequest { points: one, tau: tau.map(given).unwrap_or_default(), at: spec.name_span };
+        let tau = crate::check::split::validate(fragment, &request, limits)?.tau().to_vec();
+        let mut ids: HashMap<String, usize> = HashMap::new();
+        let gamma = fragment
+            .conjuncts()
+            .iter()
+            .map(|c| {
+                let key = print::body(c.gamma, &model.states);
+                let next = ids.len();
+                *ids.entry(key).or_insert(next)
+            })
+            .collect();
+        let plant = Plant { model, dynamics: &pricing.dynamics, init: &pricing.start };
+        Ok(Pricer { fragment, plant, objective, tau, length: spec.length, gamma, pieces: HashMap::new(), base: HashMap::new(), segments: HashMap::new() })
+    }
+
+    /// τ per progress conjunct, as every priced split uses it.
+    pub fn tau(&self) -> &[u32] {
+        &self.tau
+    }
+
+    /// How many distinct segments have been priced.
+    pub fn segments_priced(&self) -> usize {
+        self.segments.len()
+    }
+
+    /// The dynamics, input and objective part of a segment of `steps` steps.
+    fn base(&mut self, steps: u32) -> Cost {
+        if let Some(c) = self.base.get(&steps) {
+            return *c;
+        }
+        let size = encode::encode(&self.plant, &[], 0, steps as usize, self.plant.init, self.objective, 0.0).model.size();
+        let cost = Cost { binaries: size.binaries, rows: size.constraints };
+        self.base.insert(steps, cost);
+        cost
+    }
+
+    /// What one piece adds to the MILP of a segment ending at `end`. The encoding
+    /// is time-invariant, so the price depends on the piece's shape, its γ, its
+    /// interval's length and how far the segment runs past its start.
+    fn piece(&mut self, piece: &Piece, end: u32) -> Cost {
+        let conjunct = &self.fragment.conjuncts()[piece.conjunct];
+        let (shape, c) = match (piece.role, conjunct.shape) {
+            (Role::Safety, _) => (0, 0),
+            (Role::Progress, _) => (1, conjunct.window()),
+            (Role::CarryIn | Role::CarryOut, _) => (2, 0),
+            (Role::Target, Shape::Target { c }) => (3, c),
+            (Role::Target, _) => (3, 0),
+        };
+        let (p, q) = (piece.interval.a, piece.interval.b);
+        let key = (self.gamma[piece.conjunct], shape, c, q - p, end.saturating_sub(p));
+        if let Some(cost) = self.pieces.get(&key) {
+            return *cost;
+        }
+        let steps = end.saturating_sub(p);
+        let size = encode::encode(&self.plant, &[&piece.formula], p as usize, (p + steps) as usize, self.plant.init, self.objective, 0.0).model.size();
+        let cost = Cost { binaries: size.binaries, rows: size.constraints }.minus(self.base(steps));
+        self.pieces.insert(key, cost);
+        cost
+    }
+
+    /// Lemma 2 for the segment [j,k]: at least c long for every progress
+    /// conjunct with a piece or a carry-in in it (its complete interval
+    /// [a, b+c] reaches into the segment's interior).
+    fn allowed(&self, j: u32, k: u32) -> bool {
+        self.fragment.progress().all(|p| {
+            let c = p.window();
+            let lives = p.interval.a < k && p.interval.b + c > j;
+            !lives || k - j >= c
+        })
+    }
+
+    /// The cost of the segment [j,k] in any split where j and k are neighbouring
+    /// points, or `None` when Lemma 2 forbids such a segment.
+    pub fn segment(&mut self, j: u32, k: u32) -> Option<Cost> {
+        if let Some(c) = self.segments.get(&(j, k)) {
+            return *c;
+        }
+        let cost = self.allowed(j, k).then(|| self.price(j, k));
+        self.segments.insert((j, k), cost);
+        cost
+    }
+
+    fn price(&mut self, j: u32, k: u32) -> Cost {
+        // The segment's content depends only on its end points (its carry-in on j
+        // and τ), so any split through j and k gives it.
+        let mut points = vec![0, j, k, self.length];
+        points.dedup();
+        let plan = SplitPlan::unvalidated(points, self.tau.clone());
+        let split = lower::complete(self.fragment, &plan);
+        let Some(seg) = split.segments.iter().find(|s| s.start == j) else { return self.base(k - j) };
+        let pieces: Vec<Piece> = seg.pieces.iter().chain(seg.targets.iter().flatten()).cloned().collect();
+        let mut cost = self.base(k - j);
+        for p in &pieces {
+            cost = cost.plus(self.piece(p, k));
+        }
+        cost
+    }
+
+    /// The costs of a split's segments, or why it is not a candidate.
+    pub fn price_split(&mut self, points: &[u32]) -> Result<Vec<SegmentCost>, String> {
+        let mut out = Vec::new();
+        for w in points.windows(2) {
+            match self.segment(w[0], w[1]) {
+                Some(cost) => out.push(SegmentCost { start: w[0], end: w[1], cost }),
+                None => return Err(format!("segment [{},{}] is shorter than a progress window in it (Lemma 2)", w[0], w[1])),
+            }
+        }
+        if let Some(t) = self.unserved_target(points) {
+            let c = &self.fragment.conjuncts()[t];
+            return Err(format!("the target `F[{},{}] G[0,{}] …` has no piece left in any segment", c.interval.a, c.interval.b, c.window()));
+        }
+        Ok(out)
+    }
+
+    /// The first target conjunct that keeps no piece in any segment of the
+    /// complete split at `points` (which must satisfy Lemma 2).
+    fn unserved_target(&self, points: &[u32]) -> Option<usize> {
+        let split = lower::complete(self.fragment, &SplitPlan::unvalidated(points.to_vec(), self.tau.clone()));
+        (0..split.target_conjuncts.len()).find(|t| split.segments.iter().all(|s| s.targets[*t].is_none())).map(|t| split.target_conjuncts[t])
+    }
+}
+
+/// Best known way to reach a point in the search.
+#[derive(Clone, Copy)]
+struct Reach {
+    /// The largest binaries so far (pass 1), or (segments, largest rows) (pass 2).
+    key: (usize, usize),
+    from: u32,
+}
+
+/// The split of `fragment` chosen by the cost above, with `tau` as given.
+/// `model` is the spec's model (sized with x' = x when it has no dynamics).
+pub fn choose(fragment: &FragmentSpec<'_>, model: &Model, tau: Option<&[f64]>, objective: Objective, limits: &Limits) -> Result<AutoSplit, Vec<Diagnostic>> {
+    let pricing = PricingModel::new(model);
+    let mut pricer = Pricer::new(fragment, model, &pricing, tau, objective, limits)?;
+    let l = fragment.spec().length;
+    let step = fragment.progress().map(|p| p.window()).max().unwrap_or(0).max(1);
+    // Points a target needs free, added when a found split leaves a target out.
+    let mut forbidden = vec![false; l as usize + 1];
+    let points = loop {
+        let points = search(&mut pricer, &forbidden, step);
+        let Some(t) = pricer.unserved_target(&points) else { break points };
+        // Keep a window [s, s+c] of the target free of points, choosing the s
+        // whose window holds the fewest points of the split found.
+        let c = &fragment.conjuncts()[t];
+        let (a, b, hold) = (c.interval.a, c.interval.b, c.window());
+        let inside = |s: u32| points.iter().filter(|k| **k > s && **k < s + hold).count();
+        let s = (a..=b).min_by_key(|s| inside(*s)).unwrap_or(a);
+        (s + 1..s + hold).for_each(|k| forbidden[k as usize] = true);
+    };
+    let segments = pricer.price_split(&points).map_err(|why| vec![internal(fragment, &why)])?;
+    let spec = fragment.spec();
+    let given: Vec<_> = points.iter().map(|k| crate::check::split::Given { value: *k as f64, span: spec.name_span }).collect();
+    let tau_given: Vec<_> = pricer.tau().iter().map(|t| crate::check::split::Given { value: *t as f64, span: spec.name_span }).collect();
+    let request = SplitRequest { points: given, tau: tau_given, at: spec.name_span };
+    // The search keeps to the conditions `validate` checks; checking again makes
+    // a disagreement an internal error rather than an unsound split.
+    let plan = crate::check::split::validate(fragment, &request, limits).map_err(|errs| vec![internal(fragment, &errs.iter().map(|d| d.message.clone()).collect::<Vec<_>>().join("; "))])?;
+    let mut alternatives = Vec::new();
+    if let Some(declared) = &spec.split {
+        alternatives.push(Candidate { label: "declared".into(), points: declared.points().to_vec(), priced: pricer.price_split(declared.points()) });
+    }
+    for n in equal_counts(l, step) {
+        let pts: Vec<u32> = (0..=n).map(|z| ((z as u64 * l as u64 + n as u64 / 2) / n as u64) as u32).collect();
+        let label = if n == 1 { "one segment".to_string() } else { format!("{n} equal segments") };
+        if pts != points {
+            alternatives.push(Candidate { label, points: pts.clone(), priced: pricer.price_split(&pts) });
+        }
+    }
+    Ok(AutoSplit { plan, segments, segments_priced: pricer.segments_priced(), alternatives })
+}
+
+/// Numbers of equal segments shown for comparison: 1, 2, 3, 4, 6, 8, 12, … up to
+/// segments of the longest progress window.
+fn equal_counts(l: u32, step: u32) -> Vec<u32> {
+    let most = (l / step).max(1);
+    let mut out = Vec::new();
+    let mut n = 1u32;
+    while n <= most && out.len() < 12 {
+        out.push(n);
+        n = if n < 4 { n + 1 } else if n.is_power_of_two() { n / 2 * 3 } else { n / 3 * 4 };
+    }
+    out
+}
+
+fn internal(fragment: &FragmentSpec<'_>, why: &str) -> Diagnostic {
+    Diagnostic::new(codes::INTERNAL, fragment.spec().name_span, format!("the automatic split of `{}` is invalid: {why}", fragment.spec().name)).label("please report this with the spec")
+}
+
+/// The best split avoiding `forbidden` points: the smallest largest-binaries
+/// (pass 1), then under it the fewest segments and smallest largest-rows (pass 2).
+fn search(pricer: &mut Pricer<'_>, forbidden: &[bool], step: u32) -> Vec<u32> {
+    let l = pricer.length;
+    // A split known in advance bounds every useful segment: points at least
+    // `step` (the longest progress window) apart satisfy Lemma 2.
+    let greedy = greedy(l, step, forbidden);
+    let scan = greedy.windows(2).filter_map(|w| pricer.segment(w[0], w[1])).map(|c| c.binaries).max().unwrap_or(0);
+    let first = pass(pricer, forbidden, scan, scan, |reach, cost| (reach.0.max(cost.binaries), 0));
+    let Some(best) = first[l as usize].map(|r| r.key.0) else { return greedy };
+    // One segment is the fewest; when it is no dearer, the second pass is moot.
+    if pricer.segment(0, l).is_some_and(|c| c.binaries <= best) {
+        return vec![0, l];
+    }
+    let second = pass(pricer, forbidden, scan, best, |reach, cost| (reach.0 + 1, reach.1.max(cost.rows)));
+    if second[l as usize].is_none() {
+        return greedy;
+    }
+    let mut points = vec![l];
+    let mut k = l;
+    while let Some(r) = second[k as usize].filter(|_| k > 0) {
+        points.push(r.from);
+        k = r.from;
+    }
+    points.reverse();
+    points
+}
+
+/// One dynamic-programming pass over the points 0..=L in order: `extend` gives
+/// the key of a path extended by a segment. Segments with more than `usable`
+/// binaries are not used; from each point the scan ends at the first segment
+/// with more than `scan` binaries (longer ones cost more).
+fn pass(pricer: &mut Pricer<'_>, forbidden: &[bool], scan: usize, usable: usize, extend: impl Fn((usize, usize), Cost) -> (usize, usize)) -> Vec<Option<Reach>> {
+    let l = pricer.length;
+    let mut reach: Vec<Option<Reach>> = vec![None; l as usize + 1];
+    reach[0] = Some(Reach { key: (0, 0), from: 0 });
+    for j in 0..l {
+        let Some(here) = reach[j as usize] else { continue };
+        if forbidden[j as usize] {
+            continue;
+        }
+        for k in j + 1..=l {
+            if forbidden[k as usize] {
+                continue;
+            }
+            let Some(cost) = pricer.segment(j, k) else { continue };
+            if cost.binaries > scan {
+                break;
+            }
+            if cost.binaries > usable {
+                continue;
+            }
+            let key = extend(here.key, cost);
+            if reach[k as usize].is_none_or(|r| key < r.key) {
+                reach[k as usize] = Some(Reach { key, from: j });
+            }
+        }
+    }
+    reach
+}
+
+/// Points from 0 at least `step` apart (the next free one each time), the last
+/// segment at least `step` long: a split Lemma 2 always allows.
+fn greedy(l: u32, step: u32, forbidden: &[bool]) -> Vec<u32> {
+    let mut points = vec![0];
+    let mut at = 0;
+    loop {
+        let next = (at + step..=l).find(|k| !forbidden[*k as usize] && (*k == l || l - *k >= step));
+        match next {
+            Some(k) if k < l => {
+                points.push(k);
+                at = k;
+            }
+            _ => {
+                points.push(l);
+                return points;
+            }
+        }
+    }
+}
+
+/// Why a modular run over a split failed, as far as coarsening cares.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Failure {
+    /// Segment `z` (0-based) had no solution, even after backtracking.
+    Segment(usize),
+    /// Every segment was solved but the target conjunct with this index was not met.
+    Target(usize),
+}
+
+/// The split `plan` with two neighbouring segments merged, for a modular run
+/// that failed as `failure` says: the failed segment with the cheaper of its
+/// neighbours, or, for an unmet target, the cheapest merge of two segments its
+/// complete interval [a, b+c] spans (or of the segment holding it with a
+/// neighbour). Returns the coarser plan and the merged segment; `None` when the
+/// plan has one segment. Merging keeps every condition of the paper: segments
+/// only grow, and a target piece only grows with its segment.
+pub fn coarser(fragment: &FragmentSpec<'_>, model: &Model, plan: &SplitPlan, failure: Failure, objective: Objective, limits: &Limits) -> Option<(SplitPlan, (u32, u32))> {
+    let points = plan.points();
+    if points.len() <= 2 {
+        return None;
+    }
+    let pricing = PricingModel::new(model);
+    let tau: Vec<f64> = plan.tau().iter().map(|t| *t as f64).collect();
+    let mut pricer = Pricer::new(fragment, model, &pricing, Some(&tau).filter(|t| !t.is_empty()).map(|t| t.as_slice()), objective, limits).ok()?;
+    // Interior points (indices 1..len−1) whose removal is considered.
+    let removable: Vec<usize> = match failure {
+        Failure::Segment(z) => [z, z + 1].into_iter().filter(|i| *i >= 1 && *i + 1 < points.len()).collect(),
+        Failure::Target(t) => {
+            let c = fragment.conjuncts().get(t)?;
+            let (a, end) = (c.interval.a, c.interval.b + c.window());
+            let inside: Vec<usize> = (1..points.len() - 1).filter(|i| points[*i] > a && points[*i] < end).collect();
+            if inside.is_empty() {
+                // The target's window lies in one segment: merge it with a neighbour.
+                let z = points.windows(2).position(|w| w[0] <= a && end <= w[1]).unwrap_or(0);
+                [z, z + 1].into_iter().filter(|i| *i >= 1 && *i + 1 < points.len()).collect()
+            } else {
+                inside
+            }
+        }
+    };
+    let merged = |i: usize| (points[i - 1], points[i + 1]);
+    let best = removable.into_iter().filter_map(|i| pricer.segment(merged(i).0, merged(i).1).map(|c| (c, i))).min()?;
+    let mut kept = points.to_vec();
+    kept.remove(best.1);
+    let spec = fragment.spec();
+    let given = |v: &[u32]| v.iter().map(|x| crate::check::split::Given { value: *x as f64, span: spec.name_span }).collect::<Vec<_>>();
+    let request = SplitRequest { points: given(&kept), tau: given(plan.tau()), at: spec.name_span };
+    let plan = crate::check::split::validate(fragment, &request, limits).ok()?;
+    Some((plan, merged(best.1)))
+}
