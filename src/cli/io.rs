@@ -149,6 +149,8 @@ pub fn write_output(path: Option<&str>, text: &str) -> Result<(), Diagnostic> {
 pub struct Loaded {
     /// The name used in reports.
     pub name: String,
+    /// The file's bytes as read (for the build manifest's hash).
+    pub bytes: Vec<u8>,
     pub source: String,
     pub file: stlc::syntax::ast::File,
     pub program: stlc::check::Program,
@@ -185,7 +187,7 @@ pub fn load(ctx: &Context, path: &str) -> Result<Loaded, u8> {
     }
     let stlc::driver::Analysis { source, checked, file, .. } = analysis;
     match (checked, file) {
-        (Some(checked), Some(file)) => Ok(Loaded { name, source, file, program: checked.program }),
+        (Some(checked), Some(file)) => Ok(Loaded { name, bytes, source, file, program: checked.program }),
         _ => Err(ctx.fail(&[Diagnostic::unlocated(codes::INTERNAL, "a file without errors has no checked program")], None)),
     }
 }

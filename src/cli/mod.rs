@@ -4,6 +4,7 @@
 
 mod args;
 mod check;
+mod compile;
 mod context;
 mod io;
 mod lint;
@@ -77,8 +78,9 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// Monitor a recorded trace: robustness and verdict, per conjunct and per segment.
     Monitor(monitor::MonitorArgs),
-    /// Write the MILP of a spec (or of one segment) as CPLEX LP or MPS, or a monitor as code.
-    Compile(synth::CompileArgs),
+    /// Build every artifact of every spec (split, MILPs, monitors, manifest) into
+    /// build/<file stem>/, or one artifact with --emit.
+    Compile(compile::CompileArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
@@ -118,7 +120,7 @@ pub fn run() -> u8 {
         Command::Lint { files, format, deny } => lint::run(&ctx, &files, format, deny.is_some()),
         Command::Split(args) => split::run(&ctx, &args),
         Command::Synth(args) => synth::run_synth(&ctx, &args),
-        Command::Compile(args) => synth::run_compile(&ctx, &args),
+        Command::Compile(args) => compile::run(&ctx, &args),
         Command::Monitor(args) => monitor::run(&ctx, &args),
     }
 }

@@ -1,4 +1,4 @@
-//! `stlc synth` and `stlc compile --emit lp|mps`.
+//! `stlc synth`, and the solver flags `stlc compile` shares.
 
 use std::io::Write;
 use std::time::Instant;
@@ -81,34 +81,7 @@ pub struct SynthArgs {
     pub stats: Option<String>,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
-pub enum CompileEmit {
-    Lp,
-    Mps,
-    /// A dependency-free Rust module with a streaming monitor.
-    MonitorRust,
-    /// A C99 header/source pair (`-o BASE` writes BASE.h and BASE.c).
-    MonitorC,
-}
-
-#[derive(clap::Args)]
-pub struct CompileArgs {
-    pub file: String,
-    #[arg(long, value_enum)]
-    pub emit: CompileEmit,
-    #[arg(short, long)]
-    pub out: Option<String>,
-    /// Emit the model of this segment of the complete split (1-based) instead of the monolithic one.
-    #[arg(long)]
-    pub segment: Option<usize>,
-    /// Start state of the segment, comma-separated (default: the model's `init`).
-    #[arg(long, allow_hyphen_values = true, value_name = "X,…")]
-    pub start: Option<String>,
-    #[command(flatten)]
-    pub solve: SolveArgs,
-}
-
-fn objective(a: &SolveArgs) -> Objective {
+pub fn objective(a: &SolveArgs) -> Objective {
     match a.objective {
         ObjectiveArg::Effort => Objective::Effort { weight: a.weight },
         ObjectiveArg::Robustness => Objective::Robustness,
@@ -233,97 +206,3 @@ pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
     code
 }
 
-pub fn run_compile(ctx: &Context, a: &CompileArgs) -> u8 {
-    let loaded = match io::load(ctx, &a.file) {
-        Ok(l) => l,
-        Err(c) => return c,
-    };
-    let program = &loaded.program;
-    let spec = match loaded.spec(ctx, a.solve.spec.as_deref()) {
-        Ok(s) => s,
-        Err(c) => return c,
-    };
-    let sys = program.model_of(spec);
-    let written = match a.emit {
-        CompileEmit::MonitorRust => {
-            if let Err(d) = stlc::monitor::check_limits(spec, sys.states.len(), &ctx.limits) {
-                return loaded.fail(ctx, &[d]);
-            }
-            io::write_output(a.out.as_deref(), &stlc::emit::monitor_code::rust(&spec.formula, &spec.name, &sys.states))
-        }
-        CompileEmit::MonitorC => {
-            let Some(base) = &a.out else {
-                return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, "--emit monitor-c writes two files").help("give their base name with -o BASE (writes BASE.h and BASE.c)")], None);
-            };
-            if let Err(d) = stlc::monitor::check_limits(spec, sys.states.len(), &ctx.limits) {
-                return loaded.fail(ctx, &[d]);
-            }
-            let (header, source) = (format!("{base}.h"), format!("{base}.c"));
-            let header_name = std::path::Path::new(&header).file_name().map_or(header.clone(), |n| n.to_string_lossy().into_owned());
-            let prefix: String = format!("stl_{}", spec.name).chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
-            let (h, c) = stlc::emit::monitor_code::c(&spec.formula, &spec.name, &sys.states, &prefix, &header_name);
-            // Both files or neither: a header without its source is worse than none.
-            io::write_files(&[(&header, &h), (&source, &c)])
-        }
-        CompileEmit::Lp | CompileEmit::Mps => return compile_milp(ctx, &loaded, spec, a),
-    };
-    match written {
-        Ok(()) => EXIT_OK,
-        Err(d) => ctx.fail(&[d], None),
-    }
-}
-
-fn compile_milp(ctx: &Context, loaded: &io::Loaded, spec: &stlc::check::Spec, a: &CompileArgs) -> u8 {
-    let plant = match loaded.program.model_of(spec).plant() {
-        Ok(p) => p,
-        Err(d) => return loaded.fail(ctx, &[d]),
-    };
-    let start = match args::optional_list("--start", &a.start) {
-        Ok(Some(s)) if s.len() != plant.states() => {
-            let sys = plant.model;
-            return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--start has {} values; model `{}` has {} states ({})", s.len(), sys.name, sys.states.len(), sys.states.join(", ")))], None);
-        }
-        Ok(Some(s)) => s,
-        Ok(None) => plant.init.to_vec(),
-        Err(d) => return ctx.fail(&[d], None),
-    };
-    let objective = objective(&a.solve);
-    let encoding = match a.segment {
-        None => {
-            if let Err(d) = synth::preflight(&plant, spec, Method::Monolithic, &ctx.limits) {
-                return loaded.fail(ctx, &[d]);
-            }
-            synth::monolithic_encoding(&plant, spec, &start, objective)
-        }
-        Some(z) => {
-            let fragment = match args::fragment(ctx, loaded, spec, "a segment's MILP") {
-                Ok(f) => f,
-                Err(c) => return c,
-            };
-            let plan = match args::split_plan(ctx, loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose) {
-                Ok(p) => p.plan,
-                Err(c) => return c,
-            };
-            let split = stlc::lower::complete(&fragment, &plan);
-            if z == 0 || z > split.segments.len() {
-                return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--segment {z}: the split has segments 1..{}", split.segments.len()))], None);
-            }
-            if let Err(d) = synth::preflight(&plant, spec, Method::Modular(&split), &ctx.limits) {
-                return loaded.fail(ctx, &[d]);
-            }
-            synth::segment_encoding(&plant, &split, z - 1, &start, objective)
-        }
-    };
-    let size = encoding.model.size();
-    if !ctx.json {
-        eprintln!("{} binaries, {} continuous variables, {} constraints", size.binaries, size.continuous, size.constraints);
-    }
-    let text = match a.emit {
-        CompileEmit::Mps => stlc::milp::write::mps(&encoding.model),
-        _ => stlc::milp::write::lp(&encoding.model),
-    };
-    match io::write_output(a.out.as_deref(), &text) {
-        Ok(()) => EXIT_OK,
-        Err(d) => ctx.fail(&[d], None),
-    }
-}

@@ -146,12 +146,19 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
                 let h = a + 1;
                 let _ = writeln!(
                     fields,
-                    "    n{i}_fi: [u64; {cap}], n{i}_ff: [f64; {cap}], n{i}_fm: [f64; {cap}], n{i}_fu: [f64; {cap}], n{i}_fl: usize,\n    n{i}_bi: [u64; {cap}], n{i}_bf: [f64; {cap}], n{i}_bg: [f64; {cap}], n{i}_bl: usize, n{i}_bm: f64, n{i}_bu: f64,\n    n{i}_hi: [u64; {h}], n{i}_hv: [f64; {h}], n{i}_hh: usize, n{i}_hn: usize,"
+                    "    n{i}_fi: [u64; {cap}], n{i}_ff: [f64; {cap}], n{i}_fm: [f64; {cap}], n{i}_fu: [f64; {cap}], n{i}_fl: usize,\n    n{i}_bi: [u64; {cap}], n{i}_bf: [f64; {cap}], n{i}_bg: [f64; {cap}], n{i}_bl: usize, n{i}_bm: f64, n{i}_bu: f64,"
                 );
+                // The steps that left the window exist only when it starts after 0.
+                if a > 0 {
+                    let _ = writeln!(fields, "    n{i}_hi: [u64; {h}], n{i}_hv: [f64; {h}], n{i}_hh: usize, n{i}_hn: usize,");
+                }
                 let _ = writeln!(
                     init,
-                    "            n{i}_fi: [0; {cap}], n{i}_ff: [0.0; {cap}], n{i}_fm: [0.0; {cap}], n{i}_fu: [0.0; {cap}], n{i}_fl: 0,\n            n{i}_bi: [0; {cap}], n{i}_bf: [0.0; {cap}], n{i}_bg: [0.0; {cap}], n{i}_bl: 0, n{i}_bm: f64::INFINITY, n{i}_bu: f64::NEG_INFINITY,\n            n{i}_hi: [0; {h}], n{i}_hv: [0.0; {h}], n{i}_hh: 0, n{i}_hn: 0,"
+                    "            n{i}_fi: [0; {cap}], n{i}_ff: [0.0; {cap}], n{i}_fm: [0.0; {cap}], n{i}_fu: [0.0; {cap}], n{i}_fl: 0,\n            n{i}_bi: [0; {cap}], n{i}_bf: [0.0; {cap}], n{i}_bg: [0.0; {cap}], n{i}_bl: 0, n{i}_bm: f64::INFINITY, n{i}_bu: f64::NEG_INFINITY,"
                 );
+                if a > 0 {
+                    let _ = writeln!(init, "            n{i}_hi: [0; {h}], n{i}_hv: [0.0; {h}], n{i}_hh: 0, n{i}_hn: 0,");
+                }
                 let aligned: Vec<String> = [f, g].iter().enumerate().map(|(k, (c, dl))| delayed_rs(i, k, *c, *dl, &mut fields, &mut init, &mut step)).collect();
                 let dd = d - b;
                 let keep = if a > 0 {

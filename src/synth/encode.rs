@@ -238,7 +238,14 @@ fn rho_bound(f: &Formula, pos: bool, union: &[(f64, f64)], acc: &mut f64) {
 /// every predicate after t0 with at least `margin` to spare (0 for none).
 pub fn encode(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], objective: Objective, margin: f64) -> Encoding {
     let start: Vec<(f64, f64)> = x0.iter().map(|v| (*v, *v)).collect();
-    let boxes = reachable_box(plant, &start, t1 - t0);
+    encode_from_box(plant, formulas, t0, t1, &start, objective, margin)
+}
+
+/// [`encode`] with the state at t0 free within a box (bounds per state) instead
+/// of fixed: "does some start in the box lead to a solution". `compile` writes
+/// later segments' MILPs this way, from the states reachable at their start.
+pub fn encode_from_box(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: usize, start: &[(f64, f64)], objective: Objective, margin: f64) -> Encoding {
+    let boxes = reachable_box(plant, start, t1 - t0);
     let sys = plant.model;
     let n = sys.states.len();
     let mut m = Model::default();

@@ -343,6 +343,19 @@ pub fn segment_encoding(plant: &Plant<'_>, split: &CompleteSplit, z: usize, star
     encode::encode(plant, &refs, seg.start as usize, seg.end as usize, start, objective, 0.0)
 }
 
+/// [`segment_encoding`] with the start state free within the interval bounds of
+/// the states reachable at the segment's start from the model's initial state:
+/// the segment's MILP before the segments ahead of it have fixed its start.
+pub fn segment_encoding_from_reachable(plant: &Plant<'_>, split: &CompleteSplit, z: usize, objective: Objective) -> Encoding {
+    let seg = &split.segments[z];
+    let init: Vec<(f64, f64)> = plant.init.iter().map(|v| (*v, *v)).collect();
+    let reachable = encode::reachable_box(plant, &init, seg.start as usize);
+    let mut formulas = vec![split.segment_formula(z)];
+    formulas.extend(seg.targets.iter().flatten().map(|p| p.formula.clone()));
+    let refs: Vec<&Formula> = formulas.iter().collect();
+    encode::encode_from_box(plant, &refs, seg.start as usize, seg.end as usize, &reachable[seg.start as usize], objective, 0.0)
+}
+
 fn failure(run: &Run<'_>, outcome: Outcome, message: String, segment: Option<usize>) -> Synthesis {
     Synthesis {
         mode: run.mode,
