@@ -1,5 +1,6 @@
 //! Emitters: what the pipeline's results look like to people and other tools.
 
+pub mod axis;
 pub mod build;
 pub mod monitor_code;
 pub mod plot;

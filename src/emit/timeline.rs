@@ -74,8 +74,10 @@ pub fn svg(program: &Program, spec: &Spec, split: &SplitForm) -> String {
     let label_w = rows.iter().map(|r| r.label.chars().count()).max().unwrap_or(10) as f64 * CHAR + 20.0;
     let chart_w = 640.0;
     let (left, top) = (label_w + 10.0, 40.0);
-    let height = top + rows.len() as f64 * ROW + 30.0;
-    let width = left + chart_w + 30.0;
+    let legend_h = 22.0 * split.segments.len().div_ceil(4) as f64 + 10.0;
+    let axis_y = top + rows.len() as f64 * ROW + 5.0;
+    let height = axis_y + 62.0 + legend_h;
+    let width = left + chart_w + 40.0;
     let horizon = spec.length.max(1) as f64;
     let x = |t: u32| left + t as f64 / horizon * chart_w;
     let mut out = String::new();
@@ -85,17 +87,25 @@ pub fn svg(program: &Program, spec: &Spec, split: &SplitForm) -> String {
     );
     let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
     let _ = writeln!(out, "<title>Split of {} at {:?}</title>", escape(&spec.name), split.plan.points());
-    let _ = writeln!(out, r##"<text x="8" y="16" fill="#555">solid: syntactic interval   pale: complete interval   dashed: split points κ</text>"##);
-    // Time axis.
-    let step = [1u32, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 5000, 10000].into_iter().find(|s| spec.length / s <= 20).unwrap_or(50000);
-    let mut t = 0;
-    while t <= spec.length {
-        let _ = writeln!(out, r##"<line x1="{0:.1}" y1="{1:.1}" x2="{0:.1}" y2="{2:.1}" stroke="#eee"/>"##, x(t), top - 5.0, height - 25.0);
-        let _ = writeln!(out, r##"<text x="{:.1}" y="{:.1}" text-anchor="middle" fill="#777">{t}</text>"##, x(t), height - 10.0);
-        t += step;
+    // Time axis: grid, ticks and label below the rows.
+    let (tick, ticks) = super::axis::ticks(0.0, spec.length as f64, 12);
+    let _ = writeln!(out, r##"<line x1="{:.1}" y1="{axis_y:.1}" x2="{:.1}" y2="{axis_y:.1}" stroke="#888"/>"##, x(0), x(spec.length));
+    for v in ticks {
+        let t = v as u32;
+        let _ = writeln!(out, r##"<line x1="{0:.1}" y1="{1:.1}" x2="{0:.1}" y2="{2:.1}" stroke="#eee"/>"##, x(t), top - 5.0, axis_y);
+        let _ = writeln!(out, r##"<line x1="{0:.1}" y1="{axis_y:.1}" x2="{0:.1}" y2="{1:.1}" stroke="#888"/>"##, x(t), axis_y + 4.0);
+        let _ = writeln!(out, r##"<text x="{:.1}" y="{:.1}" text-anchor="middle" fill="#444">{}</text>"##, x(t), axis_y + 16.0, super::axis::label(v, tick));
     }
+    let _ = writeln!(out, r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">time step k</text>"#, left + chart_w / 2.0, axis_y + 32.0);
+    // Legend: one swatch per segment.
+    for (z, seg) in split.segments.iter().enumerate() {
+        let (lx, ly) = (left + (z % 4) as f64 * 190.0, axis_y + 52.0 + (z / 4) as f64 * 22.0);
+        let _ = writeln!(out, r#"<rect x="{lx:.1}" y="{:.1}" width="18" height="10" fill="{}"/>"#, ly - 9.0, PALETTE[z % PALETTE.len()]);
+        let _ = writeln!(out, r#"<text x="{:.1}" y="{ly:.1}">segment {} [{}, {}]</text>"#, lx + 24.0, z + 1, seg.start, seg.end);
+    }
+    let _ = writeln!(out, r##"<text x="{left:.1}" y="{:.1}" fill="#555">solid: syntactic interval   pale: complete interval   dashed: split points κ</text>"##, axis_y + 40.0 + legend_h);
     for k in split.plan.points() {
-        let _ = writeln!(out, r##"<line x1="{0:.1}" y1="{1:.1}" x2="{0:.1}" y2="{2:.1}" stroke="#000" stroke-dasharray="4 3"/>"##, x(*k), top - 18.0, height - 25.0);
+        let _ = writeln!(out, r##"<line x1="{0:.1}" y1="{1:.1}" x2="{0:.1}" y2="{2:.1}" stroke="#000" stroke-dasharray="4 3"/>"##, x(*k), top - 18.0, axis_y);
         let _ = writeln!(out, r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">κ={k}</text>"#, x(*k), top - 22.0);
     }
     for (n, r) in rows.iter().enumerate() {

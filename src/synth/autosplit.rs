@@ -20,10 +20,18 @@
 //! bounds only set big-M values), so a segment's price is a function of its two
 //! end points, and the best split is found exactly by two passes of dynamic
 //! programming over the split points (the smallest largest-binaries, then the
-//! fewest segments under it), not by enumerating splits. A segment grows with its
-//! length, so from each point the search stops at the first longer segment that
-//! is dearer than a split already known; pieces are priced once per shape, so a
-//! mission of repeated conjuncts costs little more to split than one copy.
+//! fewest segments under it), not by enumerating splits. Growing a segment only
+//! adds to its pieces, except for the carry-outs it no longer needs, so from each
+//! point the search stops at the first segment that, even without its
+//! carry-outs, is dearer than a split already known. Pieces are priced once per
+//! shape, so a mission of repeated conjuncts costs little more to split than one
+//! copy.
+//!
+//! A target that the cheapest split leaves without a piece gets a window
+//! [s, s+c] kept free of points (the s whose window holds the fewest of that
+//! split's points; s itself too unless s = a, as no target piece starts at a
+//! split point at b) and the search runs again: the result is always a candidate,
+//! but in that case not necessarily the cheapest one.
 
 use std::collections::HashMap;
 
@@ -124,7 +132,16 @@ pub struct Pricer<'a> {
     gamma: Vec<usize>,
     pieces: HashMap<(usize, u8, u32, u32, u32), Cost>,
     base: HashMap<u32, Cost>,
-    segments: HashMap<(u32, u32), Option<Cost>>,
+    segments: HashMap<(u32, u32), Option<Priced>>,
+}
+
+/// A segment's cost, and the binaries of its carry-outs: what it can lose by
+/// growing (a longer segment has every other piece at least as large, but a
+/// progress window that then fits needs no carry-out).
+#[derive(Debug, Clone, Copy)]
+struct Priced {
+    cost: Cost,
+    carry_out: usize,
 }
 
 /// What the pricer needs of a model: its dynamics, or x' = x when it has none
@@ -235,42 +252,57 @@ impl<'a> Pricer<'a> {
     /// The cost of the segment [j,k] in any split where j and k are neighbouring
     /// points, or `None` when Lemma 2 forbids such a segment.
     pub fn segment(&mut self, j: u32, k: u32) -> Option<Cost> {
+        self.priced(j, k).map(|p| p.cost)
+    }
+
+    fn priced(&mut self, j: u32, k: u32) -> Option<Priced> {
         if let Some(c) = self.segments.get(&(j, k)) {
             return *c;
         }
-        let cost = self.allowed(j, k).then(|| self.price(j, k));
-        self.segments.insert((j, k), cost);
-        cost
+        let priced = self.allowed(j, k).then(|| self.price(j, k));
+        self.segments.insert((j, k), priced);
+        priced
     }
 
-    fn price(&mut self, j: u32, k: u32) -> Cost {
+    fn price(&mut self, j: u32, k: u32) -> Priced {
         // The segment's content depends only on its end points (its carry-in on j
         // and τ), so any split through j and k gives it.
         let mut points = vec![0, j, k, self.length];
         points.dedup();
         let plan = SplitPlan::unvalidated(points, self.tau.clone());
         let split = lower::complete(self.fragment, &plan);
-        let Some(seg) = split.segments.iter().find(|s| s.start == j) else { return self.base(k - j) };
+        let Some(seg) = split.segments.iter().find(|s| s.start == j) else { return Priced { cost: self.base(k - j), carry_out: 0 } };
         let pieces: Vec<Piece> = seg.pieces.iter().chain(seg.targets.iter().flatten()).cloned().collect();
-        let mut cost = self.base(k - j);
+        let mut priced = Priced { cost: self.base(k - j), carry_out: 0 };
         for p in &pieces {
-            cost = cost.plus(self.piece(p, k));
+            let c = self.piece(p, k);
+            priced.cost = priced.cost.plus(c);
+            if p.role == Role::CarryOut {
+                priced.carry_out += c.binaries;
+            }
         }
-        cost
+        priced
     }
 
     /// The costs of a split's segments, or why it is not a candidate.
     pub fn price_split(&mut self, points: &[u32]) -> Result<Vec<SegmentCost>, String> {
+        let out = self.price_segments(points)?;
+        if let Some(t) = self.unserved_target(points) {
+            let c = &self.fragment.conjuncts()[t];
+            return Err(format!("the target `F[{},{}] G[0,{}] …` has no piece left in any segment", c.interval.a, c.interval.b, c.window()));
+        }
+        Ok(out)
+    }
+
+    /// The costs of a split's segments if Lemma 2 allows them, whether or not
+    /// every target keeps a piece.
+    pub fn price_segments(&mut self, points: &[u32]) -> Result<Vec<SegmentCost>, String> {
         let mut out = Vec::new();
         for w in points.windows(2) {
             match self.segment(w[0], w[1]) {
                 Some(cost) => out.push(SegmentCost { start: w[0], end: w[1], cost }),
                 None => return Err(format!("segment [{},{}] is shorter than a progress window in it (Lemma 2)", w[0], w[1])),
             }
-        }
-        if let Some(t) = self.unserved_target(points) {
-            let c = &self.fragment.conjuncts()[t];
-            return Err(format!("the target `F[{},{}] G[0,{}] …` has no piece left in any segment", c.interval.a, c.interval.b, c.window()));
         }
         Ok(out)
     }
@@ -303,13 +335,21 @@ pub fn choose(fragment: &FragmentSpec<'_>, model: &Model, tau: Option<&[f64]>, o
     let points = loop {
         let points = search(&mut pricer, &forbidden, step);
         let Some(t) = pricer.unserved_target(&points) else { break points };
-        // Keep a window [s, s+c] of the target free of points, choosing the s
-        // whose window holds the fewest points of the split found.
+        // Keep a window [s, s+c] of the target free of points (and s itself
+        // unless s = a: no target piece starts at a split point at b), choosing
+        // the s whose window holds the fewest points of the split found. Then
+        // the segment holding [s, s+c] keeps a piece.
         let c = &fragment.conjuncts()[t];
         let (a, b, hold) = (c.interval.a, c.interval.b, c.window());
-        let inside = |s: u32| points.iter().filter(|k| **k > s && **k < s + hold).count();
+        let window = |s: u32| if s > a { s..s + hold } else { s + 1..s + hold };
+        let inside = |s: u32| points.iter().filter(|k| window(s).contains(k)).count();
         let s = (a..=b).min_by_key(|s| inside(*s)).unwrap_or(a);
-        (s + 1..s + hold).for_each(|k| forbidden[k as usize] = true);
+        let before = forbidden.iter().filter(|f| **f).count();
+        window(s).filter(|k| *k > 0 && *k < l).for_each(|k| forbidden[k as usize] = true);
+        if forbidden.iter().filter(|f| **f).count() == before {
+            // Nothing left to forbid: one segment keeps every target.
+            break vec![0, l];
+        }
     };
     let segments = pricer.price_split(&points).map_err(|why| vec![internal(fragment, &why)])?;
     let spec = fragment.spec();
@@ -381,7 +421,8 @@ fn search(pricer: &mut Pricer<'_>, forbidden: &[bool], step: u32) -> Vec<u32> {
 /// One dynamic-programming pass over the points 0..=L in order: `extend` gives
 /// the key of a path extended by a segment. Segments with more than `usable`
 /// binaries are not used; from each point the scan ends at the first segment
-/// with more than `scan` binaries (longer ones cost more).
+/// that has more than `scan` binaries even without its carry-outs (every
+/// longer one has at least that many).
 fn pass(pricer: &mut Pricer<'_>, forbidden: &[bool], scan: usize, usable: usize, extend: impl Fn((usize, usize), Cost) -> (usize, usize)) -> Vec<Option<Reach>> {
     let l = pricer.length;
     let mut reach: Vec<Option<Reach>> = vec![None; l as usize + 1];
@@ -395,8 +436,10 @@ fn pass(pricer: &mut Pricer<'_>, forbidden: &[bool], scan: usize, usable: usize,
             if forbidden[k as usize] {
                 continue;
             }
-            let Some(cost) = pricer.segment(j, k) else { continue };
-            if cost.binaries > scan {
+            let Some(Priced { cost, carry_out }) = pricer.priced(j, k) else { continue };
+            // No longer segment from j can have fewer binaries than this one
+            // without its carry-outs.
+            if cost.binaries - carry_out > scan {
                 break;
             }
             if cost.binaries > usable {

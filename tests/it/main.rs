@@ -7,6 +7,7 @@
 //! - `cli`: the binary's formats and exit codes.
 //! - `props`: property tests on generated formulas.
 
+mod autosplit;
 mod cli;
 mod codegen;
 mod gen;

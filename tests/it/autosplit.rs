@@ -1,0 +1,129 @@
+//! Automatic split points: the search is optimal for its documented cost
+//! (checked against brute force over every split of short specs), its prices are
+//! the real encoder's sizes, its splits are valid and read back, and on the case
+//! study it does no worse than the paper's split.
+
+use proptest::prelude::*;
+
+use stlc::check::{Limits, Program};
+use stlc::driver::analyse;
+use stlc::synth::autosplit::{choose, Cost, Pricer, PricingModel};
+use stlc::synth::{segment_encoding, Objective};
+
+const EFFORT: Objective = Objective::Effort { weight: 1.0 };
+
+fn program(src: &str) -> Program {
+    let a = analyse(src.as_bytes(), &Limits::default(), false);
+    a.program().unwrap_or_else(|| panic!("{src}\n{:?}", a.diagnostics)).clone()
+}
+
+fn shipped(name: &str) -> Program {
+    program(&std::fs::read_to_string(format!("{}/specs/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap())
+}
+
+/// The documented order: largest binaries, then segments, then largest rows.
+fn key(costs: &[Cost]) -> (usize, usize, usize) {
+    (costs.iter().map(|c| c.binaries).max().unwrap(), costs.len(), costs.iter().map(|c| c.rows).max().unwrap())
+}
+
+#[test]
+fn prices_are_the_real_encoders_sizes() {
+    for name in ["robot_monitoring.stl", "double_integrator.stl", "thermal_zone.stl", "warehouse_patrol.stl"] {
+        let p = shipped(name);
+        let spec = &p.specs[0];
+        let model = p.model_of(spec);
+        let plant = model.plant().unwrap();
+        let fragment = spec.fragment("test").unwrap();
+        let auto = choose(&fragment, model, None, EFFORT, &Limits::default()).unwrap();
+        let split = stlc::lower::complete(&fragment, &auto.plan);
+        assert_eq!(auto.segments.len(), split.segments.len());
+        for (z, priced) in auto.segments.iter().enumerate() {
+            let size = segment_encoding(&plant, &split, z, plant.init, EFFORT).model.size();
+            assert_eq!((priced.cost.binaries, priced.cost.rows), (size.binaries, size.constraints), "{name} segment {}", z + 1);
+        }
+    }
+}
+
+#[test]
+fn case_study_split_is_no_larger_than_the_papers() {
+    let p = shipped("robot_monitoring.stl");
+    let spec = &p.specs[0];
+    let fragment = spec.fragment("test").unwrap();
+    let auto = choose(&fragment, p.model_of(spec), None, EFFORT, &Limits::default()).unwrap();
+    let declared = auto.alternatives.iter().find(|c| c.label == "declared").expect("the declared split is compared");
+    assert_eq!(declared.points, vec![0, 15, 30, 45]);
+    let paper = declared.largest().unwrap();
+    assert!(auto.largest().binaries <= paper.binaries, "{:?} vs the paper's {paper:?}", auto.largest());
+    // Every alternative that is a candidate costs at least as much.
+    let chosen = key(&auto.segments.iter().map(|s| s.cost).collect::<Vec<_>>());
+    for c in &auto.alternatives {
+        if let Ok(segs) = &c.priced {
+            assert!(chosen <= key(&segs.iter().map(|s| s.cost).collect::<Vec<_>>()), "{} beats the choice", c.label);
+        }
+    }
+    assert_eq!(auto.plan.tau(), &[3, 3]);
+}
+
+/// Every split of [0, L] (2^(L−1) of them) that Lemma 2 allows, priced; the best
+/// by the documented key, and whether every target keeps a piece in it.
+fn brute_force(pricer: &mut Pricer<'_>, l: u32) -> Option<((usize, usize, usize), bool)> {
+    let mut best: Option<((usize, usize, usize), bool)> = None;
+    for mask in 0u32..(1 << (l - 1)) {
+        let mut points = vec![0];
+        points.extend((1..l).filter(|k| mask & (1 << (k - 1)) != 0));
+        points.push(l);
+        if let Ok(segs) = pricer.price_segments(&points) {
+            let k = key(&segs.iter().map(|s| s.cost).collect::<Vec<_>>());
+            if best.is_none_or(|b| k < b.0) {
+                best = Some((k, pricer.price_split(&points).is_ok()));
+            }
+        }
+    }
+    best
+}
+
+const GAMMAS: &[&str] = &["x > 0.5", "y > 0.5", "(x > 0.5 & y > 0.5)", "(x > 0.5 | y < 0.5)"];
+
+fn conjunct() -> impl Strategy<Value = String> {
+    let g = prop::sample::select(GAMMAS);
+    prop_oneof![
+        (0u32..6, 0u32..6, g.clone()).prop_map(|(a, w, g)| format!("G[{a},{}] {g}", a + w)),
+        (0u32..6, 0u32..6, 1u32..4, g.clone()).prop_map(|(a, w, c, g)| format!("G[{a},{}] F[0,{c}] {g}", a + w)),
+        (0u32..6, 0u32..6, 0u32..3, g).prop_map(|(a, w, c, g)| format!("F[{a},{}] G[0,{c}] {g}", a + w)),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, .. ProptestConfig::default() })]
+
+    /// On specs short enough to enumerate every split, the search finds the
+    /// optimum of its cost, and its split is valid and reads back as text.
+    #[test]
+    fn the_search_finds_the_cheapest_split(cs in prop::collection::vec(conjunct(), 1..4)) {
+        let src = format!("model m {{ state x, y; input u in [-1, 1]; x' = x + u; y' = y - u; init x = 0, y = 0; }}\nspec s for m = {};", cs.join(" & "));
+        let p = program(&src);
+        let spec = &p.specs[0];
+        prop_assume!(spec.length >= 2 && spec.length <= 14);
+        let model = p.model_of(spec);
+        let fragment = spec.fragment("test").unwrap();
+        let auto = choose(&fragment, model, None, EFFORT, &Limits::default()).unwrap();
+        let pricing = PricingModel::new(model);
+        let mut pricer = Pricer::new(&fragment, model, &pricing, None, EFFORT, &Limits::default()).unwrap();
+        let (optimum, serves_targets) = brute_force(&mut pricer, spec.length).expect("one segment is always a candidate");
+        let chosen = key(&auto.segments.iter().map(|s| s.cost).collect::<Vec<_>>());
+        prop_assert!(pricer.price_split(auto.plan.points()).is_ok(), "{} chose {:?}, not a candidate", src, auto.plan.points());
+        // The optimum over Lemma-2 splits is found exactly when it keeps every
+        // target; otherwise the choice is a candidate no cheaper than it.
+        if serves_targets {
+            prop_assert_eq!(chosen, optimum, "{} chose {:?}", src, auto.plan.points());
+        } else {
+            prop_assert!(chosen >= optimum);
+        }
+        // Its text form checks, with one spec per segment.
+        let split = stlc::lower::complete(&fragment, &auto.plan);
+        let a = analyse(src.as_bytes(), &Limits::default(), false);
+        let text = stlc::emit::split::text(a.file.as_ref().unwrap(), &p, spec, &split, "gen.stl");
+        let back = program(&text);
+        prop_assert!(back.specs.len() >= auto.segments.len());
+    }
+}
