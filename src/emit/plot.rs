@@ -10,7 +10,7 @@ use super::axis;
 use crate::synth::Trajectory;
 
 const SEGMENT_COLOURS: &[&str] = &["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2"];
-const REGION_COLOURS: &[&str] = &["#e45756", "#f2cf5b", "#54a24b", "#4c78a8", "#b279a2", "#9d755d", "#72b7b2", "#ff9da6"];
+const REGION_COLOURS: &[&str] = &["#e45756", "#d4a72c", "#54a24b", "#4c78a8", "#b279a2", "#9d755d", "#72b7b2", "#ff9da6"];
 
 /// Per-state [lo, hi] of a conjunction of single-variable bounds; `None` when the
 /// region is not such a box.

@@ -127,3 +127,41 @@ proptest! {
         prop_assert!(back.specs.len() >= auto.segments.len());
     }
 }
+
+/// Synthesise `file` (no `split` declaration) with an automatic split, then
+/// check the trajectory with `stlc monitor`, which evaluates the original spec
+/// with the reference semantics.
+fn synth_and_monitor(file: &str, extra: &[&str]) -> (String, String) {
+    use super::common::{code, scratch, stlc, text};
+    let dir = scratch(&format!("auto-{}", file.replace(['/', '.'], "_")));
+    let csv = dir.join("t.csv");
+    let mut args = vec!["synth", file, "--out", csv.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = stlc(&args);
+    assert_eq!(code(&o), 0, "{}\n{}", text(&o.stdout), text(&o.stderr));
+    let m = stlc(&["monitor", file, csv.to_str().unwrap()]);
+    assert_eq!(code(&m), 0, "{}", text(&m.stdout));
+    assert!(text(&m.stdout).contains("at step 0: satisfied"), "{}", text(&m.stdout));
+    (text(&o.stdout), text(&o.stderr))
+}
+
+#[test]
+fn a_split_whose_target_is_never_met_is_made_coarser_until_it_is() {
+    let (out, err) = synth_and_monitor("tests/data/far_dock.stl", &[]);
+    assert!(err.contains("split chosen automatically: 0,"), "{err}");
+    assert!(err.contains("failed (a target was not met); merging segments into"), "{err}");
+    assert!(out.contains("split that worked: 0,"), "{out}");
+}
+
+#[test]
+fn a_split_with_an_infeasible_segment_is_made_coarser_until_it_is_not() {
+    // The case study without its split: with the robustness objective the
+    // finest split leaves a segment with no solution.
+    let dir = super::common::scratch("auto-case");
+    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/robot_monitoring.stl")).unwrap();
+    let file = dir.join("case.stl");
+    std::fs::write(&file, src.lines().filter(|l| !l.starts_with("split")).collect::<Vec<_>>().join("\n")).unwrap();
+    let (out, err) = synth_and_monitor(file.to_str().unwrap(), &["--objective", "robustness"]);
+    assert!(err.contains("failed (a segment has no solution); merging segments into"), "{err}");
+    assert!(out.contains("split that worked: 0,"), "{out}");
+}

@@ -10,11 +10,14 @@
 mod autosplit;
 mod cli;
 mod codegen;
+mod common;
+mod compile;
 mod gen;
 mod golden;
 mod hardening;
 mod lp_files;
 mod monitor;
+mod pictures;
 mod props;
 mod rtamt;
 mod semantics;
