@@ -68,7 +68,10 @@ pub fn run(ctx: &Context, a: &SplitArgs) -> u8 {
     let mut explanation = String::new();
     if a.explain {
         match &planned.auto {
-            Some(auto) => explanation = stlc::emit::report::autosplit_text(&spec.name, spec.length, auto),
+            Some(auto) => {
+                let others = stlc::synth::autosplit::alternatives(&fragment, loaded.program.model_of(spec), &auto.plan, stlc::synth::Objective::Effort { weight: 1.0 }, &ctx.limits);
+                explanation = stlc::emit::report::autosplit_text(&spec.name, spec.length, auto, &others);
+            }
             None => return ctx.fail(&[stlc::diagnostics::Diagnostic::unlocated(stlc::diagnostics::codes::USAGE, "--explain explains an automatic split").help("add --kappa auto")], None),
         }
     }

@@ -191,7 +191,7 @@ pub fn signal_line(k: usize, step: Option<&Step>, csv: bool) -> String {
 
 /// `--explain` for an automatic split: the rule, the split chosen with its
 /// segments' estimated MILP sizes, and the other splits priced for comparison.
-pub fn autosplit_text(spec: &str, length: u32, auto: &crate::synth::autosplit::AutoSplit) -> String {
+pub fn autosplit_text(spec: &str, length: u32, auto: &crate::synth::autosplit::AutoSplit, alternatives: &[crate::synth::autosplit::Candidate]) -> String {
     use crate::synth::autosplit::{describe, Cost};
     let mut out = String::new();
     let size = |c: Cost| format!("{} binaries, {} rows", c.binaries, c.rows);
@@ -202,10 +202,10 @@ pub fn autosplit_text(spec: &str, length: u32, auto: &crate::synth::autosplit::A
     for s in &auto.segments {
         let _ = writeln!(out, "  segment [{},{}]: {}", s.start, s.end, size(s.cost));
     }
-    if !auto.alternatives.is_empty() {
+    if !alternatives.is_empty() {
         let _ = writeln!(out, "compared with:");
-        let width = auto.alternatives.iter().map(|c| c.label.chars().count()).max().unwrap_or(0);
-        for c in &auto.alternatives {
+        let width = alternatives.iter().map(|c| c.label.chars().count()).max().unwrap_or(0);
+        for c in alternatives {
             let points = c.points.iter().map(u32::to_string).collect::<Vec<_>>().join(",");
             let verdict = match (&c.priced, c.largest()) {
                 (Ok(segs), Some(l)) => format!("{}, largest {}", count(segs.len()), size(l)),

@@ -93,9 +93,6 @@ pub struct AutoSplit {
     pub segments: Vec<SegmentCost>,
     /// How many (start, end) segments the search priced.
     pub segments_priced: usize,
-    /// Other splits priced the same way, for comparison (declared, one segment,
-    /// equal segments).
-    pub alternatives: Vec<Candidate>,
 }
 
 impl AutoSplit {
@@ -359,18 +356,31 @@ pub fn choose(fragment: &FragmentSpec<'_>, model: &Model, tau: Option<&[f64]>, o
     // The search keeps to the conditions `validate` checks; checking again makes
     // a disagreement an internal error rather than an unsound split.
     let plan = crate::check::split::validate(fragment, &request, limits).map_err(|errs| vec![internal(fragment, &errs.iter().map(|d| d.message.clone()).collect::<Vec<_>>().join("; "))])?;
-    let mut alternatives = Vec::new();
+    Ok(AutoSplit { plan, segments, segments_priced: pricer.segments_priced() })
+}
+
+/// Other splits of `fragment` priced like [`choose`]'s, for `--explain`: the
+/// declared split, one segment, and equal segments (1, 2, 3, 4, 6, 8, … of them,
+/// down to the longest progress window), leaving out `chosen`.
+pub fn alternatives(fragment: &FragmentSpec<'_>, model: &Model, chosen: &SplitPlan, objective: Objective, limits: &Limits) -> Vec<Candidate> {
+    let pricing = PricingModel::new(model);
+    let tau: Vec<f64> = chosen.tau().iter().map(|t| *t as f64).collect();
+    let Ok(mut pricer) = Pricer::new(fragment, model, &pricing, Some(tau.as_slice()).filter(|t| !t.is_empty()), objective, limits) else { return Vec::new() };
+    let spec = fragment.spec();
+    let l = spec.length;
+    let step = fragment.progress().map(|p| p.window()).max().unwrap_or(0).max(1);
+    let mut out = Vec::new();
     if let Some(declared) = &spec.split {
-        alternatives.push(Candidate { label: "declared".into(), points: declared.points().to_vec(), priced: pricer.price_split(declared.points()) });
+        out.push(Candidate { label: "declared".into(), points: declared.points().to_vec(), priced: pricer.price_split(declared.points()) });
     }
     for n in equal_counts(l, step) {
-        let pts: Vec<u32> = (0..=n).map(|z| ((z as u64 * l as u64 + n as u64 / 2) / n as u64) as u32).collect();
+        let points: Vec<u32> = (0..=n).map(|z| ((z as u64 * l as u64 + n as u64 / 2) / n as u64) as u32).collect();
         let label = if n == 1 { "one segment".to_string() } else { format!("{n} equal segments") };
-        if pts != points {
-            alternatives.push(Candidate { label, points: pts.clone(), priced: pricer.price_split(&pts) });
+        if points != chosen.points() {
+            out.push(Candidate { label, points: points.clone(), priced: pricer.price_split(&points) });
         }
     }
-    Ok(AutoSplit { plan, segments, segments_priced: pricer.segments_priced(), alternatives })
+    out
 }
 
 /// Numbers of equal segments shown for comparison: 1, 2, 3, 4, 6, 8, 12, … up to

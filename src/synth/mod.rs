@@ -237,6 +237,8 @@ pub struct Coarsening {
 /// itself). Every split tried is sound (validated by the same checks as a
 /// declared one) and every trajectory is checked against the original formula.
 /// `on_coarsen` is told of each merge; the result holds every MILP solved.
+// synthesise's arguments, plus the split to coarsen and who hears of each merge.
+#[allow(clippy::too_many_arguments)]
 pub fn synthesise_coarsening(
     plant: &Plant<'_>,
     fragment: &FragmentSpec<'_>,

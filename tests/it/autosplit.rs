@@ -50,13 +50,15 @@ fn case_study_split_is_no_larger_than_the_papers() {
     let spec = &p.specs[0];
     let fragment = spec.fragment("test").unwrap();
     let auto = choose(&fragment, p.model_of(spec), None, EFFORT, &Limits::default()).unwrap();
-    let declared = auto.alternatives.iter().find(|c| c.label == "declared").expect("the declared split is compared");
+    let alternatives = stlc::synth::autosplit::alternatives(&fragment, p.model_of(spec), &auto.plan, EFFORT, &Limits::default());
+    let declared = alternatives.iter().find(|c| c.label == "declared").expect("the declared split is compared");
     assert_eq!(declared.points, vec![0, 15, 30, 45]);
     let paper = declared.largest().unwrap();
     assert!(auto.largest().binaries <= paper.binaries, "{:?} vs the paper's {paper:?}", auto.largest());
     // Every alternative that is a candidate costs at least as much.
     let chosen = key(&auto.segments.iter().map(|s| s.cost).collect::<Vec<_>>());
-    for c in &auto.alternatives {
+    assert!(alternatives.len() >= 5, "{alternatives:?}");
+    for c in &alternatives {
         if let Ok(segs) = &c.priced {
             assert!(chosen <= key(&segs.iter().map(|s| s.cost).collect::<Vec<_>>()), "{} beats the choice", c.label);
         }

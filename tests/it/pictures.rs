@@ -25,11 +25,11 @@ fn case_study() -> (stlc::check::Program, stlc::syntax::ast::File) {
 
 /// A fixed trajectory through the case study's regions: TARGET, HOME, CHARGER.
 fn trajectory() -> Trajectory {
-    let waypoints = [(0.0, 5.0), (2.0, 5.0), (2.0, 5.0), (6.0, 5.0), (6.0, 5.0), (2.0, 5.0), (6.0, 5.0), (6.0, 2.0)];
+    let waypoints: [(f64, f64); 8] = [(0.0, 5.0), (2.0, 5.0), (2.0, 5.0), (6.0, 5.0), (6.0, 5.0), (2.0, 5.0), (6.0, 5.0), (6.0, 2.0)];
     let mut states = vec![vec![0.0, 5.0]];
     for w in waypoints.windows(2) {
         let (from, to) = (w[0], w[1]);
-        let steps = ((to.0 - from.0) as f64).abs().max((to.1 - from.1) as f64).abs().max(1.0) as usize;
+        let steps = (to.0 - from.0).abs().max((to.1 - from.1).abs()).max(1.0) as usize;
         for s in 1..=steps {
             let f = s as f64 / steps as f64;
             states.push(vec![from.0 + f * (to.0 - from.0), from.1 + f * (to.1 - from.1)]);
