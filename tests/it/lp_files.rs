@@ -12,8 +12,18 @@ use stlc::milp::write;
 use stlc::synth::encode::{encode, Objective};
 
 // The only unsafe code in the project: HiGHS's C API, to read a written file back.
-#[allow(unsafe_code)]
 fn optimum_from_file(path: &std::path::Path) -> f64 {
+    let (status, value) = solve_file(path);
+    assert_eq!(status, MODEL_STATUS_OPTIMAL, "{}: HiGHS model status {status}", path.display());
+    value
+}
+
+const MODEL_STATUS_OPTIMAL: i32 = highs_sys::kHighsModelStatusOptimal;
+const MODEL_STATUS_INFEASIBLE: i32 = highs_sys::kHighsModelStatusInfeasible;
+
+/// Read `path` with HiGHS and solve it: the model status and objective value.
+#[allow(unsafe_code)]
+fn solve_file(path: &std::path::Path) -> (i32, f64) {
     let c = CString::new(path.to_str().unwrap()).unwrap();
     let opt = CString::new("output_flag").unwrap();
     // SAFETY: a fresh HiGHS instance used and destroyed here; the strings outlive
@@ -23,9 +33,10 @@ fn optimum_from_file(path: &std::path::Path) -> f64 {
         highs_sys::Highs_setBoolOptionValue(h, opt.as_ptr(), 0);
         assert_eq!(highs_sys::Highs_readModel(h, c.as_ptr()), 0, "HiGHS could not read {}", path.display());
         assert_eq!(highs_sys::Highs_run(h), 0);
+        let status = highs_sys::Highs_getModelStatus(h);
         let v = highs_sys::Highs_getObjectiveValue(h);
         highs_sys::Highs_destroy(h);
-        v
+        (status, v)
     }
 }
 
@@ -59,5 +70,29 @@ fn highs_reads_our_files_and_finds_the_same_optimum() {
             let got = optimum_from_file(&path);
             assert!((got - expected).abs() < 1e-6, "{file} .{ext}: {got} vs {expected}");
         }
+    }
+}
+
+/// Every MILP file of `stlc compile`'s build directory reads back into HiGHS and
+/// solves; the monolithic LP and MPS have the same optimum, and segment 1 (from
+/// the initial state) is feasible, as modular synthesis finds.
+#[test]
+fn highs_reads_every_milp_of_a_build_directory() {
+    let out = std::env::temp_dir().join(format!("stlc-lp-build-{}", std::process::id()));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_stlc"))
+        .args(["compile", "specs/robot_monitoring.stl", "--out-dir"])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = out.join("robot_monitoring/monitoring");
+    let lp = optimum_from_file(&dir.join("monolithic.lp"));
+    let mps = optimum_from_file(&dir.join("monolithic.mps"));
+    assert!((lp - mps).abs() < 1e-6, "LP {lp} vs MPS {mps}");
+    optimum_from_file(&dir.join("segment-1.lp"));
+    for z in 2..=3 {
+        let (status, _) = solve_file(&dir.join(format!("segment-{z}.lp")));
+        assert!(status == MODEL_STATUS_OPTIMAL || status == MODEL_STATUS_INFEASIBLE, "segment {z}: status {status}");
     }
 }
