@@ -9,26 +9,17 @@
 //! segments priced, and the largest segment of the split chosen next to the
 //! paper's split (every 15 steps, τ 3).
 
+mod missions;
+
 use std::time::Instant;
+
+use missions::HEADER;
 
 use stlc::check::Limits;
 use stlc::driver::analyse;
 use stlc::synth::autosplit::{choose, Pricer, PricingModel};
 use stlc::synth::Objective;
 
-const HEADER: &str = "model robot {
-    state x, y;
-    input ux in [-1, 1];
-    input uy in [-1, 1];
-    x' = x + ux;
-    y' = y + uy;
-    init x = 0, y = 5;
-}
-region SAFE    = box { x in [0, 8], y in [0, 7] };
-region TARGET  = box { x in [1, 3], y in [4, 6] };
-region HOME    = box { x in [5, 7], y in [4, 6] };
-region CHARGER = box { x in [5, 7], y in [1, 3] };
-";
 
 fn tiled(copies: u32) -> String {
     let mut conjuncts = Vec::new();

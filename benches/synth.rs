@@ -13,24 +13,14 @@
 
 use std::time::Instant;
 
+mod missions;
+
+use missions::HEADER;
 use stlc::check::Limits;
 use stlc::driver::analyse;
 use stlc::milp::solve::Backend;
 use stlc::synth::{synthesise, Method, Mode, Objective, Options, Outcome};
 
-const HEADER: &str = "model robot {
-    state x, y;
-    input ux in [-1, 1];
-    input uy in [-1, 1];
-    x' = x + ux;
-    y' = y + uy;
-    init x = 0, y = 5;
-}
-region SAFE    = box { x in [0, 8], y in [0, 7] };
-region TARGET  = box { x in [1, 3], y in [4, 6] };
-region HOME    = box { x in [5, 7], y in [4, 6] };
-region CHARGER = box { x in [5, 7], y in [1, 3] };
-";
 
 /// The case study stretched to length `l`: patrol and home visits all along, the
 /// charger in the last 25 steps.

@@ -9,7 +9,7 @@ use stlc::emit::build::{self, SpecBuild, SplitSource};
 use stlc::synth::{self, Method};
 
 use super::args;
-use super::context::{Context, EXIT_ERROR, EXIT_OK};
+use super::context::{Exit, Context, EXIT_ERROR, EXIT_OK};
 use super::io;
 use super::synth::{objective, SolveArgs};
 
@@ -55,11 +55,11 @@ pub struct CompileArgs {
     pub solve: SolveArgs,
 }
 
-pub fn run(ctx: &Context, a: &CompileArgs) -> u8 {
+pub fn run(ctx: &Context, a: &CompileArgs) -> Exit {
     match a.emit {
         Some(kind) => match a.files.as_slice() {
             [file] => emit_one(ctx, a, file, kind),
-            _ => ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--emit writes one artifact of one file; {} files given", a.files.len())).help("drop --emit to build every artifact of every file")], None),
+            _ => Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--emit writes one artifact of one file; {} files given", a.files.len())).help("drop --emit to build every artifact of every file")], None)),
         },
         None => build_all(ctx, a),
     }
@@ -84,7 +84,7 @@ fn build_dir(root: &str, path: &str) -> PathBuf {
     Path::new(root).join(stem)
 }
 
-fn build_all(ctx: &Context, a: &CompileArgs) -> u8 {
+fn build_all(ctx: &Context, a: &CompileArgs) -> Exit {
     // Everything is checked and built in memory first: a file with errors means
     // nothing is written.
     let mut loaded = Vec::new();
@@ -92,29 +92,20 @@ fn build_all(ctx: &Context, a: &CompileArgs) -> u8 {
     for path in &a.files {
         let dir = build_dir(&a.out_dir, path);
         if dirs.contains(&dir) {
-            return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("two inputs would both be built into `{}`", dir.display())).help("compile files with the same name in separate runs, with different --out-dir")], None);
+            return Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("two inputs would both be built into `{}`", dir.display())).help("compile files with the same name in separate runs, with different --out-dir")], None));
         }
         dirs.push(dir);
-        match io::load(ctx, path) {
-            Ok(l) => loaded.push(l),
-            Err(code) => return code,
-        }
+        loaded.push(io::load(ctx, path)?);
     }
     let mut outputs: Vec<(PathBuf, Vec<build::Artifact>)> = Vec::new();
     for (l, dir) in loaded.iter().zip(&dirs) {
         let specs: Vec<&stlc::check::Spec> = match &a.solve.spec {
-            Some(_) => match l.spec(ctx, a.solve.spec.as_deref()) {
-                Ok(s) => vec![s],
-                Err(code) => return code,
-            },
+            Some(_) => vec![l.spec(ctx, a.solve.spec.as_deref())?],
             None => l.program.specs.iter().collect(),
         };
         let mut builds = Vec::new();
         for spec in specs {
-            match split_of(ctx, l, spec, a) {
-                Ok(split) => builds.push(SpecBuild { spec, split }),
-                Err(code) => return code,
-            }
+            builds.push(SpecBuild { spec, split: split_of(ctx, l, spec, a)? });
         }
         let (mut artifacts, skipped) = build::artifacts(&l.file, &l.program, &l.name, &builds, objective(&a.solve), &ctx.limits);
         ctx.report(&skipped, Some(&l.source()));
@@ -133,7 +124,7 @@ fn build_all(ctx: &Context, a: &CompileArgs) -> u8 {
             Err(d) => status = status.max(ctx.fail(&[d], None)),
         }
     }
-    status
+    Ok(status)
 }
 
 /// Write a build directory: files whose content is unchanged are left alone (a
@@ -174,53 +165,42 @@ fn write_build(dir: &Path, artifacts: &[build::Artifact]) -> Result<String, Diag
     Ok(lines)
 }
 
-fn emit_one(ctx: &Context, a: &CompileArgs, path: &str, kind: CompileEmit) -> u8 {
-    let loaded = match io::load(ctx, path) {
-        Ok(l) => l,
-        Err(c) => return c,
-    };
+fn emit_one(ctx: &Context, a: &CompileArgs, path: &str, kind: CompileEmit) -> Exit {
+    let loaded = io::load(ctx, path)?;
     let program = &loaded.program;
-    let spec = match loaded.spec(ctx, a.solve.spec.as_deref()) {
-        Ok(s) => s,
-        Err(c) => return c,
-    };
+    let spec = loaded.spec(ctx, a.solve.spec.as_deref())?;
     let sys = program.model_of(spec);
     let text = match kind {
         CompileEmit::MonitorRust => {
             if let Err(d) = stlc::monitor::check_limits(spec, sys.states.len(), &ctx.limits) {
-                return loaded.fail(ctx, &[d]);
+                return Err(loaded.fail(ctx, &[d]));
             }
             stlc::emit::monitor_code::rust(&spec.formula, &spec.name, &sys.states)
         }
         CompileEmit::MonitorC => {
             let Some(base) = &a.out else {
-                return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, "--emit monitor-c writes two files").help("give their base name with -o BASE (writes BASE.h and BASE.c)")], None);
+                return Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, "--emit monitor-c writes two files").help("give their base name with -o BASE (writes BASE.h and BASE.c)")], None));
             };
             if let Err(d) = stlc::monitor::check_limits(spec, sys.states.len(), &ctx.limits) {
-                return loaded.fail(ctx, &[d]);
+                return Err(loaded.fail(ctx, &[d]));
             }
             let (header, source) = (format!("{base}.h"), format!("{base}.c"));
             let header_name = Path::new(&header).file_name().map_or(header.clone(), |n| n.to_string_lossy().into_owned());
             let (h, c) = stlc::emit::monitor_code::c(&spec.formula, &spec.name, &sys.states, &build::c_prefix(&spec.name), &header_name);
             // Both files or neither: a header without its source is worse than none.
             return match io::write_files(&[(&header, &h), (&source, &c)]) {
-                Ok(()) => EXIT_OK,
-                Err(d) => ctx.fail(&[d], None),
+                Ok(()) => Ok(EXIT_OK),
+                Err(d) => Err(ctx.fail(&[d], None)),
             };
         }
         CompileEmit::SummaryJson | CompileEmit::SplitJson | CompileEmit::SplitStl => {
-            let split = match split_of(ctx, &loaded, spec, a) {
-                Ok(s) => s,
-                Err(c) => return c,
-            };
+            let split = split_of(ctx, &loaded, spec, a)?;
             if kind == CompileEmit::SummaryJson {
                 build::summary_json(program, spec, split.as_ref())
             } else {
-                let fragment = match args::fragment(ctx, &loaded, spec, "splitting") {
-                    Ok(f) => f,
-                    Err(c) => return c,
-                };
-                let Some((plan, _)) = split else { return EXIT_ERROR };
+                let fragment = args::fragment(ctx, &loaded, spec, "splitting")?;
+                // A spec in the fragment always has a split (declared, flags or automatic).
+                let Some((plan, _)) = split else { return Err(EXIT_ERROR) };
                 let split = stlc::lower::complete(&fragment, &plan);
                 if kind == CompileEmit::SplitJson {
                     stlc::emit::split::json(&stlc::emit::split::document(program, spec, &split))
@@ -229,14 +209,11 @@ fn emit_one(ctx: &Context, a: &CompileArgs, path: &str, kind: CompileEmit) -> u8
                 }
             }
         }
-        CompileEmit::Lp | CompileEmit::Mps => match milp_text(ctx, &loaded, spec, a, kind) {
-            Ok(t) => t,
-            Err(c) => return c,
-        },
+        CompileEmit::Lp | CompileEmit::Mps => milp_text(ctx, &loaded, spec, a, kind)?,
     };
     match io::write_output(a.out.as_deref(), &text) {
-        Ok(()) => EXIT_OK,
-        Err(d) => ctx.fail(&[d], None),
+        Ok(()) => Ok(EXIT_OK),
+        Err(d) => Err(ctx.fail(&[d], None)),
     }
 }
 

@@ -8,6 +8,16 @@ pub const EXIT_OK: u8 = 0;
 pub const EXIT_FINDINGS: u8 = 1;
 pub const EXIT_ERROR: u8 = 2;
 
+/// What a subcommand returns: `Ok(code)` when it ran to the end, `Err(code)`
+/// when it stopped early after reporting why; both carry the exit code, so the
+/// bodies can use `?`.
+pub type Exit = Result<u8, u8>;
+
+/// The exit code of a subcommand's [`Exit`].
+pub fn exit(e: Exit) -> u8 {
+    e.unwrap_or_else(|code| code)
+}
+
 /// What every subcommand needs: the limits and how to report.
 pub struct Context {
     pub limits: Limits,

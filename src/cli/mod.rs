@@ -118,10 +118,10 @@ pub fn run() -> u8 {
     match cli.command {
         Command::Check { files } => check::run(&ctx, &files),
         Command::Lint { files, format, deny } => lint::run(&ctx, &files, format, deny.is_some()),
-        Command::Split(args) => split::run(&ctx, &args),
-        Command::Synth(args) => synth::run_synth(&ctx, &args),
-        Command::Compile(args) => compile::run(&ctx, &args),
-        Command::Monitor(args) => monitor::run(&ctx, &args),
+        Command::Split(args) => context::exit(split::run(&ctx, &args)),
+        Command::Synth(args) => context::exit(synth::run(&ctx, &args)),
+        Command::Compile(args) => context::exit(compile::run(&ctx, &args)),
+        Command::Monitor(args) => context::exit(monitor::run(&ctx, &args)),
     }
 }
 

@@ -9,7 +9,7 @@ use stlc::monitor::stream::Step;
 use stlc::monitor::{csv, Tail};
 
 use super::args;
-use super::context::{Context, EXIT_FINDINGS, EXIT_OK};
+use super::context::{Exit, Context, EXIT_FINDINGS, EXIT_OK};
 use super::io;
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
@@ -48,31 +48,20 @@ pub struct MonitorArgs {
     pub tau: Option<String>,
 }
 
-pub fn run(ctx: &Context, a: &MonitorArgs) -> u8 {
-    let loaded = match io::load(ctx, &a.file) {
-        Ok(l) => l,
-        Err(c) => return c,
-    };
+pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
+    let loaded = io::load(ctx, &a.file)?;
     let program = &loaded.program;
-    let spec = match loaded.spec(ctx, a.spec.as_deref()) {
-        Ok(s) => s,
-        Err(c) => return c,
-    };
+    let spec = loaded.spec(ctx, a.spec.as_deref())?;
     let states = &program.model_of(spec).states;
     if let Err(d) = stlc::monitor::check_limits(spec, states.len(), &ctx.limits) {
-        return loaded.fail(ctx, &[d]);
+        return Err(loaded.fail(ctx, &[d]));
     }
     // Modular monitoring when the spec has a split (declared or from flags).
     let split = match spec.split.is_some() || a.kappa.is_some() || a.tau.is_some() {
         true => {
-            let fragment = match args::fragment(ctx, &loaded, spec, "modular monitoring (--kappa)") {
-                Ok(f) => f,
-                Err(c) => return c,
-            };
-            match args::split_plan(ctx, &loaded, &fragment, &a.kappa, &a.tau, args::Missing::Refuse) {
-                Ok(planned) => Some(stlc::lower::complete(&fragment, &planned.plan)),
-                Err(c) => return c,
-            }
+            let fragment = args::fragment(ctx, &loaded, spec, "modular monitoring (--kappa)")?;
+            let planned = args::split_plan(ctx, &loaded, &fragment, &a.kappa, &a.tau, args::Missing::Refuse)?;
+            Some(stlc::lower::complete(&fragment, &planned.plan))
         }
         false => None,
     };
@@ -102,7 +91,7 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> u8 {
     if let Err(e) = read {
         let _ = out.flush();
         let source = e.excerpt.as_ref().map(|(line, offset, text)| Source { name: &trace_name, text, first_line: line - 1, offset: *offset });
-        return ctx.fail(&[e.diagnostic], source.as_ref());
+        return Err(ctx.fail(&[e.diagnostic], source.as_ref()));
     }
     let decided = session.tail_steps();
     let r = session.finish();
@@ -125,12 +114,12 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> u8 {
         MonitorFormat::Text => report::monitor_text(&r, &trace_name),
     };
     if let Err(d) = io::print(&text) {
-        return ctx.fail(&[d], None);
+        return Err(ctx.fail(&[d], None));
     }
-    match r.verdict {
+    Ok(match r.verdict {
         Verdict::Satisfied => EXIT_OK,
         _ => EXIT_FINDINGS,
-    }
+    })
 }
 
 /// A trace error, with the line it is on (1-based number, byte offset, text)

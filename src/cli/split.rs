@@ -3,7 +3,7 @@
 use stlc::lower::{self, Form};
 
 use super::args;
-use super::context::Context;
+use super::context::{Context, Exit};
 use super::io;
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
@@ -47,23 +47,11 @@ pub enum FormArg {
     Complete,
 }
 
-pub fn run(ctx: &Context, a: &SplitArgs) -> u8 {
-    let loaded = match io::load(ctx, &a.file) {
-        Ok(l) => l,
-        Err(c) => return c,
-    };
-    let spec = match loaded.spec(ctx, a.spec.as_deref()) {
-        Ok(s) => s,
-        Err(c) => return c,
-    };
-    let fragment = match args::fragment(ctx, &loaded, spec, "splitting") {
-        Ok(f) => f,
-        Err(c) => return c,
-    };
-    let planned = match args::split_plan(ctx, &loaded, &fragment, &a.kappa, &a.tau, args::Missing::Refuse) {
-        Ok(p) => p,
-        Err(c) => return c,
-    };
+pub fn run(ctx: &Context, a: &SplitArgs) -> Exit {
+    let loaded = io::load(ctx, &a.file)?;
+    let spec = loaded.spec(ctx, a.spec.as_deref())?;
+    let fragment = args::fragment(ctx, &loaded, spec, "splitting")?;
+    let planned = args::split_plan(ctx, &loaded, &fragment, &a.kappa, &a.tau, args::Missing::Refuse)?;
     let plan = planned.plan;
     let mut explanation = String::new();
     if a.explain {
@@ -72,7 +60,7 @@ pub fn run(ctx: &Context, a: &SplitArgs) -> u8 {
                 let others = stlc::synth::autosplit::alternatives(&fragment, loaded.program.model_of(spec), &auto.plan, stlc::synth::Objective::Effort { weight: 1.0 }, &ctx.limits);
                 explanation = stlc::emit::report::autosplit_text(&spec.name, spec.length, auto, &others);
             }
-            None => return ctx.fail(&[stlc::diagnostics::Diagnostic::unlocated(stlc::diagnostics::codes::USAGE, "--explain explains an automatic split").help("add --kappa auto")], None),
+            None => return Err(ctx.fail(&[stlc::diagnostics::Diagnostic::unlocated(stlc::diagnostics::codes::USAGE, "--explain explains an automatic split").help("add --kappa auto")], None)),
         }
     }
     let form = match a.form {
@@ -97,7 +85,7 @@ pub fn run(ctx: &Context, a: &SplitArgs) -> u8 {
         io::write_output(None, &text)
     };
     match written {
-        Ok(()) => super::context::EXIT_OK,
-        Err(d) => ctx.fail(&[d], None),
+        Ok(()) => Ok(super::context::EXIT_OK),
+        Err(d) => Err(ctx.fail(&[d], None)),
     }
 }

@@ -9,7 +9,7 @@ use stlc::milp::solve::Backend;
 use stlc::synth::{self, autosplit, Method, Objective, Outcome};
 
 use super::args;
-use super::context::{Context, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
+use super::context::{Exit, Context, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
 use super::io;
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
@@ -101,26 +101,14 @@ fn backend(a: &SolveArgs) -> Result<Backend, Diagnostic> {
     Ok(b)
 }
 
-pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
-    let loaded = match io::load(ctx, &a.file) {
-        Ok(l) => l,
-        Err(c) => return c,
-    };
+pub fn run(ctx: &Context, a: &SynthArgs) -> Exit {
+    let loaded = io::load(ctx, &a.file)?;
     let program = &loaded.program;
-    let spec = match loaded.spec(ctx, a.solve.spec.as_deref()) {
-        Ok(s) => s,
-        Err(c) => return c,
-    };
-    let plant = match program.model_of(spec).plant() {
-        Ok(p) => p,
-        Err(d) => return loaded.fail(ctx, &[d]),
-    };
-    let backend = match backend(&a.solve) {
-        Ok(b) => b,
-        Err(d) => return ctx.fail(&[d], None),
-    };
+    let spec = loaded.spec(ctx, a.solve.spec.as_deref())?;
+    let plant = program.model_of(spec).plant().map_err(|d| loaded.fail(ctx, &[d]))?;
+    let backend = backend(&a.solve).map_err(|d| ctx.fail(&[d], None))?;
     if !(a.time_limit > 0.0 && a.time_limit.is_finite()) {
-        return ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--time-limit {}: must be a positive number of seconds", a.time_limit))], None);
+        return Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--time-limit {}: must be a positive number of seconds", a.time_limit))], None));
     }
     let options = synth::Options { objective: objective(&a.solve), time_limit: a.time_limit, backend };
     let started = Instant::now();
@@ -135,14 +123,8 @@ pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
     let solved = if a.mode == ModeArg::Monolithic {
         synth::synthesise(&plant, spec, Method::Monolithic, &options, &ctx.limits, &mut progress).map(|r| (r, None, Vec::new()))
     } else {
-        let fragment = match args::fragment(ctx, &loaded, spec, "modular synthesis") {
-            Ok(f) => f,
-            Err(c) => return c,
-        };
-        let planned = match args::split_plan(ctx, &loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose) {
-            Ok(p) => p,
-            Err(c) => return c,
-        };
+        let fragment = args::fragment(ctx, &loaded, spec, "modular synthesis")?;
+        let planned = args::split_plan(ctx, &loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose)?;
         let backtrack = a.mode == ModeArg::Modular;
         if planned.auto.is_some() {
             let mut announce = |c: &synth::Coarsening| {
@@ -160,7 +142,7 @@ pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
     };
     let (result, plan, coarsenings) = match solved {
         Ok(r) => r,
-        Err(d) => return loaded.fail(ctx, &[d]),
+        Err(d) => return Err(loaded.fail(ctx, &[d])),
     };
     let wall = started.elapsed().as_secs_f64();
     let mut code = match result.outcome {
@@ -203,6 +185,6 @@ pub fn run_synth(ctx: &Context, a: &SynthArgs) -> u8 {
     if !failures.is_empty() {
         code = code.max(ctx.fail(&failures, None));
     }
-    code
+    Ok(code)
 }
 
