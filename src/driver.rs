@@ -10,13 +10,16 @@ use crate::{diagnostics, lint};
 pub struct Analysis {
     /// The text, when the bytes were readable.
     pub source: String,
+    /// The AST, when the text parsed.
     pub file: Option<ast::File>,
+    /// The checker's result, when it ran.
     pub checked: Option<Checked>,
     /// Errors (and, with lint, warnings) in source order.
     pub diagnostics: Vec<Diagnostic>,
 }
 
 impl Analysis {
+    /// Any diagnostic is an error.
     pub fn has_errors(&self) -> bool {
         self.diagnostics.iter().any(Diagnostic::is_error)
     }

@@ -3,6 +3,7 @@
 //! The modules read as the pipeline: [`syntax`] (text → AST) → [`check`] (names,
 //! models, intervals, fragment) → [`ir`] (the formula IR every later stage shares).
 //! The library does no I/O; the `stlc` binary is a thin shell over it.
+#![warn(missing_docs)]
 
 pub mod span;
 pub mod diagnostics;

@@ -5,11 +5,14 @@ use serde::Serialize;
 /// A half-open byte range `start..end` in one source file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, PartialOrd, Ord)]
 pub struct Span {
+    /// First byte.
     pub start: usize,
+    /// One past the last byte.
     pub end: usize,
 }
 
 impl Span {
+    /// The bytes `start..end`.
     pub fn new(start: usize, end: usize) -> Self {
         Span { start, end }
     }
@@ -19,6 +22,7 @@ impl Span {
         Span::new(self.start.min(other.start), self.end.max(other.end))
     }
 
+    /// As a range.
     pub fn range(self) -> std::ops::Range<usize> {
         self.start..self.end
     }
@@ -27,11 +31,14 @@ impl Span {
 /// A value with the span of the text it came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Spanned<T> {
+    /// The node.
     pub node: T,
+    /// Its span.
     pub span: Span,
 }
 
 impl<T> Spanned<T> {
+    /// `node` at `span`.
     pub fn new(node: T, span: Span) -> Self {
         Spanned { node, span }
     }

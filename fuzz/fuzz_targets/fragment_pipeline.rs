@@ -70,6 +70,17 @@ fuzz_target!(|input: Input| {
     let kappa: Vec<f64> = std::iter::once(0.0).chain(input.cuts.iter().take(4).map(|c| (*c % 45) as f64)).chain(std::iter::once(spec.length as f64)).collect();
     let tau: Vec<f64> = input.tau.iter().take(3).map(|t| (*t % 8) as f64).collect();
     let tau = if tau.is_empty() { None } else { Some(&tau[..]) };
+    // The automatic split is chosen without an internal error (only a bad τ is
+    // refused) and is sound like any other split.
+    match stlc::synth::autosplit::choose(&fragment, program.model_of(spec), tau, stlc::synth::Objective::Feasibility, &limits) {
+        Ok(auto) => {
+            let split = stlc::lower::complete(&fragment, &auto.plan);
+            if trace.len() > spec.length as usize && stlc::semantics::satisfies(&split.formula(), &trace, 0) {
+                assert!(stlc::semantics::satisfies(&spec.formula, &trace, 0), "automatic split {:?} holds but the spec does not:\n{src}", auto.plan.points());
+            }
+        }
+        Err(errs) => assert!(errs.iter().all(|d| d.code != stlc::diagnostics::codes::INTERNAL), "{src}: {errs:?}"),
+    }
     let Ok(plan) = stlc::check::split::plan(&fragment, Some(&kappa), tau, &limits) else { return };
     let syntactic = stlc::lower::lower(&fragment, &plan, Form::Syntactic).formula();
     let complete = stlc::lower::complete(&fragment, &plan);

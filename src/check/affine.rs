@@ -11,6 +11,7 @@ pub enum VarResolution {
     Index(usize),
     /// A variable that may not appear here; the diagnostic says why.
     Forbidden(Diagnostic),
+    /// A name that is not a variable here: the caller reports it.
     Unknown,
 }
 

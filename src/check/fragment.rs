@@ -7,21 +7,52 @@
 
 use crate::ir::{Formula, Interval, Kind};
 
+/// The class of a top-level conjunct (eq. 5 of the paper).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Class {
-    Safety { interval: Interval, gamma: Formula },
-    Progress { interval: Interval, c: u32, gamma: Formula },
-    Target { interval: Interval, c: u32, gamma: Formula },
-    General { reason: String },
+    /// `G[a,b] γ`.
+    Safety {
+        /// \[a,b\].
+        interval: Interval,
+        /// γ, temporal-free.
+        gamma: Formula,
+    },
+    /// `G[a,b] F[0,c] γ`.
+    Progress {
+        /// \[a,b\].
+        interval: Interval,
+        /// The window c.
+        c: u32,
+        /// γ, temporal-free.
+        gamma: Formula,
+    },
+    /// `F[a,b] G[0,c] γ`.
+    Target {
+        /// \[a,b\].
+        interval: Interval,
+        /// The hold time c.
+        c: u32,
+        /// γ, temporal-free.
+        gamma: Formula,
+    },
+    /// Outside the fragment, and why.
+    General {
+        /// Why, for the diagnostic.
+        reason: String,
+    },
 }
 
+/// A top-level conjunct with its class.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Conjunct {
+    /// The conjunct (names inlined).
     pub formula: Formula,
+    /// Its class.
     pub class: Class,
 }
 
 impl Conjunct {
+    /// `safety`, `progress`, `target` or `general`.
     pub fn kind_name(&self) -> &'static str {
         match self.class {
             Class::Safety { .. } => "safety",
@@ -31,7 +62,7 @@ impl Conjunct {
         }
     }
 
-    /// The complete interval: [a,b] for safety, [a,b+c] for progress and target,
+    /// The complete interval: \[a,b\] for safety, \[a,b+c\] for progress and target,
     /// [0, L] for a general conjunct.
     pub fn complete_interval(&self) -> Interval {
         match &self.class {
@@ -98,7 +129,7 @@ pub struct FragmentConjunct<'s> {
     pub index: usize,
     /// Safety, progress or target.
     pub shape: Shape,
-    /// The outer interval [a,b].
+    /// The outer interval \[a,b\].
     pub interval: Interval,
     /// The temporal-free γ.
     pub gamma: &'s Formula,

@@ -45,11 +45,15 @@ pub fn time_bound(n: &ast::Number, limits: &Limits) -> Result<u32, Diagnostic> {
 
 /// Lowers formulas for one model, caching inlined definitions.
 pub struct Lowerer<'a> {
+    /// The file's names.
     pub names: &'a Names<'a>,
+    /// The model whose states predicates range over.
     pub model: &'a Model,
+    /// The size limits.
     pub limits: &'a Limits,
     /// Lowered definitions (`None`: it had errors, already reported).
     cache: HashMap<String, Option<ir::Formula>>,
+    /// Diagnostics found so far.
     pub diags: Vec<Diagnostic>,
 }
 
@@ -63,6 +67,7 @@ struct Ctx {
 }
 
 impl<'a> Lowerer<'a> {
+    /// A lowerer for formulas over `model`.
     pub fn new(names: &'a Names<'a>, model: &'a Model, limits: &'a Limits) -> Self {
         Lowerer { names, model, limits, cache: HashMap::new(), diags: Vec::new() }
     }
@@ -297,6 +302,7 @@ pub fn is_temporal_free(f: &ast::Formula) -> bool {
     first_temporal(f).is_none()
 }
 
+/// The error for a temporal operator inside a region's body (`body`, region `name`).
 pub fn temporal_in_region(body: &ast::Formula, name: &str) -> Diagnostic {
     let span = first_temporal(body).unwrap_or(body.span);
     Diagnostic::new(codes::REGION_TEMPORAL, span, format!("region `{name}` contains a temporal operator"))

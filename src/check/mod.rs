@@ -57,15 +57,21 @@ impl Default for Limits {
     }
 }
 
+/// What a top-level name refers to.
 #[derive(Debug, Clone, Copy)]
 pub enum NameKind<'a> {
+    /// A model.
     Model(&'a ast::Model),
+    /// A region.
     Region(&'a ast::Definition),
+    /// A named formula.
     Formula(&'a ast::Definition),
+    /// A spec.
     Spec(&'a ast::SpecDef),
 }
 
 impl NameKind<'_> {
+    /// `model`, `region`, `formula` or `spec`, for messages.
     pub fn describe(&self) -> &'static str {
         match self {
             NameKind::Model(_) => "model",
@@ -76,20 +82,25 @@ impl NameKind<'_> {
     }
 }
 
+/// One entry of the namespace.
 #[derive(Debug, Clone, Copy)]
 pub struct NameEntry<'a> {
+    /// What the name refers to.
     pub kind: NameKind<'a>,
     /// Index of the declaring item in the file.
     pub position: usize,
+    /// Where it is defined.
     pub span: Span,
 }
 
 /// The file's top-level names.
+/// The file's one namespace of models, regions, formulas and specs.
 pub struct Names<'a> {
     map: HashMap<&'a str, NameEntry<'a>>,
 }
 
 impl<'a> Names<'a> {
+    /// Every top-level name of `file`; a name defined twice is reported in `diags`.
     pub fn collect(file: &'a ast::File, diags: &mut Vec<Diagnostic>) -> Self {
         let mut map: HashMap<&'a str, NameEntry<'a>> = HashMap::new();
         for (position, item) in file.items.iter().enumerate() {
@@ -114,6 +125,7 @@ impl<'a> Names<'a> {
         Names { map }
     }
 
+    /// The entry for `name`.
     pub fn get(&self, name: &str) -> Option<&NameEntry<'a>> {
         self.map.get(name)
     }
@@ -159,14 +171,19 @@ fn edit_distance(a: &str, b: &str) -> usize {
 /// A checked spec.
 #[derive(Debug, Clone)]
 pub struct Spec {
+    /// The spec's name.
     pub name: String,
+    /// Where the name is written.
     pub name_span: Span,
+    /// The whole spec declaration.
     pub span: Span,
     /// Index into [`Program::models`].
     pub model: usize,
+    /// The formula with names inlined.
     pub formula: ir::Formula,
     /// L(φ).
     pub length: u32,
+    /// Its top-level conjuncts, classified.
     pub conjuncts: Vec<Conjunct>,
     /// The file's `split` declaration for this spec, validated (fragment specs only).
     pub split: Option<SplitPlan>,
@@ -205,7 +222,9 @@ impl Spec {
 /// left out, so later stages only see checked data.
 #[derive(Debug, Clone, Default)]
 pub struct Program {
+    /// The checked models.
     pub models: Vec<Model>,
+    /// The checked specs.
     pub specs: Vec<Spec>,
     /// Regions lowered for a model (by a spec that uses them, or for the only model).
     pub regions: Vec<Region>,
@@ -214,8 +233,11 @@ pub struct Program {
 /// A region's set of states, for a model.
 #[derive(Debug, Clone)]
 pub struct Region {
+    /// The region's name.
     pub name: String,
+    /// Index of the model it was lowered for, into [`Program::models`].
     pub model: usize,
+    /// The region as a formula over that model's states.
     pub formula: ir::Formula,
 }
 
@@ -237,17 +259,22 @@ impl Program {
         }
     }
 
+    /// The model `spec` is for.
     pub fn model_of(&self, spec: &Spec) -> &Model {
         &self.models[spec.model]
     }
 }
 
+/// The checker's result: the program and every diagnostic.
 pub struct Checked {
+    /// What checked without errors.
     pub program: Program,
+    /// Errors, in source order.
     pub diagnostics: Vec<Diagnostic>,
 }
 
 impl Checked {
+    /// Any diagnostic is an error.
     pub fn has_errors(&self) -> bool {
         self.diagnostics.iter().any(Diagnostic::is_error)
     }

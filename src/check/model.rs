@@ -8,11 +8,16 @@ use crate::ir::Affine;
 use crate::syntax::ast;
 use crate::span::Span;
 
+/// A bounded input of a model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Input {
+    /// Its name.
     pub name: String,
+    /// Lower bound.
     pub lo: f64,
+    /// Upper bound.
     pub hi: f64,
+    /// Where it is declared.
     pub span: Span,
 }
 
@@ -23,12 +28,18 @@ pub struct Dynamics {
     pub rows: Vec<Affine>,
 }
 
+/// A checked model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
+    /// Its name.
     pub name: String,
+    /// The whole declaration.
     pub span: Span,
+    /// State names, in declaration order (the order of every state vector).
     pub states: Vec<String>,
+    /// Where each state is declared.
     pub state_spans: Vec<Span>,
+    /// Inputs, in declaration order.
     pub inputs: Vec<Input>,
     /// `None` for a monitoring-only model (no equations at all).
     pub dynamics: Option<Dynamics>,
@@ -37,10 +48,12 @@ pub struct Model {
 }
 
 impl Model {
+    /// The position of state `name`.
     pub fn state_index(&self, name: &str) -> Option<usize> {
         self.states.iter().position(|s| s == name)
     }
 
+    /// The position of input `name`.
     pub fn input_index(&self, name: &str) -> Option<usize> {
         self.inputs.iter().position(|s| s.name == name)
     }

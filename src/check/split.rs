@@ -10,7 +10,9 @@ use crate::span::Span;
 /// A number as given, with where it was given.
 #[derive(Debug, Clone, Copy)]
 pub struct Given {
+    /// The number.
     pub value: f64,
+    /// Where it was written (for flags: the spec's name).
     pub span: Span,
 }
 
@@ -87,7 +89,7 @@ pub fn pieces(i: Interval, points: &[u32]) -> Vec<(usize, Interval)> {
     out
 }
 
-/// Segments in which a progress conjunct G[a,b] F[0,c] γ has a piece or a carry-in.
+/// Segments in which a progress conjunct G\[a,b\] F\[0,c\] γ has a piece or a carry-in.
 pub fn progress_segments(i: Interval, c: u32, points: &[u32]) -> Vec<usize> {
     let mut zs = Vec::new();
     for (z, piece) in pieces(i, points) {

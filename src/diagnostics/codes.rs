@@ -12,14 +12,17 @@ pub struct Code(pub &'static str);
 
 /// One row of the table: code, rule id (kebab-case, used by SARIF), one-line summary.
 pub struct CodeInfo {
+    /// The code.
     pub code: Code,
+    /// Its rule id.
     pub rule: &'static str,
+    /// What it means, in one line.
     pub summary: &'static str,
 }
 
 macro_rules! codes {
     ($($name:ident = $code:literal, $rule:literal, $summary:literal;)*) => {
-        $(pub const $name: Code = Code($code);)*
+        $(#[doc = concat!("`", $code, "` (", $rule, ").")] pub const $name: Code = Code($code);)*
         /// Every code stlc can emit.
         pub const ALL: &[CodeInfo] = &[$(CodeInfo { code: $name, rule: $rule, summary: $summary }),*];
     };
@@ -90,6 +93,7 @@ codes! {
 }
 
 impl Code {
+    /// Its row of the table.
     pub fn info(self) -> &'static CodeInfo {
         ALL.iter().find(|i| i.code == self).expect("every Code constant is in ALL")
     }

@@ -10,8 +10,11 @@ use super::{codes, Diagnostic, LineIndex, Severity, Source};
 
 /// The diagnostics of one source file.
 pub struct FileReport<'a> {
+    /// The file's name in reports.
     pub path: &'a str,
+    /// Its text.
     pub source: &'a str,
+    /// Its diagnostics.
     pub diagnostics: &'a [Diagnostic],
 }
 

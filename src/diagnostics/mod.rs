@@ -1,6 +1,6 @@
 //! Diagnostics: one type for every error and warning stlc reports, rendered with
 //! ariadne for people and as JSON, GitHub workflow commands or SARIF for machines
-//! (see [`format`]). Every diagnostic has a stable code from [`codes`].
+//! (see [`format`](mod@format)). Every diagnostic has a stable code from [`codes`].
 
 pub mod codes;
 pub mod format;
@@ -10,17 +10,22 @@ use serde::Serialize;
 use crate::span::Span;
 pub use codes::Code;
 
+/// How serious a diagnostic is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, PartialOrd, Ord)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
+    /// The input is wrong, or the job cannot be done.
     Error,
+    /// Worth a look; an error under `--deny warnings`.
     Warning,
 }
 
 /// A span with a message, underlined in the rendered report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Label {
+    /// What it points at.
     pub span: Span,
+    /// What it says there.
     pub message: String,
 }
 
@@ -36,6 +41,7 @@ pub struct Diagnostic {
     /// Where the problem is in the file the diagnostic is about; `None` for a
     /// problem with no place in a file (a flag, an unreadable file, the solver).
     pub primary: Option<Label>,
+    /// Other places that explain it.
     pub secondary: Vec<Label>,
     /// What to write instead, where stlc can tell.
     pub help: Option<String>,
@@ -72,11 +78,13 @@ impl Diagnostic {
         self.primary.as_ref().map(|p| p.span)
     }
 
+    /// Add a secondary label at `span`.
     pub fn with_secondary(mut self, span: Span, text: impl Into<String>) -> Self {
         self.secondary.push(Label { span, message: text.into() });
         self
     }
 
+    /// Add a help line: what to do about it.
     pub fn help(mut self, text: impl Into<String>) -> Self {
         self.help = Some(text.into());
         self
@@ -107,6 +115,7 @@ pub struct LineIndex<'a> {
 }
 
 impl<'a> LineIndex<'a> {
+    /// The index of line starts of `source`.
     pub fn new(source: &'a str) -> Self {
         let starts = std::iter::once(0).chain(source.match_indices('\n').map(|(i, _)| i + 1)).collect();
         LineIndex { source, starts }

@@ -1,7 +1,7 @@
 //! Axis ticks for the SVG pictures: round numbers (1, 2 or 5 times a power of
 //! ten) that a reader can use to read values off a plot.
 
-/// The tick step and the ticks covering [lo, hi] with at most about `most` ticks.
+/// The tick step and the ticks covering \[lo, hi\] with at most about `most` ticks.
 pub fn ticks(lo: f64, hi: f64, most: usize) -> (f64, Vec<f64>) {
     let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
     let raw = span / most.max(1) as f64;

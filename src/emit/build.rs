@@ -35,6 +35,7 @@ pub struct Artifact {
     pub kind: &'static str,
     /// The spec it belongs to.
     pub spec: String,
+    /// Its content.
     pub text: String,
 }
 
@@ -52,6 +53,7 @@ pub enum SplitSource {
 
 /// What to build a spec with.
 pub struct SpecBuild<'a> {
+    /// The spec.
     pub spec: &'a Spec,
     /// Its split (fragment specs only) and where it came from.
     pub split: Option<(SplitPlan, SplitSource)>,
@@ -169,6 +171,7 @@ fn skip(d: Diagnostic, what: &str) -> Diagnostic {
 pub struct Input<'a> {
     /// As the user named it (relative to the repository when inside one).
     pub path: &'a str,
+    /// Its content as read.
     pub bytes: &'a [u8],
 }
 

@@ -12,7 +12,7 @@ use crate::synth::Trajectory;
 const SEGMENT_COLOURS: &[&str] = &["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2"];
 const REGION_COLOURS: &[&str] = &["#e45756", "#d4a72c", "#54a24b", "#4c78a8", "#b279a2", "#9d755d", "#72b7b2", "#ff9da6"];
 
-/// Per-state [lo, hi] of a conjunction of single-variable bounds; `None` when the
+/// Per-state \[lo, hi\] of a conjunction of single-variable bounds; `None` when the
 /// region is not such a box.
 pub fn box_bounds(f: &Formula, n: usize) -> Option<Vec<(f64, f64)>> {
     let mut b = vec![(f64::NEG_INFINITY, f64::INFINITY); n];
@@ -79,7 +79,7 @@ impl Panel {
     }
 }
 
-/// The steps [first, last] of each segment of a trajectory, in order.
+/// The steps \[first, last\] of each segment of a trajectory, in order.
 fn segment_spans(traj: &Trajectory) -> Vec<(usize, usize, usize)> {
     let mut spans: Vec<(usize, usize, usize)> = Vec::new();
     for (t, z) in traj.segment.iter().enumerate().skip(1) {
@@ -92,7 +92,7 @@ fn segment_spans(traj: &Trajectory) -> Vec<(usize, usize, usize)> {
 }
 
 /// Label positions for items wanted at heights `ys` (sorted by the caller's
-/// order), moved apart to at least `gap` and kept within [lo, hi].
+/// order), moved apart to at least `gap` and kept within \[lo, hi\].
 fn spread(ys: &[f64], gap: f64, lo: f64, hi: f64) -> Vec<f64> {
     let mut order: Vec<usize> = (0..ys.len()).collect();
     order.sort_by(|a, b| ys[*a].total_cmp(&ys[*b]));

@@ -11,22 +11,35 @@ use crate::ir::{print, Formula};
 use crate::lower::{Form, SplitForm};
 use crate::syntax::{ast, printer};
 
+/// A split as data: the JSON/YAML schema of `docs/cli.md`.
 #[derive(Serialize)]
 pub struct SplitDoc {
+    /// The spec split.
     pub spec: String,
+    /// Its model.
     pub model: String,
+    /// Syntactic or complete.
     pub form: Form,
+    /// L(φ).
     pub length: u32,
+    /// κ₀, …, κ_l.
     pub kappa: Vec<u32>,
+    /// τ per progress conjunct.
     pub tau: Vec<u32>,
+    /// The segments.
     pub segments: Vec<SegmentDoc>,
 }
 
+/// One segment of a [`SplitDoc`].
 #[derive(Serialize)]
 pub struct SegmentDoc {
+    /// 1-based.
     pub index: usize,
+    /// κ_{z−1}.
     pub start: u32,
+    /// κ_z.
     pub end: u32,
+    /// φ̄_z: all must hold (canonical one-line text).
     pub formulas: Vec<String>,
     /// The target piece of this segment (canonical text, or `false`); `null` when
     /// the spec has no target. With several targets: the first.
@@ -35,6 +48,7 @@ pub struct SegmentDoc {
     pub targets: Vec<String>,
 }
 
+/// The data of `split` of `spec`.
 pub fn document(program: &Program, spec: &Spec, split: &SplitForm) -> SplitDoc {
     let names = &program.model_of(spec).states;
     let segments = split
@@ -65,10 +79,12 @@ pub fn document(program: &Program, spec: &Spec, split: &SplitForm) -> SplitDoc {
     }
 }
 
+/// `doc` as pretty JSON.
 pub fn json(doc: &SplitDoc) -> String {
     serde_json::to_string_pretty(doc).unwrap_or_default() + "\n"
 }
 
+/// `doc` as YAML.
 pub fn yaml(doc: &SplitDoc) -> String {
     serde_norway::to_string(doc).unwrap_or_default()
 }

@@ -6,6 +6,7 @@ use std::fmt::Write;
 use crate::check::{Class, Program};
 use crate::ir::print;
 
+/// `stlc check`'s text summary of every spec of `program`.
 pub fn check_summary(program: &Program) -> String {
     let mut out = String::new();
     for spec in &program.specs {

@@ -34,6 +34,7 @@ struct Row {
     heading: bool,
 }
 
+/// The timeline of `split` of `spec` as SVG.
 pub fn svg(program: &Program, spec: &Spec, split: &SplitForm) -> String {
     let names = &program.model_of(spec).states;
     let mut rows = Vec::new();

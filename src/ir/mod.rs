@@ -10,27 +10,34 @@ use crate::span::Span;
 /// η(x) = coeffs · x + constant; the predicate holds where η(x) ≥ 0.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Affine {
+    /// Coefficients over the states (or states then inputs, for dynamics).
     pub coeffs: Vec<f64>,
+    /// The constant term.
     pub constant: f64,
 }
 
 impl Affine {
+    /// The constant `c` over `n` variables.
     pub fn constant(n: usize, c: f64) -> Self {
         Affine { coeffs: vec![0.0; n], constant: c }
     }
 
+    /// The value at `x`.
     pub fn eval(&self, x: &[f64]) -> f64 {
         self.coeffs.iter().zip(x).map(|(a, v)| a * v).sum::<f64>() + self.constant
     }
 
+    /// No variable has a non-zero coefficient.
     pub fn is_constant(&self) -> bool {
         self.coeffs.iter().all(|c| *c == 0.0)
     }
 
+    /// `k` times this form.
     pub fn scale(&self, k: f64) -> Affine {
         Affine { coeffs: self.coeffs.iter().map(|c| c * k).collect(), constant: self.constant * k }
     }
 
+    /// The sum of two forms over the same variables.
     pub fn add(&self, other: &Affine) -> Affine {
         Affine {
             coeffs: self.coeffs.iter().zip(&other.coeffs).map(|(a, b)| a + b).collect(),
@@ -42,19 +49,24 @@ impl Affine {
 /// A closed interval of whole time steps, `a ≤ b`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 pub struct Interval {
+    /// Lower bound a.
     pub a: u32,
+    /// Upper bound b (a ≤ b).
     pub b: u32,
 }
 
 impl Interval {
+    /// `[a, b]`; a ≤ b is the caller's invariant.
     pub fn new(a: u32, b: u32) -> Self {
         debug_assert!(a <= b);
         Interval { a, b }
     }
 }
 
+/// A formula of the IR: names inlined, sugar removed, predicates affine `η ≥ 0` (or `> 0` under negation).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Formula {
+    /// What the node is.
     pub kind: Kind,
     /// Where the user wrote this node (for inlined names: inside the definition).
     pub span: Span,
@@ -62,28 +74,41 @@ pub struct Formula {
     pub name: Option<String>,
 }
 
+/// The shape of an IR formula.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Kind {
+    /// `true`
     True,
+    /// `false`
     False,
+    /// `η(x) ≥ 0`, η affine in the states.
     Pred(Affine),
+    /// `¬f`
     Not(Box<Formula>),
+    /// `f₁ ∧ … ∧ fₙ`
     And(Vec<Formula>),
+    /// `f₁ ∨ … ∨ fₙ`
     Or(Vec<Formula>),
+    /// `G[a,b] f`
     Always(Interval, Box<Formula>),
+    /// `F[a,b] f`
     Eventually(Interval, Box<Formula>),
+    /// `f U[a,b] g`
     Until(Box<Formula>, Interval, Box<Formula>),
 }
 
 impl Formula {
+    /// A node with no name.
     pub fn new(kind: Kind, span: Span) -> Self {
         Formula { kind, span, name: None }
     }
 
+    /// `G[i] f`
     pub fn always(i: Interval, f: Formula, span: Span) -> Self {
         Formula::new(Kind::Always(i, Box::new(f)), span)
     }
 
+    /// `F[i] f`
     pub fn eventually(i: Interval, f: Formula, span: Span) -> Self {
         Formula::new(Kind::Eventually(i, Box::new(f)), span)
     }
@@ -106,6 +131,7 @@ impl Formula {
         }
     }
 
+    /// The direct subformulas.
     pub fn children(&self) -> Vec<&Formula> {
         match &self.kind {
             Kind::True | Kind::False | Kind::Pred(_) => vec![],

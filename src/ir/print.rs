@@ -20,6 +20,7 @@ fn level(f: &Formula) -> u8 {
     }
 }
 
+/// `[a,b]`
 pub fn interval(i: Interval) -> String {
     format!("[{},{}]", i.a, i.b)
 }

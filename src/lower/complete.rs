@@ -3,15 +3,15 @@
 //! handed across the boundary, and every target piece is clipped so that it ends in
 //! its segment. Sound: a trace that satisfies the split satisfies the spec.
 //!
-//! For a progress piece G[p,q] F[0,c] γ in segment z with q + c > κ_z:
-//!   segment z keeps   G[p, min(q, κ_z − c)] F[0,c] γ  (dropped when empty)
-//!                   ∧ F[κ_z − τ, κ_z] γ                 (carry-out)
-//!   segment z+1 gets  F[κ_z, κ_z + c − τ] γ             (carry-in)
+//! For a progress piece G\[p,q\] F\[0,c\] γ in segment z with q + c > κ_z:
+//!   segment z keeps   G[p, min(q, κ_z − c)] F\[0,c\] γ  (dropped when empty)
+//!                   ∧ F\[κ_z − τ, κ_z\] γ                 (carry-out)
+//!   segment z+1 gets  F\[κ_z, κ_z + c − τ\] γ             (carry-in)
 //! Every step k in (κ_z − c, q] is then covered: by the carry-out's witness t₁ when
 //! k ≤ t₁ (t₁ ≤ κ_z < k + c), and otherwise by the carry-in's t₂ (k > t₁ ≥ κ_z − τ
 //! gives k + c > κ_z + c − τ ≥ t₂, and t₂ ≥ κ_z ≥ k). So every τ in 0..=c is sound,
-//! not only the paper's [κ_z − b, c]; the property tests check this exhaustively.
-//! A target piece F[p,q] G[0,c] γ becomes F[p, min(q, κ_z − c)] G[0,c] γ, or false.
+//! not only the paper's \[κ_z − b, c\]; the property tests check this exhaustively.
+//! A target piece F\[p,q\] G\[0,c\] γ becomes F[p, min(q, κ_z − c)] G\[0,c\] γ, or false.
 
 use super::{separate, CompleteSplit, Piece, Role};
 use crate::check::{FragmentSpec, SplitPlan};

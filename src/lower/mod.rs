@@ -12,10 +12,13 @@ use crate::check::{FragmentSpec, SplitPlan};
 use crate::ir::{Formula, Interval};
 use crate::span::Span;
 
+/// Which lowering produced a split.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Form {
+    /// The syntactic separation (Definition 1): equivalent to the spec.
     Syntactic,
+    /// The complete split (eq. 9): sound for the spec.
     Complete,
 }
 
@@ -23,29 +26,37 @@ pub enum Form {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Role {
+    /// A piece of a safety conjunct.
     Safety,
+    /// A piece of a progress conjunct.
     Progress,
     /// `F[κ_z − τ, κ_z] γ`: the progress obligation met before the boundary.
     CarryOut,
     /// `F[κ_z, κ_z + c − τ] γ`: the rest of it, met after the boundary.
     CarryIn,
+    /// A piece of a target conjunct.
     Target,
 }
 
+/// A piece of a conjunct in one segment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Piece {
     /// The piece as a formula.
     pub formula: Formula,
     /// Its outer interval (for a carry-in or carry-out, the F's interval).
     pub interval: Interval,
+    /// What the piece does.
     pub role: Role,
     /// Index of the spec's conjunct this piece comes from.
     pub conjunct: usize,
 }
 
+/// One segment [κ_{z−1}, κ_z] of a split.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
+    /// κ_{z−1}.
     pub start: u32,
+    /// κ_z.
     pub end: u32,
     /// φ_z: all must hold.
     pub pieces: Vec<Piece>,
@@ -53,13 +64,18 @@ pub struct Segment {
     pub targets: Vec<Option<Piece>>,
 }
 
+/// A spec split in time, in either form.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SplitForm {
+    /// Syntactic or complete.
     pub form: Form,
+    /// The validated split points and τ.
     pub plan: SplitPlan,
+    /// The segments in order.
     pub segments: Vec<Segment>,
     /// Indices of the target conjuncts, in order.
     pub target_conjuncts: Vec<usize>,
+    /// The spec's span.
     pub span: Span,
 }
 
@@ -81,7 +97,7 @@ impl SplitForm {
 }
 
 /// A split in the complete form (eq. 9): sound for the spec, what modular
-/// synthesis and modular monitoring need. Made only by [`complete`].
+/// synthesis and modular monitoring need. Made only by [`complete()`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct CompleteSplit(SplitForm);
 

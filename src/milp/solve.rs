@@ -7,10 +7,13 @@ use good_lp::{variable, Expression, ProblemVariables, ResolutionError, Solution,
 
 use super::{Model, Sense};
 
+/// An in-process MILP solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
+    /// microlp: embedded, pure Rust, the default.
     Microlp,
+    /// HiGHS: built with the `highs` feature.
     Highs,
 }
 
@@ -24,6 +27,7 @@ impl Backend {
         }
     }
 
+    /// Compiled into this build.
     pub fn is_available(self) -> bool {
         match self {
             Backend::Microlp => true,
@@ -31,6 +35,7 @@ impl Backend {
         }
     }
 
+    /// `microlp` or `highs`.
     pub fn name(self) -> &'static str {
         match self {
             Backend::Microlp => "microlp",
@@ -39,6 +44,7 @@ impl Backend {
     }
 }
 
+/// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
@@ -46,6 +52,7 @@ pub enum Status {
     Optimal,
     /// A feasible solution, not proven optimal within the time limit.
     Feasible,
+    /// Proven infeasible.
     Infeasible,
     /// The time limit passed before any feasible solution was found.
     Timeout,
@@ -53,12 +60,16 @@ pub enum Status {
     Error,
 }
 
+/// What a solve returned.
 #[derive(Debug, Clone)]
 pub struct Outcome {
+    /// How it ended.
     pub status: Status,
     /// Variable values, when a solution was found.
     pub values: Option<Vec<f64>>,
+    /// Wall time of the solve.
     pub seconds: f64,
+    /// The solver used.
     pub backend: Backend,
     /// The solver's message, for `Status::Error`.
     pub message: Option<String>,

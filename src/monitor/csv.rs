@@ -8,6 +8,7 @@ use crate::span::Span;
 /// Samples in the model's state order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trace {
+    /// One row per step, the model's states in declaration order.
     pub samples: Vec<Vec<f64>>,
 }
 

@@ -38,7 +38,9 @@ pub enum Tail {
 /// A formula's robustness and verdict at every step of a trace.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Signal {
+    /// Robustness at every step.
     pub robustness: Vec<f64>,
+    /// The boolean verdict at every step.
     pub verdict: Vec<bool>,
     /// Steps `decided..` depend on samples past the end of the trace.
     pub decided: usize,
@@ -79,7 +81,7 @@ fn eval(f: &Formula, x: &[Vec<f64>], leaf: &dyn Fn(f64) -> f64) -> Vec<f64> {
     }
 }
 
-/// out[k] = min (or max) of s over [k+a, min(k+b, n−1)]; an empty window gives
+/// out\[k\] = min (or max) of s over [k+a, min(k+b, n−1)]; an empty window gives
 /// +∞ for min and −∞ for max. One pass backwards with a monotone deque.
 pub fn sliding(s: &[f64], i: Interval, is_min: bool) -> Vec<f64> {
     let n = s.len();
@@ -137,7 +139,7 @@ pub fn until(f: &[f64], g: &[f64], i: Interval) -> Vec<f64> {
     (0..n).map(|k| if k + a < n { hold[k].min(u0[k + a]) } else { f64::NEG_INFINITY }).collect()
 }
 
-/// ρ of `f U[0,w] g`: max over t ∈ [k, k+w] of min(g(t), min f over [k, t]).
+/// ρ of `f U[0,w] g`: max over t ∈ \[k, k+w\] of min(g(t), min f over \[k, t\]).
 fn until_from_zero(f: &[f64], g: &[f64], w: usize) -> Vec<f64> {
     let n = f.len();
     let mut out = vec![f64::NEG_INFINITY; n];

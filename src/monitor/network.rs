@@ -4,29 +4,68 @@
 
 use crate::ir::{Formula, Kind};
 
+/// What a node computes at each step.
 #[derive(Debug, Clone)]
 pub enum Op {
+    /// A constant (±∞ for true and false).
     Const(f64),
-    Pred { coeffs: Vec<f64>, constant: f64 },
+    /// An affine predicate `coeffs · x + constant`.
+    Pred {
+        /// Coefficients over the states.
+        coeffs: Vec<f64>,
+        /// Constant term.
+        constant: f64,
+    },
+    /// The negation of a node.
     Not(usize),
     /// min (`is_min`) or max over children, each with its delay-line length.
-    Nary { is_min: bool, children: Vec<(usize, usize)> },
-    Window { is_min: bool, child: usize, a: u32, b: u32 },
-    Until { f: (usize, usize), g: (usize, usize), a: u32, b: u32 },
+    Nary {
+        /// min for ∧, max for ∨.
+        is_min: bool,
+        /// (node, delay-line length) per child.
+        children: Vec<(usize, usize)>,
+    },
+    /// min (`G`) or max (`F`) of a child over the window \[t+a, t+b\].
+    Window {
+        /// min for G, max for F.
+        is_min: bool,
+        /// The node aggregated.
+        child: usize,
+        /// Window start.
+        a: u32,
+        /// Window end.
+        b: u32,
+    },
+    /// `f U[a,b] g`, each operand with its delay-line length.
+    Until {
+        /// (node, delay) of the left operand.
+        f: (usize, usize),
+        /// (node, delay) of the right operand.
+        g: (usize, usize),
+        /// Window start.
+        a: u32,
+        /// Window end.
+        b: u32,
+    },
 }
 
+/// A node of the network.
 #[derive(Debug, Clone)]
 pub struct Node {
+    /// What it computes.
     pub op: Op,
+    /// Its length: the value for step t − delay comes out with sample t.
     pub delay: usize,
 }
 
 /// Nodes in post-order (children first); the last is the root.
 #[derive(Debug, Clone)]
 pub struct Plan {
+    /// The nodes, children before parents.
     pub nodes: Vec<Node>,
 }
 
+/// The network of `f`.
 pub fn plan(f: &Formula) -> Plan {
     fn go(f: &Formula, out: &mut Vec<Node>) -> usize {
         let node = match &f.kind {

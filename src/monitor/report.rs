@@ -12,11 +12,15 @@ use crate::check::{Program, Spec};
 use crate::ir::{print, Kind};
 use crate::lower::CompleteSplit;
 
+/// A verdict at one step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
+    /// The formula holds.
     Satisfied,
+    /// The formula does not hold.
     Violated,
+    /// The trace ends before the formula's windows do.
     Undecided,
 }
 
@@ -53,36 +57,53 @@ fn finite(step: Option<Step>) -> Option<f64> {
     step.map(|s| s.robustness.clamp(f64::MIN, f64::MAX) + 0.0)
 }
 
+/// One conjunct's verdict at step 0.
 #[derive(Debug, Clone, Serialize)]
 pub struct ConjunctReport {
+    /// `safety`, `progress`, `target` or `general`.
     pub class: &'static str,
+    /// The conjunct as canonical text.
     pub formula: String,
     /// `null` when undecided; ±∞ are reported as ±1.7976931348623157e308.
     pub robustness: Option<f64>,
+    /// Its verdict.
     pub verdict: Verdict,
     /// For a violated `G[a,b] φ`: the first step in the window where φ fails.
     pub first_violation: Option<usize>,
 }
 
+/// One segment's verdict under the complete split (Theorem 2).
 #[derive(Debug, Clone, Serialize)]
 pub struct SegmentReport {
+    /// 1-based.
     pub index: usize,
+    /// κ_{z−1}.
     pub start: u32,
+    /// κ_z.
     pub end: u32,
+    /// The verdict of the segment's φ̄_z.
     pub verdict: Verdict,
     /// One per target conjunct: whether this segment's piece holds (`violated`
     /// for a piece that is `false`).
     pub targets: Vec<Verdict>,
 }
 
+/// What `stlc monitor` reports for a trace.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// The spec's name.
     pub spec: String,
+    /// Samples read.
     pub samples: usize,
+    /// L(φ).
     pub length: u32,
+    /// Robustness at step 0 (`None` when undecided).
     pub robustness: Option<f64>,
+    /// Verdict at step 0.
     pub verdict: Verdict,
+    /// Per conjunct.
     pub conjuncts: Vec<ConjunctReport>,
+    /// Per segment of the split (empty without one).
     pub segments: Vec<SegmentReport>,
     /// With a split: `satisfied` when every segment and, per target, one piece hold
     /// (then the spec holds); `violated` when the split fails (the spec may still
@@ -147,6 +168,7 @@ pub struct Session {
 }
 
 impl Session {
+    /// A session for `spec` over traces with `tail`; with `split`, modular verdicts too.
     pub fn new(program: &Program, spec: &Spec, tail: Tail, split: Option<&CompleteSplit>) -> Self {
         let names = &program.model_of(spec).states;
         let conjuncts = spec
@@ -215,6 +237,7 @@ impl Session {
         }
     }
 
+    /// The report, once every sample has been pushed.
     pub fn finish(mut self) -> Report {
         let tail = self.tail;
         if self.first.is_none() && tail == Tail::Truncate {

@@ -4,7 +4,7 @@
 //! It interprets the same node network as the generated monitors
 //! ([`super::network`]), with O(1) amortised work per node and sample whatever the
 //! windows: `G`/`F` by monotone deques, until by sliding-window aggregation of
-//! [`Stretch`] summaries. For the truncate convention, [`Stream::finish`] evaluates the steps the
+//! `Stretch` summaries. For the truncate convention, [`Stream::finish`] evaluates the steps the
 //! trace end left undecided on the last L(φ) samples it keeps, with the offline
 //! monitor: a step's value depends only on samples from that step on.
 
@@ -16,8 +16,11 @@ use crate::ir::Formula;
 /// The verdict for one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
+    /// The step decided.
     pub step: usize,
+    /// Its robustness.
     pub robustness: f64,
+    /// Its exact boolean verdict.
     pub satisfied: bool,
 }
 
@@ -84,7 +87,7 @@ impl Stretch {
     }
 }
 
-/// The window [k+a, k+b] of (f, g) steps as a two-stack queue of stretches.
+/// The window \[k+a, k+b\] of (f, g) steps as a two-stack queue of stretches.
 #[derive(Debug, Clone, Default)]
 struct UntilWindow {
     /// Oldest on top; each with the summary of itself and everything newer in `front`.
@@ -235,6 +238,7 @@ pub struct Stream {
 }
 
 impl Stream {
+    /// A streaming monitor of `f`.
     pub fn new(f: &Formula) -> Self {
         let plan = plan(f);
         let length = f.length() as usize;

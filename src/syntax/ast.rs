@@ -9,26 +9,36 @@ pub type Ident = Spanned<String>;
 /// A numeric literal: its value and the span of the literal (sign included).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Number {
+    /// The value, sign applied.
     pub value: f64,
+    /// The literal's span.
     pub span: Span,
 }
 
 /// A whole `.stl` file.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct File {
+    /// Models, definitions, specs and splits in source order.
     pub items: Vec<Item>,
 }
 
+/// A top-level declaration.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Item {
+    /// `model NAME { … }`
     Model(Model),
+    /// `region NAME = …;`
     Region(Definition),
+    /// `formula NAME = …;`
     Formula(Definition),
+    /// `spec NAME [for MODEL] = …;`
     Spec(SpecDef),
+    /// `split SPEC at …;`
     Split(SplitDecl),
 }
 
 impl Item {
+    /// The span of the whole declaration.
     pub fn span(&self) -> Span {
         match self {
             Item::Model(m) => m.span,
@@ -42,19 +52,39 @@ impl Item {
 /// `model NAME { ... }`
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
+    /// The model's name.
     pub name: Ident,
+    /// Its declarations in order.
     pub decls: Vec<ModelDecl>,
+    /// The whole `model … { … }`.
     pub span: Span,
 }
 
+/// One declaration inside a model.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModelDecl {
     /// `state x, y;`
     State(Vec<Ident>, Span),
     /// `input u in [lo, hi];`
-    Input { name: Ident, lo: Number, hi: Number, span: Span },
+    Input {
+        /// The input's name.
+        name: Ident,
+        /// Its lower bound.
+        lo: Number,
+        /// Its upper bound.
+        hi: Number,
+        /// The whole declaration.
+        span: Span,
+    },
     /// `x' = expr;`
-    Equation { state: Ident, rhs: Arith, span: Span },
+    Equation {
+        /// The state on the left.
+        state: Ident,
+        /// The right-hand side.
+        rhs: Arith,
+        /// The whole equation.
+        span: Span,
+    },
     /// `init x = 0, y = 5;`
     Init(Vec<(Ident, Arith)>, Span),
 }
@@ -62,62 +92,92 @@ pub enum ModelDecl {
 /// `region NAME = f;` or `formula NAME = f;`
 #[derive(Debug, Clone, PartialEq)]
 pub struct Definition {
+    /// The defined name.
     pub name: Ident,
+    /// The defining formula.
     pub body: Formula,
+    /// The whole definition.
     pub span: Span,
 }
 
 /// `spec NAME [for MODEL] = f;`
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpecDef {
+    /// The spec's name.
     pub name: Ident,
+    /// The model it is for (`for MODEL`); the only model when left out.
     pub model: Option<Ident>,
+    /// Its formula.
     pub body: Formula,
+    /// The whole spec declaration.
     pub span: Span,
 }
 
 /// `split SPEC at k0, k1, ... [tau t, ...];`
 #[derive(Debug, Clone, PartialEq)]
 pub struct SplitDecl {
+    /// The spec split.
     pub spec: Ident,
+    /// The split points κ₀, …, κ_l as written.
     pub points: Vec<Number>,
+    /// The τ values as written (none, one, or one per progress conjunct).
     pub tau: Vec<Number>,
+    /// The whole declaration.
     pub span: Span,
 }
 
 /// An arithmetic expression (affine once checked).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arith {
+    /// What the expression is.
     pub kind: ArithKind,
+    /// Its span.
     pub span: Span,
+    /// Nesting depth of the subtree (the parser refuses pathological nesting).
     pub depth: u32,
 }
 
+/// The shape of an arithmetic expression.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ArithKind {
+    /// A literal.
     Num(f64),
+    /// A state, input or other name.
     Var(String),
+    /// `-e`
     Neg(Box<Arith>),
+    /// `a op b`
     Bin(Box<Arith>, ArithOp, Box<Arith>),
 }
 
+/// A binary arithmetic operator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ArithOp {
+    /// `+`
     Add,
+    /// `-`
     Sub,
+    /// `*`
     Mul,
+    /// `/`
     Div,
 }
 
+/// A comparison operator of a predicate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CmpOp {
+    /// `<=`
     Le,
+    /// `>=`
     Ge,
+    /// `<`
     Lt,
+    /// `>`
     Gt,
 }
 
 impl CmpOp {
+    /// The operator as written in canonical form.
     pub fn as_str(self) -> &'static str {
         match self {
             CmpOp::Le => "<=",
@@ -131,17 +191,24 @@ impl CmpOp {
 /// `[a, b]` (or `[a:b]`) on a temporal operator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Interval {
+    /// The lower bound a.
     pub lo: Number,
+    /// The upper bound b.
     pub hi: Number,
+    /// The bracketed interval.
     pub span: Span,
 }
 
 /// One bound of a `box { v in [lo, hi], ... }`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BoxBound {
+    /// The bounded state.
     pub var: Ident,
+    /// Its lower bound.
     pub lo: Number,
+    /// Its upper bound.
     pub hi: Number,
+    /// The bound as written.
     pub span: Span,
 }
 
@@ -149,27 +216,40 @@ pub struct BoxBound {
 /// parser can refuse pathological nesting before any recursive pass sees it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Formula {
+    /// What the formula is.
     pub kind: FormulaKind,
+    /// Its span.
     pub span: Span,
+    /// Nesting depth of the subtree.
     pub depth: u32,
 }
 
+/// The shape of a formula, sugar kept (`->`, alternative spellings are one variant each).
 #[derive(Debug, Clone, PartialEq)]
 pub enum FormulaKind {
+    /// `true`
     True,
+    /// `false`
     False,
     /// A region or formula defined earlier.
     Name(String),
+    /// A predicate `lhs op rhs`.
     Cmp(Arith, CmpOp, Arith),
+    /// `box { v in [lo, hi], … }`
     Box(Vec<BoxBound>),
+    /// `!f`
     Not(Box<Formula>),
     /// n-ary: `a & b & c` is one node.
     And(Vec<Formula>),
     /// n-ary: `a | b | c` is one node.
     Or(Vec<Formula>),
+    /// `a -> b`
     Implies(Box<Formula>, Box<Formula>),
+    /// `G[a,b] f`
     Always(Interval, Box<Formula>),
+    /// `F[a,b] f`
     Eventually(Interval, Box<Formula>),
+    /// `f U[a,b] g`
     Until(Box<Formula>, Interval, Box<Formula>),
 }
 

@@ -42,115 +42,166 @@ fn block_comment<'s>(lex: &mut logos::Lexer<'s, Tok<'s>>) -> logos::FilterResult
 #[logos(skip r"[ \t\r\n\f]+")]
 #[logos(skip(r"//[^\n]*", allow_greedy = true))]
 pub enum Tok<'s> {
+    /// `/*`
     #[token("/*", block_comment)]
     BlockComment,
 
+    /// `model`
     #[token("model")]
     Model,
+    /// `state`
     #[token("state")]
     State,
+    /// `input`
     #[token("input")]
     Input,
+    /// `init`
     #[token("init")]
     Init,
+    /// `in`
     #[token("in")]
     In,
+    /// `region`
     #[token("region")]
     Region,
+    /// `box`
     #[token("box")]
     Box,
+    /// `formula`
     #[token("formula")]
     Formula,
+    /// `spec`
     #[token("spec")]
     Spec,
+    /// `for`
     #[token("for")]
     For,
+    /// `split`
     #[token("split")]
     Split,
+    /// `at`
     #[token("at")]
     At,
+    /// `tau`
     #[token("tau")]
     Tau,
+    /// `true`
     #[token("true")]
     True,
+    /// `false`
     #[token("false")]
     False,
 
+    /// `G`
     #[token("G", priority = 3)]
     G,
+    /// `F`
     #[token("F", priority = 3)]
     F,
+    /// `U`
     #[token("U", priority = 3)]
     U,
+    /// `always`
     #[token("always")]
     Always,
+    /// `eventually`
     #[token("eventually")]
     Eventually,
+    /// `until`
     #[token("until")]
     Until,
 
+    /// `!`
     #[token("!")]
     Bang,
+    /// `not`
     #[token("not")]
     Not,
+    /// `&`
     #[token("&")]
     Amp,
+    /// `and`
     #[token("and")]
     And,
+    /// `/\`
     #[token("/\\")]
     Wedge,
+    /// `|`
     #[token("|")]
     Pipe,
+    /// `or`
     #[token("or")]
     Or,
+    /// `\/`
     #[token("\\/")]
     Vee,
+    /// `->`
     #[token("->")]
     Arrow,
+    /// `implies`
     #[token("implies")]
     Implies,
 
+    /// `<=`
     #[token("<=")]
     Le,
+    /// `>=`
     #[token(">=")]
     Ge,
+    /// `<`
     #[token("<")]
     Lt,
+    /// `>`
     #[token(">")]
     Gt,
+    /// `=`
     #[token("=")]
     Eq,
+    /// `+`
     #[token("+")]
     Plus,
+    /// `-`
     #[token("-")]
     Minus,
+    /// `*`
     #[token("*")]
     Star,
+    /// `/`
     #[token("/")]
     Slash,
 
+    /// `(`
     #[token("(")]
     LParen,
+    /// `)`
     #[token(")")]
     RParen,
+    /// `[`
     #[token("[")]
     LBracket,
+    /// `]`
     #[token("]")]
     RBracket,
+    /// `{`
     #[token("{")]
     LBrace,
+    /// `}`
     #[token("}")]
     RBrace,
+    /// `,`
     #[token(",")]
     Comma,
+    /// `:`
     #[token(":")]
     Colon,
+    /// `;`
     #[token(";")]
     Semi,
 
     /// A name followed by a prime: the left side of a next-state equation.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*'", |lex| { let s = lex.slice(); &s[..s.len() - 1] })]
     Primed(&'s str),
+    /// A name: a state, input, region, formula, spec or model.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
     Ident(&'s str),
     /// A non-negative decimal literal; signs are operators of the grammar.

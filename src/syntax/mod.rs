@@ -1,7 +1,7 @@
 //! Front of the pipeline: source bytes → tokens → AST with spans.
 
 pub mod ast;
-pub mod build;
+pub(crate) mod build;
 pub mod lexer;
 pub mod printer;
 

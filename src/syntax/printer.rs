@@ -40,10 +40,12 @@ pub fn number(v: f64) -> String {
     }
 }
 
+/// `[a, b]` as written canonically.
 pub fn interval(i: &Interval) -> String {
     format!("[{},{}]", number(i.lo.value), number(i.hi.value))
 }
 
+/// An arithmetic expression in canonical form.
 pub fn arith(a: &Arith) -> String {
     let mut out = String::new();
     write_arith(&mut out, a, 0);

@@ -28,7 +28,7 @@
 //! copy.
 //!
 //! A target that the cheapest split leaves without a piece gets a window
-//! [s, s+c] kept free of points (the s whose window holds the fewest of that
+//! \[s, s+c\] kept free of points (the s whose window holds the fewest of that
 //! split's points; s itself too unless s = a, as no target piece starts at a
 //! split point at b) and the search runs again: the result is always a candidate,
 //! but in that case not necessarily the cheapest one.
@@ -45,7 +45,9 @@ use crate::lower::{self, Piece, Role};
 /// The size of a segment's MILP, as the search weighs it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, serde::Serialize)]
 pub struct Cost {
+    /// Binary variables.
     pub binaries: usize,
+    /// Rows.
     pub rows: usize,
 }
 
@@ -62,8 +64,11 @@ impl Cost {
 /// One segment of a priced split.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SegmentCost {
+    /// κ_{z−1}.
     pub start: u32,
+    /// κ_z.
     pub end: u32,
+    /// Its MILP's size.
     pub cost: Cost,
 }
 
@@ -72,6 +77,7 @@ pub struct SegmentCost {
 pub struct Candidate {
     /// Where it comes from: `chosen`, `declared`, `one segment`, `4 equal segments`.
     pub label: String,
+    /// κ₀, …, κ_l.
     pub points: Vec<u32>,
     /// Its segments' costs, or why it is not a candidate.
     pub priced: Result<Vec<SegmentCost>, String>,
@@ -88,6 +94,7 @@ impl Candidate {
 /// The split chosen, with what the choice was based on.
 #[derive(Debug, Clone)]
 pub struct AutoSplit {
+    /// The split, validated.
     pub plan: SplitPlan,
     /// The chosen split's segments and their costs.
     pub segments: Vec<SegmentCost>,
@@ -150,6 +157,7 @@ pub struct PricingModel {
 }
 
 impl PricingModel {
+    /// The pricing model of `model`.
     pub fn new(model: &Model) -> PricingModel {
         let n = model.states.len();
         let width = n + model.inputs.len();
@@ -235,9 +243,9 @@ impl<'a> Pricer<'a> {
         cost
     }
 
-    /// Lemma 2 for the segment [j,k]: at least c long for every progress
+    /// Lemma 2 for the segment \[j,k\]: at least c long for every progress
     /// conjunct with a piece or a carry-in in it (its complete interval
-    /// [a, b+c] reaches into the segment's interior).
+    /// \[a, b+c\] reaches into the segment's interior).
     fn allowed(&self, j: u32, k: u32) -> bool {
         self.fragment.progress().all(|p| {
             let c = p.window();
@@ -246,7 +254,7 @@ impl<'a> Pricer<'a> {
         })
     }
 
-    /// The cost of the segment [j,k] in any split where j and k are neighbouring
+    /// The cost of the segment \[j,k\] in any split where j and k are neighbouring
     /// points, or `None` when Lemma 2 forbids such a segment.
     pub fn segment(&mut self, j: u32, k: u32) -> Option<Cost> {
         self.priced(j, k).map(|p| p.cost)
@@ -496,7 +504,7 @@ pub enum Failure {
 /// The split `plan` with two neighbouring segments merged, for a modular run
 /// that failed as `failure` says: the failed segment with the cheaper of its
 /// neighbours, or, for an unmet target, the cheapest merge of two segments its
-/// complete interval [a, b+c] spans (or of the segment holding it with a
+/// complete interval \[a, b+c\] spans (or of the segment holding it with a
 /// neighbour). Returns the coarser plan and the merged segment; `None` when the
 /// plan has one segment. Merging keeps every condition of the paper: segments
 /// only grow, and a target piece only grows with its segment.

@@ -9,8 +9,8 @@
 //!   predicates) and a literal z meaning "this holds at t": conjunctive nodes (∧,
 //!   G, and their duals under negation) pass z to their children, so conjunctions
 //!   of predicates under G need no binary at all; disjunctive nodes (∨, F, U) get a
-//!   binary per option, memoised by (subformula, time), so G[a,b] F[0,c] γ needs
-//!   one binary per time step of γ and F[a,b] G[0,c] γ one per start time.
+//!   binary per option, memoised by (subformula, time), so G\[a,b\] F\[0,c\] γ needs
+//!   one binary per time step of γ and F\[a,b\] G\[0,c\] γ one per start time.
 //! - A predicate η ≥ 0 under literal z is η(x_t) − ρ ≥ −M (1 − z), with
 //!   M = ρ_max − min η over the reachable box at t.
 
@@ -25,7 +25,10 @@ use crate::milp::{Model, Sense};
 #[serde(rename_all = "lowercase")]
 pub enum Objective {
     /// Σ_t Σ_j |u_{t,j}| − weight · ρ.
-    Effort { weight: f64 },
+    Effort {
+        /// The weight w of ρ.
+        weight: f64,
+    },
     /// −ρ: the largest robustness margin, whatever the input effort.
     Robustness,
     /// No objective, ρ = 0: any satisfying trajectory.
@@ -37,7 +40,7 @@ pub enum Objective {
 pub struct Encoding {
     /// The MILP.
     pub model: Model,
-    /// u[t - t0][j], for t in t0..t1.
+    /// `u[t - t0][j]`, for t in t0..t1.
     pub u: Vec<Vec<usize>>,
 }
 

@@ -40,11 +40,15 @@ pub const SOLVER_TOLERANCE: f64 = 1e-6;
 /// where the spec leaves room.
 pub const ROUND_OFF_MARGIN: f64 = 1e-6;
 
+/// Which synthesis method a run used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Mode {
+    /// Algorithm 1 with backtracking.
     Modular,
+    /// The paper's Algorithm 1, greedy.
     Algorithm1,
+    /// One MILP over the whole horizon.
     Monolithic,
 }
 
@@ -77,21 +81,28 @@ pub struct Options {
     pub objective: Objective,
     /// Seconds per solver call.
     pub time_limit: f64,
+    /// The MILP solver.
     pub backend: Backend,
 }
 
+/// How a synthesis run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
+    /// A trajectory that satisfies the spec exactly.
     Satisfied,
+    /// The solver proved a MILP infeasible (the spec, or a segment from where the run stood).
     Infeasible,
+    /// A MILP hit the time limit without a solution.
     Timeout,
+    /// Every segment was solved but some target was met by none.
     TargetNotMet,
     /// The trajectory satisfies the spec only up to round-off (robustness just
     /// below 0), and no trajectory with a margin of [`ROUND_OFF_MARGIN`] exists.
     RoundOff,
     /// The returned trajectory failed the check against the spec: a bug in stlc.
     CheckFailed,
+    /// The solver failed (not infeasibility: an error it reported).
     Error,
 }
 
@@ -100,13 +111,19 @@ pub enum Outcome {
 pub struct ProblemStats {
     /// What was solved, e.g. `segment 2 with target`, `segments 2+3`, `monolithic`.
     pub label: String,
+    /// Binary variables.
     pub binaries: usize,
+    /// Continuous variables.
     pub continuous: usize,
+    /// Rows.
     pub constraints: usize,
+    /// Solver time.
     pub seconds: f64,
+    /// How the solve ended.
     pub status: Status,
 }
 
+/// A trajectory of the plant, as simulated from its inputs.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
     /// x_0 … x_L
@@ -120,16 +137,23 @@ pub struct Trajectory {
 /// What a synthesis run produced.
 #[derive(Debug, Clone)]
 pub struct Synthesis {
+    /// The method run.
     pub mode: Mode,
+    /// How it ended.
     pub outcome: Outcome,
+    /// What to tell the user about the outcome.
     pub message: String,
+    /// The trajectory, when one was found (also for `TargetNotMet`, for inspection).
     pub trajectory: Option<Trajectory>,
     /// ρ of the original formula on the trajectory.
     pub robustness: Option<f64>,
     /// The objective's value on the trajectory (Σ|u| − w ρ, −ρ, or 0).
     pub objective: Option<f64>,
+    /// Total solver time over every MILP.
     pub solve_seconds: f64,
+    /// Every MILP solved, in order.
     pub problems: Vec<ProblemStats>,
+    /// The solver used.
     pub backend: Backend,
     /// Which segment failed (1-based), for modular modes.
     pub failed_segment: Option<usize>,
@@ -139,8 +163,11 @@ pub struct Synthesis {
 
 /// Progress of a long run, for a caller that wants to show it.
 pub struct Progress {
+    /// The segment being solved (1-based).
     pub segment: usize,
+    /// How many segments there are.
     pub segments: usize,
+    /// What is being solved, e.g. `segment 2 with target`.
     pub label: String,
 }
 
@@ -224,8 +251,9 @@ pub struct Coarsening {
     pub plan: SplitPlan,
     /// How it failed (infeasible or target not met) and the run's message.
     pub outcome: Outcome,
+    /// The failed run's message.
     pub message: String,
-    /// The two segments merged for the next try, as the merged segment [start, end].
+    /// The two segments merged for the next try, as the merged segment \[start, end\].
     pub merged: (u32, u32),
 }
 
