@@ -6,6 +6,7 @@ mod args;
 mod check;
 mod compile;
 mod context;
+mod fmt;
 mod io;
 mod lint;
 mod monitor;
@@ -72,6 +73,8 @@ pub enum Command {
         #[arg(long, value_name = "warnings")]
         deny: Option<Deny>,
     },
+    /// Rewrite `.stl` files in the canonical layout, comments kept (`--check`: diff, exit 1).
+    Fmt(fmt::FmtArgs),
     /// Split a spec in time: syntactic separation or the complete split.
     Split(split::SplitArgs),
     /// Synthesise a trajectory: modular (default), the literal Algorithm 1, or monolithic.
@@ -118,6 +121,7 @@ pub fn run() -> u8 {
     match cli.command {
         Command::Check { files } => check::run(&ctx, &files),
         Command::Lint { files, format, deny } => lint::run(&ctx, &files, format, deny.is_some()),
+        Command::Fmt(args) => context::exit(fmt::run(&ctx, &args)),
         Command::Split(args) => context::exit(split::run(&ctx, &args)),
         Command::Synth(args) => context::exit(synth::run(&ctx, &args)),
         Command::Compile(args) => context::exit(compile::run(&ctx, &args)),

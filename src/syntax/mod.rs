@@ -2,6 +2,7 @@
 
 pub mod ast;
 pub(crate) mod build;
+pub mod format;
 pub mod lexer;
 pub mod printer;
 

@@ -13,6 +13,7 @@ mod codegen;
 mod common;
 mod compile;
 mod gen;
+mod fmt;
 mod golden;
 mod hardening;
 mod lp_files;
