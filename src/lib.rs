@@ -9,6 +9,7 @@ pub mod span;
 pub mod diagnostics;
 pub mod driver;
 pub mod emit;
+pub mod ide;
 pub mod syntax;
 pub mod check;
 pub mod ir;

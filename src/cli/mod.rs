@@ -9,6 +9,7 @@ mod context;
 mod fmt;
 mod io;
 mod lint;
+mod lsp;
 mod monitor;
 mod split;
 mod synth;
@@ -75,6 +76,8 @@ pub enum Command {
     },
     /// Rewrite `.stl` files in the canonical layout, comments kept (`--check`: diff, exit 1).
     Fmt(fmt::FmtArgs),
+    /// A language server over standard input and output, for editors.
+    Lsp,
     /// Split a spec in time: syntactic separation or the complete split.
     Split(split::SplitArgs),
     /// Synthesise a trajectory: modular (default), the literal Algorithm 1, or monolithic.
@@ -122,6 +125,7 @@ pub fn run() -> u8 {
         Command::Check { files } => check::run(&ctx, &files),
         Command::Lint { files, format, deny } => lint::run(&ctx, &files, format, deny.is_some()),
         Command::Fmt(args) => context::exit(fmt::run(&ctx, &args)),
+        Command::Lsp => context::exit(lsp::run(&ctx)),
         Command::Split(args) => context::exit(split::run(&ctx, &args)),
         Command::Synth(args) => context::exit(synth::run(&ctx, &args)),
         Command::Compile(args) => context::exit(compile::run(&ctx, &args)),

@@ -17,6 +17,7 @@ mod fmt;
 mod golden;
 mod hardening;
 mod lp_files;
+mod lsp;
 mod monitor;
 mod pictures;
 mod props;

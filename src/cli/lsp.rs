@@ -1,0 +1,256 @@
+//! `stlc lsp`: a language server over standard input and output (lsp-server,
+//! lsp-types). It keeps the open documents, re-analyses one on every change and
+//! publishes its diagnostics (the codes, messages and spans of `stlc lint`), and
+//! answers hover, definition, references, rename, document symbols and
+//! formatting from `stlc::ide`. Positions are converted between byte offsets and
+//! the protocol's UTF-16 columns here. A request that fails inside stlc is
+//! answered with an error; the server keeps running.
+
+use std::collections::HashMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response};
+use lsp_types as lsp;
+use stlc::check::Limits;
+use stlc::diagnostics::{Diagnostic, Severity};
+use stlc::ide::position::LineIndex;
+use stlc::ide::{self, Document, EntityKind};
+use stlc::span::Span;
+
+use super::context::{Context, Exit, EXIT_ERROR, EXIT_OK};
+
+/// Run the server until the client asks it to exit.
+pub fn run(ctx: &Context) -> Exit {
+    let (connection, threads) = Connection::stdio();
+    let result = serve(&connection, &ctx.limits);
+    drop(connection);
+    let joined = threads.join();
+    match (result, joined) {
+        (Ok(()), Ok(())) => Ok(EXIT_OK),
+        (Err(e), _) => {
+            eprintln!("stlc lsp: {e}");
+            Err(EXIT_ERROR)
+        }
+        (_, Err(e)) => {
+            eprintln!("stlc lsp: {e}");
+            Err(EXIT_ERROR)
+        }
+    }
+}
+
+fn capabilities() -> lsp::ServerCapabilities {
+    lsp::ServerCapabilities {
+        text_document_sync: Some(lsp::TextDocumentSyncCapability::Kind(lsp::TextDocumentSyncKind::FULL)),
+        hover_provider: Some(lsp::HoverProviderCapability::Simple(true)),
+        definition_provider: Some(lsp::OneOf::Left(true)),
+        references_provider: Some(lsp::OneOf::Left(true)),
+        rename_provider: Some(lsp::OneOf::Left(true)),
+        document_symbol_provider: Some(lsp::OneOf::Left(true)),
+        document_formatting_provider: Some(lsp::OneOf::Left(true)),
+        ..Default::default()
+    }
+}
+
+/// The open documents: text and analysis by URI.
+struct Server {
+    limits: Limits,
+    documents: HashMap<String, (lsp::Uri, Document)>,
+}
+
+fn serve(connection: &Connection, limits: &Limits) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    let caps = serde_json::to_value(capabilities())?;
+    connection.initialize(caps)?;
+    let mut server = Server { limits: limits.clone(), documents: HashMap::new() };
+    for message in &connection.receiver {
+        match message {
+            Message::Request(req) => {
+                if connection.handle_shutdown(&req)? {
+                    return Ok(());
+                }
+                let id = req.id.clone();
+                let response = match catch_unwind(AssertUnwindSafe(|| server.request(req))) {
+                    Ok(Ok(value)) => Response::new_ok(id, value),
+                    Ok(Err((code, message))) => Response::new_err(id, code as i32, message),
+                    Err(_) => Response::new_err(id, ErrorCode::InternalError as i32, "stlc failed on this request (a bug: please report it with the file)".into()),
+                };
+                connection.sender.send(Message::Response(response))?;
+            }
+            Message::Notification(n) => {
+                let published = catch_unwind(AssertUnwindSafe(|| server.notification(n))).unwrap_or_default();
+                for p in published {
+                    connection.sender.send(Message::Notification(Notification::new("textDocument/publishDiagnostics".into(), p)))?;
+                }
+            }
+            Message::Response(_) => {}
+        }
+    }
+    Ok(())
+}
+
+type Failure = (ErrorCode, String);
+
+fn params<P: serde::de::DeserializeOwned>(req: Request) -> Result<P, Failure> {
+    serde_json::from_value(req.params).map_err(|e| (ErrorCode::InvalidParams, e.to_string()))
+}
+
+fn range(index: &LineIndex<'_>, span: Span) -> lsp::Range {
+    let (l0, c0) = index.position(span.start);
+    let (l1, c1) = index.position(span.end);
+    lsp::Range { start: lsp::Position { line: l0, character: c0 }, end: lsp::Position { line: l1, character: c1 } }
+}
+
+fn to_lsp_diagnostic(index: &LineIndex<'_>, uri: &lsp::Uri, d: &Diagnostic) -> lsp::Diagnostic {
+    let span = d.span().unwrap_or(Span::new(0, 0));
+    let mut message = d.message.clone();
+    if let Some(label) = &d.primary {
+        if !label.message.is_empty() {
+            message.push_str(&format!("\n{}", label.message));
+        }
+    }
+    if let Some(help) = &d.help {
+        message.push_str(&format!("\nhelp: {help}"));
+    }
+    let related: Vec<lsp::DiagnosticRelatedInformation> =
+        d.secondary.iter().map(|l| lsp::DiagnosticRelatedInformation { location: lsp::Location { uri: uri.clone(), range: range(index, l.span) }, message: l.message.clone() }).collect();
+    lsp::Diagnostic {
+        range: range(index, span),
+        severity: Some(if d.severity == Severity::Error { lsp::DiagnosticSeverity::ERROR } else { lsp::DiagnosticSeverity::WARNING }),
+        code: Some(lsp::NumberOrString::String(d.code.0.to_string())),
+        source: Some("stlc".into()),
+        message,
+        related_information: (!related.is_empty()).then_some(related),
+        ..Default::default()
+    }
+}
+
+fn symbol_kind(k: &EntityKind) -> lsp::SymbolKind {
+    match k {
+        EntityKind::Model => lsp::SymbolKind::CLASS,
+        EntityKind::Region => lsp::SymbolKind::CONSTANT,
+        EntityKind::Formula => lsp::SymbolKind::FUNCTION,
+        EntityKind::Spec => lsp::SymbolKind::INTERFACE,
+        EntityKind::State(_) => lsp::SymbolKind::FIELD,
+        EntityKind::Input(_) => lsp::SymbolKind::VARIABLE,
+    }
+}
+
+#[allow(deprecated)] // `DocumentSymbol::deprecated` must be written, as None.
+fn document_symbol(index: &LineIndex<'_>, s: &ide::Symbol) -> lsp::DocumentSymbol {
+    lsp::DocumentSymbol {
+        name: s.name.clone(),
+        detail: (!s.detail.is_empty()).then(|| s.detail.clone()),
+        kind: symbol_kind(&s.kind),
+        tags: None,
+        deprecated: None,
+        range: range(index, s.span),
+        selection_range: range(index, s.selection),
+        children: (!s.children.is_empty()).then(|| s.children.iter().map(|c| document_symbol(index, c)).collect()),
+    }
+}
+
+impl Server {
+    fn document(&self, uri: &lsp::Uri) -> Result<&Document, Failure> {
+        self.documents.get(uri.as_str()).map(|(_, d)| d).ok_or_else(|| (ErrorCode::InvalidParams, format!("{} is not open", uri.as_str())))
+    }
+
+    /// A document and the byte offset of a position in it.
+    fn at(&self, p: &lsp::TextDocumentPositionParams) -> Result<(&Document, usize), Failure> {
+        let doc = self.document(&p.text_document.uri)?;
+        let offset = LineIndex::new(&doc.analysis.source).offset(p.position.line, p.position.character);
+        Ok((doc, offset))
+    }
+
+    fn request(&mut self, req: Request) -> Result<serde_json::Value, Failure> {
+        let json = |v: serde_json::Result<serde_json::Value>| v.map_err(|e| (ErrorCode::InternalError, e.to_string()));
+        match req.method.as_str() {
+            "textDocument/hover" => {
+                let p: lsp::HoverParams = params(req)?;
+                let (doc, offset) = self.at(&p.text_document_position_params)?;
+                let index = LineIndex::new(&doc.analysis.source);
+                let hover = doc.hover(offset).map(|(span, text)| lsp::Hover { contents: lsp::HoverContents::Markup(lsp::MarkupContent { kind: lsp::MarkupKind::Markdown, value: text }), range: Some(range(&index, span)) });
+                json(serde_json::to_value(hover))
+            }
+            "textDocument/definition" => {
+                let p: lsp::GotoDefinitionParams = params(req)?;
+                let uri = p.text_document_position_params.text_document.uri.clone();
+                let (doc, offset) = self.at(&p.text_document_position_params)?;
+                let index = LineIndex::new(&doc.analysis.source);
+                let location = doc.definition(offset).map(|span| lsp::GotoDefinitionResponse::Scalar(lsp::Location { uri, range: range(&index, span) }));
+                json(serde_json::to_value(location))
+            }
+            "textDocument/references" => {
+                let p: lsp::ReferenceParams = params(req)?;
+                let uri = p.text_document_position.text_document.uri.clone();
+                let (doc, offset) = self.at(&p.text_document_position)?;
+                let index = LineIndex::new(&doc.analysis.source);
+                let definition = doc.definition(offset);
+                let spans: Vec<Span> = doc.references(offset).into_iter().filter(|s| p.context.include_declaration || Some(*s) != definition).collect();
+                json(serde_json::to_value(spans.into_iter().map(|s| lsp::Location { uri: uri.clone(), range: range(&index, s) }).collect::<Vec<_>>()))
+            }
+            "textDocument/rename" => {
+                let p: lsp::RenameParams = params(req)?;
+                let uri = p.text_document_position.text_document.uri.clone();
+                let (doc, offset) = self.at(&p.text_document_position)?;
+                let index = LineIndex::new(&doc.analysis.source);
+                let spans = doc.rename(offset, &p.new_name).map_err(|why| (ErrorCode::RequestFailed, why))?;
+                let edits: Vec<lsp::TextEdit> = spans.into_iter().map(|s| lsp::TextEdit { range: range(&index, s), new_text: p.new_name.clone() }).collect();
+                #[allow(clippy::mutable_key_type)] // lsp-types' Uri hashes its text only.
+                let changes: HashMap<lsp::Uri, Vec<lsp::TextEdit>> = HashMap::from([(uri, edits)]);
+                json(serde_json::to_value(lsp::WorkspaceEdit { changes: Some(changes), ..Default::default() }))
+            }
+            "textDocument/documentSymbol" => {
+                let p: lsp::DocumentSymbolParams = params(req)?;
+                let doc = self.document(&p.text_document.uri)?;
+                let index = LineIndex::new(&doc.analysis.source);
+                let symbols: Vec<lsp::DocumentSymbol> = doc.symbols().iter().map(|s| document_symbol(&index, s)).collect();
+                json(serde_json::to_value(lsp::DocumentSymbolResponse::Nested(symbols)))
+            }
+            "textDocument/formatting" => {
+                let p: lsp::DocumentFormattingParams = params(req)?;
+                let doc = self.document(&p.text_document.uri)?;
+                let text = &doc.analysis.source;
+                let index = LineIndex::new(text);
+                // One edit replacing the whole text; none when it is formatted (or does not parse).
+                let edits: Vec<lsp::TextEdit> = match doc.formatted() {
+                    Some(f) if f != *text => vec![lsp::TextEdit { range: range(&index, Span::new(0, text.len())), new_text: f }],
+                    _ => Vec::new(),
+                };
+                json(serde_json::to_value(edits))
+            }
+            other => Err((ErrorCode::MethodNotFound, format!("stlc lsp does not answer `{other}`"))),
+        }
+    }
+
+    /// Handle a notification; the diagnostics to publish.
+    fn notification(&mut self, n: Notification) -> Vec<lsp::PublishDiagnosticsParams> {
+        let set = |server: &mut Server, uri: lsp::Uri, text: String, version: Option<i32>| {
+            let doc = ide::analyse(&text, &server.limits);
+            let index = LineIndex::new(&doc.analysis.source);
+            let diagnostics = doc.analysis.diagnostics.iter().map(|d| to_lsp_diagnostic(&index, &uri, d)).collect();
+            server.documents.insert(uri.as_str().to_string(), (uri.clone(), doc));
+            vec![lsp::PublishDiagnosticsParams { uri, diagnostics, version }]
+        };
+        match n.method.as_str() {
+            "textDocument/didOpen" => match serde_json::from_value::<lsp::DidOpenTextDocumentParams>(n.params) {
+                Ok(p) => set(self, p.text_document.uri, p.text_document.text, Some(p.text_document.version)),
+                Err(_) => Vec::new(),
+            },
+            "textDocument/didChange" => match serde_json::from_value::<lsp::DidChangeTextDocumentParams>(n.params) {
+                // Full sync: the last change holds the whole text.
+                Ok(p) => match p.content_changes.into_iter().last() {
+                    Some(change) => set(self, p.text_document.uri, change.text, Some(p.text_document.version)),
+                    None => Vec::new(),
+                },
+                Err(_) => Vec::new(),
+            },
+            "textDocument/didClose" => match serde_json::from_value::<lsp::DidCloseTextDocumentParams>(n.params) {
+                Ok(p) => {
+                    self.documents.remove(p.text_document.uri.as_str());
+                    vec![lsp::PublishDiagnosticsParams { uri: p.text_document.uri, diagnostics: Vec::new(), version: None }]
+                }
+                Err(_) => Vec::new(),
+            },
+            _ => Vec::new(),
+        }
+    }
+}

@@ -1,0 +1,176 @@
+//! `stlc lsp` driven over stdio as an editor drives it: `Content-Length` framed
+//! JSON-RPC; a broken file's diagnostics, fixed, cleared; hover, definition,
+//! references, rename (and a refused one), symbols, formatting; half-typed text;
+//! positions in UTF-16 code units (a comment with non-ASCII text before the
+//! error); shutdown and exit.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{channel, Receiver};
+use std::time::Duration;
+
+use serde_json::{json, Value};
+
+struct Client {
+    child: Child,
+    stdin: ChildStdin,
+    messages: Receiver<Value>,
+    next_id: i64,
+}
+
+impl Client {
+    fn start() -> Client {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_stlc")).arg("lsp").stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::inherit()).spawn().unwrap();
+        let stdin = child.stdin.take().unwrap();
+        let stdout = child.stdout.take().unwrap();
+        let (tx, rx) = channel();
+        std::thread::spawn(move || {
+            let mut r = BufReader::new(stdout);
+            loop {
+                let mut length = None;
+                loop {
+                    let mut line = String::new();
+                    if r.read_line(&mut line).unwrap_or(0) == 0 {
+                        return;
+                    }
+                    let line = line.trim_end();
+                    if line.is_empty() {
+                        break;
+                    }
+                    if let Some(n) = line.strip_prefix("Content-Length: ") {
+                        length = n.parse::<usize>().ok();
+                    }
+                }
+                let mut body = vec![0; length.expect("a Content-Length header")];
+                r.read_exact(&mut body).unwrap();
+                if tx.send(serde_json::from_slice(&body).unwrap()).is_err() {
+                    return;
+                }
+            }
+        });
+        Client { child, stdin, messages: rx, next_id: 1 }
+    }
+
+    fn send(&mut self, v: Value) {
+        let body = v.to_string();
+        write!(self.stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
+        self.stdin.flush().unwrap();
+    }
+
+    fn notify(&mut self, method: &str, params: Value) {
+        self.send(json!({"jsonrpc": "2.0", "method": method, "params": params}));
+    }
+
+    /// Send a request; its response (other messages in between are skipped).
+    fn request(&mut self, method: &str, params: Value) -> Value {
+        let id = self.next_id;
+        self.next_id += 1;
+        self.send(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
+        loop {
+            let m = self.messages.recv_timeout(Duration::from_secs(20)).expect("a response within 20 s");
+            if m["id"] == json!(id) {
+                return m;
+            }
+        }
+    }
+
+    /// The next diagnostics published.
+    fn diagnostics(&mut self) -> Vec<Value> {
+        loop {
+            let m = self.messages.recv_timeout(Duration::from_secs(20)).expect("diagnostics within 20 s");
+            if m["method"] == "textDocument/publishDiagnostics" {
+                return m["params"]["diagnostics"].as_array().unwrap().clone();
+            }
+        }
+    }
+}
+
+const URI: &str = "file:///work/mission.stl";
+
+fn at(line: u32, character: u32) -> Value {
+    json!({"textDocument": {"uri": URI}, "position": {"line": line, "character": character}})
+}
+
+#[test]
+fn an_editor_session() {
+    let mut c = Client::start();
+    let init = c.request("initialize", json!({"processId": null, "rootUri": null, "capabilities": {}}));
+    assert_eq!(init["result"]["capabilities"]["hoverProvider"], true, "{init}");
+    c.notify("initialized", json!({}));
+
+    // An unknown name after a comment with characters outside ASCII: `HOMEE`
+    // starts at byte 40 of line 3, character 36, UTF-16 unit 37 (ö is one unit
+    // and two bytes, 😀 two units and four bytes).
+    let broken = "model robot { state x, y; input u in [-1, 1]; x' = x + u; y' = y; init x = 0, y = 0; }\nregion HOME = box { x in [5, 7], y in [4, 6] };\n// Größe 😀\n/* ö😀 */ spec s for robot = F[0,10] HOMEE;\n";
+    c.notify("textDocument/didOpen", json!({"textDocument": {"uri": URI, "languageId": "stl", "version": 1, "text": broken}}));
+    let d = c.diagnostics();
+    assert!(!d.is_empty(), "no diagnostics for a broken file");
+    let unknown = d.iter().find(|x| x["message"].as_str().unwrap().contains("HOMEE")).unwrap_or_else(|| panic!("{d:?}"));
+    assert!(unknown["code"].as_str().unwrap().starts_with('E'), "{unknown}");
+    assert_eq!(unknown["range"]["start"], json!({"line": 3, "character": 37}), "{unknown}");
+
+    // Fixed: the diagnostics are cleared.
+    let fixed = "model robot { state x, y; input u in [-1, 1]; x' = x + u; y' = y; init x = 0, y = 0; }\nregion HOME = box { x in [5, 7], y in [4, 6] };\n// Größe 😀\nspec s for robot = F[0,10] HOME & G[0,10] x >= -5;\n";
+    c.notify("textDocument/didChange", json!({"textDocument": {"uri": URI, "version": 2}, "contentChanges": [{"text": fixed}]}));
+    assert_eq!(c.diagnostics(), Vec::<Value>::new());
+
+    // Hover on the spec's name: its length and class.
+    let hover = c.request("textDocument/hover", at(3, 6));
+    let text = hover["result"]["contents"]["value"].as_str().unwrap_or_else(|| panic!("{hover}"));
+    assert!(text.contains("L = 10") && text.contains("in the fragment"), "{text}");
+    // On a conjunct: its class and complete interval.
+    let hover = c.request("textDocument/hover", at(3, 36));
+    let text = hover["result"]["contents"]["value"].as_str().unwrap_or_else(|| panic!("{hover}"));
+    assert!(text.contains("safety") && text.contains("complete interval [0, 10]"), "{text}");
+
+    // Definition of HOME from its use; references; rename.
+    let def = c.request("textDocument/definition", at(3, 29));
+    assert_eq!(def["result"]["range"]["start"], json!({"line": 1, "character": 7}), "{def}");
+    let refs = c.request("textDocument/references", json!({"textDocument": {"uri": URI}, "position": {"line": 3, "character": 29}, "context": {"includeDeclaration": true}}));
+    assert_eq!(refs["result"].as_array().unwrap().len(), 2, "{refs}");
+    let rename = c.request("textDocument/rename", json!({"textDocument": {"uri": URI}, "position": {"line": 1, "character": 8}, "newName": "DOCK"}));
+    let edits = rename["result"]["changes"][URI].as_array().unwrap_or_else(|| panic!("{rename}"));
+    assert_eq!(edits.len(), 2);
+    assert!(edits.iter().all(|e| e["newText"] == "DOCK"));
+    let refused = c.request("textDocument/rename", json!({"textDocument": {"uri": URI}, "position": {"line": 1, "character": 8}, "newName": "spec"}));
+    assert!(refused["error"]["message"].as_str().unwrap().contains("keyword"), "{refused}");
+    let clash = c.request("textDocument/rename", json!({"textDocument": {"uri": URI}, "position": {"line": 1, "character": 8}, "newName": "robot"}));
+    assert!(clash["error"]["message"].as_str().unwrap().contains("already"), "{clash}");
+
+    // The outline: model (with its states and input), region, spec.
+    let symbols = c.request("textDocument/documentSymbol", json!({"textDocument": {"uri": URI}}));
+    let names: Vec<&str> = symbols["result"].as_array().unwrap().iter().map(|s| s["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["robot", "HOME", "s"]);
+    assert_eq!(symbols["result"][0]["children"].as_array().unwrap().len(), 3);
+
+    // Formatting: one edit with the formatted text.
+    let fmt = c.request("textDocument/formatting", json!({"textDocument": {"uri": URI}, "options": {"tabSize": 4, "insertSpaces": true}}));
+    let edit = &fmt["result"][0];
+    assert!(edit["newText"].as_str().unwrap().starts_with("model robot {\n    state x, y;\n"), "{fmt}");
+
+    // Half-typed text: diagnostics, and requests still answered.
+    c.notify("textDocument/didChange", json!({"textDocument": {"uri": URI, "version": 3}, "contentChanges": [{"text": "spec s = G[0,"}]}));
+    assert!(!c.diagnostics().is_empty());
+    let hover = c.request("textDocument/hover", at(0, 12));
+    assert!(hover["error"].is_null(), "{hover}");
+    let hover = c.request("textDocument/hover", at(99, 99));
+    assert!(hover["error"].is_null(), "{hover}");
+
+    let shut = c.request("shutdown", Value::Null);
+    assert!(shut["error"].is_null(), "{shut}");
+    c.notify("exit", Value::Null);
+    let status = c.child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+}
+
+proptest::proptest! {
+    /// Positions in UTF-16 units convert back to the same byte offset.
+    #[test]
+    fn utf16_positions_round_trip(text in "[a-zö😀\n ]{0,60}") {
+        let index = stlc::ide::position::LineIndex::new(&text);
+        for (offset, _) in text.char_indices().chain(std::iter::once((text.len(), ' '))) {
+            let (line, column) = index.position(offset);
+            proptest::prop_assert_eq!(index.offset(line, column), offset);
+        }
+    }
+}
