@@ -14,6 +14,7 @@ use lsp_types as lsp;
 use stlc::check::Limits;
 use stlc::diagnostics::{Diagnostic, Severity};
 use stlc::ide::position::LineIndex;
+use stlc::ide::features::TOKEN_TYPES;
 use stlc::ide::{self, Document, EntityKind};
 use stlc::span::Span;
 
@@ -47,6 +48,16 @@ fn capabilities() -> lsp::ServerCapabilities {
         rename_provider: Some(lsp::OneOf::Left(true)),
         document_symbol_provider: Some(lsp::OneOf::Left(true)),
         document_formatting_provider: Some(lsp::OneOf::Left(true)),
+        folding_range_provider: Some(lsp::FoldingRangeProviderCapability::Simple(true)),
+        inlay_hint_provider: Some(lsp::OneOf::Left(true)),
+        completion_provider: Some(lsp::CompletionOptions::default()),
+        code_action_provider: Some(lsp::CodeActionProviderCapability::Simple(true)),
+        workspace_symbol_provider: Some(lsp::OneOf::Left(true)),
+        semantic_tokens_provider: Some(lsp::SemanticTokensServerCapabilities::SemanticTokensOptions(lsp::SemanticTokensOptions {
+            legend: lsp::SemanticTokensLegend { token_types: TOKEN_TYPES.iter().map(|t| lsp::SemanticTokenType::new(t)).collect(), token_modifiers: Vec::new() },
+            full: Some(lsp::SemanticTokensFullOptions::Bool(true)),
+            ..Default::default()
+        })),
         ..Default::default()
     }
 }
@@ -148,6 +159,41 @@ fn document_symbol(index: &LineIndex<'_>, s: &ide::Symbol) -> lsp::DocumentSymbo
     }
 }
 
+fn completion_kind(k: &EntityKind) -> lsp::CompletionItemKind {
+    match k {
+        EntityKind::Model => lsp::CompletionItemKind::CLASS,
+        EntityKind::Region => lsp::CompletionItemKind::CONSTANT,
+        EntityKind::Formula => lsp::CompletionItemKind::FUNCTION,
+        EntityKind::Spec => lsp::CompletionItemKind::INTERFACE,
+        EntityKind::State(_) => lsp::CompletionItemKind::FIELD,
+        EntityKind::Input(_) => lsp::CompletionItemKind::VARIABLE,
+    }
+}
+
+/// The protocol's relative encoding of the semantic tokens, one line at a time
+/// (a block comment over several lines is one token per line), UTF-16 columns.
+fn semantic_tokens(doc: &Document) -> Vec<lsp::SemanticToken> {
+    let text = &doc.analysis.source;
+    let index = LineIndex::new(text);
+    let mut out = Vec::new();
+    let (mut last_line, mut last_start) = (0u32, 0u32);
+    for (span, kind) in doc.semantic_tokens() {
+        let mut from = span.start;
+        for piece in text[span.start..span.end].split_inclusive('\n') {
+            let to = from + piece.trim_end_matches('\n').len();
+            let (line, start) = index.position(from);
+            let (_, end) = index.position(to);
+            if end > start {
+                let delta_start = if line == last_line { start - last_start } else { start };
+                out.push(lsp::SemanticToken { delta_line: line - last_line, delta_start, length: end - start, token_type: kind as u32, token_modifiers_bitset: 0 });
+                (last_line, last_start) = (line, start);
+            }
+            from += piece.len();
+        }
+    }
+    out
+}
+
 impl Server {
     fn document(&self, uri: &lsp::Uri) -> Result<&Document, Failure> {
         self.documents.get(uri.as_str()).map(|(_, d)| d).ok_or_else(|| (ErrorCode::InvalidParams, format!("{} is not open", uri.as_str())))
@@ -216,6 +262,98 @@ impl Server {
                     _ => Vec::new(),
                 };
                 json(serde_json::to_value(edits))
+            }
+            "textDocument/foldingRange" => {
+                let p: lsp::FoldingRangeParams = params(req)?;
+                let doc = self.document(&p.text_document.uri)?;
+                let index = LineIndex::new(&doc.analysis.source);
+                let ranges: Vec<lsp::FoldingRange> = doc
+                    .folding_ranges()
+                    .into_iter()
+                    .map(|s| {
+                        let r = range(&index, s);
+                        lsp::FoldingRange { start_line: r.start.line, end_line: r.end.line, ..Default::default() }
+                    })
+                    .collect();
+                json(serde_json::to_value(ranges))
+            }
+            "textDocument/inlayHint" => {
+                let p: lsp::InlayHintParams = params(req)?;
+                let doc = self.document(&p.text_document.uri)?;
+                let index = LineIndex::new(&doc.analysis.source);
+                let hints: Vec<lsp::InlayHint> = doc
+                    .inlay_hints()
+                    .into_iter()
+                    .map(|(at, label)| {
+                        let (line, character) = index.position(at);
+                        lsp::InlayHint {
+                            position: lsp::Position { line, character },
+                            label: lsp::InlayHintLabel::String(label),
+                            kind: None,
+                            text_edits: None,
+                            tooltip: None,
+                            padding_left: Some(true),
+                            padding_right: None,
+                            data: None,
+                        }
+                    })
+                    .collect();
+                json(serde_json::to_value(hints))
+            }
+            "textDocument/semanticTokens/full" => {
+                let p: lsp::SemanticTokensParams = params(req)?;
+                let doc = self.document(&p.text_document.uri)?;
+                json(serde_json::to_value(lsp::SemanticTokens { result_id: None, data: semantic_tokens(doc) }))
+            }
+            "textDocument/completion" => {
+                let p: lsp::CompletionParams = params(req)?;
+                let (doc, offset) = self.at(&p.text_document_position)?;
+                let items: Vec<lsp::CompletionItem> = doc
+                    .completions(offset)
+                    .into_iter()
+                    .map(|c| lsp::CompletionItem { kind: Some(c.kind.as_ref().map_or(lsp::CompletionItemKind::KEYWORD, completion_kind)), label: c.label, ..Default::default() })
+                    .collect();
+                json(serde_json::to_value(items))
+            }
+            "textDocument/codeAction" => {
+                let p: lsp::CodeActionParams = params(req)?;
+                let uri = p.text_document.uri.clone();
+                let doc = self.document(&uri)?;
+                let index = LineIndex::new(&doc.analysis.source);
+                let span = Span::new(index.offset(p.range.start.line, p.range.start.character), index.offset(p.range.end.line, p.range.end.character));
+                let actions: Vec<lsp::CodeActionOrCommand> = doc
+                    .code_actions(span, &self.limits)
+                    .into_iter()
+                    .map(|a| {
+                        let edits = a.edits.iter().map(|e| lsp::TextEdit { range: range(&index, e.span), new_text: e.text.clone() }).collect();
+                        #[allow(clippy::mutable_key_type)] // lsp-types' Uri hashes its text only.
+                        let changes = HashMap::from([(uri.clone(), edits)]);
+                        lsp::CodeActionOrCommand::CodeAction(lsp::CodeAction {
+                            title: a.title,
+                            kind: Some(if a.fixes.is_some() { lsp::CodeActionKind::QUICKFIX } else { lsp::CodeActionKind::REFACTOR }),
+                            edit: Some(lsp::WorkspaceEdit { changes: Some(changes), ..Default::default() }),
+                            ..Default::default()
+                        })
+                    })
+                    .collect();
+                json(serde_json::to_value(actions))
+            }
+            "workspace/symbol" => {
+                let p: lsp::WorkspaceSymbolParams = params(req)?;
+                let mut found = Vec::new();
+                for (uri, doc) in self.documents.values() {
+                    let index = LineIndex::new(&doc.analysis.source);
+                    let mut stack: Vec<ide::Symbol> = doc.symbols();
+                    while let Some(s) = stack.pop() {
+                        stack.extend(s.children.iter().cloned());
+                        if s.name.to_lowercase().contains(&p.query.to_lowercase()) {
+                            #[allow(deprecated)] // `SymbolInformation::deprecated` must be written, as None.
+                            found.push(lsp::SymbolInformation { name: s.name, kind: symbol_kind(&s.kind), tags: None, deprecated: None, location: lsp::Location { uri: uri.clone(), range: range(&index, s.selection) }, container_name: None });
+                        }
+                    }
+                }
+                found.sort_by(|a, b| a.name.cmp(&b.name));
+                json(serde_json::to_value(found))
             }
             other => Err((ErrorCode::MethodNotFound, format!("stlc lsp does not answer `{other}`"))),
         }

@@ -7,6 +7,7 @@
 //! input name belongs to the model that declares it (the first one, when several
 //! models declare the same name).
 
+pub mod features;
 pub mod position;
 
 use crate::check::{Class, Limits};

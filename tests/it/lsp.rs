@@ -148,6 +148,58 @@ fn an_editor_session() {
     let edit = &fmt["result"][0];
     assert!(edit["newText"].as_str().unwrap().starts_with("model robot {\n    state x, y;\n"), "{fmt}");
 
+    // Inlay hints: the spec's L and each conjunct's complete interval.
+    let hints = c.request("textDocument/inlayHint", json!({"textDocument": {"uri": URI}, "range": {"start": {"line": 0, "character": 0}, "end": {"line": 9, "character": 0}}}));
+    let labels: Vec<&str> = hints["result"].as_array().unwrap().iter().map(|h| h["label"].as_str().unwrap()).collect();
+    assert_eq!(labels, ["L = 10", "target [0,10]", "safety [0,10]"], "{hints}");
+    // Semantic tokens: decode the relative encoding and look at a few.
+    let tokens = c.request("textDocument/semanticTokens/full", json!({"textDocument": {"uri": URI}}));
+    let data: Vec<u64> = tokens["result"]["data"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    let legend = init["result"]["capabilities"]["semanticTokensProvider"]["legend"]["tokenTypes"].clone();
+    let (mut line, mut col) = (0, 0);
+    let mut decoded = Vec::new();
+    for t in data.chunks(5) {
+        if t[0] > 0 {
+            col = 0;
+        }
+        line += t[0];
+        col += t[1];
+        decoded.push((line, col, t[2], legend[t[3] as usize].as_str().unwrap().to_string()));
+    }
+    assert!(decoded.contains(&(3, 19, 7, "operator".into())), "F[0,10] as an operator: {decoded:?}");
+    assert!(decoded.contains(&(3, 27, 4, "type".into())), "HOME as a region: {decoded:?}");
+    assert!(decoded.contains(&(2, 0, 11, "comment".into())), "the comment, 11 UTF-16 units: {decoded:?}");
+    assert!(decoded.contains(&(0, 20, 1, "variable".into())), "the state y: {decoded:?}");
+    // Completion of a prefix.
+    let done = c.request("textDocument/completion", at(3, 29));
+    let labels: Vec<&str> = done["result"].as_array().unwrap().iter().map(|i| i["label"].as_str().unwrap()).collect();
+    assert!(labels.contains(&"HOME") && !labels.contains(&"robot"), "{labels:?}");
+    // Folding: the model spans one line here, nothing to fold but nothing wrong.
+    let folds = c.request("textDocument/foldingRange", json!({"textDocument": {"uri": URI}}));
+    assert!(folds["result"].is_array(), "{folds}");
+
+    // Code actions on a second file: an unused region, an alternative spelling,
+    // a spec without a split.
+    let other = "file:///work/other.stl";
+    let text = "model m { state x; input u in [-1, 1]; x' = x + u; init x = 0; }\nregion SPARE = x >= 1;\nspec s for m = always[0,20] F[0,4] x >= 0 & G[0,24] x <= 9;\n";
+    c.notify("textDocument/didOpen", json!({"textDocument": {"uri": other, "languageId": "stl", "version": 1, "text": text}}));
+    let d = c.diagnostics();
+    assert!(d.iter().any(|x| x["code"] == "W0001") && d.iter().any(|x| x["code"] == "W0005"), "{d:?}");
+    let actions = c.request("textDocument/codeAction", json!({"textDocument": {"uri": other}, "range": {"start": {"line": 1, "character": 0}, "end": {"line": 2, "character": 30}}, "context": {"diagnostics": []}}));
+    let titles: Vec<&str> = actions["result"].as_array().unwrap().iter().map(|a| a["title"].as_str().unwrap()).collect();
+    assert!(titles.iter().any(|t| t.starts_with("remove the unused region `SPARE`")), "{titles:?}");
+    assert!(titles.iter().any(|t| t.starts_with("write `G` for `always`")), "{titles:?}");
+    let split = actions["result"].as_array().unwrap().iter().find(|a| a["title"].as_str().unwrap().starts_with("add the automatic split")).unwrap_or_else(|| panic!("{titles:?}"));
+    let inserted = split["edit"]["changes"][other][0]["newText"].as_str().unwrap();
+    assert!(inserted.starts_with("\nsplit s at 0, ") && inserted.ends_with(", 24 tau 2;"), "{inserted}");
+    // The inserted declaration checks.
+    let with_split = format!("{text}{}", inserted.trim_start());
+    assert!(!stlc::driver::analyse(with_split.as_bytes(), &stlc::check::Limits::default(), false).has_errors(), "{with_split}");
+    // Workspace symbols over both files.
+    let symbols = c.request("workspace/symbol", json!({"query": "s"}));
+    let names: Vec<&str> = symbols["result"].as_array().unwrap().iter().map(|s| s["name"].as_str().unwrap()).collect();
+    assert!(names.contains(&"SPARE") && names.contains(&"s"), "{names:?}");
+
     // Half-typed text: diagnostics, and requests still answered.
     c.notify("textDocument/didChange", json!({"textDocument": {"uri": URI, "version": 3}, "contentChanges": [{"text": "spec s = G[0,"}]}));
     assert!(!c.diagnostics().is_empty());
