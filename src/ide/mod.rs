@@ -17,6 +17,10 @@ use crate::syntax::ast::{self, Item, ModelDecl};
 use crate::syntax::lexer::{self, Tok};
 use crate::syntax::printer;
 
+/// Specs up to this length show their automatic split on hover (a few
+/// milliseconds; longer ones take the `--explain` route).
+const AUTO_SPLIT_IN_HOVER: u32 = 200;
+
 /// What a name is.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum EntityKind {
@@ -217,7 +221,20 @@ impl Document {
                 }
             }
             (EntityKind::Region, Some(Item::Region(d))) => format!("**region** `{}`\n\n```stl\n{}\n```", e.name, printer::formula(&d.body)),
-            (EntityKind::Formula, Some(Item::Formula(d))) => format!("**formula** `{}`\n\n```stl\n{}\n```", e.name, printer::formula(&d.body)),
+            (EntityKind::Formula, Some(Item::Formula(d))) => {
+                let mut text = format!("**formula** `{}`\n\n```stl\n{}\n```", e.name, printer::formula(&d.body));
+                // Used as a conjunct of a spec: the inlined body keeps the name.
+                let used = program.into_iter().flat_map(|p| p.specs.iter().flat_map(|s| s.conjuncts.iter().map(move |c| (s, c))));
+                if let Some((spec, c)) = used.into_iter().find(|(_, c)| c.formula.name.as_deref() == Some(e.name.as_str())) {
+                    let i = c.complete_interval();
+                    let why = match &c.class {
+                        Class::General { reason } => format!(" ({reason})"),
+                        _ => String::new(),
+                    };
+                    text.push_str(&format!("\n\nas a conjunct of `{}`: **{}**{why}, complete interval [{}, {}], length {}", spec.name, c.kind_name(), i.a, i.b, i.b - i.a));
+                }
+                text
+            }
             (EntityKind::Spec, _) => self.describe_spec(&e.name),
             (EntityKind::State(m), _) | (EntityKind::Input(m), _) => {
                 let model = self.entities.iter().filter(|x| x.kind == EntityKind::Model).nth(*m).map_or("?".to_string(), |x| x.name.clone());
@@ -241,9 +258,16 @@ impl Document {
             Ok(_) => format!("in the fragment: {} safety, {} progress, {} target", count("safety"), count("progress"), count("target")),
             Err(d) => format!("outside the fragment: {}", d.primary.map_or(d.message.clone(), |l| l.message)),
         };
-        let split = match &spec.split {
-            Some(plan) => format!("split: {} (declared)", crate::synth::autosplit::describe(plan)),
-            None => "no `split` declaration".into(),
+        let split = match (&spec.split, spec.fragment("hover")) {
+            (Some(plan), _) => format!("split: {} (declared)", crate::synth::autosplit::describe(plan)),
+            // The automatic split, while it is cheap to find.
+            (None, Ok(fragment)) if spec.length <= AUTO_SPLIT_IN_HOVER => {
+                match crate::synth::autosplit::choose(&fragment, model, None, crate::synth::Objective::Effort { weight: 1.0 }, &Limits::default()) {
+                    Ok(auto) => format!("no `split` declaration; the automatic split is {}", auto.describe()),
+                    Err(_) => "no `split` declaration".into(),
+                }
+            }
+            _ => "no `split` declaration".into(),
         };
         format!("**spec** `{}` for `{}`\n\nL = {} · {} conjuncts, {class}\n\n{split}", spec.name, model.name, spec.length, spec.conjuncts.len())
     }

@@ -151,4 +151,19 @@ fn editor_grammars_know_every_keyword() {
     for op in stlc::syntax::lexer::OPERATOR_LETTERS {
         assert!(vim.contains("[GFU]") && patterns.contains("[GFU]"), "operator letter {op}");
     }
+    // The tree-sitter grammar spells every keyword and operator letter as a
+    // literal, and its highlighting query names every keyword.
+    let ts = std::fs::read_to_string(root.join("tree-sitter-stl/grammar.js")).unwrap();
+    let highlights = std::fs::read_to_string(root.join("tree-sitter-stl/queries/highlights.scm")).unwrap();
+    for kw in stlc::syntax::lexer::KEYWORDS.iter().chain(stlc::syntax::lexer::OPERATOR_LETTERS) {
+        assert!(ts.contains(&format!("'{kw}'")), "the tree-sitter grammar lacks `{kw}`");
+    }
+    for kw in ["model", "state", "input", "init", "region", "formula", "spec", "for", "split", "at", "tau", "in", "box", "not", "and", "or", "implies"] {
+        assert!(highlights.contains(&format!("\"{kw}\"")), "highlights.scm lacks `{kw}`");
+    }
+    // The language server's semantic tokens: one legend entry per token type,
+    // and keywords among them.
+    let legend = stlc::ide::features::TOKEN_TYPES;
+    assert_eq!(legend.len(), stlc::ide::features::TokenType::Input as usize + 1);
+    assert!(legend.contains(&"keyword") && legend.contains(&"operator"));
 }

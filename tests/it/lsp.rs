@@ -117,7 +117,7 @@ fn an_editor_session() {
     // Hover on the spec's name: its length and class.
     let hover = c.request("textDocument/hover", at(3, 6));
     let text = hover["result"]["contents"]["value"].as_str().unwrap_or_else(|| panic!("{hover}"));
-    assert!(text.contains("L = 10") && text.contains("in the fragment"), "{text}");
+    assert!(text.contains("L = 10") && text.contains("in the fragment") && text.contains("the automatic split is 0,"), "{text}");
     // On a conjunct: its class and complete interval.
     let hover = c.request("textDocument/hover", at(3, 36));
     let text = hover["result"]["contents"]["value"].as_str().unwrap_or_else(|| panic!("{hover}"));
@@ -225,4 +225,15 @@ proptest::proptest! {
             proptest::prop_assert_eq!(index.offset(line, column), offset);
         }
     }
+}
+
+/// Hover on a named formula used as a conjunct: its class and complete interval.
+#[test]
+fn hover_on_a_named_formula_gives_its_class() {
+    let text = "model m { state x; }\nformula patrol = G[0,35] F[0,5] x > 1;\nspec s = patrol & F[0,3] x > 2;\n";
+    let doc = stlc::ide::analyse(text, &stlc::check::Limits::default());
+    let (_, hover) = doc.hover(text.find("patrol").unwrap() + 2).unwrap();
+    assert!(hover.contains("**progress**") && hover.contains("complete interval [0, 40], length 40"), "{hover}");
+    let (_, hover) = doc.hover(text.rfind("F[0,3]").unwrap()).unwrap();
+    assert!(hover.contains("**target** conjunct") && hover.contains("[0, 3]"), "{hover}");
 }
