@@ -84,15 +84,7 @@ impl Document {
         let source = &self.analysis.source;
         let multiline = |s: &Span| source.get(s.start..s.end).is_some_and(|t| t.contains('\n'));
         let mut out: Vec<Span> = self.analysis.file.iter().flat_map(|f| f.items.iter().map(Item::span)).filter(multiline).collect();
-        let mut i = 0;
-        while let Some(at) = source[i..].find("/*") {
-            let start = i + at;
-            let end = source[start + 2..].find("*/").map_or(source.len(), |n| start + 2 + n + 2);
-            if multiline(&Span::new(start, end)) {
-                out.push(Span::new(start, end));
-            }
-            i = end;
-        }
+        out.extend(lexer::comment_spans(source).into_iter().filter(|c| source[c.start..].starts_with("/*") && multiline(c)));
         out.sort_by_key(|s| s.start);
         out
     }
@@ -147,7 +139,7 @@ impl Document {
             }
             k += 1;
         }
-        for c in comment_spans(source) {
+        for c in lexer::comment_spans(source) {
             out.push((c, TokenType::Comment));
         }
         out.sort_by_key(|(s, _)| s.start);
@@ -238,28 +230,4 @@ fn tau(plan: &SplitPlan) -> String {
         Some(t) if plan.tau().iter().all(|x| x == t) => format!(" tau {t}"),
         Some(_) => format!(" tau {}", plan.tau().iter().map(u32::to_string).collect::<Vec<_>>().join(", ")),
     }
-}
-
-/// The comments of `source` (no string literals exist, so `//` and `/*` always
-/// start one).
-fn comment_spans(source: &str) -> Vec<Span> {
-    let b = source.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i + 1 < b.len() {
-        match (b[i], b[i + 1]) {
-            (b'/', b'/') => {
-                let end = source[i..].find('\n').map_or(source.len(), |n| i + n);
-                out.push(Span::new(i, end));
-                i = end;
-            }
-            (b'/', b'*') => {
-                let end = source[i + 2..].find("*/").map_or(source.len(), |n| i + 2 + n + 2);
-                out.push(Span::new(i, end));
-                i = end;
-            }
-            _ => i += 1,
-        }
-    }
-    out
 }

@@ -65,28 +65,15 @@ enum Bracket {
     Brace,
 }
 
-/// Every comment of `source`: `//` to the end of the line, `/* … */`. The language
-/// has no string literals, so `//` and `/*` always start one.
+/// Every comment of `source`, line comments without their trailing blanks.
 fn comments(source: &str) -> Vec<Comment> {
-    let bytes = source.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i + 1 < bytes.len() {
-        match (bytes[i], bytes[i + 1]) {
-            (b'/', b'/') => {
-                let end = source[i..].find('\n').map_or(source.len(), |n| i + n);
-                out.push(Comment { start: i, text: source[i..end].trim_end().to_string() });
-                i = end;
-            }
-            (b'/', b'*') => {
-                let end = source[i + 2..].find("*/").map_or(source.len(), |n| i + 2 + n + 2);
-                out.push(Comment { start: i, text: source[i..end].to_string() });
-                i = end;
-            }
-            _ => i += 1,
-        }
-    }
-    out
+    lexer::comment_spans(source)
+        .into_iter()
+        .map(|s| {
+            let text = &source[s.start..s.end];
+            Comment { start: s.start, text: if text.starts_with("//") { text.trim_end().to_string() } else { text.to_string() } }
+        })
+        .collect()
 }
 
 fn canonical(tok: &Tok<'_>, slice: &str) -> (String, Kind) {

@@ -239,6 +239,31 @@ impl Tok<'_> {
 /// One token or error with its byte span, in the form LALRPOP's external lexer takes.
 pub type LexItem<'s> = Result<(usize, Tok<'s>, usize), (LexError, Span)>;
 
+/// The spans of every comment of `source`: `//` to the end of its line (the
+/// line break excluded), `/* … */` (to the end of the text when unterminated).
+/// The language has no string literals, so `//` and `/*` always start a comment.
+pub fn comment_spans(source: &str) -> Vec<Span> {
+    let b = source.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i + 1 < b.len() {
+        match (b[i], b[i + 1]) {
+            (b'/', b'/') => {
+                let end = source[i..].find('\n').map_or(source.len(), |n| i + n);
+                out.push(Span::new(i, end));
+                i = end;
+            }
+            (b'/', b'*') => {
+                let end = source[i + 2..].find("*/").map_or(source.len(), |n| i + 2 + n + 2);
+                out.push(Span::new(i, end));
+                i = end;
+            }
+            _ => i += 1,
+        }
+    }
+    out
+}
+
 /// Tokenise `source`, skipping whitespace and comments.
 pub fn lex(source: &str) -> impl Iterator<Item = LexItem<'_>> {
     Tok::lexer(source).spanned().map(|(tok, range)| match tok {
