@@ -123,6 +123,11 @@ impl Watch {
     }
 
     fn push(&mut self, x: &[f64]) {
+        // Only step 0 is reported: once it is decided the stream has nothing
+        // more to say, and running it would cost as much as the spec's own.
+        if self.at0.is_some() {
+            return;
+        }
         if let Some(s) = self.stream.push(x) {
             if s.step == 0 {
                 self.at0 = Some(s);
@@ -144,6 +149,8 @@ struct ConjunctWatch {
     watch: Watch,
     /// For `G[a,b] φ`: φ's stream, the window, and the first failing step seen.
     inner: Option<(Stream, u32, u32, Option<usize>)>,
+    /// φ's stream has not yet decided step b.
+    inner_open: bool,
 }
 
 struct SegmentWatch {
@@ -182,6 +189,7 @@ impl Session {
                     Kind::Always(i, g) => Some((Stream::new(g), i.a, i.b, None)),
                     _ => None,
                 },
+                inner_open: true,
             })
             .collect();
         let segments = split
@@ -207,10 +215,15 @@ impl Session {
         self.samples += 1;
         for c in &mut self.conjuncts {
             c.watch.push(x);
+            // φ of `G[a,b] φ` matters until its first failure in [a,b], or until
+            // the window is past.
             if let Some((stream, a, b, first)) = &mut c.inner {
-                if let Some(s) = stream.push(x) {
-                    if first.is_none() && !s.satisfied && s.step >= *a as usize && s.step <= *b as usize {
-                        *first = Some(s.step);
+                if first.is_none() && c.inner_open {
+                    if let Some(s) = stream.push(x) {
+                        if !s.satisfied && s.step >= *a as usize && s.step <= *b as usize {
+                            *first = Some(s.step);
+                        }
+                        c.inner_open = s.step < *b as usize;
                     }
                 }
             }

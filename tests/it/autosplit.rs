@@ -137,7 +137,8 @@ fn synth_and_monitor(file: &str, extra: &[&str]) -> (String, String) {
     use super::common::{code, scratch, stlc, text};
     let dir = scratch(&format!("auto-{}", file.replace(['/', '.'], "_")));
     let csv = dir.join("t.csv");
-    let mut args = vec!["synth", file, "--out", csv.to_str().unwrap()];
+    // microlp in every build: which merges happen depends on the solutions found.
+    let mut args = vec!["synth", file, "--solver", "microlp", "--out", csv.to_str().unwrap()];
     args.extend_from_slice(extra);
     let o = stlc(&args);
     assert_eq!(code(&o), 0, "{}\n{}", text(&o.stdout), text(&o.stderr));
