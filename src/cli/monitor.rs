@@ -82,7 +82,7 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
     let read = stream_trace(&a.trace, states, |x| {
         if let Some(step) = session.push(x) {
             if streamed {
-                let _ = writeln!(out, "{}", report::signal_line(step.step, Some(&step), csv_out));
+                let _ = report::write_signal_line(&mut out, step.step, Some(&step), csv_out);
             } else if a.signal {
                 signal.push(Some(step));
             }
@@ -139,11 +139,21 @@ fn stream_trace(path: &str, states: &[String], mut sink: impl FnMut(&[f64])) -> 
     } else {
         Box::new(std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).map_err(unreadable)?))
     };
+    let mut input = input;
     let mut reader: Option<csv::Reader> = None;
     let (mut line_no, mut offset) = (0, 0);
-    for line in input.split(b'\n') {
+    // One line buffer and one sample buffer for the whole trace.
+    let mut line: Vec<u8> = Vec::new();
+    let mut sample: Vec<f64> = Vec::new();
+    loop {
+        line.clear();
+        if input.read_until(b'\n', &mut line).map_err(unreadable)? == 0 {
+            break;
+        }
+        if line.last() == Some(&b'\n') {
+            line.pop();
+        }
         line_no += 1;
-        let line = line.map_err(unreadable)?;
         let start = offset;
         offset += line.len() + 1;
         let Ok(text) = std::str::from_utf8(&line) else {
@@ -156,8 +166,8 @@ fn stream_trace(path: &str, states: &[String], mut sink: impl FnMut(&[f64])) -> 
             None if text.trim().is_empty() => {}
             None => reader = Some(csv::Reader::new(text, start, states).map_err(at)?),
             Some(r) => {
-                if let Some(x) = r.row(text, start).map_err(at)? {
-                    sink(&x);
+                if r.row_into(text, start, &mut sample).map_err(at)? {
+                    sink(&sample);
                 }
             }
         }

@@ -14,19 +14,26 @@ pub struct Trace {
 
 /// A field of a CSV line with its byte span in the text.
 fn fields(line: &str, offset: usize) -> Vec<(&str, Span)> {
-    let mut out = Vec::new();
+    let mut spans = Vec::new();
+    field_spans(line, offset, &mut spans);
+    spans.into_iter().map(|sp| (&line[sp.start - offset..sp.end - offset], sp)).collect()
+}
+
+/// The spans of the fields of `line` (trimmed; `line` begins at byte `offset`)
+/// into `out`, cleared first: the streaming reader reuses one buffer for every
+/// row. Commas are ASCII, so splitting bytes is splitting characters.
+fn field_spans(line: &str, offset: usize, out: &mut Vec<Span>) {
+    out.clear();
+    let bytes = line.as_bytes();
     let mut start = 0;
-    for (i, c) in line.char_indices().chain(std::iter::once((line.len(), ','))) {
-        if c == ',' {
-            let raw = &line[start..i];
-            let trimmed = raw.trim();
-            let lead = raw.len() - raw.trim_start().len();
-            let s = offset + start + lead;
-            out.push((trimmed, Span::new(s, s + trimmed.len())));
-            start = i + 1;
-        }
+    let ends = bytes.iter().enumerate().filter(|(_, b)| **b == b',').map(|(i, _)| i).chain(std::iter::once(line.len()));
+    for i in ends {
+        let raw = &line[start..i];
+        let lead = raw.len() - raw.trim_start().len();
+        let len = raw.trim().len();
+        out.push(Span::new(offset + start + lead, offset + start + lead + len));
+        start = i + 1;
     }
-    out
 }
 
 fn err(span: Span, message: String) -> Diagnostic {
@@ -41,6 +48,8 @@ pub struct Reader {
     t_col: Option<usize>,
     last_t: f64,
     rows: usize,
+    /// The current row's field spans (a buffer reused from row to row).
+    cells: Vec<Span>,
 }
 
 impl Reader {
@@ -66,6 +75,7 @@ impl Reader {
             columns,
             last_t: f64::NEG_INFINITY,
             rows: 0,
+            cells: Vec::new(),
         })
     }
 
@@ -76,16 +86,31 @@ impl Reader {
 
     /// The sample on `line` (which begins at byte `offset`), or `None` for a blank line.
     pub fn row(&mut self, line: &str, offset: usize) -> Result<Option<Vec<f64>>, Diagnostic> {
+        let mut sample = Vec::new();
+        Ok(self.row_into(line, offset, &mut sample)?.then_some(sample))
+    }
+
+    /// [`Reader::row`] into `sample` (cleared first), without allocating: `false`
+    /// for a blank line.
+    pub fn row_into(&mut self, line: &str, offset: usize, sample: &mut Vec<f64>) -> Result<bool, Diagnostic> {
         if line.trim().is_empty() {
-            return Ok(None);
+            return Ok(false);
         }
-        let row = fields(line, offset);
-        if row.len() != self.header.len() {
-            return Err(err(Span::new(offset, offset + line.len()), format!("this row has {} fields; the header has {}", row.len(), self.header.len())).label("ragged row"));
+        let mut cells = std::mem::take(&mut self.cells);
+        field_spans(line, offset, &mut cells);
+        let result = self.sample_from(&cells, line, offset, sample);
+        self.cells = cells;
+        result
+    }
+
+    fn sample_from(&mut self, cells: &[Span], line: &str, offset: usize, sample: &mut Vec<f64>) -> Result<bool, Diagnostic> {
+        if cells.len() != self.header.len() {
+            return Err(err(Span::new(offset, offset + line.len()), format!("this row has {} fields; the header has {}", cells.len(), self.header.len())).label("ragged row"));
         }
         let header = &self.header;
         let number = |c: usize| -> Result<f64, Diagnostic> {
-            let (cell, span) = row[c];
+            let span = cells[c];
+            let cell = &line[span.start - offset..span.end - offset];
             match cell.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
                 Ok(_) => Err(err(span, format!("`{cell}` in column `{}` is not a finite number", header[c])).label("NaN and infinities are not samples")),
@@ -95,19 +120,22 @@ impl Reader {
         if let Some(c) = self.k_col {
             let k = number(c)?;
             if k != self.rows as f64 {
-                return Err(err(row[c].1, format!("column `k` must count 0, 1, 2, …: expected {}, found {k}", self.rows)).label("discrete time steps, one per row"));
+                return Err(err(cells[c], format!("column `k` must count 0, 1, 2, …: expected {}, found {k}", self.rows)).label("discrete time steps, one per row"));
             }
         }
         if let Some(c) = self.t_col {
             let t = number(c)?;
             if t <= self.last_t {
-                return Err(err(row[c].1, format!("column `t` must increase: {t} follows {}", self.last_t)).label("not after the previous row"));
+                return Err(err(cells[c], format!("column `t` must increase: {t} follows {}", self.last_t)).label("not after the previous row"));
             }
             self.last_t = t;
         }
-        let sample = self.columns.iter().map(|c| number(*c)).collect::<Result<Vec<f64>, Diagnostic>>()?;
+        sample.clear();
+        for c in &self.columns {
+            sample.push(number(*c)?);
+        }
         self.rows += 1;
-        Ok(Some(sample))
+        Ok(true)
     }
 }
 
