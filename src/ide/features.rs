@@ -149,8 +149,12 @@ impl Document {
     /// Names and keywords that complete the word before `offset`.
     pub fn completions(&self, offset: usize) -> Vec<Completion> {
         let source = &self.analysis.source;
-        let offset = offset.min(source.len());
-        let start = source[..offset].rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).map_or(0, |i| i + 1);
+        let mut offset = offset.min(source.len());
+        while !source.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        // The word before the cursor: back over ASCII name characters (one byte each).
+        let start = offset - source[..offset].bytes().rev().take_while(|b| b.is_ascii_alphanumeric() || *b == b'_').count();
         let prefix = &source[start..offset];
         let mut out: Vec<Completion> = Vec::new();
         for e in &self.entities {

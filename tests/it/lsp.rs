@@ -237,3 +237,29 @@ fn hover_on_a_named_formula_gives_its_class() {
     let (_, hover) = doc.hover(text.rfind("F[0,3]").unwrap()).unwrap();
     assert!(hover.contains("**target** conjunct") && hover.contains("[0, 3]"), "{hover}");
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, .. proptest::prelude::ProptestConfig::default() })]
+
+    /// Text as an editor sends it mid-typing — any prefix of a shipped spec with
+    /// a few bytes of noise spliced in — answers every request at every place
+    /// without a panic.
+    #[test]
+    fn every_request_on_half_typed_text_is_answered(which in 0usize..6, cut in 0.0f64..1.0, noise in "[a-z(){};=&|!\\[\\],:0-9 \n/*'-]{0,6}") {
+        let mut files: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/specs")).unwrap().map(|e| e.unwrap().path()).collect();
+        files.sort();
+        let text = std::fs::read_to_string(&files[which % files.len()]).unwrap();
+        let mut at = (text.len() as f64 * cut) as usize;
+        while !text.is_char_boundary(at) {
+            at -= 1;
+        }
+        let typed = format!("{}{noise}", &text[..at]);
+        let limits = stlc::check::Limits::default();
+        let doc = stlc::ide::analyse(&typed, &limits);
+        let _ = (doc.symbols(), doc.folding_ranges(), doc.inlay_hints(), doc.semantic_tokens(), doc.formatted());
+        for offset in (0..=typed.len()).step_by(11) {
+            let _ = (doc.hover(offset), doc.definition(offset), doc.references(offset), doc.rename(offset, "renamed"), doc.completions(offset));
+            let _ = doc.code_actions(stlc::span::Span::new(offset, offset), &limits);
+        }
+    }
+}
