@@ -17,7 +17,7 @@ use super::synth::{objective, SolveArgs};
 pub enum CompileEmit {
     /// The MILP (monolithic, or `--segment Z`) as CPLEX LP.
     Lp,
-    /// The same MILP as fixed-format MPS.
+    /// The same MILP as (free) MPS.
     Mps,
     /// A dependency-free Rust module with a streaming monitor.
     MonitorRust,
