@@ -23,6 +23,11 @@ pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> CompleteSplit {
     form.form = super::Form::Complete;
     let conjuncts = fragment.conjuncts();
     let segments = form.segments.len();
+    // Each progress conjunct's position among the progress conjuncts (its τ).
+    let mut ordinal = vec![usize::MAX; conjuncts.len()];
+    for (j, c) in fragment.progress().enumerate() {
+        ordinal[c.index] = j;
+    }
     let mut carry_in: Vec<Vec<Piece>> = vec![Vec::new(); segments];
     for z in 0..segments {
         let end = form.segments[z].end;
@@ -30,11 +35,31 @@ pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> CompleteSplit {
         let mut new = Vec::new();
         // Safety pieces stay.
         new.extend(old.iter().filter(|p| p.role == Role::Safety).cloned());
-        // Progress conjuncts in order: carry-in, the (cut) piece, carry-out.
-        for (j, c) in fragment.progress().enumerate() {
-            let (n, window, tau) = (c.index, c.window(), plan.tau()[j]);
-            new.extend(carry_in[z].iter().filter(|p| p.conjunct == n).cloned());
-            for p in old.iter().filter(|p| p.role == Role::Progress && p.conjunct == n) {
+        // The progress conjuncts present in this segment, in conjunct order:
+        // carry-in, the (cut) piece, carry-out. Both lists are in conjunct order
+        // (separation emits conjuncts in order, and so does this loop for the
+        // carry-ins it hands on), so one merge walks them: linear in the pieces,
+        // not the spec's progress conjuncts times the pieces.
+        let incoming = std::mem::take(&mut carry_in[z]);
+        let progress: Vec<&Piece> = old.iter().filter(|p| p.role == Role::Progress).collect();
+        debug_assert!(incoming.windows(2).all(|w| w[0].conjunct <= w[1].conjunct) && progress.windows(2).all(|w| w[0].conjunct <= w[1].conjunct));
+        let (mut ci, mut pi) = (0, 0);
+        while ci < incoming.len() || pi < progress.len() {
+            let n = match (incoming.get(ci), progress.get(pi)) {
+                (Some(a), Some(b)) => a.conjunct.min(b.conjunct),
+                (Some(a), None) => a.conjunct,
+                (None, Some(b)) => b.conjunct,
+                (None, None) => break,
+            };
+            let (j, c) = (ordinal[n], &conjuncts[n]);
+            let (window, tau) = (c.window(), plan.tau()[j]);
+            while ci < incoming.len() && incoming[ci].conjunct == n {
+                new.push(incoming[ci].clone());
+                ci += 1;
+            }
+            while pi < progress.len() && progress[pi].conjunct == n {
+                let p = progress[pi];
+                pi += 1;
                 let i = p.interval;
                 if i.b + window <= end {
                     new.push(p.clone());

@@ -100,17 +100,38 @@ pub fn implies<T>(a: Expr, b: Expr, l: usize, r: usize) -> Result<Expr, T> {
 /// `a op b` for an associative `op`: chains (parenthesised or not) are flattened
 /// into one n-ary node, which is also the canonical printed form.
 fn nary<T>(a: Expr, b: Expr, l: usize, r: usize, is_or: bool) -> Result<Expr, T> {
-    let mut items = Vec::new();
+    // A chain `a & b & c …` arrives one operator at a time, left first: the left
+    // operand's item list is taken over, not copied, and the depth (an n-ary
+    // node's is its deepest item's plus one) kept as it grows, so a chain of n
+    // conjuncts costs O(n), not O(n²).
+    let mut items: Vec<Formula> = Vec::new();
+    let mut deepest = 0;
     for f in [formula(a)?, formula(b)?] {
         match f.kind {
-            FormulaKind::And(inner) if !is_or => items.extend(inner),
-            FormulaKind::Or(inner) if is_or => items.extend(inner),
-            kind => items.push(Formula { kind, ..f }),
+            FormulaKind::And(inner) if !is_or => {
+                deepest = deepest.max(f.depth.saturating_sub(1));
+                if items.is_empty() {
+                    items = inner;
+                } else {
+                    items.extend(inner);
+                }
+            }
+            FormulaKind::Or(inner) if is_or => {
+                deepest = deepest.max(f.depth.saturating_sub(1));
+                if items.is_empty() {
+                    items = inner;
+                } else {
+                    items.extend(inner);
+                }
+            }
+            kind => {
+                deepest = deepest.max(f.depth);
+                items.push(Formula { kind, ..f });
+            }
         }
     }
-    let d = items.iter().map(|f| f.depth).max().unwrap_or(0);
     let kind = if is_or { FormulaKind::Or(items) } else { FormulaKind::And(items) };
-    node(kind, d, l, r)
+    node(kind, deepest, l, r)
 }
 
 pub fn and<T>(a: Expr, b: Expr, l: usize, r: usize) -> Result<Expr, T> {
