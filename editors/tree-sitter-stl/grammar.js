@@ -27,6 +27,8 @@ module.exports = grammar({
 
   word: ($) => $.identifier,
 
+  conflicts: ($) => [[$._formula, $._arith]],
+
   rules: {
     source_file: ($) => repeat($._item),
 
@@ -40,17 +42,17 @@ module.exports = grammar({
 
     input_declaration: ($) => seq('input', field('name', $._name), 'in', $.bounds, ';'),
 
-    equation: ($) => seq(field('state', $.primed_name), '=', field('value', $._expression), ';'),
+    equation: ($) => seq(field('state', $.primed_name), '=', field('value', $._arith), ';'),
 
     init_declaration: ($) => seq('init', commaSep1($.init_value), ';'),
 
-    init_value: ($) => seq(field('state', $._name), '=', field('value', $._expression)),
+    init_value: ($) => seq(field('state', $._name), '=', field('value', $._arith)),
 
-    region_definition: ($) => seq('region', field('name', $._name), '=', field('body', $._expression), ';'),
+    region_definition: ($) => seq('region', field('name', $._name), '=', field('body', $._formula), ';'),
 
-    formula_definition: ($) => seq('formula', field('name', $._name), '=', field('body', $._expression), ';'),
+    formula_definition: ($) => seq('formula', field('name', $._name), '=', field('body', $._formula), ';'),
 
-    spec: ($) => seq('spec', field('name', $._name), optional(seq('for', field('model', $._name))), '=', field('body', $._expression), ';'),
+    spec: ($) => seq('spec', field('name', $._name), optional(seq('for', field('model', $._name))), '=', field('body', $._formula), ';'),
 
     split: ($) => seq('split', field('spec', $._name), 'at', commaSep1($.signed_number), optional(seq('tau', commaSep1($.signed_number))), ';'),
 
@@ -60,7 +62,10 @@ module.exports = grammar({
 
     signed_number: ($) => seq(optional('-'), $.number),
 
-    _expression: ($) =>
+    // Formulas and arithmetic are separate sorts, as stlc's parser sorts them:
+    // `G[0,5] (x + 1)` is an error here too. A name or a parenthesised
+    // expression may be either until what follows decides (GLR conflicts).
+    _formula: ($) =>
       choice(
         $.implication,
         $.disjunction,
@@ -70,40 +75,41 @@ module.exports = grammar({
         $.always,
         $.eventually,
         $.comparison,
-        $.arithmetic,
-        $.minus,
-        $.parenthesized,
         $.box,
         $.boolean,
-        $.number,
         $._name,
+        $.parenthesized,
       ),
 
-    implication: ($) => prec.right(PREC.implies, seq(field('left', $._expression), field('operator', choice('->', 'implies')), field('right', $._expression))),
+    _arith: ($) => choice($.arithmetic, $.minus, $.number, $._name, alias($.parenthesized_arith, $.parenthesized)),
 
-    disjunction: ($) => prec.left(PREC.or, seq(field('left', $._expression), field('operator', choice('|', 'or', '\\/')), field('right', $._expression))),
+    implication: ($) => prec.right(PREC.implies, seq(field('left', $._formula), field('operator', choice('->', 'implies')), field('right', $._formula))),
 
-    conjunction: ($) => prec.left(PREC.and, seq(field('left', $._expression), field('operator', choice('&', 'and', '/\\')), field('right', $._expression))),
+    disjunction: ($) => prec.left(PREC.or, seq(field('left', $._formula), field('operator', choice('|', 'or', '\\/')), field('right', $._formula))),
 
-    until: ($) => prec.left(PREC.until, seq(field('left', $._expression), field('operator', choice('U', 'until')), field('interval', $.interval), field('right', $._expression))),
+    conjunction: ($) => prec.left(PREC.and, seq(field('left', $._formula), field('operator', choice('&', 'and', '/\\')), field('right', $._formula))),
 
-    negation: ($) => prec(PREC.prefix, seq(field('operator', choice('!', 'not')), field('operand', $._expression))),
+    until: ($) => prec.left(PREC.until, seq(field('left', $._formula), field('operator', choice('U', 'until')), field('interval', $.interval), field('right', $._formula))),
 
-    always: ($) => prec(PREC.prefix, seq(field('operator', choice('G', 'always')), field('interval', $.interval), field('operand', $._expression))),
+    negation: ($) => prec(PREC.prefix, seq(field('operator', choice('!', 'not')), field('operand', $._formula))),
 
-    eventually: ($) => prec(PREC.prefix, seq(field('operator', choice('F', 'eventually')), field('interval', $.interval), field('operand', $._expression))),
+    always: ($) => prec(PREC.prefix, seq(field('operator', choice('G', 'always')), field('interval', $.interval), field('operand', $._formula))),
 
-    comparison: ($) => prec.left(PREC.compare, seq(field('left', $._expression), field('operator', choice('<=', '>=', '<', '>')), field('right', $._expression))),
+    eventually: ($) => prec(PREC.prefix, seq(field('operator', choice('F', 'eventually')), field('interval', $.interval), field('operand', $._formula))),
+
+    comparison: ($) => prec.left(PREC.compare, seq(field('left', $._arith), field('operator', choice('<=', '>=', '<', '>')), field('right', $._arith))),
 
     arithmetic: ($) =>
       choice(
-        prec.left(PREC.sum, seq(field('left', $._expression), field('operator', choice('+', '-')), field('right', $._expression))),
-        prec.left(PREC.product, seq(field('left', $._expression), field('operator', choice('*', '/')), field('right', $._expression))),
+        prec.left(PREC.sum, seq(field('left', $._arith), field('operator', choice('+', '-')), field('right', $._arith))),
+        prec.left(PREC.product, seq(field('left', $._arith), field('operator', choice('*', '/')), field('right', $._arith))),
       ),
 
-    minus: ($) => prec(PREC.negate, seq('-', field('operand', $._expression))),
+    minus: ($) => prec(PREC.negate, seq('-', field('operand', $._arith))),
 
-    parenthesized: ($) => seq('(', $._expression, ')'),
+    parenthesized: ($) => seq('(', $._formula, ')'),
+
+    parenthesized_arith: ($) => seq('(', $._arith, ')'),
 
     box: ($) => seq('box', '{', commaSep1($.box_bound), '}'),
 

@@ -1,11 +1,11 @@
 //! The tree-sitter grammar against stlc's own parser: every shipped spec and
 //! every `ok` golden input parses with no ERROR or MISSING node; every `err`
-//! golden input that stlc's parser rejects with a syntax error (E0001–E0004:
-//! a character, an unterminated comment, an unexpected token, an early end)
-//! gives at least one; the queries compile against the grammar. (E0005, a
-//! formula where arithmetic belongs, and the limits E0006–E0008 are found after
-//! parsing, by stlc's actions and checks; an editor shows them as diagnostics
-//! of the language server.)
+//! golden input that stlc's parser rejects (E0001–E0005: a character, an
+//! unterminated comment, an unexpected token, an early end, arithmetic where a
+//! formula belongs or the other way round) gives at least one; the queries
+//! compile against the grammar. (The limits E0006–E0008 — nesting depth,
+//! number range, file size — are beyond a grammar; an editor shows them as
+//! diagnostics of the language server.)
 
 use std::path::{Path, PathBuf};
 
@@ -56,18 +56,18 @@ fn rejects_what_stlc_rejects() {
         let bytes = std::fs::read(&path).unwrap();
         let Ok(text) = std::str::from_utf8(&bytes) else { continue };
         let Err(d) = stlc::syntax::parse(text) else { continue };
-        if !["E0001", "E0002", "E0003", "E0004"].contains(&d.code.0) {
+        if !["E0001", "E0002", "E0003", "E0004", "E0005"].contains(&d.code.0) {
             continue;
         }
         let tree = p.parse(text, None).unwrap();
         assert!(tree.root_node().has_error(), "{} parses without an error node", path.display());
         rejected += 1;
     }
-    assert!(rejected >= 4, "only {rejected} syntax-error inputs");
+    assert!(rejected >= 5, "only {rejected} syntax-error inputs");
     // Text as it is typed, each a syntax error for stlc.
-    for text in ["spec s = G[0,5 x;", "model m { state x }", "spec = x > 1;", "region R = box { x in [0 8] };", "spec s = x > ;", "split s at ;", "spec s = (x > 1;", "model m { input u in [0, 1] }"] {
+    for text in ["spec s = G[0,5 x;", "model m { state x }", "spec = x > 1;", "region R = box { x in [0 8] };", "spec s = x > ;", "split s at ;", "spec s = (x > 1;", "model m { input u in [0, 1] }", "spec s = x + 1;", "spec s = (x > 1) <= 2;", "model m { state x; x' = x > 1; }"] {
         let d = stlc::syntax::parse(text).expect_err(text);
-        assert!(["E0003", "E0004"].contains(&d.code.0), "{text}: {}", d.code.0);
+        assert!(["E0003", "E0004", "E0005"].contains(&d.code.0), "{text}: {}", d.code.0);
         assert!(p.parse(text, None).unwrap().root_node().has_error(), "{text} parses without an error node");
     }
 }
