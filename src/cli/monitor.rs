@@ -25,11 +25,44 @@ pub enum MonitorFormat {
     Json,
 }
 
+#[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
+pub enum TraceFormat {
+    /// A header row naming the columns, then one row per step.
+    Csv,
+    /// One JSON object per line, one line per step.
+    Jsonl,
+}
+
+/// The field each state is read from: `--map` entries, else its own name.
+fn fields(states: &[String], map: Option<&str>) -> Result<Vec<String>, Diagnostic> {
+    let mut fields = states.to_vec();
+    for entry in map.into_iter().flat_map(|m| m.split(',')).map(str::trim).filter(|e| !e.is_empty()) {
+        let Some((state, field)) = entry.split_once('=') else {
+            return Err(Diagnostic::unlocated(codes::USAGE, format!("--map {entry}: expected STATE=FIELD")).help("e.g. --map x=pose.x,y=pose.y"));
+        };
+        let (state, field) = (state.trim(), field.trim());
+        match states.iter().position(|s| s == state) {
+            Some(i) if !field.is_empty() => fields[i] = field.to_string(),
+            Some(_) => return Err(Diagnostic::unlocated(codes::USAGE, format!("--map {entry}: the field is empty"))),
+            None => return Err(Diagnostic::unlocated(codes::USAGE, format!("--map {entry}: `{state}` is not a state of the model")).help(format!("the states are: {}", states.join(", ")))),
+        }
+    }
+    Ok(fields)
+}
+
 #[derive(clap::Args)]
 pub struct MonitorArgs {
     pub file: String,
-    /// CSV trace (`-` reads standard input).
+    /// The trace: CSV, or JSON Lines (`.jsonl`, `.ndjson`); `-` reads standard input.
     pub trace: String,
+    /// The trace's format (default: from its extension, else CSV).
+    #[arg(long, value_enum)]
+    pub trace_format: Option<TraceFormat>,
+    /// Where each state is in the trace: `--map x=pose_x,y=pose.y` (CSV column
+    /// names; dotted paths into JSON Lines objects). Unmapped states are read
+    /// from a column or field of their own name.
+    #[arg(long, value_name = "STATE=FIELD,…")]
+    pub map: Option<String>,
     #[arg(long)]
     pub spec: Option<String>,
     /// Print the robustness and verdict at every step.
@@ -79,7 +112,9 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
     if streamed {
         let _ = writeln!(out, "{}", if csv_out { "k,robustness,verdict" } else { "k robustness verdict" });
     }
-    let read = stream_trace(&a.trace, states, |x| {
+    let fields = fields(states, a.map.as_deref()).map_err(|d| ctx.fail(&[d], None))?;
+    let jsonl = a.trace_format.map_or_else(|| a.trace.ends_with(".jsonl") || a.trace.ends_with(".ndjson"), |f| f == TraceFormat::Jsonl);
+    let read = stream_trace(&a.trace, &fields, jsonl, |x| {
         if let Some(step) = session.push(x) {
             if streamed {
                 let _ = report::write_signal_line(&mut out, step.step, Some(&step), csv_out);
@@ -130,8 +165,9 @@ struct TraceError {
     excerpt: Option<(usize, usize, String)>,
 }
 
-/// Read the trace line by line, handing each sample to `sink`.
-fn stream_trace(path: &str, states: &[String], mut sink: impl FnMut(&[f64])) -> Result<(), TraceError> {
+/// Read the trace line by line, handing each sample to `sink`: CSV whose header
+/// names the `fields`, or (`jsonl`) JSON objects with them.
+fn stream_trace(path: &str, fields: &[String], jsonl: bool, mut sink: impl FnMut(&[f64])) -> Result<(), TraceError> {
     use std::io::BufRead;
     let unreadable = |e: std::io::Error| TraceError { diagnostic: Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}")), excerpt: None };
     let input: Box<dyn BufRead> = if path == "-" {
@@ -141,6 +177,7 @@ fn stream_trace(path: &str, states: &[String], mut sink: impl FnMut(&[f64])) -> 
     };
     let mut input = input;
     let mut reader: Option<csv::Reader> = None;
+    let mut objects = jsonl.then(|| stlc::monitor::jsonl::Reader::new(fields));
     let (mut line_no, mut offset) = (0, 0);
     // One line buffer and one sample buffer for the whole trace.
     let mut line: Vec<u8> = Vec::new();
@@ -162,15 +199,24 @@ fn stream_trace(path: &str, states: &[String], mut sink: impl FnMut(&[f64])) -> 
         };
         let text = text.trim_end_matches('\r');
         let at = |d: Diagnostic| TraceError { diagnostic: d, excerpt: Some((line_no, start, text.to_string())) };
+        if let Some(r) = &mut objects {
+            if r.row_into(text, start, &mut sample).map_err(at)? {
+                sink(&sample);
+            }
+            continue;
+        }
         match &mut reader {
             None if text.trim().is_empty() => {}
-            None => reader = Some(csv::Reader::new(text, start, states).map_err(at)?),
+            None => reader = Some(csv::Reader::new(text, start, fields).map_err(at)?),
             Some(r) => {
                 if r.row_into(text, start, &mut sample).map_err(at)? {
                     sink(&sample);
                 }
             }
         }
+    }
+    if let Some(r) = objects {
+        return if r.rows() == 0 { Err(TraceError { diagnostic: stlc::monitor::jsonl::no_samples(offset.saturating_sub(1)), excerpt: None }) } else { Ok(()) };
     }
     match reader {
         None => Err(TraceError { diagnostic: csv::empty(), excerpt: None }),

@@ -77,7 +77,7 @@ codes! {
     SPLIT_MISSING = "E0410", "no-split-points", "an operation that needs split points on a spec with no `split` declaration and no `--kappa`";
     SPEC_NOT_FOUND = "E0411", "no-such-spec", "`--spec` names no spec of the file, or the file has several and none is named";
     // Traces.
-    BAD_TRACE = "E0501", "bad-trace", "a trace file that is not a CSV of the model's states (missing column, non-numeric cell, ragged row, …)";
+    BAD_TRACE = "E0501", "bad-trace", "a trace file that is not a CSV or JSON Lines trace of the model's states (missing column or field, non-numeric cell, null, ragged row, …)";
     // Running stlc: exit code 2.
     USAGE = "E0601", "usage", "a command line that is not valid: an unknown flag, a missing argument, a flag value that does not parse";
     IO = "E0602", "io", "a file that cannot be read or written";

@@ -17,6 +17,7 @@
 //! where η ≥ 0), since every operator is a composition of min and max.
 
 pub mod csv;
+pub mod jsonl;
 pub mod network;
 pub mod report;
 pub mod stream;

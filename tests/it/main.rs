@@ -25,3 +25,4 @@ mod rtamt;
 mod semantics;
 mod split;
 mod synth;
+mod traces;

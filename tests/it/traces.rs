@@ -1,0 +1,71 @@
+//! Trace formats of `stlc monitor`: JSON Lines with nested fields and `--map`
+//! read the same samples as the CSV of the same trace; a null, a missing field
+//! or a bad `--map` is an error with its code, never a skipped sample.
+
+use super::common::{code, scratch, stlc, text};
+
+const SPEC: &str = "model m { state x, y; }\nspec s = G[0,3] x >= 0 & F[0,4] y > 1;\n";
+
+fn samples() -> Vec<(f64, f64)> {
+    (0..12).map(|k| (k as f64 * 0.5 - 1.0, (k % 5) as f64 * 0.75)).collect()
+}
+
+#[test]
+fn json_lines_and_mapped_columns_read_the_same_samples_as_csv() {
+    let dir = scratch("traces");
+    let spec = dir.join("m.stl");
+    std::fs::write(&spec, SPEC).unwrap();
+    let csv = dir.join("t.csv");
+    let mut c = String::from("x,y\n");
+    let mut renamed = String::from("pos_x,pos_y\n");
+    let mut jsonl = String::new();
+    for (k, (x, y)) in samples().into_iter().enumerate() {
+        c.push_str(&format!("{x},{y}\n"));
+        renamed.push_str(&format!("{x},{y}\n"));
+        jsonl.push_str(&format!("{{\"t\": {k}, \"pose\": {{\"x\": {x}, \"y\": {y}}}, \"note\": \"ok\"}}\n"));
+    }
+    std::fs::write(&csv, c).unwrap();
+    let renamed_path = dir.join("renamed.csv");
+    std::fs::write(&renamed_path, renamed).unwrap();
+    let jsonl_path = dir.join("t.jsonl");
+    std::fs::write(&jsonl_path, jsonl).unwrap();
+    let run = |trace: &std::path::Path, extra: &[&str]| {
+        let mut args = vec!["monitor", spec.to_str().unwrap(), trace.to_str().unwrap(), "--signal", "--format", "csv"];
+        args.extend_from_slice(extra);
+        let o = stlc(&args);
+        assert!(code(&o) <= 1, "{}", text(&o.stderr));
+        text(&o.stdout)
+    };
+    let reference = run(&csv, &[]);
+    assert!(reference.lines().count() > 10, "{reference}");
+    assert_eq!(run(&jsonl_path, &["--map", "x=pose.x,y=pose.y"]), reference);
+    assert_eq!(run(&renamed_path, &["--map", "x=pos_x, y=pos_y"]), reference);
+    // The format flag wins over the extension.
+    let as_txt = dir.join("t.txt");
+    std::fs::copy(&jsonl_path, &as_txt).unwrap();
+    assert_eq!(run(&as_txt, &["--trace-format", "jsonl", "--map", "x=pose.x,y=pose.y"]), reference);
+}
+
+#[test]
+fn nulls_missing_fields_and_bad_maps_are_errors() {
+    let dir = scratch("traces-bad");
+    let spec = dir.join("m.stl");
+    std::fs::write(&spec, SPEC).unwrap();
+    let check = |lines: &str, map: &str, exit: i32, wanted: &[&str]| {
+        let trace = dir.join("bad.jsonl");
+        std::fs::write(&trace, lines).unwrap();
+        let o = stlc(&["--message-format", "json", "monitor", spec.to_str().unwrap(), trace.to_str().unwrap(), "--map", map]);
+        assert_eq!(code(&o), exit, "{}", text(&o.stderr));
+        let err = text(&o.stderr);
+        for w in wanted {
+            assert!(err.contains(w), "{w:?} not in {err}");
+        }
+    };
+    check("{\"x\": 1, \"y\": 2}\n{\"x\": null, \"y\": 2}\n", "x=x", 2, &["E0501", "field `x` of row 2 is null", "\"line\":2"]);
+    check("{\"pose\": {\"x\": 1}, \"y\": 2}\n", "x=pose.z", 2, &["E0501", "row 1 has no field `pose.z`"]);
+    check("{\"x\": \"1\", \"y\": 2}\n", "x=x", 2, &["E0501", "not a number"]);
+    check("[1, 2]\n", "x=x", 2, &["E0501", "not a JSON object"]);
+    check("\n\n", "x=x", 2, &["E0501", "no samples"]);
+    check("{\"x\": 1, \"y\": 2}\n", "z=x", 2, &["E0601", "`z` is not a state of the model"]);
+    check("{\"x\": 1, \"y\": 2}\n", "x", 2, &["E0601", "expected STATE=FIELD"]);
+}
