@@ -250,8 +250,8 @@ impl Document {
     }
 
     fn describe_spec(&self, name: &str) -> String {
-        let Some(spec) = self.analysis.checked.as_ref().and_then(|c| c.program.spec(name)) else { return format!("**spec** `{name}` (has errors)") };
-        let program = &self.analysis.checked.as_ref().expect("checked").program;
+        let Some(program) = self.analysis.checked.as_ref().map(|c| &c.program) else { return format!("**spec** `{name}`") };
+        let Some(spec) = program.spec(name) else { return format!("**spec** `{name}` (has errors)") };
         let model = program.model_of(spec);
         let count = |k: &str| spec.conjuncts.iter().filter(|c| c.kind_name() == k).count();
         let class = match spec.fragment("hover") {
