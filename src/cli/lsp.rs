@@ -159,6 +159,13 @@ fn document_symbol(index: &LineIndex<'_>, s: &ide::Symbol) -> lsp::DocumentSymbo
     }
 }
 
+/// Edits to one document as a workspace edit.
+fn workspace_edit(uri: lsp::Uri, edits: Vec<lsp::TextEdit>) -> lsp::WorkspaceEdit {
+    #[allow(clippy::mutable_key_type)] // lsp-types' Uri hashes its text only.
+    let changes = HashMap::from([(uri, edits)]);
+    lsp::WorkspaceEdit { changes: Some(changes), ..Default::default() }
+}
+
 fn completion_kind(k: &EntityKind) -> lsp::CompletionItemKind {
     match k {
         EntityKind::Model => lsp::CompletionItemKind::CLASS,
@@ -199,11 +206,12 @@ impl Server {
         self.documents.get(uri.as_str()).map(|(_, d)| d).ok_or_else(|| (ErrorCode::InvalidParams, format!("{} is not open", uri.as_str())))
     }
 
-    /// A document and the byte offset of a position in it.
-    fn at(&self, p: &lsp::TextDocumentPositionParams) -> Result<(&Document, usize), Failure> {
+    /// A document, its line index and the byte offset of a position in it.
+    fn at(&self, p: &lsp::TextDocumentPositionParams) -> Result<(&Document, LineIndex<'_>, usize), Failure> {
         let doc = self.document(&p.text_document.uri)?;
-        let offset = LineIndex::new(&doc.analysis.source).offset(p.position.line, p.position.character);
-        Ok((doc, offset))
+        let index = LineIndex::new(&doc.analysis.source);
+        let offset = index.offset(p.position.line, p.position.character);
+        Ok((doc, index, offset))
     }
 
     fn request(&mut self, req: Request) -> Result<serde_json::Value, Failure> {
@@ -211,24 +219,21 @@ impl Server {
         match req.method.as_str() {
             "textDocument/hover" => {
                 let p: lsp::HoverParams = params(req)?;
-                let (doc, offset) = self.at(&p.text_document_position_params)?;
-                let index = LineIndex::new(&doc.analysis.source);
+                let (doc, index, offset) = self.at(&p.text_document_position_params)?;
                 let hover = doc.hover(offset).map(|(span, text)| lsp::Hover { contents: lsp::HoverContents::Markup(lsp::MarkupContent { kind: lsp::MarkupKind::Markdown, value: text }), range: Some(range(&index, span)) });
                 json(serde_json::to_value(hover))
             }
             "textDocument/definition" => {
                 let p: lsp::GotoDefinitionParams = params(req)?;
                 let uri = p.text_document_position_params.text_document.uri.clone();
-                let (doc, offset) = self.at(&p.text_document_position_params)?;
-                let index = LineIndex::new(&doc.analysis.source);
+                let (doc, index, offset) = self.at(&p.text_document_position_params)?;
                 let location = doc.definition(offset).map(|span| lsp::GotoDefinitionResponse::Scalar(lsp::Location { uri, range: range(&index, span) }));
                 json(serde_json::to_value(location))
             }
             "textDocument/references" => {
                 let p: lsp::ReferenceParams = params(req)?;
                 let uri = p.text_document_position.text_document.uri.clone();
-                let (doc, offset) = self.at(&p.text_document_position)?;
-                let index = LineIndex::new(&doc.analysis.source);
+                let (doc, index, offset) = self.at(&p.text_document_position)?;
                 let definition = doc.definition(offset);
                 let spans: Vec<Span> = doc.references(offset).into_iter().filter(|s| p.context.include_declaration || Some(*s) != definition).collect();
                 json(serde_json::to_value(spans.into_iter().map(|s| lsp::Location { uri: uri.clone(), range: range(&index, s) }).collect::<Vec<_>>()))
@@ -236,13 +241,10 @@ impl Server {
             "textDocument/rename" => {
                 let p: lsp::RenameParams = params(req)?;
                 let uri = p.text_document_position.text_document.uri.clone();
-                let (doc, offset) = self.at(&p.text_document_position)?;
-                let index = LineIndex::new(&doc.analysis.source);
+                let (doc, index, offset) = self.at(&p.text_document_position)?;
                 let spans = doc.rename(offset, &p.new_name).map_err(|why| (ErrorCode::RequestFailed, why))?;
                 let edits: Vec<lsp::TextEdit> = spans.into_iter().map(|s| lsp::TextEdit { range: range(&index, s), new_text: p.new_name.clone() }).collect();
-                #[allow(clippy::mutable_key_type)] // lsp-types' Uri hashes its text only.
-                let changes: HashMap<lsp::Uri, Vec<lsp::TextEdit>> = HashMap::from([(uri, edits)]);
-                json(serde_json::to_value(lsp::WorkspaceEdit { changes: Some(changes), ..Default::default() }))
+                json(serde_json::to_value(workspace_edit(uri, edits)))
             }
             "textDocument/documentSymbol" => {
                 let p: lsp::DocumentSymbolParams = params(req)?;
@@ -307,7 +309,7 @@ impl Server {
             }
             "textDocument/completion" => {
                 let p: lsp::CompletionParams = params(req)?;
-                let (doc, offset) = self.at(&p.text_document_position)?;
+                let (doc, _, offset) = self.at(&p.text_document_position)?;
                 let items: Vec<lsp::CompletionItem> = doc
                     .completions(offset)
                     .into_iter()
@@ -326,12 +328,10 @@ impl Server {
                     .into_iter()
                     .map(|a| {
                         let edits = a.edits.iter().map(|e| lsp::TextEdit { range: range(&index, e.span), new_text: e.text.clone() }).collect();
-                        #[allow(clippy::mutable_key_type)] // lsp-types' Uri hashes its text only.
-                        let changes = HashMap::from([(uri.clone(), edits)]);
                         lsp::CodeActionOrCommand::CodeAction(lsp::CodeAction {
                             title: a.title,
                             kind: Some(if a.fixes.is_some() { lsp::CodeActionKind::QUICKFIX } else { lsp::CodeActionKind::REFACTOR }),
-                            edit: Some(lsp::WorkspaceEdit { changes: Some(changes), ..Default::default() }),
+                            edit: Some(workspace_edit(uri.clone(), edits)),
                             ..Default::default()
                         })
                     })

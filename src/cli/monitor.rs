@@ -135,7 +135,7 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         for k in r.samples.saturating_sub(r.length as usize)..r.samples {
             let s = decided.iter().find(|s| s.step == k).copied();
             if streamed {
-                let _ = writeln!(out, "{}", report::signal_line(k, s.as_ref(), csv_out));
+                let _ = report::write_signal_line(&mut out, k, s.as_ref(), csv_out);
             } else {
                 signal.push(s);
             }

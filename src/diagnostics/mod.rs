@@ -128,9 +128,21 @@ impl<'a> LineIndex<'a> {
         while !self.source.is_char_boundary(offset) {
             offset -= 1;
         }
-        let line = self.starts.partition_point(|s| *s <= offset);
-        let start = self.starts[line - 1];
-        (line, self.source[start..offset].chars().count() + 1)
+        let line = self.line_of(offset);
+        (line + 1, self.source[self.starts[line]..offset].chars().count() + 1)
+    }
+
+    /// The 0-based line that byte `offset` is on.
+    pub fn line_of(&self, offset: usize) -> usize {
+        self.starts.partition_point(|s| *s <= offset) - 1
+    }
+
+    /// The byte range of 0-based line `line` without its line break, or `None`
+    /// past the last line.
+    pub fn line_range(&self, line: usize) -> Option<std::ops::Range<usize>> {
+        let start = *self.starts.get(line)?;
+        let end = self.starts.get(line + 1).map_or(self.source.len(), |n| n - 1);
+        Some(start..end)
     }
 }
 

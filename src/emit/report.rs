@@ -180,8 +180,9 @@ pub fn monitor_csv(r: &Report) -> String {
     format!("k,robustness,verdict\n0,{},{}\n", r.robustness.map_or(String::new(), |x| number(Some(x))), word(r.verdict))
 }
 
-/// [`signal_line`] with its line break, written straight into `w` (no string
-/// per sample: the signal of a long trace is millions of lines).
+/// One line of the streamed signal (`--signal`), text or CSV, with its line
+/// break, written straight into `w` (no string per sample: the signal of a long
+/// trace is millions of lines).
 pub fn write_signal_line(w: &mut impl std::io::Write, k: usize, step: Option<&Step>, csv: bool) -> std::io::Result<()> {
     let sep = if csv { ',' } else { ' ' };
     match step {
@@ -195,15 +196,6 @@ pub fn write_signal_line(w: &mut impl std::io::Write, k: usize, step: Option<&St
             }
         }
         None => writeln!(w, "{k}{sep}{}{sep}undecided", if csv { "" } else { "undecided" }),
-    }
-}
-
-/// One line of the streamed signal (`--signal`), text or CSV.
-pub fn signal_line(k: usize, step: Option<&Step>, csv: bool) -> String {
-    let sep = if csv { "," } else { " " };
-    match step {
-        Some(s) => format!("{k}{sep}{}{sep}{}", number(Some(s.robustness)), if s.satisfied { "satisfied" } else { "violated" }),
-        None => format!("{k}{sep}{}{sep}undecided", if csv { "" } else { "undecided" }),
     }
 }
 

@@ -1,17 +1,19 @@
 //! Byte offsets ↔ (line, column) with columns in UTF-16 code units, as the
-//! Language Server Protocol counts them by default.
+//! Language Server Protocol counts them by default. Lines come from the
+//! diagnostics' [`crate::diagnostics::LineIndex`]; only the column unit differs.
+
+use crate::diagnostics;
 
 /// Line starts of a text, for converting positions.
 pub struct LineIndex<'a> {
     text: &'a str,
-    starts: Vec<usize>,
+    lines: diagnostics::LineIndex<'a>,
 }
 
 impl<'a> LineIndex<'a> {
     /// The index of `text`.
     pub fn new(text: &'a str) -> Self {
-        let starts = std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect();
-        LineIndex { text, starts }
+        LineIndex { text, lines: diagnostics::LineIndex::new(text) }
     }
 
     /// The 0-based line and UTF-16 column of byte `offset` (clamped to the text,
@@ -21,23 +23,23 @@ impl<'a> LineIndex<'a> {
         while !self.text.is_char_boundary(offset) {
             offset -= 1;
         }
-        let line = self.starts.partition_point(|s| *s <= offset) - 1;
-        let column: usize = self.text[self.starts[line]..offset].chars().map(char::len_utf16).sum();
+        let line = self.lines.line_of(offset);
+        let start = self.lines.line_range(line).map_or(0, |r| r.start);
+        let column: usize = self.text[start..offset].chars().map(char::len_utf16).sum();
         (line as u32, column as u32)
     }
 
     /// The byte offset of a 0-based line and UTF-16 column; past the end of a
     /// line is its end, past the last line is the end of the text.
     pub fn offset(&self, line: u32, column: u32) -> usize {
-        let Some(start) = self.starts.get(line as usize).copied() else { return self.text.len() };
-        let end = self.starts.get(line as usize + 1).map_or(self.text.len(), |n| n - 1);
+        let Some(range) = self.lines.line_range(line as usize) else { return self.text.len() };
         let mut units = 0usize;
-        for (i, c) in self.text[start..end].char_indices() {
+        for (i, c) in self.text[range.clone()].char_indices() {
             if units >= column as usize {
-                return start + i;
+                return range.start + i;
             }
             units += c.len_utf16();
         }
-        end
+        range.end
     }
 }
