@@ -1,15 +1,24 @@
-//! `stlc monitor FILE TRACE [--spec NAME] [--signal] [--tail undecided|truncate] [--format text|csv|json]`
+//! `stlc monitor FILE LOG… [--spec NAME] [--time COL --dt S] [--signal] [--format text|csv|json]`:
+//! one log gives the full report; many logs (or a directory, a glob) give the
+//! fleet report, monitored in parallel.
 
 use std::io::Write;
+use std::ops::ControlFlow;
 
+use stlc::check::Spec;
 use stlc::diagnostics::{codes, Diagnostic, Source};
-use stlc::emit::report;
+use stlc::emit::{fleet as fleet_report, report};
+use stlc::lower::CompleteSplit;
+use stlc::monitor::fleet::{self, FleetReport, LogResult};
+use stlc::monitor::log::Monitored;
 use stlc::monitor::report::{Session, Verdict};
+use stlc::monitor::resample::{Grid, Method};
+use stlc::monitor::source::{self, Fields, Format, Row, TraceError};
 use stlc::monitor::stream::Step;
-use stlc::monitor::{csv, Tail};
+use stlc::monitor::Tail;
 
 use super::args;
-use super::context::{Exit, Context, EXIT_FINDINGS, EXIT_OK};
+use super::context::{Context, Exit, EXIT_FINDINGS, EXIT_OK};
 use super::io;
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
@@ -27,10 +36,33 @@ pub enum MonitorFormat {
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
 pub enum TraceFormat {
-    /// A header row naming the columns, then one row per step.
+    /// A header row naming the columns, then one row per sample.
     Csv,
-    /// One JSON object per line, one line per step.
+    /// One JSON object per line.
     Jsonl,
+    /// Apache Parquet.
+    Parquet,
+    /// Arrow IPC, file or stream format.
+    Arrow,
+}
+
+impl TraceFormat {
+    fn format(self) -> Format {
+        match self {
+            TraceFormat::Csv => Format::Csv,
+            TraceFormat::Jsonl => Format::Jsonl,
+            TraceFormat::Parquet => Format::Parquet,
+            TraceFormat::Arrow => Format::Arrow,
+        }
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
+pub enum ResampleArg {
+    /// The last sample at or before each step (zero-order hold).
+    Hold,
+    /// Linear interpolation between the samples around each step.
+    Linear,
 }
 
 /// The field each state is read from: `--map` entries, else its own name.
@@ -53,19 +85,43 @@ fn fields(states: &[String], map: Option<&str>) -> Result<Vec<String>, Diagnosti
 #[derive(clap::Args)]
 pub struct MonitorArgs {
     pub file: String,
-    /// The trace: CSV, or JSON Lines (`.jsonl`, `.ndjson`); `-` reads standard input.
-    pub trace: String,
-    /// The trace's format (default: from its extension, else CSV).
+    /// The logs: CSV, JSON Lines (`.jsonl`, `.ndjson`), Parquet (`.parquet`) or
+    /// Arrow IPC (`.arrow`, `.arrows`, `.ipc`) files, directories (searched
+    /// recursively for those extensions) and globs; `-` reads CSV or JSON Lines
+    /// from standard input. More than one log gives the fleet report.
+    #[arg(required = true, value_name = "LOG")]
+    pub logs: Vec<String>,
+    /// The logs' format (default: from each file's extension, else CSV).
     #[arg(long, value_enum)]
     pub trace_format: Option<TraceFormat>,
-    /// Where each state is in the trace: `--map x=pose_x,y=pose.y` (CSV column
-    /// names; dotted paths into JSON Lines objects). Unmapped states are read
-    /// from a column or field of their own name.
+    /// Where each state is in the log: `--map x=pose_x,y=pose.y` (column names;
+    /// dotted paths into JSON objects and Parquet/Arrow structs). Unmapped
+    /// states are read from a column or field of their own name.
     #[arg(long, value_name = "STATE=FIELD,…")]
     pub map: Option<String>,
+    /// The time column (seconds, or a Parquet/Arrow timestamp): its samples are
+    /// put on the grid t_k = t_0 + k·dt. Without it, row k is step k.
+    #[arg(long, value_name = "COLUMN")]
+    pub time: Option<String>,
+    /// The spec's step in seconds, for --time.
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub dt: Option<f64>,
+    /// How samples between grid points give a step's value.
+    #[arg(long, value_enum, default_value_t = ResampleArg::Hold)]
+    pub resample: ResampleArg,
+    /// The longest interval between two samples bridged, in steps; a longer gap
+    /// ends the monitored part of the log and is reported.
+    #[arg(long, default_value_t = 10.0, value_name = "STEPS", allow_hyphen_values = true)]
+    pub max_gap: f64,
+    /// Logs monitored at once (default: the number of cores).
+    #[arg(long, short = 'j', value_name = "N")]
+    pub jobs: Option<usize>,
+    /// The fleet report even for a single log.
+    #[arg(long)]
+    pub fleet: bool,
     #[arg(long)]
     pub spec: Option<String>,
-    /// Print the robustness and verdict at every step.
+    /// Print the robustness and verdict at every step (one log only).
     #[arg(long)]
     pub signal: bool,
     /// Steps whose windows reach past the trace end: undecided, or cut windows.
@@ -79,6 +135,64 @@ pub struct MonitorArgs {
     /// τ values for modular monitoring (override the file's `split`).
     #[arg(long, allow_hyphen_values = true, value_name = "T,…")]
     pub tau: Option<String>,
+}
+
+/// Everything a log is monitored with, shared by every log of a fleet.
+struct Job<'a> {
+    program: &'a stlc::check::Program,
+    spec: &'a Spec,
+    split: Option<&'a CompleteSplit>,
+    tail: Tail,
+    fields: Fields,
+    grid: Option<Grid>,
+    format: Option<Format>,
+}
+
+impl Job<'_> {
+    /// Monitor the log at `path`; `on_step` sees every decided step.
+    fn run(&self, path: &str, on_step: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
+        let session = Session::new(self.program, self.spec, self.tail, self.split);
+        let format = self.format.or_else(|| Format::of_path(path)).unwrap_or(Format::Csv);
+        let unreadable = |e: std::io::Error| TraceError::from(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}")));
+        let fields = &self.fields;
+        match format {
+            Format::Csv | Format::Jsonl => {
+                let jsonl = format == Format::Jsonl;
+                let input: Box<dyn std::io::BufRead> = if path == "-" {
+                    Box::new(std::io::BufReader::new(std::io::stdin()))
+                } else {
+                    Box::new(std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).map_err(unreadable)?))
+                };
+                stlc::monitor::log::monitor_log(session, self.grid, |sink| source::read_text(input, jsonl, fields, sink), on_step)
+            }
+            Format::Parquet | Format::Arrow => {
+                if path == "-" {
+                    return Err(Diagnostic::unlocated(codes::USAGE, "Parquet and Arrow logs are read from files, not standard input").into());
+                }
+                let file = std::fs::File::open(path).map_err(unreadable)?;
+                columnar(session, self.grid, file, format, fields, on_step)
+            }
+        }
+    }
+}
+
+#[cfg(feature = "parquet")]
+fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: Format, fields: &Fields, on_step: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
+    use stlc::monitor::columnar::{read_arrow, read_parquet};
+    stlc::monitor::log::monitor_log(
+        session,
+        grid,
+        |sink: &mut dyn FnMut(Row) -> ControlFlow<()>| match format {
+            Format::Parquet => read_parquet(file, fields, sink),
+            _ => read_arrow(file, fields, sink),
+        },
+        on_step,
+    )
+}
+
+#[cfg(not(feature = "parquet"))]
+fn columnar(_: Session, _: Option<Grid>, _: std::fs::File, _: Format, _: &Fields, _: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
+    Err(Diagnostic::unlocated(codes::USAGE, "this build of stlc reads no Parquet or Arrow logs").help("build with the `parquet` feature (on by default)").into())
 }
 
 pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
@@ -98,44 +212,151 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         }
         false => None,
     };
-    let tail = match a.tail {
-        TailArg::Undecided => Tail::Undecided,
-        TailArg::Truncate => Tail::Truncate,
+    let usage = |d: Diagnostic| ctx.fail(&[d], None);
+    let grid = match (&a.time, a.dt) {
+        (Some(_), Some(dt)) => Some(Grid::new(dt, if a.resample == ResampleArg::Linear { Method::Linear } else { Method::Hold }, a.max_gap).map_err(usage)?),
+        (Some(t), None) => return Err(usage(Diagnostic::unlocated(codes::USAGE, format!("--time {t} needs --dt: the spec's step in seconds")).help("e.g. --time t --dt 0.1"))),
+        (None, Some(_)) => return Err(usage(Diagnostic::unlocated(codes::USAGE, "--dt needs --time: without a time column, row k is step k").help("name the log's time column with --time COLUMN"))),
+        (None, None) => None,
     };
-    let trace_name = io::report_path(&a.trace);
-    let mut session = Session::new(program, spec, tail, split.as_ref());
+    let job = Job {
+        program,
+        spec,
+        split: split.as_ref(),
+        tail: match a.tail {
+            TailArg::Undecided => Tail::Undecided,
+            TailArg::Truncate => Tail::Truncate,
+        },
+        fields: Fields { states: fields(states, a.map.as_deref()).map_err(usage)?, time: a.time.clone() },
+        grid,
+        format: a.trace_format.map(TraceFormat::format),
+    };
+    let single = a.logs.len() == 1 && !a.fleet && (a.logs[0] == "-" || std::path::Path::new(&a.logs[0]).is_file());
+    if single {
+        return one_log(ctx, a, &job, &a.logs[0]);
+    }
+    if a.signal {
+        return Err(usage(Diagnostic::unlocated(codes::USAGE, "--signal prints one log's signal: give one log, not a fleet")));
+    }
+    let logs = expand(&a.logs).map_err(usage)?;
+    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if jobs == 0 {
+        return Err(usage(Diagnostic::unlocated(codes::USAGE, "--jobs 0: at least one job runs")));
+    }
+    let bar = indicatif::ProgressBar::with_draw_target(Some(logs.len() as u64), indicatif::ProgressDrawTarget::stderr());
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} logs, {elapsed} (eta {eta})").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+    let results = fleet::parallel_map(
+        jobs,
+        logs.len(),
+        |i| {
+            let name = io::report_path(&logs[i]);
+            match job.run(&logs[i], &mut |_, _| {}) {
+                Ok(m) => LogResult::monitored(name, &m.report),
+                Err(e) => LogResult::unreadable(name, &e.diagnostic),
+            }
+        },
+        || bar.inc(1),
+    );
+    bar.finish_and_clear();
+    let f = FleetReport::new(&spec.name, results);
+    let text = match a.format {
+        MonitorFormat::Text => fleet_report::fleet_text(&f),
+        MonitorFormat::Csv => fleet_report::fleet_csv(&f),
+        MonitorFormat::Json => fleet_report::fleet_json(&f),
+    };
+    io::print(&text).map_err(usage)?;
+    Ok(match f.summary {
+        s if s.unreadable > 0 => super::context::EXIT_ERROR,
+        s if s.satisfied == s.logs => EXIT_OK,
+        _ => EXIT_FINDINGS,
+    })
+}
+
+/// The logs the arguments name: files as given, directories searched
+/// recursively for log extensions, globs expanded; sorted within each argument.
+fn expand(args: &[String]) -> Result<Vec<String>, Diagnostic> {
+    let mut logs = Vec::new();
+    for arg in args {
+        let path = std::path::Path::new(arg);
+        if path.is_dir() {
+            let before = logs.len();
+            walk(path, &mut logs);
+            logs[before..].sort();
+        } else if !path.exists() && arg.contains(['*', '?', '[']) {
+            let pattern = glob::glob(arg).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("`{arg}` is not a glob: {e}")))?;
+            let mut found: Vec<String> = pattern.flatten().filter(|p| p.is_file()).map(|p| p.to_string_lossy().into_owned()).collect();
+            if found.is_empty() {
+                return Err(Diagnostic::unlocated(codes::IO, format!("`{arg}` matches no file")));
+            }
+            found.sort();
+            logs.extend(found);
+        } else {
+            // A missing file is the log's row in the report, not the end of the run.
+            logs.push(arg.clone());
+        }
+    }
+    Ok(logs)
+}
+
+/// Files under `dir` whose extension names a log format.
+fn walk(dir: &std::path::Path, logs: &mut Vec<String>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let Ok(kind) = entry.file_type() else {
+            continue;
+        };
+        if kind.is_dir() {
+            walk(&path, logs);
+        } else if let Some(p) = path.to_str().filter(|p| Format::of_path(p).is_some()) {
+            logs.push(p.to_string());
+        }
+    }
+}
+
+/// One log's full report, and its signal with `--signal`.
+fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
+    let trace_name = io::report_path(path);
     let mut signal: Vec<Option<Step>> = Vec::new();
     let streamed = a.signal && a.format != MonitorFormat::Json;
     let csv_out = a.format == MonitorFormat::Csv;
     let mut out = std::io::BufWriter::new(std::io::stdout());
     // A reader that stops early (`| head`) ends the output, not the run.
     if streamed {
-        let _ = writeln!(out, "{}", if csv_out { "k,robustness,verdict" } else { "k robustness verdict" });
+        let header = match (csv_out, job.grid.is_some()) {
+            (true, true) => "k,t,robustness,verdict",
+            (true, false) => "k,robustness,verdict",
+            (false, true) => "k t robustness verdict",
+            (false, false) => "k robustness verdict",
+        };
+        let _ = writeln!(out, "{header}");
     }
-    let fields = fields(states, a.map.as_deref()).map_err(|d| ctx.fail(&[d], None))?;
-    let jsonl = a.trace_format.map_or_else(|| a.trace.ends_with(".jsonl") || a.trace.ends_with(".ndjson"), |f| f == TraceFormat::Jsonl);
-    let read = stream_trace(&a.trace, &fields, jsonl, |x| {
-        if let Some(step) = session.push(x) {
+    let result = {
+        let mut on_step = |step: Step, time: Option<f64>| {
             if streamed {
-                let _ = report::write_signal_line(&mut out, step.step, Some(&step), csv_out);
+                let _ = report::write_signal_line(&mut out, step.step, time, Some(&step), csv_out);
             } else if a.signal {
                 signal.push(Some(step));
             }
+        };
+        job.run(path, &mut on_step)
+    };
+    let Monitored { report: r, tail: decided } = match result {
+        Ok(m) => m,
+        Err(e) => {
+            let _ = out.flush();
+            let source = e.excerpt.as_ref().map(|(line, offset, text)| Source { name: &trace_name, text, first_line: line - 1, offset: *offset });
+            return Err(ctx.fail(&[e.diagnostic], source.as_ref()));
         }
-    });
-    if let Err(e) = read {
-        let _ = out.flush();
-        let source = e.excerpt.as_ref().map(|(line, offset, text)| Source { name: &trace_name, text, first_line: line - 1, offset: *offset });
-        return Err(ctx.fail(&[e.diagnostic], source.as_ref()));
-    }
-    let decided = session.tail_steps();
-    let r = session.finish();
+    };
     if a.signal {
         // Steps the trace end left open: cut windows, or undecided.
         for k in r.samples.saturating_sub(r.length as usize)..r.samples {
             let s = decided.iter().find(|s| s.step == k).copied();
             if streamed {
-                let _ = report::write_signal_line(&mut out, k, s.as_ref(), csv_out);
+                let _ = report::write_signal_line(&mut out, k, r.time_of(k), s.as_ref(), csv_out);
             } else {
                 signal.push(s);
             }
@@ -155,72 +376,4 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         Verdict::Satisfied => EXIT_OK,
         _ => EXIT_FINDINGS,
     })
-}
-
-/// A trace error, with the line it is on (1-based number, byte offset, text)
-/// when there is one: the trace is streamed, not kept, so the report shows that
-/// line only.
-struct TraceError {
-    diagnostic: Diagnostic,
-    excerpt: Option<(usize, usize, String)>,
-}
-
-/// Read the trace line by line, handing each sample to `sink`: CSV whose header
-/// names the `fields`, or (`jsonl`) JSON objects with them.
-fn stream_trace(path: &str, fields: &[String], jsonl: bool, mut sink: impl FnMut(&[f64])) -> Result<(), TraceError> {
-    use std::io::BufRead;
-    let unreadable = |e: std::io::Error| TraceError { diagnostic: Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}")), excerpt: None };
-    let input: Box<dyn BufRead> = if path == "-" {
-        Box::new(std::io::BufReader::new(std::io::stdin()))
-    } else {
-        Box::new(std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).map_err(unreadable)?))
-    };
-    let mut input = input;
-    let mut reader: Option<csv::Reader> = None;
-    let mut objects = jsonl.then(|| stlc::monitor::jsonl::Reader::new(fields));
-    let (mut line_no, mut offset) = (0, 0);
-    // One line buffer and one sample buffer for the whole trace.
-    let mut line: Vec<u8> = Vec::new();
-    let mut sample: Vec<f64> = Vec::new();
-    loop {
-        line.clear();
-        if input.read_until(b'\n', &mut line).map_err(unreadable)? == 0 {
-            break;
-        }
-        if line.last() == Some(&b'\n') {
-            line.pop();
-        }
-        line_no += 1;
-        let start = offset;
-        offset += line.len() + 1;
-        let Ok(text) = std::str::from_utf8(&line) else {
-            let d = Diagnostic::new(codes::BAD_TRACE, stlc::span::Span::new(start, start + line.len()), "this line is not UTF-8 text");
-            return Err(TraceError { diagnostic: d, excerpt: Some((line_no, start, String::from_utf8_lossy(&line).into_owned())) });
-        };
-        let text = text.trim_end_matches('\r');
-        let at = |d: Diagnostic| TraceError { diagnostic: d, excerpt: Some((line_no, start, text.to_string())) };
-        if let Some(r) = &mut objects {
-            if r.row_into(text, start, &mut sample).map_err(at)? {
-                sink(&sample);
-            }
-            continue;
-        }
-        match &mut reader {
-            None if text.trim().is_empty() => {}
-            None => reader = Some(csv::Reader::new(text, start, fields).map_err(at)?),
-            Some(r) => {
-                if r.row_into(text, start, &mut sample).map_err(at)? {
-                    sink(&sample);
-                }
-            }
-        }
-    }
-    if let Some(r) = objects {
-        return if r.rows() == 0 { Err(TraceError { diagnostic: stlc::monitor::jsonl::no_samples(offset.saturating_sub(1)), excerpt: None }) } else { Ok(()) };
-    }
-    match reader {
-        None => Err(TraceError { diagnostic: csv::empty(), excerpt: None }),
-        Some(r) if r.rows() == 0 => Err(TraceError { diagnostic: csv::no_samples(offset.saturating_sub(1)), excerpt: None }),
-        Some(_) => Ok(()),
-    }
 }

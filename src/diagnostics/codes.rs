@@ -77,7 +77,8 @@ codes! {
     SPLIT_MISSING = "E0410", "no-split-points", "an operation that needs split points on a spec with no `split` declaration and no `--kappa`";
     SPEC_NOT_FOUND = "E0411", "no-such-spec", "`--spec` names no spec of the file, or the file has several and none is named";
     // Traces.
-    BAD_TRACE = "E0501", "bad-trace", "a trace file that is not a CSV or JSON Lines trace of the model's states (missing column or field, non-numeric cell, null, ragged row, …)";
+    BAD_TRACE = "E0501", "bad-trace", "a log that is not a CSV, JSON Lines, Parquet or Arrow trace of the model's states (missing column or field, non-numeric value, null or NaN, ragged row, truncated file, …)";
+    BAD_TIME = "E0502", "bad-time", "a log whose time column cannot put its samples on the step grid: time going backwards, a time that is not a number or timestamp";
     // Running stlc: exit code 2.
     USAGE = "E0601", "usage", "a command line that is not valid: an unknown flag, a missing argument, a flag value that does not parse";
     IO = "E0602", "io", "a file that cannot be read or written";
@@ -101,7 +102,7 @@ impl Code {
     /// About how stlc was run or what it could read, write or solve (exit code
     /// 2), rather than about the specification (exit code 1).
     pub fn is_usage_or_io(self) -> bool {
-        self == FILE_TOO_LARGE || self == BAD_TRACE || self.0.starts_with("E06")
+        self == FILE_TOO_LARGE || self == BAD_TRACE || self == BAD_TIME || self.0.starts_with("E06")
     }
 
     /// Error for `E…` codes, warning for `W…`.

@@ -2,6 +2,7 @@
 
 pub mod axis;
 pub mod build;
+pub mod fleet;
 pub mod monitor_code;
 pub mod plot;
 pub mod report;

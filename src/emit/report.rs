@@ -7,6 +7,7 @@ use serde_json::json;
 
 use crate::check::Model;
 use crate::monitor::report::{Report, Verdict};
+use crate::monitor::source::Clock;
 use crate::monitor::stream::Step;
 use crate::synth::{Mode, Objective, Synthesis, Trajectory};
 
@@ -125,10 +126,48 @@ pub fn word(v: Verdict) -> &'static str {
     }
 }
 
+/// A time of a log in reports: seconds as logged, or for a timestamp column the
+/// UTC date and time (RFC 3339, to the microsecond, trailing zeros after the
+/// milliseconds dropped).
+pub fn log_time(t: f64, clock: Clock) -> String {
+    if clock == Clock::Seconds || !t.is_finite() || t.abs() > 1e14 {
+        return format!("{t} s");
+    }
+    let micros = (t * 1e6).round() as i64;
+    let (secs, frac) = (micros.div_euclid(1_000_000), micros.rem_euclid(1_000_000));
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Days since 1970-01-01 to a civil date (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    let mut fraction = format!("{frac:06}");
+    while fraction.len() > 3 && fraction.ends_with('0') {
+        fraction.pop();
+    }
+    format!("{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}.{fraction}Z", rem / 3600, rem / 60 % 60, rem % 60)
+}
+
 /// What `stlc monitor` prints by default.
 pub fn monitor_text(r: &Report, trace_name: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "spec {} on {trace_name}: {} samples, L = {}", r.spec, r.samples, r.length);
+    if let Some(a) = &r.time {
+        let method = match a.method {
+            crate::monitor::resample::Method::Hold => "zero-order hold",
+            crate::monitor::resample::Method::Linear => "linear",
+        };
+        let _ = writeln!(out, "  {} rows on a grid of {} s from t = {} ({method})", a.rows, a.dt, log_time(a.t0, a.clock));
+        if let Some(g) = a.gap {
+            let (from, to) = (log_time(g.from, a.clock), log_time(g.to, a.clock));
+            let _ = writeln!(out, "  gap of {:.1} steps between t = {from} and t = {to} (after row {}): monitored up to t = {from}, later steps undecided", g.steps, g.after_row + 1);
+        }
+    }
     let _ = writeln!(out, "  at step 0: {} (robustness {})", word(r.verdict), number(r.robustness));
     if r.verdict == Verdict::Undecided {
         let _ = writeln!(out, "  the trace needs {} samples to decide step 0 (--tail truncate cuts the windows instead)", r.length + 1);
@@ -136,8 +175,11 @@ pub fn monitor_text(r: &Report, trace_name: &str) -> String {
     let width = r.conjuncts.iter().map(|c| c.formula.chars().count()).max().unwrap_or(0);
     for c in &r.conjuncts {
         let _ = write!(out, "    {:<9} {:<width$}  {:<9} robustness {}", c.class, c.formula, word(c.verdict), number(c.robustness));
-        if let Some(t) = c.first_violation {
-            let _ = write!(out, "; first fails at step {t}");
+        if let Some(k) = c.first_violation {
+            let _ = write!(out, "; first fails at step {k}");
+            if let (Some(t), Some(a)) = (r.time_of(k), &r.time) {
+                let _ = write!(out, " (t = {})", log_time(t, a.clock));
+            }
         }
         out.push('\n');
     }
@@ -165,9 +207,15 @@ pub fn monitor_json(r: &Report, signal: Option<&[Option<Step>]>) -> String {
         let values: Vec<serde_json::Value> = signal
             .iter()
             .enumerate()
-            .map(|(k, s)| match s {
-                Some(s) => json!({"k": k, "robustness": s.robustness.clamp(f64::MIN, f64::MAX), "verdict": if s.satisfied { "satisfied" } else { "violated" }}),
-                None => json!({"k": k, "robustness": null, "verdict": "undecided"}),
+            .map(|(k, s)| {
+                let mut v = match s {
+                    Some(s) => json!({"k": k, "robustness": s.robustness.clamp(f64::MIN, f64::MAX), "verdict": if s.satisfied { "satisfied" } else { "violated" }}),
+                    None => json!({"k": k, "robustness": null, "verdict": "undecided"}),
+                };
+                if let Some(t) = r.time_of(k) {
+                    v["t"] = json!(t);
+                }
+                v
             })
             .collect();
         v["signal"] = serde_json::Value::Array(values);
@@ -182,20 +230,25 @@ pub fn monitor_csv(r: &Report) -> String {
 
 /// One line of the streamed signal (`--signal`), text or CSV, with its line
 /// break, written straight into `w` (no string per sample: the signal of a long
-/// trace is millions of lines).
-pub fn write_signal_line(w: &mut impl std::io::Write, k: usize, step: Option<&Step>, csv: bool) -> std::io::Result<()> {
+/// trace is millions of lines). With `time` (a timestamped log), the step's log
+/// time follows k.
+pub fn write_signal_line(w: &mut impl std::io::Write, k: usize, time: Option<f64>, step: Option<&Step>, csv: bool) -> std::io::Result<()> {
     let sep = if csv { ',' } else { ' ' };
+    match time {
+        Some(t) => write!(w, "{k}{sep}{t}{sep}")?,
+        None => write!(w, "{k}{sep}")?,
+    }
     match step {
         Some(s) => {
             let verdict = if s.satisfied { "satisfied" } else { "violated" };
             // As [`number`] writes it, without its string.
             if s.robustness < f64::MAX && s.robustness > f64::MIN {
-                writeln!(w, "{k}{sep}{}{sep}{verdict}", s.robustness)
+                writeln!(w, "{}{sep}{verdict}", s.robustness)
             } else {
-                writeln!(w, "{k}{sep}{}{sep}{verdict}", number(Some(s.robustness)))
+                writeln!(w, "{}{sep}{verdict}", number(Some(s.robustness)))
             }
         }
-        None => writeln!(w, "{k}{sep}{}{sep}undecided", if csv { "" } else { "undecided" }),
+        None => writeln!(w, "{}{sep}undecided", if csv { "" } else { "undecided" }),
     }
 }
 

@@ -1,6 +1,8 @@
 //! Traces as CSV: a header row naming columns, one row per sample. Columns named
 //! after the model's states are read (in any order; extra columns are ignored); a
 //! `k` column, if present, must count 0, 1, 2, …, and a `t` column must increase.
+//! With a named time column ([`Reader::with_time`]) rows are timestamped samples
+//! instead, aligned to the step grid by [`super::resample`].
 
 use crate::diagnostics::{codes, Diagnostic};
 use crate::span::Span;
@@ -47,6 +49,9 @@ pub struct Reader {
     k_col: Option<usize>,
     t_col: Option<usize>,
     last_t: f64,
+    /// The named time column (`--time`): its value is the row's time, not checked here.
+    time_col: Option<usize>,
+    time: Option<f64>,
     rows: usize,
     /// The current row's field spans (a buffer reused from row to row).
     cells: Vec<Span>,
@@ -55,7 +60,23 @@ pub struct Reader {
 impl Reader {
     /// Start from the header line, which begins at byte `offset` of the text.
     pub fn new(header: &str, offset: usize, states: &[String]) -> Result<Reader, Diagnostic> {
+        Reader::with_time(header, offset, states, None)
+    }
+
+    /// [`Reader::new`] for a log whose rows carry their time in column `time`
+    /// (seconds): [`Reader::time`] gives it for each row.
+    pub fn with_time(header: &str, offset: usize, states: &[String], time: Option<&str>) -> Result<Reader, Diagnostic> {
         let cells = fields(header, offset);
+        let time_col = match time {
+            None => None,
+            Some(name) => match cells.iter().position(|(h, _)| *h == name) {
+                Some(c) => Some(c),
+                None => {
+                    let names: Vec<&str> = cells.iter().map(|(h, _)| *h).collect();
+                    return Err(err(Span::new(offset, offset + header.len()), format!("the trace has no time column `{name}`")).label(format!("columns: {}", names.join(", "))).help("name the time column with --time COLUMN"));
+                }
+            },
+        };
         let mut columns = Vec::new();
         for s in states {
             match cells.iter().position(|(h, _)| h == s) {
@@ -69,8 +90,12 @@ impl Reader {
             }
         }
         Ok(Reader {
-            k_col: cells.iter().position(|(h, _)| *h == "k"),
-            t_col: cells.iter().position(|(h, _)| *h == "t"),
+            // With a time column the rows are samples, not steps: `k` and `t`
+            // are then ordinary columns.
+            k_col: cells.iter().position(|(h, _)| *h == "k").filter(|_| time_col.is_none()),
+            t_col: cells.iter().position(|(h, _)| *h == "t").filter(|_| time_col.is_none()),
+            time_col,
+            time: None,
             header: cells.iter().map(|(h, _)| h.to_string()).collect(),
             columns,
             last_t: f64::NEG_INFINITY,
@@ -82,6 +107,11 @@ impl Reader {
     /// Samples read so far.
     pub fn rows(&self) -> usize {
         self.rows
+    }
+
+    /// The last row's time, with a time column.
+    pub fn time(&self) -> Option<f64> {
+        self.time
     }
 
     /// The sample on `line` (which begins at byte `offset`), or `None` for a blank line.
@@ -129,6 +159,9 @@ impl Reader {
                 return Err(err(cells[c], format!("column `t` must increase: {t} follows {}", self.last_t)).label("not after the previous row"));
             }
             self.last_t = t;
+        }
+        if let Some(c) = self.time_col {
+            self.time = Some(number(c)?);
         }
         sample.clear();
         for c in &self.columns {

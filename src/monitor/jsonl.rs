@@ -13,6 +13,9 @@ pub struct Reader {
     paths: Vec<Vec<String>>,
     /// Per state, the path as written, for messages.
     names: Vec<String>,
+    /// The (dotted) path of the time field, with `--time`.
+    time: Option<(Vec<String>, String)>,
+    last_time: Option<f64>,
     rows: usize,
 }
 
@@ -23,7 +26,19 @@ fn err(span: Span, message: String) -> Diagnostic {
 impl Reader {
     /// A reader of the states' fields: `fields[i]` is the (dotted) path of state `i`.
     pub fn new(fields: &[String]) -> Reader {
-        Reader { paths: fields.iter().map(|f| f.split('.').map(str::to_string).collect()).collect(), names: fields.to_vec(), rows: 0 }
+        Reader::with_time(fields, None)
+    }
+
+    /// [`Reader::new`] for a log whose objects carry their time (seconds) in the
+    /// field at path `time`: [`Reader::time`] gives it for each row.
+    pub fn with_time(fields: &[String], time: Option<&str>) -> Reader {
+        let split = |f: &str| f.split('.').map(str::to_string).collect();
+        Reader { paths: fields.iter().map(|f| split(f)).collect(), names: fields.to_vec(), time: time.map(|t| (split(t), t.to_string())), last_time: None, rows: 0 }
+    }
+
+    /// The last row's time, with a time field.
+    pub fn time(&self) -> Option<f64> {
+        self.last_time
     }
 
     /// Samples read so far.
@@ -45,24 +60,32 @@ impl Reader {
         }
         sample.clear();
         for (path, name) in self.paths.iter().zip(&self.names) {
-            let mut at = &value;
-            for key in path {
-                match at.get(key) {
-                    Some(v) => at = v,
-                    None => return Err(err(whole, format!("row {row} has no field `{name}`")).label("missing field").help("name the field with --map STATE=PATH, e.g. --map x=pose.x")),
-                }
-            }
-            match at {
-                serde_json::Value::Number(n) => match n.as_f64().filter(|v| v.is_finite()) {
-                    Some(v) => sample.push(v),
-                    None => return Err(err(whole, format!("`{n}` in field `{name}` of row {row} is not a finite number"))),
-                },
-                serde_json::Value::Null => return Err(err(whole, format!("field `{name}` of row {row} is null")).label("a missing value is not a sample")),
-                other => return Err(err(whole, format!("field `{name}` of row {row} is {other}, not a number"))),
-            }
+            sample.push(number(&value, path, name, row, whole)?);
+        }
+        if let Some((path, name)) = &self.time {
+            self.last_time = Some(number(&value, path, name, row, whole)?);
         }
         self.rows += 1;
         Ok(true)
+    }
+}
+
+/// The finite number at `path` of `value` (row `row`, spanning `whole`).
+fn number(value: &serde_json::Value, path: &[String], name: &str, row: usize, whole: Span) -> Result<f64, Diagnostic> {
+    let mut at = value;
+    for key in path {
+        match at.get(key) {
+            Some(v) => at = v,
+            None => return Err(err(whole, format!("row {row} has no field `{name}`")).label("missing field").help("name the field with --map STATE=PATH, e.g. --map x=pose.x")),
+        }
+    }
+    match at {
+        serde_json::Value::Number(n) => match n.as_f64().filter(|v| v.is_finite()) {
+            Some(v) => Ok(v),
+            None => Err(err(whole, format!("`{n}` in field `{name}` of row {row} is not a finite number"))),
+        },
+        serde_json::Value::Null => Err(err(whole, format!("field `{name}` of row {row} is null")).label("a missing value is not a sample")),
+        other => Err(err(whole, format!("field `{name}` of row {row} is {other}, not a number"))),
     }
 }
 

@@ -16,10 +16,16 @@
 //! Boolean verdicts come from the same computation on ±1 values (a predicate is +1
 //! where η ≥ 0), since every operator is a composition of min and max.
 
+#[cfg(feature = "parquet")]
+pub mod columnar;
 pub mod csv;
+pub mod fleet;
 pub mod jsonl;
+pub mod log;
 pub mod network;
 pub mod report;
+pub mod resample;
+pub mod source;
 pub mod stream;
 
 use std::collections::VecDeque;

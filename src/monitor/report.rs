@@ -6,6 +6,7 @@
 
 use serde::Serialize;
 
+use super::resample::Alignment;
 use super::stream::{Step, Stream};
 use super::Tail;
 use crate::check::{Program, Spec};
@@ -109,6 +110,25 @@ pub struct Report {
     /// (then the spec holds); `violated` when the split fails (the spec may still
     /// hold: the split is conservative).
     pub split_verdict: Option<Verdict>,
+    /// For a timestamped log: how its samples were put on the step grid (step k
+    /// is at `t0 + k·dt` in the log's time).
+    pub time: Option<Alignment>,
+}
+
+impl Report {
+    /// The log time of step `k`, for a timestamped log.
+    pub fn time_of(&self, k: usize) -> Option<f64> {
+        self.time.as_ref().map(|a| a.time_of(k))
+    }
+
+    /// The violated conjunct to name first, by index, with the step where it
+    /// fails when it is a `G[a,b] φ` (the earliest such step of all), else the
+    /// first violated conjunct without one.
+    pub fn first_violation(&self) -> Option<(usize, Option<usize>)> {
+        let failing = self.conjuncts.iter().enumerate().filter(|(_, c)| c.verdict == Verdict::Violated);
+        let earliest = failing.clone().filter_map(|(i, c)| c.first_violation.map(|k| (k, i))).min();
+        earliest.map(|(k, i)| (i, Some(k))).or_else(|| failing.map(|(i, _)| (i, None)).next())
+    }
 }
 
 /// A formula watched for its value at step 0.
@@ -299,6 +319,7 @@ impl Session {
             conjuncts,
             segments,
             split_verdict,
+            time: None,
         }
     }
 }

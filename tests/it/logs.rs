@@ -1,0 +1,335 @@
+//! Timestamped logs: CSV, JSON Lines, Parquet and Arrow IPC with irregular
+//! times give, with `--time --dt`, exactly the signal of a plain per-step CSV
+//! built here by an independent zero-order hold (in integer milliseconds), or
+//! within rounding the one of an independent linear interpolation. Gaps,
+//! nulls, NaN, truncated files and backwards time are errors or reports, never
+//! silently bridged.
+
+use std::path::{Path, PathBuf};
+
+use super::common::{code, scratch, stlc, text};
+
+const SPEC: &str = "model m { state x, y; }\nspec s = G[0,3] x >= 0 & F[0,4] y > 1;\n";
+
+/// A log: times in milliseconds (irregular, sometimes on a grid point,
+/// sometimes two samples at one time), x with two decimals, y whole.
+struct Log {
+    ms: Vec<i64>,
+    x: Vec<f64>,
+    y: Vec<i32>,
+}
+
+fn log(seed: u64, rows: usize) -> Log {
+    let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut next = move |m: u64| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        s % m
+    };
+    let mut t = 1_000 + next(1000) as i64;
+    let (mut ms, mut x, mut y) = (vec![], vec![], vec![]);
+    for _ in 0..rows {
+        ms.push(t);
+        x.push((next(800) as f64 - 100.0) / 100.0);
+        y.push(next(4) as i32);
+        // 0 to 290 ms later, in steps of 10 ms: repeats, grid hits, skipped steps.
+        t += 10 * next(30) as i64;
+    }
+    Log { ms, x, y }
+}
+
+/// The zero-order hold onto the 100 ms grid from the first sample: the last
+/// sample at or before each grid time, up to the last sample.
+fn hold(l: &Log) -> Vec<(f64, f64)> {
+    let (t0, last) = (l.ms[0], *l.ms.last().unwrap());
+    (0..).map(|k| t0 + 100 * k).take_while(|t| *t <= last).map(|t| l.ms.iter().rposition(|m| *m <= t).unwrap()).map(|i| (l.x[i], l.y[i] as f64)).collect()
+}
+
+/// Linear interpolation onto the same grid.
+fn linear(l: &Log) -> Vec<(f64, f64)> {
+    let (t0, last) = (l.ms[0], *l.ms.last().unwrap());
+    (0..)
+        .map(|k| t0 + 100 * k)
+        .take_while(|t| *t <= last)
+        .map(|t| {
+            let i = l.ms.iter().rposition(|m| *m <= t).unwrap();
+            if l.ms[i] == t || i + 1 == l.ms.len() {
+                return (l.x[i], l.y[i] as f64);
+            }
+            let w = (t - l.ms[i]) as f64 / (l.ms[i + 1] - l.ms[i]) as f64;
+            (l.x[i] + w * (l.x[i + 1] - l.x[i]), l.y[i] as f64 + w * (l.y[i + 1] - l.y[i]) as f64)
+        })
+        .collect()
+}
+
+fn write_steps(path: &Path, steps: &[(f64, f64)]) {
+    let mut s = String::from("x,y\n");
+    for (x, y) in steps {
+        s.push_str(&format!("{x},{y}\n"));
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+fn write_csv(path: &Path, l: &Log) {
+    let mut s = String::from("stamp,y,x\n");
+    for i in 0..l.ms.len() {
+        s.push_str(&format!("{},{},{}\n", l.ms[i] as f64 / 1000.0, l.y[i], l.x[i]));
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+fn write_jsonl(path: &Path, l: &Log) {
+    let mut s = String::new();
+    for i in 0..l.ms.len() {
+        s.push_str(&format!("{{\"header\": {{\"stamp\": {}}}, \"pose\": {{\"x\": {}, \"y\": {}}}}}\n", l.ms[i] as f64 / 1000.0, l.x[i], l.y[i]));
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+/// `stlc monitor … --signal --format csv` without its `t` column (present
+/// only with --time), so that it compares with the per-step signal.
+fn signal(spec: &Path, log: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["monitor", spec.to_str().unwrap(), log.to_str().unwrap(), "--signal", "--format", "csv"];
+    args.extend_from_slice(extra);
+    let o = stlc(&args);
+    assert!(code(&o) <= 1, "{args:?}: {}", text(&o.stderr));
+    let out = text(&o.stdout);
+    if !extra.contains(&"--time") {
+        return out;
+    }
+    out.lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            assert_eq!(f.len(), 4, "{l}");
+            format!("{},{},{}\n", f[0], f[2], f[3])
+        })
+        .collect()
+}
+
+fn setup(name: &str) -> (PathBuf, PathBuf) {
+    let dir = scratch(name);
+    let spec = dir.join("m.stl");
+    std::fs::write(&spec, SPEC).unwrap();
+    (dir, spec)
+}
+
+#[test]
+fn timestamped_text_logs_equal_an_independent_zero_order_hold() {
+    let (dir, spec) = setup("logs-hold");
+    for seed in 1..=6 {
+        let l = log(seed, 40 + 7 * seed as usize);
+        let steps = dir.join(format!("steps-{seed}.csv"));
+        write_steps(&steps, &hold(&l));
+        let reference = signal(&spec, &steps, &[]);
+        assert!(reference.lines().count() > 20, "{reference}");
+        let csv = dir.join(format!("log-{seed}.csv"));
+        write_csv(&csv, &l);
+        assert_eq!(signal(&spec, &csv, &["--time", "stamp", "--dt", "0.1"]), reference, "seed {seed}, CSV");
+        let jsonl = dir.join(format!("log-{seed}.jsonl"));
+        write_jsonl(&jsonl, &l);
+        assert_eq!(signal(&spec, &jsonl, &["--time", "header.stamp", "--dt", "0.1", "--map", "x=pose.x,y=pose.y"]), reference, "seed {seed}, JSON Lines");
+    }
+}
+
+#[test]
+fn linear_resampling_equals_an_independent_interpolation() {
+    let (dir, spec) = setup("logs-linear");
+    for seed in 1..=4 {
+        let l = log(seed, 50);
+        let steps = dir.join(format!("steps-{seed}.csv"));
+        write_steps(&steps, &linear(&l));
+        let reference = signal(&spec, &steps, &[]);
+        let csv = dir.join(format!("log-{seed}.csv"));
+        write_csv(&csv, &l);
+        let ours = signal(&spec, &csv, &["--time", "stamp", "--dt", "0.1", "--resample", "linear"]);
+        assert_eq!(ours.lines().count(), reference.lines().count());
+        for (a, b) in ours.lines().zip(reference.lines()).skip(1) {
+            let (a, b): (Vec<&str>, Vec<&str>) = (a.split(',').collect(), b.split(',').collect());
+            assert_eq!((a[0], a[2]), (b[0], b[2]), "seed {seed}");
+            if let (Ok(p), Ok(q)) = (a[1].parse::<f64>(), b[1].parse::<f64>()) {
+                assert!((p - q).abs() < 1e-9, "seed {seed}: {p} vs {q}");
+            } else {
+                assert_eq!(a[1], b[1]);
+            }
+        }
+    }
+}
+
+#[test]
+fn gaps_beyond_the_limit_end_the_monitored_part_and_are_reported() {
+    let (dir, spec) = setup("logs-gap");
+    // 0.1 s samples for 2 s, then nothing for 3 s (30 steps), then 2 s more.
+    let mut s = String::from("t,x,y\n");
+    for k in (0..=20).chain(50..=70) {
+        s.push_str(&format!("{},{},2\n", k as f64 / 10.0, 1.0 + k as f64));
+    }
+    let log = dir.join("gap.csv");
+    std::fs::write(&log, s).unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["monitor", spec.to_str().unwrap(), log.to_str().unwrap(), "--time", "t", "--dt", "0.1", "--format", "json"];
+        args.extend_from_slice(extra);
+        let o = stlc(&args);
+        (code(&o), serde_json::from_str::<serde_json::Value>(&text(&o.stdout)).unwrap_or_else(|_| panic!("{}", text(&o.stderr))))
+    };
+    let (exit, r) = run(&[]);
+    assert_eq!(exit, 0);
+    assert_eq!(r["samples"], 21, "steps up to the gap only: {r}");
+    assert_eq!(r["time"]["rows"], 21);
+    let gap = &r["time"]["gap"];
+    assert_eq!((gap["from"].as_f64(), gap["to"].as_f64(), gap["after_row"].as_u64()), (Some(2.0), Some(5.0), Some(20)));
+    assert!((gap["steps"].as_f64().unwrap() - 30.0).abs() < 1e-9);
+    let o = stlc(&["monitor", spec.to_str().unwrap(), log.to_str().unwrap(), "--time", "t", "--dt", "0.1"]);
+    assert!(text(&o.stdout).contains("gap of 30.0 steps between t = 2 s and t = 5 s (after row 21)"), "{}", text(&o.stdout));
+    // A larger limit bridges it by hold.
+    let (_, r) = run(&["--max-gap", "30"]);
+    assert_eq!((r["samples"].as_u64(), r["time"]["gap"].is_null()), (Some(71), true), "{r}");
+}
+
+#[test]
+fn time_errors_name_the_row() {
+    let (dir, spec) = setup("logs-time-errors");
+    let log = dir.join("back.csv");
+    std::fs::write(&log, "t,x,y\n0.0,1,2\n0.1,1,2\n0.05,1,2\n").unwrap();
+    let check = |args: &[&str], exit: i32, wanted: &[&str]| {
+        let mut full = vec!["--message-format", "json", "monitor", spec.to_str().unwrap(), log.to_str().unwrap()];
+        full.extend_from_slice(args);
+        let o = stlc(&full);
+        assert_eq!(code(&o), exit, "{args:?}: {}", text(&o.stderr));
+        for w in wanted {
+            assert!(text(&o.stderr).contains(w), "{args:?}: no {w} in {}", text(&o.stderr));
+        }
+    };
+    check(&["--time", "t", "--dt", "0.1"], 2, &["E0502", "time goes backwards at row 3"]);
+    check(&["--time", "stamp", "--dt", "0.1"], 2, &["E0501", "no time column `stamp`"]);
+    check(&["--time", "t"], 2, &["E0601", "needs --dt"]);
+    check(&["--dt", "0.1"], 2, &["E0601", "--dt needs --time"]);
+    check(&["--time", "t", "--dt", "-1"], 2, &["E0601", "positive"]);
+    check(&["--time", "t", "--dt", "0.1", "--max-gap", "0"], 2, &["E0601", "--max-gap"]);
+}
+
+#[test]
+fn timestamps_are_shown_in_utc() {
+    use stlc::emit::report::log_time;
+    use stlc::monitor::source::Clock;
+    // Checked against GNU date: `date -u -d @951782400.25 +%FT%T.%3NZ`.
+    assert_eq!(log_time(0.0, Clock::Timestamp), "1970-01-01T00:00:00.000Z");
+    assert_eq!(log_time(951_782_400.25, Clock::Timestamp), "2000-02-29T00:00:00.250Z");
+    assert_eq!(log_time(1_797_235_458.1, Clock::Timestamp), "2026-12-14T08:04:18.100Z");
+    assert_eq!(log_time(-1.0, Clock::Timestamp), "1969-12-31T23:59:59.000Z");
+    assert_eq!(log_time(4_102_444_800.000_123, Clock::Timestamp), "2100-01-01T00:00:00.000123Z");
+    assert_eq!(log_time(12.5, Clock::Seconds), "12.5 s");
+}
+
+#[cfg(feature = "parquet")]
+mod columnar {
+    use std::path::Path;
+    use std::sync::Arc;
+
+    use arrow_array::{ArrayRef, Decimal128Array, Float64Array, Int32Array, RecordBatch, StructArray, TimestampMillisecondArray};
+    use arrow_schema::{DataType, Field, Fields, Schema, TimeUnit};
+
+    use super::*;
+
+    /// The log as one table: `time` a millisecond timestamp (or seconds as a
+    /// float), `pose { x: decimal(10,2), y: int32 }`, in batches of 16 rows.
+    fn batches(l: &Log, timestamp: bool) -> (Arc<Schema>, Vec<RecordBatch>) {
+        let pose_fields = Fields::from(vec![Field::new("x", DataType::Decimal128(10, 2), true), Field::new("y", DataType::Int32, true)]);
+        let time_type = if timestamp { DataType::Timestamp(TimeUnit::Millisecond, None) } else { DataType::Float64 };
+        let schema = Arc::new(Schema::new(vec![Field::new("time", time_type, false), Field::new("pose", DataType::Struct(pose_fields.clone()), true)]));
+        let mut out = vec![];
+        for start in (0..l.ms.len()).step_by(16) {
+            let r = start..(start + 16).min(l.ms.len());
+            let time: ArrayRef = if timestamp {
+                Arc::new(TimestampMillisecondArray::from(l.ms[r.clone()].to_vec()))
+            } else {
+                Arc::new(Float64Array::from(l.ms[r.clone()].iter().map(|m| *m as f64 / 1000.0).collect::<Vec<_>>()))
+            };
+            let x = Decimal128Array::from(l.x[r.clone()].iter().map(|v| (v * 100.0).round() as i128).collect::<Vec<_>>()).with_precision_and_scale(10, 2).unwrap();
+            let pose = StructArray::new(pose_fields.clone(), vec![Arc::new(x) as ArrayRef, Arc::new(Int32Array::from(l.y[r.clone()].to_vec()))], None);
+            out.push(RecordBatch::try_new(schema.clone(), vec![time, Arc::new(pose)]).unwrap());
+        }
+        (schema, out)
+    }
+
+    pub fn write_parquet(path: &Path, schema: Arc<Schema>, batches: &[RecordBatch]) {
+        let mut w = parquet::arrow::ArrowWriter::try_new(std::fs::File::create(path).unwrap(), schema, None).unwrap();
+        for b in batches {
+            w.write(b).unwrap();
+        }
+        w.close().unwrap();
+    }
+
+    #[test]
+    fn parquet_and_arrow_logs_equal_an_independent_zero_order_hold() {
+        let (dir, spec) = setup("logs-columnar");
+        let args = ["--time", "time", "--dt", "0.1", "--map", "x=pose.x,y=pose.y"];
+        for seed in 1..=4 {
+            let l = log(seed, 60);
+            let steps = dir.join(format!("steps-{seed}.csv"));
+            write_steps(&steps, &hold(&l));
+            let reference = signal(&spec, &steps, &[]);
+            for timestamp in [true, false] {
+                let (schema, b) = batches(&l, timestamp);
+                let pq = dir.join(format!("log-{seed}-{timestamp}.parquet"));
+                write_parquet(&pq, schema.clone(), &b);
+                assert_eq!(signal(&spec, &pq, &args), reference, "seed {seed}, Parquet");
+                let file = dir.join(format!("log-{seed}-{timestamp}.arrow"));
+                let mut w = arrow_ipc::writer::FileWriter::try_new(std::fs::File::create(&file).unwrap(), &schema).unwrap();
+                b.iter().for_each(|b| w.write(b).unwrap());
+                w.finish().unwrap();
+                assert_eq!(signal(&spec, &file, &args), reference, "seed {seed}, Arrow file");
+                let stream = dir.join(format!("log-{seed}-{timestamp}.arrows"));
+                let mut w = arrow_ipc::writer::StreamWriter::try_new(std::fs::File::create(&stream).unwrap(), &schema).unwrap();
+                b.iter().for_each(|b| w.write(b).unwrap());
+                w.finish().unwrap();
+                assert_eq!(signal(&spec, &stream, &args), reference, "seed {seed}, Arrow stream");
+            }
+        }
+        // Rows as steps, without a time column, read the same as CSV.
+        let l = log(9, 30);
+        let (schema, b) = batches(&l, false);
+        let pq = dir.join("steps.parquet");
+        write_parquet(&pq, schema, &b);
+        let steps = dir.join("steps.csv");
+        write_steps(&steps, &l.x.iter().zip(&l.y).map(|(x, y)| (*x, *y as f64)).collect::<Vec<_>>());
+        assert_eq!(signal(&spec, &pq, &["--map", "x=pose.x,y=pose.y"]), signal(&spec, &steps, &[]));
+    }
+
+    #[test]
+    fn nulls_nan_truncation_and_types_are_errors_with_row_and_column() {
+        let (dir, spec) = setup("logs-columnar-bad");
+        let check = |path: &Path, map: &str, wanted: &[&str]| {
+            let o = stlc(&["--message-format", "json", "monitor", spec.to_str().unwrap(), path.to_str().unwrap(), "--map", map]);
+            assert_eq!(code(&o), 2, "{}", text(&o.stderr));
+            for w in wanted {
+                assert!(text(&o.stderr).contains(w), "no {w} in {}", text(&o.stderr));
+            }
+        };
+        let schema = Arc::new(Schema::new(vec![Field::new("x", DataType::Float64, true), Field::new("y", DataType::Float64, true), Field::new("name", DataType::Utf8, true)]));
+        let table = |x: Vec<Option<f64>>| {
+            let n = x.len();
+            let y: ArrayRef = Arc::new(Float64Array::from(vec![2.0; n]));
+            let name: ArrayRef = Arc::new(arrow_array::StringArray::from(vec!["a"; n]));
+            RecordBatch::try_new(schema.clone(), vec![Arc::new(Float64Array::from(x)), y, name]).unwrap()
+        };
+        let null = dir.join("null.parquet");
+        // The null is in the second batch: its row counts from the log's start.
+        write_parquet(&null, schema.clone(), &[table(vec![Some(1.0); 10]), table(vec![Some(1.0), None, Some(1.0)])]);
+        check(&null, "", &["E0501", "row 12, column `x`: null"]);
+        let nan = dir.join("nan.parquet");
+        write_parquet(&nan, schema.clone(), &[table(vec![Some(1.0), Some(f64::NAN)])]);
+        check(&nan, "", &["E0501", "row 2, column `x`: NaN is not a finite number"]);
+        check(&nan, "x=name", &["E0501", "column `name` has type Utf8, not a number"]);
+        check(&nan, "x=nope", &["E0501", "no column `nope`"]);
+        check(&nan, "x=x.inner", &["E0501", "no column `x.inner`: `x` is a Float64, not a struct"]);
+        check(&nan, "x=nope", &["(columns: x, y, name)"]);
+        let whole = std::fs::read(&null).unwrap();
+        let truncated = dir.join("truncated.parquet");
+        std::fs::write(&truncated, &whole[..whole.len() / 2]).unwrap();
+        check(&truncated, "", &["E0501", "cannot read the Parquet log"]);
+        let arrow = dir.join("garbage.arrow");
+        std::fs::write(&arrow, b"ARROW1 and then nothing").unwrap();
+        check(&arrow, "", &["E0501", "cannot read the Arrow log"]);
+    }
+}
