@@ -36,7 +36,7 @@ module.exports = grammar({
 
     model: ($) => seq('model', field('name', $._name), '{', repeat($._model_declaration), '}'),
 
-    _model_declaration: ($) => choice($.state_declaration, $.input_declaration, $.equation, $.init_declaration),
+    _model_declaration: ($) => choice($.state_declaration, $.input_declaration, $.equation, $.init_declaration, $.step_declaration),
 
     state_declaration: ($) => seq('state', commaSep1(field('state', $._name)), ';'),
 
@@ -47,6 +47,8 @@ module.exports = grammar({
     init_declaration: ($) => seq('init', commaSep1($.init_value), ';'),
 
     init_value: ($) => seq(field('state', $._name), '=', field('value', $._arith)),
+
+    step_declaration: ($) => seq('step', field('seconds', $.signed_number), ';'),
 
     region_definition: ($) => seq('region', field('name', $._name), '=', field('body', $._formula), ';'),
 

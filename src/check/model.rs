@@ -45,6 +45,9 @@ pub struct Model {
     pub dynamics: Option<Dynamics>,
     /// `None` when the model gives no `init`.
     pub init: Option<Vec<f64>>,
+    /// The time between two steps in seconds (`step 0.1;`): the default `--dt`
+    /// for timestamped logs.
+    pub step: Option<f64>,
 }
 
 impl Model {
@@ -176,6 +179,7 @@ pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
     let mut init_spans: Vec<Option<Span>> = vec![None; n];
     let mut any_equation = false;
     let mut any_init = false;
+    let (mut step, mut step_span) = (None, None);
     for d in &m.decls {
         match d {
             ast::ModelDecl::Equation { state, rhs, span } => {
@@ -208,6 +212,16 @@ pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
                         diags.push(e);
                     }
                 }
+            }
+            ast::ModelDecl::Step(dt, span) => {
+                if let Some(first) = step_span {
+                    diags.push(Diagnostic::new(codes::MODEL_BAD_DECL, *span, format!("model `{}` has two steps", m.name.node)).label("given again here").with_secondary(first, "first given here"));
+                } else if !(dt.value.is_finite() && dt.value > 0.0) {
+                    diags.push(Diagnostic::new(codes::MODEL_BAD_DECL, dt.span, format!("a step of {} s", dt.value)).label("the time between two steps must be a positive number of seconds"));
+                } else {
+                    step = Some(dt.value);
+                }
+                step_span = Some(*span);
             }
             ast::ModelDecl::Init(values, _) => {
                 any_init = true;
@@ -260,7 +274,7 @@ pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
     // `collect` into Option: every row (every value) present, or none.
     let dynamics = if any_equation { rows.into_iter().collect::<Option<Vec<_>>>().map(|rows| Dynamics { rows }) } else { None };
     let init = if any_init { init.into_iter().collect::<Option<Vec<f64>>>() } else { None };
-    Model { name: m.name.node.clone(), span: m.span, states, state_spans, inputs, dynamics, init }
+    Model { name: m.name.node.clone(), span: m.span, states, state_spans, inputs, dynamics, init, step }
 }
 
 fn extend(mut v: Vec<f64>, n: usize) -> Vec<f64> {

@@ -103,7 +103,7 @@ pub struct MonitorArgs {
     /// put on the grid t_k = t_0 + k·dt. Without it, row k is step k.
     #[arg(long, value_name = "COLUMN")]
     pub time: Option<String>,
-    /// The spec's step in seconds, for --time.
+    /// The spec's step in seconds, for --time (default: the model's `step`).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// How samples between grid points give a step's value.
@@ -213,11 +213,16 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         false => None,
     };
     let usage = |d: Diagnostic| ctx.fail(&[d], None);
-    let grid = match (&a.time, a.dt) {
+    // The flag wins over the model's `step`.
+    let dt = a.dt.or(program.model_of(spec).step);
+    let grid = match (&a.time, dt) {
         (Some(_), Some(dt)) => Some(Grid::new(dt, if a.resample == ResampleArg::Linear { Method::Linear } else { Method::Hold }, a.max_gap).map_err(usage)?),
-        (Some(t), None) => return Err(usage(Diagnostic::unlocated(codes::USAGE, format!("--time {t} needs --dt: the spec's step in seconds")).help("e.g. --time t --dt 0.1"))),
-        (None, Some(_)) => return Err(usage(Diagnostic::unlocated(codes::USAGE, "--dt needs --time: without a time column, row k is step k").help("name the log's time column with --time COLUMN"))),
-        (None, None) => None,
+        (Some(t), None) => {
+            let help = format!("e.g. --time {t} --dt 0.1, or declare it in model `{}`: `step 0.1;`", program.model_of(spec).name);
+            return Err(usage(Diagnostic::unlocated(codes::USAGE, format!("--time {t} needs the spec's step in seconds: --dt")).help(help)));
+        }
+        (None, _) if a.dt.is_some() => return Err(usage(Diagnostic::unlocated(codes::USAGE, "--dt needs --time: without a time column, row k is step k").help("name the log's time column with --time COLUMN"))),
+        (None, _) => None,
     };
     let job = Job {
         program,

@@ -87,6 +87,8 @@ pub enum ModelDecl {
     },
     /// `init x = 0, y = 5;`
     Init(Vec<(Ident, Arith)>, Span),
+    /// `step 0.1;`: the time between two steps, in seconds (for timestamped logs).
+    Step(Number, Span),
 }
 
 /// `region NAME = f;` or `formula NAME = f;`

@@ -58,6 +58,9 @@ pub enum Tok<'s> {
     /// `init`
     #[token("init")]
     Init,
+    /// `step`
+    #[token("step")]
+    Step,
     /// `in`
     #[token("in")]
     In,
@@ -212,7 +215,7 @@ pub enum Tok<'s> {
 /// Every reserved word of the language. The editor grammars under `editors/` are
 /// tested against this list, so adding a keyword here without them fails a test.
 pub const KEYWORDS: &[&str] = &[
-    "model", "state", "input", "init", "in", "region", "box", "formula", "spec", "for", "split",
+    "model", "state", "input", "init", "step", "in", "region", "box", "formula", "spec", "for", "split",
     "at", "tau", "true", "false", "always", "eventually", "until", "not", "and", "or", "implies",
 ];
 

@@ -180,6 +180,9 @@ pub fn file(file: &File) -> String {
                             let values: Vec<String> = values.iter().map(|(n, e)| format!("{} = {}", n.node, arith(e))).collect();
                             let _ = writeln!(out, "    init {};", values.join(", "));
                         }
+                        ModelDecl::Step(dt, _) => {
+                            let _ = writeln!(out, "    step {};", number(dt.value));
+                        }
                     }
                 }
                 out.push_str("}\n");

@@ -159,7 +159,7 @@ fn editor_grammars_know_every_keyword() {
     for kw in stlc::syntax::lexer::KEYWORDS.iter().chain(stlc::syntax::lexer::OPERATOR_LETTERS) {
         assert!(ts.contains(&format!("'{kw}'")), "the tree-sitter grammar lacks `{kw}`");
     }
-    for kw in ["model", "state", "input", "init", "region", "formula", "spec", "for", "split", "at", "tau", "in", "box", "not", "and", "or", "implies"] {
+    for kw in ["model", "state", "input", "init", "step", "region", "formula", "spec", "for", "split", "at", "tau", "in", "box", "not", "and", "or", "implies"] {
         assert!(highlights.contains(&format!("\"{kw}\"")), "highlights.scm lacks `{kw}`");
     }
     // The language server's semantic tokens: one legend entry per token type,

@@ -202,7 +202,7 @@ fn time_errors_name_the_row() {
     };
     check(&["--time", "t", "--dt", "0.1"], 2, &["E0502", "time goes backwards at row 3"]);
     check(&["--time", "stamp", "--dt", "0.1"], 2, &["E0501", "no time column `stamp`"]);
-    check(&["--time", "t"], 2, &["E0601", "needs --dt"]);
+    check(&["--time", "t"], 2, &["E0601", "needs the spec's step in seconds: --dt", "step 0.1;"]);
     check(&["--dt", "0.1"], 2, &["E0601", "--dt needs --time"]);
     check(&["--time", "t", "--dt", "-1"], 2, &["E0601", "positive"]);
     check(&["--time", "t", "--dt", "0.1", "--max-gap", "0"], 2, &["E0601", "--max-gap"]);

@@ -1,7 +1,7 @@
 ; Highlighting for the stlc `.stl` language.
 
 [
-  "model" "state" "input" "init" "region" "formula" "spec" "for" "split" "at" "tau"
+  "model" "state" "input" "init" "step" "region" "formula" "spec" "for" "split" "at" "tau"
 ] @keyword
 
 [ "in" "box" ] @keyword

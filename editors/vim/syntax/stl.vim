@@ -3,7 +3,7 @@ if exists("b:current_syntax")
   finish
 endif
 
-syn keyword stlDecl model state input init region formula spec split for at tau
+syn keyword stlDecl model state input init step region formula spec split for at tau
 syn keyword stlKeyword in box
 syn keyword stlConstant true false
 syn keyword stlWordOp not and or implies always eventually until
