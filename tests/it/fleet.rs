@@ -117,7 +117,7 @@ fn a_satisfied_fleet_exits_zero_and_the_text_report_counts() {
 #[cfg(feature = "parquet")]
 #[test]
 fn the_shipped_fleet_runs_as_the_readme_shows() {
-    let (exit, r, _) = report(&["monitor", "examples/fleet/rover.stl", "examples/fleet/logs", "--time", "time", "--dt", "0.1", "--map", "x=pose.x,y=pose.y", "--format", "json"]);
+    let (exit, r, _) = report(&["monitor", "examples/fleet/rover.stl", "examples/fleet/logs", "--time", "time", "--map", "x=pose.x,y=pose.y", "--format", "json"]);
     assert_eq!(exit, 1);
     let s = &r["summary"];
     assert_eq!((s["logs"].as_u64(), s["satisfied"].as_u64(), s["violated"].as_u64()), (Some(5), Some(4), Some(1)));
