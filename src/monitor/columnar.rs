@@ -21,15 +21,38 @@ use super::source::{unlocated, Clock, Fields, Read as LogRead, Row, TraceError};
 /// Rows per record batch: a few hundred kilobytes for a handful of columns.
 const BATCH_ROWS: usize = 8192;
 
-/// Read a Parquet log, handing each row to `sink` until it breaks. Only the columns `fields` names are decoded.
+/// The decoders' own panics: the parquet and arrow crates assert on some
+/// malformed files instead of returning an error (found by fuzzing). Such a
+/// panic is this log's E0501, not the end of the run: `decode` runs only their
+/// code, never the sink's.
+fn guarded<T>(what: &str, decode: impl FnOnce() -> Result<T, TraceError>) -> Result<T, TraceError> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(decode)) {
+        Ok(result) => result,
+        Err(payload) => {
+            let why = payload.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_default();
+            Err(unlocated(format!("cannot read the {what} log: the file is malformed ({why})")))
+        }
+    }
+}
+
+/// Whether a panic at `file` (a source path) is one [`guarded`] turns into an
+/// error: a panic hook can leave those silent.
+pub fn is_decoder_panic(file: &str) -> bool {
+    ["/parquet-", "/arrow-"].iter().any(|c| file.contains(c))
+}
+
+/// Read a Parquet log, handing each row to `sink` until it breaks. Only the
+/// columns `fields` names are decoded.
 pub fn read_parquet<R: ChunkReader + 'static>(file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
     let cannot = |e: parquet::errors::ParquetError| unlocated(format!("cannot read the Parquet log: {e}"));
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(cannot)?;
-    check_paths(builder.schema(), fields)?;
-    let wanted: Vec<&str> = fields.states.iter().chain(&fields.time).map(String::as_str).collect();
-    let mask = ProjectionMask::columns(builder.parquet_schema(), wanted.iter().copied());
-    let reader = builder.with_batch_size(BATCH_ROWS).with_projection(mask).build().map_err(cannot)?;
-    read_batches(reader.map(|b| b.map_err(|e| unlocated(format!("cannot read the Parquet log: {e}")))), fields, sink)
+    let reader = guarded("Parquet", || {
+        let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(cannot)?;
+        check_paths(builder.schema(), fields)?;
+        let wanted: Vec<&str> = fields.states.iter().chain(&fields.time).map(String::as_str).collect();
+        let mask = ProjectionMask::columns(builder.parquet_schema(), wanted.iter().copied());
+        builder.with_batch_size(BATCH_ROWS).with_projection(mask).build().map_err(cannot)
+    })?;
+    read_batches("Parquet", reader.map(|b| b.map_err(|e| unlocated(format!("cannot read the Parquet log: {e}")))), fields, sink)
 }
 
 /// Read an Arrow IPC log, file format (Feather v2) or stream format, whichever
@@ -41,13 +64,13 @@ pub fn read_arrow<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn F
     let is_file = file.read_exact(&mut magic).is_ok() && &magic == b"ARROW1";
     file.seek(SeekFrom::Start(0)).map_err(io)?;
     if is_file {
-        let reader = arrow_ipc::reader::FileReader::try_new(file, None).map_err(cannot)?;
+        let reader = guarded("Arrow", || arrow_ipc::reader::FileReader::try_new(file, None).map_err(cannot))?;
         check_paths(&reader.schema(), fields)?;
-        read_batches(reader.map(|b| b.map_err(cannot)), fields, sink)
+        read_batches("Arrow", reader.map(|b| b.map_err(cannot)), fields, sink)
     } else {
-        let reader = arrow_ipc::reader::StreamReader::try_new(std::io::BufReader::new(file), None).map_err(cannot)?;
+        let reader = guarded("Arrow", || arrow_ipc::reader::StreamReader::try_new(std::io::BufReader::new(file), None).map_err(cannot))?;
         check_paths(&reader.schema(), fields)?;
-        read_batches(reader.map(|b| b.map_err(cannot)), fields, sink)
+        read_batches("Arrow", reader.map(|b| b.map_err(cannot)), fields, sink)
     }
 }
 
@@ -76,14 +99,13 @@ fn check_paths(schema: &Schema, fields: &Fields) -> Result<(), TraceError> {
     Ok(())
 }
 
-fn read_batches(batches: impl Iterator<Item = Result<RecordBatch, TraceError>>, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+fn read_batches(what: &str, mut batches: impl Iterator<Item = Result<RecordBatch, TraceError>>, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); fields.states.len()];
     let mut times: Vec<f64> = Vec::new();
     let mut sample: Vec<f64> = Vec::with_capacity(fields.states.len());
     let mut rows = 0;
     let mut clock = Clock::Seconds;
-    for batch in batches {
-        let batch = batch?;
+    while let Some(batch) = guarded(what, || batches.next().transpose())? {
         for (path, out) in fields.states.iter().zip(&mut columns) {
             values(&batch, path, rows, Kind::State, out)?;
         }

@@ -138,24 +138,34 @@ impl FleetReport {
     }
 }
 
+/// The stack of each worker thread.
+const THREAD_STACK: usize = 256 * 1024 * 1024;
+
 /// `job(i)` for every i in 0..n on `jobs` threads (at least one), results in
 /// index order; `done` is called after each (for a progress bar). Threads take
 /// the next index as they finish, so a few long logs do not idle the others.
 pub fn parallel_map<T: Send>(jobs: usize, n: usize, job: impl Fn(usize) -> T + Sync, done: impl Fn() + Sync) -> Vec<T> {
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<T>>> = Mutex::new((0..n).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.clamp(1, n.max(1)) {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= n {
-                    break;
-                }
-                let r = job(i);
-                results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
-                done();
-            });
+    let work = || loop {
+        let i = next.fetch_add(1, Ordering::Relaxed);
+        if i >= n {
+            break;
         }
+        let r = job(i);
+        results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
+        done();
+    };
+    std::thread::scope(|scope| {
+        for _ in 1..jobs.clamp(1, n.max(1)) {
+            // The stack the command's own thread has: recursion over a formula is
+            // bounded by the checker's limits, generously in debug builds.
+            if std::thread::Builder::new().stack_size(THREAD_STACK).spawn_scoped(scope, work).is_err() {
+                break;
+            }
+        }
+        // This thread works too, so the map finishes even if no thread starts.
+        work();
     });
     // Every index below n was taken by exactly one thread, which stored its result.
     results.into_inner().unwrap_or_else(|p| p.into_inner()).into_iter().flatten().collect()

@@ -328,6 +328,15 @@ mod columnar {
         let truncated = dir.join("truncated.parquet");
         std::fs::write(&truncated, &whole[..whole.len() / 2]).unwrap();
         check(&truncated, "", &["E0501", "cannot read the Parquet log"]);
+        // Found by fuzzing: metadata the Parquet decoder asserts on (a panic in
+        // the parquet crate), which must be this log's E0501 like any other.
+        let malformed = super::super::common::root().join("tests/data/logs/malformed-column-range.parquet");
+        check(&malformed, "x=pose.x,y=pose.y", &["E0501", "cannot read the Parquet log: the file is malformed"]);
+        let o = stlc(&["monitor", spec.to_str().unwrap(), malformed.to_str().unwrap(), nan.to_str().unwrap(), "--format", "json"]);
+        assert_eq!(code(&o), 2);
+        assert!(text(&o.stderr).is_empty(), "no panic message: {}", text(&o.stderr));
+        let r: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+        assert_eq!(r["summary"]["unreadable"], 2, "{r}");
         let arrow = dir.join("garbage.arrow");
         std::fs::write(&arrow, b"ARROW1 and then nothing").unwrap();
         check(&arrow, "", &["E0501", "cannot read the Arrow log"]);
