@@ -236,7 +236,9 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         grid,
         format: a.trace_format.map(TraceFormat::format),
     };
-    let single = a.logs.len() == 1 && !a.fleet && (a.logs[0] == "-" || std::path::Path::new(&a.logs[0]).is_file());
+    // One file (even a missing one: its error is the report) gets the full
+    // report; a directory or a glob is a fleet even when it holds one log.
+    let single = a.logs.len() == 1 && !a.fleet && !std::path::Path::new(&a.logs[0]).is_dir() && !is_glob(&a.logs[0]);
     if single {
         return one_log(ctx, a, &job, &a.logs[0]);
     }
@@ -277,6 +279,12 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
     })
 }
 
+/// A log argument that is a pattern for stlc to expand: one with glob
+/// characters that names no file (a shell that found no match passes it on).
+fn is_glob(arg: &str) -> bool {
+    arg.contains(['*', '?', '[']) && !std::path::Path::new(arg).exists()
+}
+
 /// The logs the arguments name: files as given, directories searched
 /// recursively for log extensions, globs expanded; sorted within each argument.
 fn expand(args: &[String]) -> Result<Vec<String>, Diagnostic> {
@@ -287,7 +295,7 @@ fn expand(args: &[String]) -> Result<Vec<String>, Diagnostic> {
             let before = logs.len();
             walk(path, &mut logs);
             logs[before..].sort();
-        } else if !path.exists() && arg.contains(['*', '?', '[']) {
+        } else if is_glob(arg) {
             let pattern = glob::glob(arg).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("`{arg}` is not a glob: {e}")))?;
             let mut found: Vec<String> = pattern.flatten().filter(|p| p.is_file()).map(|p| p.to_string_lossy().into_owned()).collect();
             if found.is_empty() {

@@ -29,7 +29,8 @@ fn violation(r: &LogResult) -> String {
 pub fn fleet_text(f: &FleetReport) -> String {
     let s = &f.summary;
     let mut out = String::new();
-    let _ = writeln!(out, "spec {} on {} logs: {} satisfied, {} violated, {} undecided, {} unreadable", f.spec, s.logs, s.satisfied, s.violated, s.undecided, s.unreadable);
+    let logs = if s.logs == 1 { "log" } else { "logs" };
+    let _ = writeln!(out, "spec {} on {} {logs}: {} satisfied, {} violated, {} undecided, {} unreadable", f.spec, s.logs, s.satisfied, s.violated, s.undecided, s.unreadable);
     let robustness = |r: &LogResult| {
         if r.status == Status::Unreadable {
             String::new()

@@ -7,6 +7,7 @@
 
 use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
+use std::sync::Arc;
 
 use arrow_array::cast::AsArray;
 use arrow_array::types::*;
@@ -41,15 +42,74 @@ pub fn is_decoder_panic(file: &str) -> bool {
     ["/parquet-", "/arrow-"].iter().any(|c| file.contains(c))
 }
 
+/// A Parquet source that can be opened twice: once to check its dictionary
+/// pages, once to decode it.
+pub trait Reopen: ChunkReader + Sized + 'static {
+    /// A second reader of the same bytes.
+    fn reopen(&self) -> std::io::Result<Self>;
+}
+
+impl Reopen for std::fs::File {
+    fn reopen(&self) -> std::io::Result<Self> {
+        self.try_clone()
+    }
+}
+
+impl Reopen for bytes::Bytes {
+    fn reopen(&self) -> std::io::Result<Self> {
+        Ok(self.clone())
+    }
+}
+
+/// The Parquet decoder sizes a dictionary by its page header's value count
+/// before it decodes it: a corrupt count asks for gigabytes (found by
+/// fuzzing). So every dictionary page of the columns read is checked first
+/// against the bytes it has: a plain-encoded value takes at least its type's
+/// width. Data pages are skipped unread.
+fn dictionaries_fit<R: Reopen>(file: &R, metadata: &parquet::file::metadata::ParquetMetaData, leaves: &[usize]) -> Result<(), TraceError> {
+    use parquet::basic::Type as Physical;
+    use parquet::column::page::{Page, PageReader};
+    let cannot = |e: parquet::errors::ParquetError| unlocated(format!("cannot read the Parquet log: {e}"));
+    let reader = Arc::new(file.reopen().map_err(|e| unlocated(format!("cannot read the Parquet log: {e}")))?);
+    for group in metadata.row_groups() {
+        for &leaf in leaves {
+            let column = group.column(leaf);
+            let bits_per_value: u64 = match column.column_type() {
+                Physical::BOOLEAN => 1,
+                Physical::INT32 | Physical::FLOAT | Physical::BYTE_ARRAY => 32,
+                Physical::INT64 | Physical::DOUBLE => 64,
+                Physical::INT96 => 96,
+                Physical::FIXED_LEN_BYTE_ARRAY => 8 * column.column_descr().type_length().max(1) as u64,
+            };
+            let mut pages = parquet::file::serialized_reader::SerializedPageReader::new(reader.clone(), column, group.num_rows().max(0) as usize, None).map_err(cannot)?;
+            while let Some(page) = pages.peek_next_page().map_err(cannot)? {
+                if !page.is_dict {
+                    pages.skip_next_page().map_err(cannot)?;
+                    continue;
+                }
+                if let Some(Page::DictionaryPage { buf, num_values, .. }) = pages.get_next_page().map_err(cannot)? {
+                    if num_values as u64 * bits_per_value > 8 * buf.len() as u64 {
+                        return Err(unlocated(format!("cannot read the Parquet log: a dictionary page of column `{}` claims {num_values} values in {} bytes", column.column_path().string(), buf.len())));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Read a Parquet log, handing each row to `sink` until it breaks. Only the
 /// columns `fields` names are decoded.
-pub fn read_parquet<R: ChunkReader + 'static>(file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+pub fn read_parquet<R: Reopen>(file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
     let cannot = |e: parquet::errors::ParquetError| unlocated(format!("cannot read the Parquet log: {e}"));
     let reader = guarded("Parquet", || {
+        let again = file.reopen().map_err(|e| unlocated(format!("cannot read the Parquet log: {e}")))?;
         let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(cannot)?;
         check_paths(builder.schema(), fields)?;
         let wanted: Vec<&str> = fields.states.iter().chain(&fields.time).map(String::as_str).collect();
         let mask = ProjectionMask::columns(builder.parquet_schema(), wanted.iter().copied());
+        let leaves: Vec<usize> = (0..builder.parquet_schema().num_columns()).filter(|i| mask.leaf_included(*i)).collect();
+        dictionaries_fit(&again, builder.metadata(), &leaves)?;
         builder.with_batch_size(BATCH_ROWS).with_projection(mask).build().map_err(cannot)
     })?;
     read_batches("Parquet", reader.map(|b| b.map_err(|e| unlocated(format!("cannot read the Parquet log: {e}")))), fields, sink)
@@ -62,6 +122,8 @@ pub fn read_arrow<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn F
     let io = |e: std::io::Error| unlocated(format!("cannot read the Arrow log: {e}"));
     let mut magic = [0u8; 6];
     let is_file = file.read_exact(&mut magic).is_ok() && &magic == b"ARROW1";
+    let len = file.seek(SeekFrom::End(0)).map_err(io)?;
+    if is_file { file_within(&mut file, len) } else { stream_within(&mut file, len) }.map_err(|why| unlocated(format!("cannot read the Arrow log: {why}")))?;
     file.seek(SeekFrom::Start(0)).map_err(io)?;
     if is_file {
         let reader = guarded("Arrow", || arrow_ipc::reader::FileReader::try_new(file, None).map_err(cannot))?;
@@ -72,6 +134,72 @@ pub fn read_arrow<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn F
         check_paths(&reader.schema(), fields)?;
         read_batches("Arrow", reader.map(|b| b.map_err(cannot)), fields, sink)
     }
+}
+
+/// The Arrow IPC reader allocates what a length field claims before it reads:
+/// a corrupt length would ask for gigabytes (found by fuzzing). So every length
+/// is checked against the file's size first, reading headers only.
+fn file_within<R: Read + Seek>(file: &mut R, len: u64) -> Result<(), String> {
+    // ARROW1, padding, …, footer, footer length (i32), ARROW1.
+    if len < 18 {
+        return Err("too short for the file format".into());
+    }
+    let mut tail = [0u8; 10];
+    file.seek(SeekFrom::Start(len - 10)).and_then(|_| file.read_exact(&mut tail)).map_err(|e| e.to_string())?;
+    if &tail[4..] != b"ARROW1" {
+        return Err("the file format's closing magic is missing (a truncated file?)".into());
+    }
+    let footer_len = i32::from_le_bytes([tail[0], tail[1], tail[2], tail[3]]);
+    if footer_len <= 0 || footer_len as u64 > len - 18 {
+        return Err(format!("a footer of {footer_len} bytes in a file of {len}"));
+    }
+    let mut footer = vec![0u8; footer_len as usize];
+    file.seek(SeekFrom::Start(len - 10 - footer_len as u64)).and_then(|_| file.read_exact(&mut footer)).map_err(|e| e.to_string())?;
+    let footer = arrow_ipc::root_as_footer(&footer).map_err(|e| format!("the footer does not parse: {e}"))?;
+    let blocks = footer.recordBatches().into_iter().flatten().chain(footer.dictionaries().into_iter().flatten());
+    for b in blocks {
+        let end = (b.offset() as i128) + (b.metaDataLength() as i128) + (b.bodyLength() as i128);
+        if b.offset() < 0 || b.metaDataLength() < 0 || b.bodyLength() < 0 || end > len as i128 {
+            return Err(format!("a block of {} + {} bytes at {} in a file of {len}", b.metaDataLength(), b.bodyLength(), b.offset()));
+        }
+    }
+    Ok(())
+}
+
+/// [`file_within`] for the stream format: each message's metadata and body fit
+/// in what is left of the file.
+fn stream_within<R: Read + Seek>(file: &mut R, len: u64) -> Result<(), String> {
+    let mut at = file.seek(SeekFrom::Start(0)).map_err(|e| e.to_string())?;
+    let mut word = [0u8; 4];
+    let mut meta = Vec::new();
+    while at + 4 <= len {
+        file.read_exact(&mut word).map_err(|e| e.to_string())?;
+        at += 4;
+        // Since format 0.15 a length follows a 0xFFFFFFFF continuation marker.
+        if word == [0xFF; 4] {
+            if at + 4 > len {
+                break;
+            }
+            file.read_exact(&mut word).map_err(|e| e.to_string())?;
+            at += 4;
+        }
+        let meta_len = i32::from_le_bytes(word);
+        if meta_len == 0 {
+            return Ok(());
+        }
+        if meta_len < 0 || at + meta_len as u64 > len {
+            return Err(format!("a message of {meta_len} bytes at {at} in a file of {len}"));
+        }
+        meta.resize(meta_len as usize, 0);
+        file.read_exact(&mut meta).map_err(|e| e.to_string())?;
+        at += meta_len as u64;
+        let body = arrow_ipc::root_as_message(&meta).map_err(|e| format!("a message header does not parse: {e}"))?.bodyLength();
+        if body < 0 || at + body as u64 > len {
+            return Err(format!("a message body of {body} bytes at {at} in a file of {len}"));
+        }
+        at = file.seek(SeekFrom::Current(body)).map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 /// Every path of `fields` names a column of `schema`, through struct fields:

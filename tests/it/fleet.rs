@@ -111,7 +111,11 @@ fn a_satisfied_fleet_exits_zero_and_the_text_report_counts() {
     assert_eq!(out.lines().count(), 2 + 3);
     // --fleet gives the fleet report for one log too.
     let o = stlc(&["monitor", spec.to_str().unwrap(), dir.join("ok-3.csv").to_str().unwrap(), "--fleet"]);
-    assert!(text(&o.stdout).starts_with("spec s on 1 logs"), "{}", text(&o.stdout));
+    assert!(text(&o.stdout).starts_with("spec s on 1 log: 1 satisfied"), "{}", text(&o.stdout));
+    // A single missing file is an error of its own, not a fleet of one.
+    let o = stlc(&["monitor", spec.to_str().unwrap(), dir.join("gone.csv").to_str().unwrap()]);
+    assert_eq!((code(&o), text(&o.stdout)), (2, String::new()));
+    assert!(text(&o.stderr).contains("E0602"), "{}", text(&o.stderr));
 }
 
 #[cfg(feature = "parquet")]

@@ -337,6 +337,14 @@ mod columnar {
         assert!(text(&o.stderr).is_empty(), "no panic message: {}", text(&o.stderr));
         let r: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
         assert_eq!(r["summary"]["unreadable"], 2, "{r}");
+        // Found by fuzzing: a block length of 4 GB in a 2 KB file, which the
+        // Arrow reader would allocate before reading.
+        let huge = super::super::common::root().join("tests/data/logs/huge-block-length.arrow");
+        check(&huge, "x=pose.x,y=pose.y", &["E0501", "a block of 320 + 4294968416 bytes at 336 in a file of 2272"]);
+        // Found by fuzzing: a dictionary page claiming 2·10^9 doubles in 320
+        // bytes, which the Parquet decoder would allocate (16 GB) before decoding.
+        let dictionary = super::super::common::root().join("tests/data/logs/huge-dictionary.parquet");
+        check(&dictionary, "x=pose.x,y=pose.y", &["E0501", "a dictionary page of column `pose.x` claims 2013265920 values in 320 bytes"]);
         let arrow = dir.join("garbage.arrow");
         std::fs::write(&arrow, b"ARROW1 and then nothing").unwrap();
         check(&arrow, "", &["E0501", "cannot read the Arrow log"]);
