@@ -36,7 +36,7 @@ fn guarded<T>(what: &str, decode: impl FnOnce() -> Result<T, TraceError>) -> Res
     }
 }
 
-/// Whether a panic at `file` (a source path) is one [`guarded`] turns into an
+/// Whether a panic at `file` (a source path) is one the readers here turn into an
 /// error: a panic hook can leave those silent.
 pub fn is_decoder_panic(file: &str) -> bool {
     ["/parquet-", "/arrow-"].iter().any(|c| file.contains(c))
