@@ -97,8 +97,13 @@ proptest! {
         prop_assert_eq!(&once, &twice, "not idempotent on\n{}", messy);
         let before = analyse(messy.as_bytes(), &Limits::default(), false);
         let after = analyse(once.as_bytes(), &Limits::default(), false);
-        prop_assert!(!after.has_errors(), "formatted file has errors:\n{}\n{:?}", once, after.diagnostics);
-        prop_assert_eq!(meaning(before.program().unwrap()), meaning(after.program().unwrap()), "meaning changed:\n{}\n---\n{}", messy, once);
+        // The same findings (a generated conjunct can make the file's split
+        // invalid: G[0,0] F[0,0] leaves no room for τ = 3), and the same meaning.
+        let findings = |a: &stlc::driver::Analysis| a.diagnostics.iter().map(|d| (d.code, d.message.clone())).collect::<Vec<_>>();
+        prop_assert_eq!(findings(&before), findings(&after), "findings changed:\n{}\n---\n{}", messy, once);
+        if let (Some(b), Some(a)) = (before.program(), after.program()) {
+            prop_assert_eq!(meaning(b), meaning(a), "meaning changed:\n{}\n---\n{}", messy, once);
+        }
         for c in &comments {
             prop_assert!(once.contains(c.as_str()), "lost {:?}:\n{}", c, once);
         }

@@ -72,7 +72,10 @@ struct Monitor {
 
 /// Specs already checked, by (file, spec): a dataset has many partitions, the
 /// spec is checked once.
-static SPECS: LazyLock<Mutex<HashMap<(String, String), Arc<Monitor>>>> = LazyLock::new(Default::default);
+static SPECS: LazyLock<Mutex<HashMap<SpecKey, Arc<Monitor>>>> = LazyLock::new(Default::default);
+
+/// A spec by its file and name.
+type SpecKey = (String, String);
 
 /// Check `file` and take its spec `name`, with stlc's own diagnostics as the error.
 fn load(file: &str, name: &str) -> Result<Arc<Monitor>> {

@@ -167,3 +167,34 @@ async fn bad_arguments_are_plan_errors() {
     let e = run(format!("stl_robustness('{}/bad.stl', 's', x)", dir.display())).await.unwrap_err();
     assert!(e.contains("has errors: [E0") && e.contains("run `stlc check"), "{e}");
 }
+
+/// The `stlc-sql` command: the same query from the shell, CSV out; an error
+/// is exit code 2 with DataFusion's message.
+#[test]
+fn the_command_runs_queries_over_files() {
+    let dir = scratch("command");
+    let spec = dir.join("m.stl");
+    std::fs::write(&spec, SPEC).unwrap();
+    let logs: Vec<(String, Vec<(f64, f64)>)> = (0..2).map(|i| (format!("r{i}"), samples(i + 10, 15))).collect();
+    write_dataset(&dir, &logs);
+    let run = |query: String| std::process::Command::new(env!("CARGO_BIN_EXE_stlc-sql")).arg("--csv").arg(query).output().unwrap();
+    let o = run(format!("SELECT log, t, stl_satisfied('{}', 's', x, y) OVER (PARTITION BY log ORDER BY t) AS ok FROM '{}/*.parquet' ORDER BY log, t", spec.display(), dir.display()));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "log,t,ok");
+    assert_eq!(lines.len(), 1 + 30);
+    for (name, s) in &logs {
+        let want = reference(SPEC, s);
+        for (k, w) in want.iter().enumerate() {
+            let cell = match w {
+                Some((_, sat)) => sat.to_string(),
+                None => String::new(),
+            };
+            assert!(lines.contains(&format!("{name},{k},{cell}").as_str()), "{name} step {k}: {out}");
+        }
+    }
+    let o = run(format!("SELECT stl_robustness('{}', 'nope', x, y) OVER (PARTITION BY log ORDER BY t) FROM '{}/*.parquet'", spec.display(), dir.display()));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("has no spec `nope`"));
+}
