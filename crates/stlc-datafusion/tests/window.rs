@@ -102,8 +102,8 @@ async fn the_window_functions_equal_stlcs_monitor_on_every_log() {
         let t = b.column(1).as_any().downcast_ref::<Int64Array>().unwrap();
         let rho = b.column(2).as_any().downcast_ref::<Float64Array>().unwrap();
         let ok = b.column(3).as_any().downcast_ref::<BooleanArray>().unwrap();
-        for i in 0..b.num_rows() {
-            got.push((log[i].clone(), t.value(i), (!rho.is_null(i)).then(|| rho.value(i)), (!ok.is_null(i)).then(|| ok.value(i))));
+        for (i, name) in log.into_iter().enumerate() {
+            got.push((name, t.value(i), (!rho.is_null(i)).then(|| rho.value(i)), (!ok.is_null(i)).then(|| ok.value(i))));
         }
     }
     assert_eq!(got.len(), logs.iter().map(|(_, s)| s.len()).sum::<usize>());
@@ -157,7 +157,7 @@ async fn bad_arguments_are_plan_errors() {
         (format!("stl_robustness('{spec}', 's', x)"), "spec `s` has 2 states (x, y), given 1 columns"),
         (format!("stl_robustness('{spec}', 's', x, log)"), "not a number"),
         (format!("stl_robustness('{}/missing.stl', 's', x, y)", dir.display()), "cannot read"),
-        (format!("stl_robustness(log, 's', x, y)"), "must be a string literal"),
+        ("stl_robustness(log, 's', x, y)".to_string(), "must be a string literal"),
     ];
     for (call, wanted) in cases {
         let e = run(call.clone()).await.expect_err(&call);
