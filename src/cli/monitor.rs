@@ -294,6 +294,10 @@ fn expand(args: &[String]) -> Result<Vec<String>, Diagnostic> {
         if path.is_dir() {
             let before = logs.len();
             walk(path, &mut logs);
+            if logs.len() == before {
+                // An empty fleet would otherwise pass as satisfied.
+                return Err(Diagnostic::unlocated(codes::IO, format!("`{arg}` holds no logs")).help("logs are found by extension: .csv, .jsonl, .ndjson, .parquet, .pq, .arrow, .arrows, .ipc, .feather"));
+            }
             logs[before..].sort();
         } else if is_glob(arg) {
             let pattern = glob::glob(arg).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("`{arg}` is not a glob: {e}")))?;

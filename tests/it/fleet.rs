@@ -92,6 +92,12 @@ fn a_directory_of_logs_gives_a_row_per_log_and_the_worst_exit_code() {
     let o = stlc(&["monitor", spec_s, &format!("{logs_s}/nothing-*.csv")]);
     assert_eq!(code(&o), 2);
     assert!(text(&o.stderr).contains("matches no file"), "{}", text(&o.stderr));
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(empty.join("sub")).unwrap();
+    std::fs::write(empty.join("sub/notes.txt"), "no log").unwrap();
+    let o = stlc(&["monitor", spec_s, empty.to_str().unwrap()]);
+    assert_eq!(code(&o), 2, "an empty fleet is not a satisfied one");
+    assert!(text(&o.stderr).contains("holds no logs"), "{}", text(&o.stderr));
     let o = stlc(&["monitor", spec_s, logs_s, "--signal"]);
     assert_eq!(code(&o), 2, "--signal is for one log");
 }
