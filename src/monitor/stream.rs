@@ -225,14 +225,22 @@ impl Net {
 }
 
 /// The streaming monitor of one formula.
+///
+/// The verdict of a min/max network is the sign of its robustness wherever that
+/// is not zero (the ±1 leaves are monotone images of the predicates' η, and
+/// min/max commute with monotone maps), so the ±1 network runs only once a
+/// robustness of exactly 0 has been met: it is started then on the last L(φ)+1
+/// samples (a step's value depends on samples from that step on only) and runs
+/// alongside from there. Logs without exact ties cost one network, not two.
 #[derive(Debug, Clone)]
 pub struct Stream {
     formula: Formula,
     plan: Plan,
     robustness: Net,
-    truth: Net,
+    /// The ±1 network, once needed, and the global step its own step 0 is.
+    truth: Option<(Net, usize)>,
     t: usize,
-    /// The last L(φ) samples, for [`Stream::finish`].
+    /// The last L(φ)+1 samples: for the ±1 network's start and [`Stream::finish`].
     recent: VecDeque<Vec<f64>>,
     length: usize,
 }
@@ -242,24 +250,44 @@ impl Stream {
     pub fn new(f: &Formula) -> Self {
         let plan = plan(f);
         let length = f.length() as usize;
-        Stream { formula: f.clone(), robustness: Net::new(&plan), truth: Net::new(&plan), plan, t: 0, recent: VecDeque::with_capacity(length + 1), length }
+        Stream { formula: f.clone(), robustness: Net::new(&plan), truth: None, plan, t: 0, recent: VecDeque::with_capacity(length + 1), length }
     }
 
     /// Take the next sample; the verdict of the step it decided, if any.
     pub fn push(&mut self, x: &[f64]) -> Option<Step> {
         let t = self.t;
         self.t += 1;
-        if self.length > 0 {
-            if self.recent.len() == self.length {
-                self.recent.pop_front();
-            }
-            self.recent.push_back(x.to_vec());
-        }
-        // Both networks see every sample, decided or not.
+        // A full window gives its oldest buffer to the newest sample.
+        let mut slot = if self.recent.len() == self.length + 1 { self.recent.pop_front().unwrap_or_default() } else { Vec::with_capacity(x.len()) };
+        slot.clear();
+        slot.extend_from_slice(x);
+        self.recent.push_back(slot);
         let r = self.robustness.step(&self.plan, t, x, false);
-        let b = self.truth.step(&self.plan, t, x, true);
-        let (robustness, truth) = (r?, b?);
-        Some(Step { step: t - self.length, robustness, satisfied: truth > 0.0 })
+        let b = match &mut self.truth {
+            Some((net, base)) => net.step(&self.plan, t - *base, x, true),
+            None => None,
+        };
+        let robustness = r?;
+        let step = t - self.length;
+        let satisfied = match b {
+            Some(truth) => truth > 0.0,
+            None if robustness != 0.0 => robustness > 0.0,
+            None => self.start_truth(step),
+        };
+        Some(Step { step, robustness, satisfied })
+    }
+
+    /// Start the ±1 network at global step `step` on the samples since then
+    /// (the last L(φ)+1), and give its verdict for `step`.
+    fn start_truth(&mut self, step: usize) -> bool {
+        let mut net = Net::new(&self.plan);
+        let mut verdict = None;
+        for (i, x) in self.recent.iter().enumerate() {
+            verdict = net.step(&self.plan, i, x, true);
+        }
+        self.truth = Some((net, step));
+        // The last sample decides step 0 of the new network: `step`.
+        verdict.is_some_and(|v| v > 0.0)
     }
 
     /// The steps the trace end left undecided, with windows cut at the last sample.
