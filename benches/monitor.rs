@@ -65,7 +65,8 @@ fn main() {
     let dir = std::env::temp_dir().join("stlc-bench-monitor");
     std::fs::create_dir_all(&dir).unwrap();
     assert!(Command::new("cargo").args(["build", "--release", "--quiet"]).current_dir(&root).status().unwrap().success());
-    let stlc = root.join("target/release/stlc");
+    let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
+    let stlc = target.join("release/stlc");
     let sizes: Vec<usize> = [10_000usize, 100_000, 1_000_000, 10_000_000].into_iter().filter(|n| *n <= max).collect();
     // CSV traces, written once.
     for n in &sizes {
