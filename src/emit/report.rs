@@ -233,22 +233,96 @@ pub fn monitor_csv(r: &Report) -> String {
 /// trace is millions of lines). With `time` (a timestamped log), the step's log
 /// time follows k.
 pub fn write_signal_line(w: &mut impl std::io::Write, k: usize, time: Option<f64>, step: Option<&Step>, csv: bool) -> std::io::Result<()> {
-    let sep = if csv { ',' } else { ' ' };
-    match time {
-        Some(t) => write!(w, "{k}{sep}{t}{sep}")?,
-        None => write!(w, "{k}{sep}")?,
+    let sep: &[u8] = if csv { b"," } else { b" " };
+    w.write_all(itoa::Buffer::new().format(k).as_bytes())?;
+    w.write_all(sep)?;
+    let mut number = NumberText::default();
+    if let Some(t) = time {
+        w.write_all(number.shortest(t))?;
+        w.write_all(sep)?;
     }
     match step {
         Some(s) => {
-            let verdict = if s.satisfied { "satisfied" } else { "violated" };
             // As [`number`] writes it, without its string.
             if s.robustness < f64::MAX && s.robustness > f64::MIN {
-                writeln!(w, "{}{sep}{verdict}", s.robustness)
+                w.write_all(number.shortest(s.robustness))?;
             } else {
-                writeln!(w, "{}{sep}{verdict}", number(Some(s.robustness)))
+                w.write_all(if s.robustness > 0.0 { b"+inf" } else { b"-inf" })?;
             }
+            w.write_all(sep)?;
+            w.write_all(if s.satisfied { b"satisfied\n" } else { b"violated\n" })
         }
-        None => writeln!(w, "{}{sep}undecided", if csv { "" } else { "undecided" }),
+        None => {
+            if !csv {
+                w.write_all(b"undecided")?;
+            }
+            w.write_all(sep)?;
+            w.write_all(b"undecided\n")
+        }
+    }
+}
+
+/// A finite f64 as Rust's `{}` writes it — the shortest digits that read back
+/// to the same number, in positional notation (`0.0000001`, `1000`, `-0`) —
+/// from ryu's shortest digits, without the formatting machinery: the signal of
+/// a long log is millions of numbers. A property test compares it with `{}`
+/// (which it calls for numbers of 16 or 17 digits).
+#[derive(Default)]
+pub struct NumberText {
+    ryu: ryu::Buffer,
+    out: Vec<u8>,
+}
+
+impl NumberText {
+    /// The text of finite `v`.
+    pub fn shortest(&mut self, v: f64) -> &[u8] {
+        let text = self.ryu.format_finite(v).as_bytes();
+        self.out.clear();
+        let text = match text.split_first() {
+            Some((b'-', rest)) => {
+                self.out.push(b'-');
+                rest
+            }
+            _ => text,
+        };
+        let (mantissa, exponent) = match text.iter().position(|b| *b == b'e') {
+            Some(e) => (&text[..e], std::str::from_utf8(&text[e + 1..]).ok().and_then(|x| x.parse::<i64>().ok()).unwrap_or(0)),
+            // ryu writes whole numbers as `123.0`: that zero is no digit.
+            None => (text.strip_suffix(b".0").unwrap_or(text), 0),
+        };
+        // At most 17 significant digits and a point.
+        let mut digits = [0u8; 24];
+        let mut len = 0;
+        for b in mantissa.iter().filter(|b| **b != b'.') {
+            digits[len] = *b;
+            len += 1;
+        }
+        if len >= 16 {
+            // From 16 digits on, several decimals of that length can read back
+            // to one f64 (16-digit ones are 0.1 apart at 6.6e14, where an ulp
+            // is 0.125), and ryu and `{}` pick differently among them; with 15
+            // or fewer at most one lies within an ulp, so both find the same.
+            use std::io::Write as _;
+            self.out.clear();
+            let _ = write!(self.out, "{v}");
+            return &self.out;
+        }
+        let digits = &digits[..len];
+        let point = mantissa.iter().position(|b| *b == b'.').unwrap_or(mantissa.len()) as i64 + exponent;
+        let len = len as i64;
+        if point <= 0 {
+            self.out.extend_from_slice(b"0.");
+            self.out.extend(std::iter::repeat_n(b'0', (-point) as usize));
+            self.out.extend_from_slice(digits);
+        } else if point >= len {
+            self.out.extend_from_slice(digits);
+            self.out.extend(std::iter::repeat_n(b'0', (point - len) as usize));
+        } else {
+            self.out.extend_from_slice(&digits[..point as usize]);
+            self.out.push(b'.');
+            self.out.extend_from_slice(&digits[point as usize..]);
+        }
+        &self.out
     }
 }
 

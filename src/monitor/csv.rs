@@ -28,13 +28,24 @@ fn field_spans(line: &str, offset: usize, out: &mut Vec<Span>) {
     out.clear();
     let bytes = line.as_bytes();
     let mut start = 0;
-    let ends = bytes.iter().enumerate().filter(|(_, b)| **b == b',').map(|(i, _)| i).chain(std::iter::once(line.len()));
-    for i in ends {
-        let raw = &line[start..i];
-        let lead = raw.len() - raw.trim_start().len();
-        let len = raw.trim().len();
-        out.push(Span::new(offset + start + lead, offset + start + lead + len));
-        start = i + 1;
+    loop {
+        let end = bytes[start..].iter().position(|b| *b == b',').map_or(bytes.len(), |i| start + i);
+        let raw = &bytes[start..end];
+        // Most cells have nothing to trim: no space and no non-ASCII byte
+        // (which might be Unicode whitespace) at either end.
+        let plain = |b: Option<&u8>| b.is_none_or(|b| !b.is_ascii_whitespace() && b.is_ascii());
+        if plain(raw.first()) && plain(raw.last()) {
+            out.push(Span::new(offset + start, offset + end));
+        } else {
+            let raw = &line[start..end];
+            let lead = raw.len() - raw.trim_start().len();
+            let len = raw.trim().len();
+            out.push(Span::new(offset + start + lead, offset + start + lead + len));
+        }
+        if end == bytes.len() {
+            return;
+        }
+        start = end + 1;
     }
 }
 

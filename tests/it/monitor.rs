@@ -97,3 +97,33 @@ proptest! {
         }
     }
 }
+
+/// The signal's number writer (ryu's digits, positional notation) writes every
+/// finite f64 exactly as `{}` does: special values, powers of ten at both ends
+/// of the range, subnormals, and random bit patterns.
+#[test]
+fn signal_numbers_are_written_as_display_writes_them() {
+    use stlc::emit::report::NumberText;
+    let mut text = NumberText::default();
+    let mut check = |v: f64| {
+        if v.is_finite() {
+            assert_eq!(std::str::from_utf8(text.shortest(v)).unwrap(), format!("{v}"), "{v:e}");
+        }
+    };
+    for v in [0.0, -0.0, 1.0, -1.0, 0.1, 0.3, 123.0, 123.456, 1e15, 1e16, 1e17, 1e21, 1e22, 1e-5, 1e-6, 1e-7, 1.5e300, f64::MAX, f64::MIN, f64::MIN_POSITIVE, 5e-324, -5e-324, 2.0f64.powi(53), 9007199254740993.0] {
+        check(v);
+    }
+    for e in -330..310 {
+        check(10f64.powi(e));
+        check(-1.2345678901234567 * 10f64.powi(e));
+    }
+    let mut s = 0x9E37_79B9_7F4A_7C15u64;
+    for _ in 0..200_000 {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        check(f64::from_bits(s));
+        // Short decimals, the usual values of a log.
+        check((s % 2_000_001) as f64 / 10_000.0 - 100.0);
+    }
+}
