@@ -264,26 +264,40 @@ pub fn write_signal_line(w: &mut impl std::io::Write, k: usize, time: Option<f64
 
 /// A finite f64 as Rust's `{}` writes it — the shortest digits that read back
 /// to the same number, in positional notation (`0.0000001`, `1000`, `-0`) —
-/// from ryu's shortest digits, without the formatting machinery: the signal of
-/// a long log is millions of numbers. A property test compares it with `{}`
-/// (which it calls for numbers of 16 or 17 digits).
-#[derive(Default)]
+/// from ryu's shortest digits, without the formatting machinery or an
+/// allocation: the signal of a long log is millions of numbers. A property
+/// test compares it with `{}` (which it calls for numbers of 16 or 17 digits).
 pub struct NumberText {
     ryu: ryu::Buffer,
-    out: Vec<u8>,
+    /// The longest text is a negative subnormal's: `-0.`, 323 zeros, 1 digit.
+    out: [u8; 352],
+    len: usize,
+}
+
+impl Default for NumberText {
+    fn default() -> Self {
+        NumberText { ryu: ryu::Buffer::new(), out: [0; 352], len: 0 }
+    }
 }
 
 impl NumberText {
+    fn push(&mut self, bytes: &[u8]) {
+        self.out[self.len..self.len + bytes.len()].copy_from_slice(bytes);
+        self.len += bytes.len();
+    }
+
+    fn zeros(&mut self, n: usize) {
+        self.out[self.len..self.len + n].fill(b'0');
+        self.len += n;
+    }
+
     /// The text of finite `v`.
     pub fn shortest(&mut self, v: f64) -> &[u8] {
+        self.len = 0;
         let text = self.ryu.format_finite(v).as_bytes();
-        self.out.clear();
-        let text = match text.split_first() {
-            Some((b'-', rest)) => {
-                self.out.push(b'-');
-                rest
-            }
-            _ => text,
+        let (negative, text) = match text.split_first() {
+            Some((b'-', rest)) => (true, rest),
+            _ => (false, text),
         };
         let (mantissa, exponent) = match text.iter().position(|b| *b == b'e') {
             Some(e) => (&text[..e], std::str::from_utf8(&text[e + 1..]).ok().and_then(|x| x.parse::<i64>().ok()).unwrap_or(0)),
@@ -292,37 +306,41 @@ impl NumberText {
         };
         // At most 17 significant digits and a point.
         let mut digits = [0u8; 24];
-        let mut len = 0;
+        let mut count = 0;
         for b in mantissa.iter().filter(|b| **b != b'.') {
-            digits[len] = *b;
-            len += 1;
+            digits[count] = *b;
+            count += 1;
         }
-        if len >= 16 {
+        if count >= 16 {
             // From 16 digits on, several decimals of that length can read back
             // to one f64 (16-digit ones are 0.1 apart at 6.6e14, where an ulp
             // is 0.125), and ryu and `{}` pick differently among them; with 15
             // or fewer at most one lies within an ulp, so both find the same.
             use std::io::Write as _;
-            self.out.clear();
-            let _ = write!(self.out, "{v}");
-            return &self.out;
+            let mut rest: &mut [u8] = &mut self.out;
+            let _ = write!(rest, "{v}");
+            let left = rest.len();
+            return &self.out[..self.out.len() - left];
         }
-        let digits = &digits[..len];
+        let digits = &digits[..count];
         let point = mantissa.iter().position(|b| *b == b'.').unwrap_or(mantissa.len()) as i64 + exponent;
-        let len = len as i64;
-        if point <= 0 {
-            self.out.extend_from_slice(b"0.");
-            self.out.extend(std::iter::repeat_n(b'0', (-point) as usize));
-            self.out.extend_from_slice(digits);
-        } else if point >= len {
-            self.out.extend_from_slice(digits);
-            self.out.extend(std::iter::repeat_n(b'0', (point - len) as usize));
-        } else {
-            self.out.extend_from_slice(&digits[..point as usize]);
-            self.out.push(b'.');
-            self.out.extend_from_slice(&digits[point as usize..]);
+        let count = count as i64;
+        if negative {
+            self.push(b"-");
         }
-        &self.out
+        if point <= 0 {
+            self.push(b"0.");
+            self.zeros((-point) as usize);
+            self.push(digits);
+        } else if point >= count {
+            self.push(digits);
+            self.zeros((point - count) as usize);
+        } else {
+            self.push(&digits[..point as usize]);
+            self.push(b".");
+            self.push(&digits[point as usize..]);
+        }
+        &self.out[..self.len]
     }
 }
 
