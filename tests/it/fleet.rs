@@ -100,6 +100,12 @@ fn a_directory_of_logs_gives_a_row_per_log_and_the_worst_exit_code() {
     assert!(text(&o.stderr).contains("holds no logs"), "{}", text(&o.stderr));
     let o = stlc(&["monitor", spec_s, logs_s, "--signal"]);
     assert_eq!(code(&o), 2, "--signal is for one log");
+    let o = stlc(&["--message-format", "json", "monitor", spec_s, logs_s, "--jobs", "0"]);
+    assert_eq!(code(&o), 2);
+    assert!(text(&o.stderr).contains("E0601") && text(&o.stderr).contains("--jobs 0: at least one job runs"), "{}", text(&o.stderr));
+    let o = stlc(&["--message-format", "json", "monitor", spec_s, "-", "--trace-format", "parquet"]);
+    assert_eq!(code(&o), 2);
+    assert!(text(&o.stderr).contains("E0601") && text(&o.stderr).contains("read from files, not standard input"), "{}", text(&o.stderr));
 }
 
 #[test]
