@@ -236,18 +236,19 @@ pub fn write_signal_line(w: &mut impl std::io::Write, k: usize, time: Option<f64
     let sep: &[u8] = if csv { b"," } else { b" " };
     w.write_all(itoa::Buffer::new().format(k).as_bytes())?;
     w.write_all(sep)?;
-    let mut number = NumberText::default();
+    let mut text = NumberText::default();
     if let Some(t) = time {
-        w.write_all(number.shortest(t))?;
+        w.write_all(text.shortest(t))?;
         w.write_all(sep)?;
     }
     match step {
         Some(s) => {
             // As [`number`] writes it, without its string.
             if s.robustness < f64::MAX && s.robustness > f64::MIN {
-                w.write_all(number.shortest(s.robustness))?;
+                w.write_all(text.shortest(s.robustness))?;
             } else {
-                w.write_all(if s.robustness > 0.0 { b"+inf" } else { b"-inf" })?;
+                // ±∞ (rare): [`number`]'s rule.
+                w.write_all(number(Some(s.robustness)).as_bytes())?;
             }
             w.write_all(sep)?;
             w.write_all(if s.satisfied { b"satisfied\n" } else { b"violated\n" })
