@@ -62,11 +62,15 @@ fuzz_target!(|input: Input| {
     }
     // The streaming monitor agrees with the reference semantics wherever decided.
     let mut session = Session::new(program, spec, Tail::Undecided, None);
-    for x in &trace {
-        if let Some(step) = session.push(x) {
-            assert_eq!(step.satisfied, stlc::semantics::satisfies(&spec.formula, &trace, step.step), "{src} at {}", step.step);
+    let mut check = |step: stlc::monitor::stream::Step| assert_eq!(step.satisfied, stlc::semantics::satisfies(&spec.formula, &trace, step.step), "{src} at {}", step.step);
+    for (i, x) in trace.iter().enumerate() {
+        session.push(x, &mut check);
+        // Blocks of every size.
+        if input.cuts.get(i).is_some_and(|c| c % 2 == 0) {
+            session.flush(&mut check);
         }
     }
+    session.flush(&mut check);
     let kappa: Vec<f64> = std::iter::once(0.0).chain(input.cuts.iter().take(4).map(|c| (*c % 45) as f64)).chain(std::iter::once(spec.length as f64)).collect();
     let tau: Vec<f64> = input.tau.iter().take(3).map(|t| (*t % 8) as f64).collect();
     let tau = if tau.is_empty() { None } else { Some(&tau[..]) };
@@ -99,7 +103,7 @@ fuzz_target!(|input: Input| {
     }
     let mut modular = Session::new(program, spec, Tail::Undecided, Some(&complete));
     for x in &trace {
-        let _ = modular.push(x);
+        modular.push(x, &mut |_| {});
     }
     let _ = modular.finish();
 });

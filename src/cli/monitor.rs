@@ -146,6 +146,8 @@ struct Job<'a> {
     fields: Fields,
     grid: Option<Grid>,
     format: Option<Format>,
+    /// Parse on a thread of its own (one log: the cores are not taken by other logs).
+    read_ahead: bool,
 }
 
 impl Job<'_> {
@@ -158,40 +160,40 @@ impl Job<'_> {
         match format {
             Format::Csv | Format::Jsonl => {
                 let jsonl = format == Format::Jsonl;
-                let input: Box<dyn std::io::BufRead> = if path == "-" {
-                    Box::new(std::io::BufReader::new(std::io::stdin()))
+                let input: Box<dyn std::io::Read + Send> = if path == "-" { Box::new(std::io::stdin()) } else { Box::new(std::fs::File::open(path).map_err(unreadable)?) };
+                let read = move |sink: &mut dyn FnMut(Row) -> ControlFlow<()>| source::read_text(input, jsonl, fields, sink);
+                if self.read_ahead {
+                    stlc::monitor::log::monitor_log(session, self.grid, |sink| source::read_ahead(read, sink), on_step)
                 } else {
-                    Box::new(std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).map_err(unreadable)?))
-                };
-                stlc::monitor::log::monitor_log(session, self.grid, |sink| source::read_text(input, jsonl, fields, sink), on_step)
+                    stlc::monitor::log::monitor_log(session, self.grid, read, on_step)
+                }
             }
             Format::Parquet | Format::Arrow => {
                 if path == "-" {
                     return Err(Diagnostic::unlocated(codes::USAGE, "Parquet and Arrow logs are read from files, not standard input").into());
                 }
                 let file = std::fs::File::open(path).map_err(unreadable)?;
-                columnar(session, self.grid, file, format, fields, on_step)
+                columnar(session, self.grid, file, format, fields, self.read_ahead, on_step)
             }
         }
     }
 }
 
 #[cfg(feature = "parquet")]
-fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: Format, fields: &Fields, on_step: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
+fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: Format, fields: &Fields, read_ahead: bool, on_step: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
     use stlc::monitor::columnar::{read_arrow, read_parquet};
-    stlc::monitor::log::monitor_log(
-        session,
-        grid,
-        |sink: &mut dyn FnMut(Row) -> ControlFlow<()>| match format {
-            Format::Parquet => read_parquet(file, fields, sink),
-            _ => read_arrow(file, fields, sink),
-        },
-        on_step,
-    )
+    let read = move |sink: &mut dyn FnMut(Row) -> ControlFlow<()>| match format {
+        Format::Parquet => read_parquet(file, fields, sink),
+        _ => read_arrow(file, fields, sink),
+    };
+    match read_ahead {
+        true => stlc::monitor::log::monitor_log(session, grid, |sink| source::read_ahead(read, sink), on_step),
+        false => stlc::monitor::log::monitor_log(session, grid, read, on_step),
+    }
 }
 
 #[cfg(not(feature = "parquet"))]
-fn columnar(_: Session, _: Option<Grid>, _: std::fs::File, _: Format, _: &Fields, _: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
+fn columnar(_: Session, _: Option<Grid>, _: std::fs::File, _: Format, _: &Fields, _: bool, _: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
     Err(Diagnostic::unlocated(codes::USAGE, "this build of stlc reads no Parquet or Arrow logs").help("build with the `parquet` feature (on by default)").into())
 }
 
@@ -235,11 +237,13 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         fields: Fields { states: fields(states, a.map.as_deref()).map_err(usage)?, time: a.time.clone() },
         grid,
         format: a.trace_format.map(TraceFormat::format),
+        read_ahead: false,
     };
     // One file (even a missing one: its error is the report) gets the full
     // report; a directory or a glob is a fleet even when it holds one log.
     let single = a.logs.len() == 1 && !a.fleet && !std::path::Path::new(&a.logs[0]).is_dir() && !is_glob(&a.logs[0]);
     if single {
+        let job = Job { read_ahead: std::thread::available_parallelism().is_ok_and(|n| n.get() > 1), ..job };
         return one_log(ctx, a, &job, &a.logs[0]);
     }
     if a.signal {
@@ -339,7 +343,8 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
     let mut signal: Vec<Option<Step>> = Vec::new();
     let streamed = a.signal && a.format != MonitorFormat::Json;
     let csv_out = a.format == MonitorFormat::Csv;
-    let mut out = std::io::BufWriter::new(std::io::stdout());
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout());
+    let mut lines = report::SignalWriter::new(csv_out);
     // A reader that stops early (`| head`) ends the output, not the run.
     if streamed {
         let header = match (csv_out, job.grid.is_some()) {
@@ -353,7 +358,7 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
     let result = {
         let mut on_step = |step: Step, time: Option<f64>| {
             if streamed {
-                let _ = report::write_signal_line(&mut out, step.step, time, Some(&step), csv_out);
+                let _ = lines.line(&mut out, step.step, time, Some(&step));
             } else if a.signal {
                 signal.push(Some(step));
             }
@@ -373,7 +378,7 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
         for k in r.samples.saturating_sub(r.length as usize)..r.samples {
             let s = decided.iter().find(|s| s.step == k).copied();
             if streamed {
-                let _ = report::write_signal_line(&mut out, k, r.time_of(k), s.as_ref(), csv_out);
+                let _ = lines.line(&mut out, k, r.time_of(k), s.as_ref());
             } else {
                 signal.push(s);
             }

@@ -228,48 +228,65 @@ pub fn monitor_csv(r: &Report) -> String {
     format!("k,robustness,verdict\n0,{},{}\n", r.robustness.map_or(String::new(), |x| number(Some(x))), word(r.verdict))
 }
 
-/// One line of the streamed signal (`--signal`), text or CSV, with its line
-/// break, written straight into `w` (no string per sample: the signal of a long
-/// trace is millions of lines). With `time` (a timestamped log), the step's log
-/// time follows k.
-pub fn write_signal_line(w: &mut impl std::io::Write, k: usize, time: Option<f64>, step: Option<&Step>, csv: bool) -> std::io::Result<()> {
-    let sep: &[u8] = if csv { b"," } else { b" " };
-    w.write_all(itoa::Buffer::new().format(k).as_bytes())?;
-    w.write_all(sep)?;
-    let mut text = NumberText::default();
-    if let Some(t) = time {
-        w.write_all(text.shortest(t))?;
-        w.write_all(sep)?;
+/// The streamed signal (`--signal`), text or CSV, written line by line straight
+/// into a writer (no string per sample: the signal of a long trace is millions
+/// of lines).
+pub struct SignalWriter {
+    csv: bool,
+    number: NumberText,
+    line: Vec<u8>,
+}
+
+impl SignalWriter {
+    /// A writer of text (`csv` false: space-separated) or CSV lines.
+    pub fn new(csv: bool) -> Self {
+        SignalWriter { csv, number: NumberText::default(), line: Vec::with_capacity(128) }
     }
-    match step {
-        Some(s) => {
-            // As [`number`] writes it, without its string.
-            if s.robustness < f64::MAX && s.robustness > f64::MIN {
-                w.write_all(text.shortest(s.robustness))?;
-            } else {
-                // ±∞ (rare): [`number`]'s rule.
-                w.write_all(number(Some(s.robustness)).as_bytes())?;
-            }
-            w.write_all(sep)?;
-            w.write_all(if s.satisfied { b"satisfied\n" } else { b"violated\n" })
+
+    /// The line of step `k` with its line break; with `time` (a timestamped
+    /// log), the step's log time follows k. `None`: an undecided step.
+    pub fn line(&mut self, w: &mut impl std::io::Write, k: usize, time: Option<f64>, step: Option<&Step>) -> std::io::Result<()> {
+        // Built whole, then written once: one copy into `w`'s buffer per line.
+        let sep = if self.csv { b',' } else { b' ' };
+        let line = &mut self.line;
+        line.clear();
+        line.extend_from_slice(itoa::Buffer::new().format(k).as_bytes());
+        line.push(sep);
+        if let Some(t) = time {
+            line.extend_from_slice(self.number.shortest(t));
+            line.push(sep);
         }
-        None => {
-            if !csv {
-                w.write_all(b"undecided")?;
+        match step {
+            Some(s) => {
+                // As [`number`] writes it, without its string.
+                if s.robustness < f64::MAX && s.robustness > f64::MIN {
+                    line.extend_from_slice(self.number.shortest(s.robustness));
+                } else {
+                    // ±∞ (rare): [`number`]'s rule.
+                    line.extend_from_slice(number(Some(s.robustness)).as_bytes());
+                }
+                line.push(sep);
+                line.extend_from_slice(if s.satisfied { b"satisfied\n" } else { b"violated\n" });
             }
-            w.write_all(sep)?;
-            w.write_all(b"undecided\n")
+            None => {
+                if !self.csv {
+                    line.extend_from_slice(b"undecided");
+                }
+                line.push(sep);
+                line.extend_from_slice(b"undecided\n");
+            }
         }
+        w.write_all(line)
     }
 }
 
 /// A finite f64 as Rust's `{}` writes it — the shortest digits that read back
 /// to the same number, in positional notation (`0.0000001`, `1000`, `-0`) —
-/// from ryu's shortest digits, without the formatting machinery or an
+/// from zmij's shortest digits, without the formatting machinery or an
 /// allocation: the signal of a long log is millions of numbers. A property
 /// test compares it with `{}` (which it calls for numbers of 16 or 17 digits).
 pub struct NumberText {
-    ryu: ryu::Buffer,
+    digits: zmij::Buffer,
     /// The longest text is a negative subnormal's: `-0.`, 323 zeros, 1 digit.
     out: [u8; 352],
     len: usize,
@@ -277,7 +294,7 @@ pub struct NumberText {
 
 impl Default for NumberText {
     fn default() -> Self {
-        NumberText { ryu: ryu::Buffer::new(), out: [0; 352], len: 0 }
+        NumberText { digits: zmij::Buffer::new(), out: [0; 352], len: 0 }
     }
 }
 
@@ -295,14 +312,26 @@ impl NumberText {
     /// The text of finite `v`.
     pub fn shortest(&mut self, v: f64) -> &[u8] {
         self.len = 0;
-        let text = self.ryu.format_finite(v).as_bytes();
+        let text = self.digits.format_finite(v).as_bytes();
         let (negative, text) = match text.split_first() {
             Some((b'-', rest)) => (true, rest),
             _ => (false, text),
         };
-        let (mantissa, exponent) = match text.iter().position(|b| *b == b'e') {
+        let exponent_at = text.iter().position(|b| *b == b'e');
+        if exponent_at.is_none() {
+            // Positional already (`-4.4708`, `1000.0`): with 15 digits or fewer
+            // it is `{}`'s text once a whole number's `.0` is gone.
+            let plain = text.strip_suffix(b".0").unwrap_or(text);
+            if plain.len() - usize::from(plain.contains(&b'.')) < 16 {
+                let sign = usize::from(negative);
+                self.out[0] = b'-';
+                self.out[sign..sign + plain.len()].copy_from_slice(plain);
+                return &self.out[..sign + plain.len()];
+            }
+        }
+        let (mantissa, exponent) = match exponent_at {
             Some(e) => (&text[..e], std::str::from_utf8(&text[e + 1..]).ok().and_then(|x| x.parse::<i64>().ok()).unwrap_or(0)),
-            // ryu writes whole numbers as `123.0`: that zero is no digit.
+            // zmij writes whole numbers as `123.0`: that zero is no digit.
             None => (text.strip_suffix(b".0").unwrap_or(text), 0),
         };
         // At most 17 significant digits and a point.
@@ -315,7 +344,7 @@ impl NumberText {
         if count >= 16 {
             // From 16 digits on, several decimals of that length can read back
             // to one f64 (16-digit ones are 0.1 apart at 6.6e14, where an ulp
-            // is 0.125), and ryu and `{}` pick differently among them; with 15
+            // is 0.125), and zmij and `{}` pick differently among them; with 15
             // or fewer at most one lies within an ulp, so both find the same.
             use std::io::Write as _;
             let mut rest: &mut [u8] = &mut self.out;

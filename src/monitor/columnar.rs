@@ -240,11 +240,13 @@ fn read_batches(what: &str, mut batches: impl Iterator<Item = Result<RecordBatch
         if let Some(path) = &fields.time {
             clock = values(&batch, path, rows, Kind::Time, &mut times)?;
         }
-        for i in 0..batch.num_rows() {
+        // A batch is decoded whole: its last row is the one with nothing more at hand.
+        let n = batch.num_rows();
+        for i in 0..n {
             sample.clear();
             sample.extend(columns.iter().map(|c| c[i]));
             let time = fields.time.as_ref().map(|_| times[i]);
-            if sink(Row { index: rows + i, time, values: &sample }).is_break() {
+            if sink(Row { index: rows + i, time, values: &sample, more: i + 1 < n }).is_break() {
                 return Ok(LogRead { rows: rows + i + 1, clock });
             }
         }

@@ -49,6 +49,46 @@ fn field_spans(line: &str, offset: usize, out: &mut Vec<Span>) {
     }
 }
 
+/// `text` as `str::parse::<f64>` reads it, faster for the usual cells: a plain
+/// decimal (`-12.345`) of at most 19 digits whose digits make an integer m ≤ 2⁵³
+/// with at most 22 after the point is m / 10^f, one correctly rounded division
+/// of two exact doubles (Clinger's fast path), so the same double `parse` gives.
+/// Anything else is handed to `parse`.
+pub fn decimal(text: &str) -> Result<f64, std::num::ParseFloatError> {
+    const POW10: [f64; 23] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
+    let bytes = text.as_bytes();
+    let (negative, digits) = match bytes.first() {
+        Some(b'-') => (true, &bytes[1..]),
+        Some(b'+') => (false, &bytes[1..]),
+        _ => (false, bytes),
+    };
+    // Digits, an optional point, digits; m wraps past 19 digits, which are refused.
+    let mut m = 0u64;
+    let mut i = 0;
+    let mut run = |i: &mut usize| {
+        let start = *i;
+        while let Some(d) = digits.get(*i).map(|b| b.wrapping_sub(b'0')).filter(|d| *d <= 9) {
+            m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+            *i += 1;
+        }
+        *i - start
+    };
+    let whole = run(&mut i);
+    let after_point = match digits.get(i) {
+        Some(b'.') => {
+            i += 1;
+            run(&mut i)
+        }
+        _ => 0,
+    };
+    let count = whole + after_point;
+    if i != digits.len() || count == 0 || count > 19 || m > 1 << 53 || after_point >= POW10.len() {
+        return text.parse();
+    }
+    let v = m as f64 / POW10[after_point];
+    Ok(if negative { -v } else { v })
+}
+
 fn err(span: Span, message: String) -> Diagnostic {
     Diagnostic::new(codes::BAD_TRACE, span, message)
 }
@@ -66,6 +106,16 @@ pub struct Reader {
     rows: usize,
     /// The current row's field spans (a buffer reused from row to row).
     cells: Vec<Span>,
+    /// Per header column, what it is read for (the fast path's map).
+    slots: Vec<Slot>,
+}
+
+/// What a column is read for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Slot {
+    Ignored,
+    /// Into `values[i]`: a state (i below the state count), `k`, `t` or the time.
+    Value(usize),
 }
 
 impl Reader {
@@ -100,11 +150,23 @@ impl Reader {
                 }
             }
         }
+        let k_col = cells.iter().position(|(h, _)| *h == "k").filter(|_| time_col.is_none());
+        let t_col = cells.iter().position(|(h, _)| *h == "t").filter(|_| time_col.is_none());
+        let mut slots = vec![Slot::Ignored; cells.len()];
+        let extra = [k_col, t_col, time_col];
+        for (i, c) in columns.iter().copied().chain(extra.iter().flatten().copied()).enumerate() {
+            // A column named by two states (or a state and the time) is read once
+            // by the fast path; the general path handles the rest.
+            if slots[c] == Slot::Ignored {
+                slots[c] = Slot::Value(i);
+            }
+        }
+        let fast = columns.iter().chain(extra.iter().flatten()).enumerate().all(|(i, c)| slots[*c] == Slot::Value(i));
         Ok(Reader {
             // With a time column the rows are samples, not steps: `k` and `t`
             // are then ordinary columns.
-            k_col: cells.iter().position(|(h, _)| *h == "k").filter(|_| time_col.is_none()),
-            t_col: cells.iter().position(|(h, _)| *h == "t").filter(|_| time_col.is_none()),
+            k_col,
+            t_col,
             time_col,
             time: None,
             header: cells.iter().map(|(h, _)| h.to_string()).collect(),
@@ -112,6 +174,7 @@ impl Reader {
             last_t: f64::NEG_INFINITY,
             rows: 0,
             cells: Vec::new(),
+            slots: if fast { slots } else { Vec::new() },
         })
     }
 
@@ -134,6 +197,9 @@ impl Reader {
     /// [`Reader::row`] into `sample` (cleared first), without allocating: `false`
     /// for a blank line.
     pub fn row_into(&mut self, line: &str, offset: usize, sample: &mut Vec<f64>) -> Result<bool, Diagnostic> {
+        if self.fast_row(line, sample) {
+            return Ok(true);
+        }
         if line.trim().is_empty() {
             return Ok(false);
         }
@@ -144,6 +210,68 @@ impl Reader {
         result
     }
 
+    /// The usual row, read without spans: every cell well-formed, the count
+    /// right, `k` and `t` in order. `false` (nothing taken) sends the row to
+    /// the general path, which reads it the same way or says what is wrong.
+    fn fast_row(&mut self, line: &str, sample: &mut Vec<f64>) -> bool {
+        if self.slots.is_empty() || line.is_empty() {
+            return false;
+        }
+        let bytes = line.as_bytes();
+        let states = self.columns.len();
+        // States straight into `sample`, then k, t and the time.
+        sample.clear();
+        sample.resize(states + 3, 0.0);
+        let values = &mut sample[..];
+        let (mut field, mut start) = (0, 0);
+        loop {
+            let end = bytes[start..].iter().position(|b| *b == b',').map_or(bytes.len(), |i| start + i);
+            match self.slots.get(field) {
+                None => return false,
+                Some(Slot::Value(i)) => {
+                    let cell = &line[start..end];
+                    let plain = |b: Option<&u8>| b.is_some_and(|b| !b.is_ascii_whitespace() && b.is_ascii());
+                    if !(plain(cell.as_bytes().first()) && plain(cell.as_bytes().last())) {
+                        return false;
+                    }
+                    match decimal(cell) {
+                        Ok(v) if v.is_finite() => values[*i] = v,
+                        _ => return false,
+                    }
+                }
+                Some(Slot::Ignored) => {}
+            }
+            field += 1;
+            if end == bytes.len() {
+                break;
+            }
+            start = end + 1;
+        }
+        if field != self.slots.len() {
+            return false;
+        }
+        let mut extra = states;
+        if self.k_col.is_some() {
+            if values[extra] != self.rows as f64 {
+                return false;
+            }
+            extra += 1;
+        }
+        if self.t_col.is_some() {
+            if values[extra] <= self.last_t {
+                return false;
+            }
+            self.last_t = values[extra];
+            extra += 1;
+        }
+        if self.time_col.is_some() {
+            self.time = Some(values[extra]);
+        }
+        sample.truncate(states);
+        self.rows += 1;
+        true
+    }
+
     fn sample_from(&mut self, cells: &[Span], line: &str, offset: usize, sample: &mut Vec<f64>) -> Result<bool, Diagnostic> {
         if cells.len() != self.header.len() {
             return Err(err(Span::new(offset, offset + line.len()), format!("this row has {} fields; the header has {}", cells.len(), self.header.len())).label("ragged row"));
@@ -152,7 +280,7 @@ impl Reader {
         let number = |c: usize| -> Result<f64, Diagnostic> {
             let span = cells[c];
             let cell = &line[span.start - offset..span.end - offset];
-            match cell.parse::<f64>() {
+            match decimal(cell) {
                 Ok(v) if v.is_finite() => Ok(v),
                 Ok(_) => Err(err(span, format!("`{cell}` in column `{}` is not a finite number", header[c])).label("NaN and infinities are not samples")),
                 Err(_) => Err(err(span, format!("`{cell}` in column `{}` is not a number", header[c])).label("expected a decimal number")),

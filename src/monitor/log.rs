@@ -30,37 +30,52 @@ pub fn monitor_log(
     on_step: &mut dyn FnMut(Step, Option<f64>),
 ) -> Result<Monitored, TraceError> {
     let Some(grid) = grid else {
+        let mut untimed = |s: Step| on_step(s, None);
         read(&mut |row| {
-            if let Some(s) = session.push(row.values) {
-                on_step(s, None);
+            session.push(row.values, &mut untimed);
+            if !row.more {
+                session.flush(&mut untimed);
             }
             ControlFlow::Continue(())
         })?;
+        session.flush(&mut untimed);
         return Ok(Monitored { tail: session.tail_steps(), report: session.finish() });
     };
     let mut aligner = Aligner::new(grid);
     let mut failed: Option<TraceError> = None;
+    // Grid step k is at t0 + k·dt; the step decided lags the sample by the windows.
     let mut t0 = 0.0;
-    let mut push = |k: usize, t: f64, x: &[f64]| {
-        if k == 0 {
-            t0 = t;
+    let mut timed = |s: Step, t0: f64| on_step(s, Some(t0 + s.step as f64 * grid.dt));
+    let read = read(&mut |row| {
+        let more = row.more;
+        let flow = aligner.push(row, &mut |k, t, x| {
+            if k == 0 {
+                t0 = t;
+            }
+            session.push(x, &mut |s| timed(s, t0));
+        });
+        if !more {
+            session.flush(&mut |s| timed(s, t0));
         }
-        // The step decided lags the sample by the formula's windows.
-        if let Some(s) = session.push(x) {
-            on_step(s, Some(t0 + s.step as f64 * grid.dt));
-        }
-    };
-    let read = read(&mut |row| match aligner.push(row, &mut push) {
-        Ok(flow) => flow,
-        Err(e) => {
-            failed = Some(e);
-            ControlFlow::Break(())
+        match flow {
+            Ok(flow) => flow,
+            Err(e) => {
+                failed = Some(e);
+                ControlFlow::Break(())
+            }
         }
     })?;
     if let Some(e) = failed {
         return Err(e);
     }
-    let alignment = aligner.finish(&mut push).map(|a| Alignment { clock: read.clock, ..a });
+    let alignment = aligner.finish(&mut |k, t, x| {
+        if k == 0 {
+            t0 = t;
+        }
+        session.push(x, &mut |s| timed(s, t0));
+    });
+    let alignment = alignment.map(|a| Alignment { clock: read.clock, ..a });
+    session.flush(&mut |s| timed(s, t0));
     let tail = session.tail_steps();
     let mut report = session.finish();
     report.time = alignment;

@@ -145,13 +145,22 @@ impl Watch {
     fn push(&mut self, x: &[f64]) {
         // Only step 0 is reported: once it is decided the stream has nothing
         // more to say, and running it would cost as much as the spec's own.
-        if self.at0.is_some() {
-            return;
+        if self.at0.is_none() {
+            let at0 = &mut self.at0;
+            self.stream.push(x, &mut |s| Watch::see(at0, s));
         }
-        if let Some(s) = self.stream.push(x) {
-            if s.step == 0 {
-                self.at0 = Some(s);
-            }
+    }
+
+    fn flush(&mut self) {
+        if self.at0.is_none() {
+            let at0 = &mut self.at0;
+            self.stream.flush(&mut |s| Watch::see(at0, s));
+        }
+    }
+
+    fn see(at0: &mut Option<Step>, s: Step) {
+        if s.step == 0 {
+            *at0 = Some(s);
         }
     }
 
@@ -173,6 +182,43 @@ struct ConjunctWatch {
     inner_open: bool,
 }
 
+impl ConjunctWatch {
+    fn push(&mut self, x: &[f64]) {
+        self.watch.push(x);
+        // φ of `G[a,b] φ` matters until its first failure in [a,b], or until
+        // the window is past.
+        if let Some((stream, a, b, first)) = &mut self.inner {
+            if first.is_none() && self.inner_open {
+                let open = &mut self.inner_open;
+                stream.push(x, &mut |s| ConjunctWatch::see(s, *a, *b, first, open));
+            }
+        }
+    }
+
+    fn flush(&mut self) {
+        self.watch.flush();
+        if let Some((stream, a, b, first)) = &mut self.inner {
+            if first.is_none() && self.inner_open {
+                let open = &mut self.inner_open;
+                stream.flush(&mut |s| ConjunctWatch::see(s, *a, *b, first, open));
+            }
+        }
+    }
+
+    /// Its verdict and first failure are known: nothing more to watch.
+    fn settled(&self) -> bool {
+        self.watch.at0.is_some() && self.inner.as_ref().is_none_or(|(_, _, _, first)| first.is_some() || !self.inner_open)
+    }
+
+    /// Step `s` of φ in `G[a,b] φ`: the first failure in [a,b] is kept.
+    fn see(s: Step, a: u32, b: u32, first: &mut Option<usize>, open: &mut bool) {
+        if first.is_none() && !s.satisfied && s.step >= a as usize && s.step <= b as usize {
+            *first = Some(s.step);
+        }
+        *open &= s.step < b as usize;
+    }
+}
+
 struct SegmentWatch {
     index: usize,
     start: u32,
@@ -192,6 +238,8 @@ pub struct Session {
     conjuncts: Vec<ConjunctWatch>,
     segments: Vec<SegmentWatch>,
     split: bool,
+    /// Some conjunct or segment is still to be decided.
+    watching: bool,
 }
 
 impl Session {
@@ -227,42 +275,53 @@ impl Session {
                     .collect()
             })
             .unwrap_or_default();
-        Session { spec: spec.name.clone(), length: spec.length, tail, samples: 0, whole: Stream::new(&spec.formula), first: None, conjuncts, segments, split: split.is_some() }
+        Session { spec: spec.name.clone(), length: spec.length, tail, samples: 0, whole: Stream::new(&spec.formula), first: None, conjuncts, segments, split: split.is_some(), watching: true }
     }
 
-    /// Take the next sample; the spec's verdict for the step it decided, if any.
-    pub fn push(&mut self, x: &[f64]) -> Option<Step> {
+    /// Take the next sample; `on_step` sees the spec's verdict for every step
+    /// then decided. Samples are taken a block at a time: [`Session::flush`]
+    /// decides what they can (a live reader flushes when it has no more input
+    /// at hand).
+    pub fn push(&mut self, x: &[f64], on_step: &mut dyn FnMut(Step)) {
         self.samples += 1;
-        for c in &mut self.conjuncts {
-            c.watch.push(x);
-            // φ of `G[a,b] φ` matters until its first failure in [a,b], or until
-            // the window is past.
-            if let Some((stream, a, b, first)) = &mut c.inner {
-                if first.is_none() && c.inner_open {
-                    if let Some(s) = stream.push(x) {
-                        if !s.satisfied && s.step >= *a as usize && s.step <= *b as usize {
-                            *first = Some(s.step);
-                        }
-                        c.inner_open = s.step < *b as usize;
-                    }
-                }
+        if self.watching {
+            for c in &mut self.conjuncts {
+                c.push(x);
             }
+            for s in &mut self.segments {
+                s.watch.push(x);
+                s.targets.iter_mut().flatten().for_each(|t| t.push(x));
+            }
+        }
+        let first = &mut self.first;
+        self.whole.push(x, &mut |s| Session::see(first, s, on_step));
+    }
+
+    /// Decide every step the samples taken so far decide.
+    pub fn flush(&mut self, on_step: &mut dyn FnMut(Step)) {
+        for c in &mut self.conjuncts {
+            c.flush();
         }
         for s in &mut self.segments {
-            s.watch.push(x);
-            s.targets.iter_mut().flatten().for_each(|t| t.push(x));
+            s.watch.flush();
+            s.targets.iter_mut().flatten().for_each(Watch::flush);
         }
-        let step = self.whole.push(x);
-        if let Some(s) = step {
-            if s.step == 0 {
-                self.first = Some(s);
-            }
-        }
-        step
+        // Once every conjunct and segment has its verdict, only the spec runs.
+        self.watching = !(self.conjuncts.iter().all(ConjunctWatch::settled) && self.segments.iter().all(|s| s.watch.at0.is_some() && s.targets.iter().flatten().all(|t| t.at0.is_some())));
+        let first = &mut self.first;
+        self.whole.flush(&mut |s| Session::see(first, s, on_step));
     }
 
-    /// The steps the trace end left undecided: with `Tail::Truncate` their values
-    /// with windows cut at the last sample, with `Tail::Undecided` none.
+    fn see(first: &mut Option<Step>, s: Step, on_step: &mut dyn FnMut(Step)) {
+        if s.step == 0 {
+            *first = Some(s);
+        }
+        on_step(s);
+    }
+
+    /// The steps the trace end left undecided (after a [`Session::flush`]):
+    /// with `Tail::Truncate` their values with windows cut at the last sample,
+    /// with `Tail::Undecided` none.
     pub fn tail_steps(&self) -> Vec<Step> {
         match self.tail {
             Tail::Truncate => self.whole.finish(),
@@ -272,6 +331,7 @@ impl Session {
 
     /// The report, once every sample has been pushed.
     pub fn finish(mut self) -> Report {
+        self.flush(&mut |_| {});
         let tail = self.tail;
         if self.first.is_none() && tail == Tail::Truncate {
             self.first = self.whole.finish().into_iter().find(|s| s.step == 0);
@@ -328,7 +388,7 @@ impl Session {
 pub fn report(program: &Program, spec: &Spec, trace: &[Vec<f64>], tail: Tail, split: Option<&CompleteSplit>) -> Report {
     let mut session = Session::new(program, spec, tail, split);
     for x in trace {
-        session.push(x);
+        session.push(x, &mut |_| {});
     }
     session.finish()
 }

@@ -56,6 +56,10 @@ pub struct Row<'a> {
     pub time: Option<f64>,
     /// The states' values, in the model's order.
     pub values: &'a [f64],
+    /// Another row is already at hand: a consumer that batches work may wait
+    /// for it. A row without (the last of what the reader has read so far, as
+    /// when a live log pauses) is the time to catch up.
+    pub more: bool,
 }
 
 /// What a log's time column counts.
@@ -100,55 +104,199 @@ pub fn unlocated(message: String) -> TraceError {
     Diagnostic::unlocated(codes::BAD_TRACE, message).into()
 }
 
-/// Read a CSV or (`jsonl`) JSON Lines log line by line, handing each row to
-/// `sink` until it breaks.
-pub fn read_text(mut input: impl std::io::BufRead, jsonl: bool, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<Read, TraceError> {
+/// Read a CSV or (`jsonl`) JSON Lines log, handing each row to `sink` until it
+/// breaks. The input is read in chunks of 64 KiB (or what a pipe has), split
+/// into lines with `memchr`; a row is marked `more` while another of the same
+/// chunk follows it.
+pub fn read_text(mut input: impl std::io::Read, jsonl: bool, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<Read, TraceError> {
     let unreadable = |e: std::io::Error| TraceError { diagnostic: Diagnostic::unlocated(codes::IO, format!("cannot read the log: {e}")), excerpt: None };
-    let time = fields.time.as_deref();
-    let mut reader: Option<csv::Reader> = None;
-    let mut objects = jsonl.then(|| jsonl::Reader::with_time(&fields.states, time));
-    let (mut line_no, mut offset) = (0, 0);
-    // One line buffer and one sample buffer for the whole log.
-    let mut line: Vec<u8> = Vec::new();
-    let mut sample: Vec<f64> = Vec::new();
-    let mut rows = 0;
+    let mut lines = Lines::new(jsonl, fields);
+    let mut buf = vec![0u8; 1 << 16];
+    // buf[..filled] is read; it starts at byte `offset` of the log.
+    let (mut filled, mut offset) = (0, 0);
     loop {
-        line.clear();
-        if input.read_until(b'\n', &mut line).map_err(unreadable)? == 0 {
-            break;
+        if filled == buf.len() {
+            // A line longer than the buffer.
+            if buf.len() >= MAX_LINE {
+                let d = Diagnostic::new(codes::BAD_TRACE, Span::new(offset, offset + filled), format!("line {} is longer than {} MiB", lines.line_no + 1, MAX_LINE >> 20));
+                return Err(d.label("no line break here").into());
+            }
+            buf.resize(2 * buf.len(), 0);
         }
-        if line.last() == Some(&b'\n') {
-            line.pop();
-        }
-        line_no += 1;
-        let start = offset;
-        offset += line.len() + 1;
-        let Ok(text) = std::str::from_utf8(&line) else {
-            let d = Diagnostic::new(codes::BAD_TRACE, Span::new(start, start + line.len()), "this line is not UTF-8 text");
-            return Err(TraceError { diagnostic: d, excerpt: Some((line_no, start, String::from_utf8_lossy(&line).into_owned())) });
+        let got = match input.read(&mut buf[filled..]) {
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(unreadable(e)),
         };
-        let text = text.trim_end_matches('\r');
+        filled += got;
+        // Whole lines only (up to the last line break), but all of it at the end.
+        let end = if got == 0 { filled } else { memchr::memrchr(b'\n', &buf[..filled]).map_or(0, |i| i + 1) };
+        // One UTF-8 check for all of them; a bad byte ends the log at its line.
+        let (text, bad) = match std::str::from_utf8(&buf[..end]) {
+            Ok(text) => (text, false),
+            Err(e) => (std::str::from_utf8(&buf[..e.valid_up_to()]).unwrap_or_default(), true),
+        };
+        let mut start = 0;
+        loop {
+            let stop = memchr::memchr(b'\n', &text.as_bytes()[start..]).map_or(text.len(), |i| start + i);
+            if bad && stop == text.len() {
+                let _ = lines.deliver_held(false, sink);
+                let line = &buf[start..memchr::memchr(b'\n', &buf[start..end]).map_or(end, |i| start + i)];
+                let at = offset + start;
+                let d = Diagnostic::new(codes::BAD_TRACE, Span::new(at, at + line.len()), "this line is not UTF-8 text");
+                return Err(TraceError { diagnostic: d, excerpt: Some((lines.line_no + 1, at, String::from_utf8_lossy(line).into_owned())) });
+            }
+            if start >= text.len() {
+                break;
+            }
+            match lines.line(&text[start..stop], offset + start, sink) {
+                Ok(flow) if flow.is_break() => return Ok(lines.read()),
+                Ok(_) => {}
+                Err(e) => {
+                    // The rows before the bad line are monitored all the same.
+                    let _ = lines.deliver_held(false, sink);
+                    return Err(e);
+                }
+            }
+            start = stop + 1;
+        }
+        if lines.deliver_held(false, sink).is_break() || got == 0 {
+            return lines.end(offset + filled);
+        }
+        buf.copy_within(end..filled, 0);
+        filled -= end;
+        offset += end;
+    }
+}
+
+/// The longest line of a text log.
+const MAX_LINE: usize = 16 << 20;
+
+/// The line-by-line state of [`read_text`]: the reader (made from the CSV
+/// header), and the last row read, held back until the next one shows whether
+/// another is at hand.
+struct Lines<'f> {
+    fields: &'f Fields,
+    csv: Option<csv::Reader>,
+    objects: Option<jsonl::Reader>,
+    line_no: usize,
+    rows: usize,
+    /// The held row's values and time, and the buffer the next row is read into.
+    held: Option<Option<f64>>,
+    sample: Vec<f64>,
+    next: Vec<f64>,
+}
+
+impl<'f> Lines<'f> {
+    fn new(jsonl: bool, fields: &'f Fields) -> Self {
+        let objects = jsonl.then(|| jsonl::Reader::with_time(&fields.states, fields.time.as_deref()));
+        Lines { fields, csv: None, objects, line_no: 0, rows: 0, held: None, sample: Vec::new(), next: Vec::new() }
+    }
+
+    /// One line (without its `\n`) starting at byte `start` of the log.
+    fn line(&mut self, text: &str, start: usize, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<ControlFlow<()>, TraceError> {
+        self.line_no += 1;
+        let line_no = self.line_no;
+        let text = text.strip_suffix('\r').unwrap_or(text);
         let at = |d: Diagnostic| TraceError { diagnostic: d, excerpt: Some((line_no, start, text.to_string())) };
-        let (read, row_time) = match (&mut objects, &mut reader) {
-            (Some(r), _) => (r.row_into(text, start, &mut sample).map_err(at)?, r.time()),
+        let (read, time) = match (&mut self.objects, &mut self.csv) {
+            (Some(r), _) => (r.row_into(text, start, &mut self.next).map_err(at)?, r.time()),
             (None, None) if text.trim().is_empty() => (false, None),
             (None, None) => {
-                reader = Some(csv::Reader::with_time(text, start, &fields.states, time).map_err(at)?);
+                self.csv = Some(csv::Reader::with_time(text, start, &self.fields.states, self.fields.time.as_deref()).map_err(at)?);
                 (false, None)
             }
-            (None, Some(r)) => (r.row_into(text, start, &mut sample).map_err(at)?, r.time()),
+            (None, Some(r)) => (r.row_into(text, start, &mut self.next).map_err(at)?, r.time()),
         };
-        if read {
-            rows += 1;
-            if sink(Row { index: rows - 1, time: row_time, values: &sample }).is_break() {
-                return Ok(Read { rows, clock: Clock::Seconds });
+        if !read {
+            return Ok(ControlFlow::Continue(()));
+        }
+        // This row follows the held one: that one had more at hand.
+        let flow = self.deliver_held(true, sink);
+        std::mem::swap(&mut self.sample, &mut self.next);
+        self.held = Some(time);
+        Ok(flow)
+    }
+
+    /// Hand the held row (if any) to `sink`.
+    fn deliver_held(&mut self, more: bool, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> ControlFlow<()> {
+        match self.held.take() {
+            Some(time) => {
+                self.rows += 1;
+                sink(Row { index: self.rows - 1, time, values: &self.sample, more })
             }
+            None => ControlFlow::Continue(()),
         }
     }
-    match (objects.is_some(), reader.is_some(), rows) {
-        (true, _, 0) => Err(jsonl::no_samples(offset.saturating_sub(1)).into()),
-        (false, false, _) => Err(csv::empty().into()),
-        (false, true, 0) => Err(csv::no_samples(offset.saturating_sub(1)).into()),
-        _ => Ok(Read { rows, clock: Clock::Seconds }),
+
+    fn read(&self) -> Read {
+        Read { rows: self.rows, clock: Clock::Seconds }
     }
+
+    /// The log ended at byte `end`.
+    fn end(&self, end: usize) -> Result<Read, TraceError> {
+        match (self.objects.is_some(), self.csv.is_some(), self.rows) {
+            (true, _, 0) => Err(jsonl::no_samples(end.saturating_sub(1)).into()),
+            (false, false, _) => Err(csv::empty().into()),
+            (false, true, 0) => Err(csv::no_samples(end.saturating_sub(1)).into()),
+            _ => Ok(self.read()),
+        }
+    }
+}
+
+/// Rows handed from a reader thread to the monitor a batch at a time.
+#[derive(Default)]
+struct Batch {
+    first: usize,
+    values: Vec<f64>,
+    times: Vec<Option<f64>>,
+    more: Vec<bool>,
+}
+
+/// Rows per batch, at most: a batch also ends where the reader had nothing more at hand.
+const BATCH: usize = 1024;
+
+/// [`read_text`] or a columnar reader run on a thread of its own, its rows handed
+/// to `sink` on this one: reading and parsing a log and monitoring it then take
+/// a core each. The rows, their `more` marks and the result are those of `read`
+/// alone; a `sink` that breaks stops the reader.
+pub fn read_ahead<R>(read: R, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<Read, TraceError>
+where
+    R: FnOnce(&mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<Read, TraceError> + Send,
+{
+    let (batches, received) = std::sync::mpsc::sync_channel::<Batch>(4);
+    std::thread::scope(|scope| {
+        let reader = scope.spawn(move || {
+            let mut batch = Batch::default();
+            let result = read(&mut |row| {
+                if batch.more.is_empty() {
+                    batch.first = row.index;
+                }
+                batch.values.extend_from_slice(row.values);
+                batch.times.push(row.time);
+                batch.more.push(row.more);
+                if batch.more.len() >= BATCH || !row.more {
+                    // The monitor stopped listening: stop reading.
+                    if batches.send(std::mem::take(&mut batch)).is_err() {
+                        return ControlFlow::Break(());
+                    }
+                }
+                ControlFlow::Continue(())
+            });
+            if !batch.more.is_empty() {
+                let _ = batches.send(batch);
+            }
+            result
+        });
+        'batches: for batch in &received {
+            let dim = batch.values.len() / batch.more.len().max(1);
+            for (i, (time, more)) in batch.times.iter().zip(&batch.more).enumerate() {
+                if sink(Row { index: batch.first + i, time: *time, values: &batch.values[i * dim..(i + 1) * dim], more: *more }).is_break() {
+                    break 'batches;
+                }
+            }
+        }
+        drop(received);
+        reader.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    })
 }

@@ -1,14 +1,18 @@
-//! The streaming monitor: samples in one at a time, each step's verdict out as soon
-//! as it is decidable, memory bounded by the formula's windows (not the trace).
+//! The streaming monitor: samples in, each step's verdict out as soon as it is
+//! decidable, memory bounded by the formula's windows (not the trace).
 //!
-//! It interprets the same node network as the generated monitors
-//! ([`super::network`]), with O(1) amortised work per node and sample whatever the
-//! windows: `G`/`F` by monotone deques, until by sliding-window aggregation of
-//! `Stretch` summaries. For the truncate convention, [`Stream::finish`] evaluates the steps the
-//! trace end left undecided on the last L(φ) samples it keeps, with the offline
+//! It evaluates the node network of [`super::network`] (the one the generated
+//! monitors compile) a block of samples at a time: each node extends its output
+//! signal over every step the block made computable, in one tight loop per
+//! node, so dispatch costs once per node and block instead of once per node and
+//! sample. `G`/`F` windows are monotone deques and until is a sliding-window
+//! aggregation of `Stretch` summaries, O(1) amortised per node and step whatever
+//! the windows; a node keeps only the values its parent has yet to read (the
+//! delay lines). A block ends when it is full or when the reader has no more
+//! input at hand ([`Stream::flush`]), so a live log's verdicts are not held back.
+//! For the truncate convention, [`Stream::finish`] evaluates the steps the trace
+//! end left undecided on the last L(φ) samples it keeps, with the offline
 //! monitor: a step's value depends only on samples from that step on.
-
-use std::collections::VecDeque;
 
 use super::network::{plan, Op, Plan};
 use crate::ir::Formula;
@@ -24,44 +28,81 @@ pub struct Step {
     pub satisfied: bool,
 }
 
-/// A delay line: the last `len` values written.
+/// Samples taken before the network runs on them, at most.
+const BLOCK: usize = 1024;
+
+/// A monotone deque of (step, value) in a ring: values increasing from the
+/// front for a sliding minimum, decreasing for a maximum.
 #[derive(Debug, Clone)]
-struct Line {
-    buf: Vec<f64>,
-    pos: usize,
+struct Deque {
+    ring: Vec<(usize, f64)>,
+    head: usize,
+    len: usize,
+    mask: usize,
 }
 
-impl Line {
-    fn new(delay: usize) -> Self {
-        Line { buf: vec![0.0; delay + 1], pos: 0 }
-    }
-    fn push(&mut self, v: f64) {
-        self.pos = (self.pos + 1) % self.buf.len();
-        self.buf[self.pos] = v;
-    }
-    /// The value written `delay` pushes ago.
-    fn oldest(&self) -> f64 {
-        self.buf[(self.pos + 1) % self.buf.len()]
+impl Deque {
+    /// Room for `n` entries (it grows if need be).
+    fn new(n: usize) -> Self {
+        let cap = n.max(1).next_power_of_two();
+        Deque { ring: vec![(0, 0.0); cap], head: 0, len: 0, mask: cap - 1 }
     }
 
-    /// A child's value `delay` steps late: recorded when the child emitted one.
-    fn delayed(&mut self, value: f64, emitted: bool, delay: usize) -> f64 {
-        if delay == 0 {
-            return value;
-        }
-        if emitted {
-            self.push(value);
-        }
-        self.oldest()
+    #[inline]
+    fn front(&self) -> Option<(usize, f64)> {
+        (self.len > 0).then(|| self.ring[self.head])
     }
-}
 
-#[derive(Debug, Clone)]
-enum State {
-    None,
-    Nary(Vec<Line>),
-    Window(VecDeque<(usize, f64)>),
-    Until { lines: [Line; 2], window: UntilWindow, before: VecDeque<(usize, f64)> },
+    #[cold]
+    fn grow(&mut self) {
+        let mut bigger = Deque::new(2 * self.ring.len());
+        for i in 0..self.len {
+            bigger.ring[i] = self.ring[(self.head + i) & self.mask];
+        }
+        bigger.len = self.len;
+        *self = bigger;
+    }
+
+    /// Drop entries older than `first`.
+    #[inline]
+    fn evict_before(&mut self, first: usize) {
+        while self.len > 0 && self.ring[self.head].0 < first {
+            self.head = (self.head + 1) & self.mask;
+            self.len -= 1;
+        }
+    }
+
+    /// Enter `(step, value)`, dropping the entries it dominates (`MIN`: those
+    /// not below it; else those not above it).
+    #[inline]
+    fn enter<const MIN: bool>(&mut self, step: usize, value: f64) {
+        while self.len > 0 {
+            let back = self.ring[(self.head + self.len - 1) & self.mask].1;
+            if if MIN { back >= value } else { back <= value } {
+                self.len -= 1;
+            } else {
+                break;
+            }
+        }
+        if self.len == self.ring.len() {
+            self.grow();
+        }
+        self.ring[(self.head + self.len) & self.mask] = (step, value);
+        self.len += 1;
+    }
+
+    /// Slide the window [s − w, s] over the child's steps `s = from, from + 1, …`
+    /// with `values`; from step `emit_from` on, each window's extremum is the
+    /// output for step s − b.
+    fn slide<const MIN: bool>(&mut self, values: &[f64], from: usize, w: usize, emit_from: usize, out: &mut Vec<f64>) {
+        for (s, &v) in (from..).zip(values) {
+            self.evict_before(s.saturating_sub(w));
+            self.enter::<MIN>(s, v);
+            if s >= emit_from {
+                out.push(self.ring[self.head].1);
+            }
+        }
+    }
 }
 
 /// Summary of `f U g` over a stretch of steps i..j: m = min f on it, u = the
@@ -126,101 +167,168 @@ impl UntilWindow {
     }
 }
 
+/// What a node keeps between blocks besides its output.
+#[derive(Debug, Clone)]
+enum State {
+    None,
+    /// A window's deque and the next child step it takes.
+    Window { deque: Deque, next: usize },
+    /// An until's window, the f values that left it (a sliding min), the next step taken.
+    Until { window: UntilWindow, before: Deque, next: usize },
+}
+
+/// A node's output signal: values for steps `base..base + values.len()`, kept
+/// until its parent has read them.
+#[derive(Debug, Clone)]
+struct Output {
+    values: Vec<f64>,
+    base: usize,
+}
+
+impl Output {
+    fn next(&self) -> usize {
+        self.base + self.values.len()
+    }
+
+    fn at(&self, step: usize) -> f64 {
+        self.values[step - self.base]
+    }
+
+    /// The values for steps `from..to`.
+    fn range(&self, from: usize, to: usize) -> &[f64] {
+        &self.values[from - self.base..to - self.base]
+    }
+
+    /// Forget the steps before `step`: the parent has read them.
+    fn release_before(&mut self, step: usize) {
+        self.values.drain(..step - self.base);
+        self.base = step;
+    }
+}
+
+/// One evaluation of the network: robustness, or (`boolean`) the ±1 truth
+/// values, from step `origin` on.
 #[derive(Debug, Clone)]
 struct Net {
-    v: Vec<f64>,
-    ok: Vec<bool>,
+    outputs: Vec<Output>,
     state: Vec<State>,
+    origin: usize,
+    boolean: bool,
 }
 
 impl Net {
-    fn new(p: &Plan) -> Self {
+    fn new(p: &Plan, origin: usize, boolean: bool) -> Self {
         let state = p
             .nodes
             .iter()
             .map(|n| match &n.op {
-                Op::Nary { children, .. } => State::Nary(children.iter().map(|(_, d)| Line::new(*d)).collect()),
-                Op::Window { a, b, .. } => State::Window(VecDeque::with_capacity((b - a + 1) as usize)),
-                Op::Until { f, g, .. } => State::Until { lines: [Line::new(f.1), Line::new(g.1)], window: UntilWindow::default(), before: VecDeque::new() },
+                Op::Window { a, b, .. } => State::Window { deque: Deque::new((b - a + 1) as usize), next: origin },
+                Op::Until { a, .. } => State::Until { window: UntilWindow::default(), before: Deque::new(*a as usize + 1), next: origin },
                 _ => State::None,
             })
             .collect();
-        Net { v: vec![0.0; p.nodes.len()], ok: vec![false; p.nodes.len()], state }
+        let outputs = p.nodes.iter().map(|_| Output { values: Vec::with_capacity(BLOCK), base: origin }).collect();
+        Net { outputs, state, origin, boolean }
     }
 
-    fn step(&mut self, p: &Plan, t: usize, x: &[f64], boolean: bool) -> Option<f64> {
+    /// Extend every node's output over the steps `samples` (row-major, `dim`
+    /// values each, the first being step `first`; `n` samples in all) make
+    /// computable. The root's new values are then in its output.
+    fn run(&mut self, p: &Plan, samples: &[f64], first: usize, dim: usize, n: usize) {
         for (i, node) in p.nodes.iter().enumerate() {
-            let (v, ok) = match (&node.op, &mut self.state[i]) {
-                (Op::Const(c), _) => (if boolean { c.signum() } else { *c }, true),
+            let (children, rest) = self.outputs.split_at_mut(i);
+            let out = &mut rest[0];
+            // Steps below `end` have all their samples.
+            let end = n.saturating_sub(node.delay).max(out.base);
+            let from = out.next();
+            match (&node.op, &mut self.state[i]) {
+                (Op::Const(c), _) => {
+                    let c = if self.boolean { c.signum() } else { *c };
+                    out.values.resize(end - out.base, c);
+                }
                 (Op::Pred { coeffs, constant }, _) => {
-                    let eta = constant + coeffs.iter().zip(x).map(|(c, v)| c * v).sum::<f64>();
-                    (if boolean { if eta >= 0.0 { 1.0 } else { -1.0 } } else { eta }, true)
-                }
-                (Op::Not(c), _) => (-self.v[*c], self.ok[*c]),
-                (Op::Nary { is_min, children }, State::Nary(lines)) => {
-                    let mut acc = if *is_min { f64::INFINITY } else { f64::NEG_INFINITY };
-                    for ((c, d), line) in children.iter().zip(lines.iter_mut()) {
-                        let val = line.delayed(self.v[*c], self.ok[*c], *d);
-                        acc = if *is_min { acc.min(val) } else { acc.max(val) };
+                    let rows = &samples[(from - first) * dim..(end - first) * dim];
+                    let start = out.values.len();
+                    eta(coeffs, *constant, rows, dim, end - from, &mut out.values);
+                    if self.boolean {
+                        out.values[start..].iter_mut().for_each(|v| *v = if *v >= 0.0 { 1.0 } else { -1.0 });
                     }
-                    (acc, t >= node.delay)
                 }
-                (Op::Window { is_min, child, a, b }, State::Window(dq)) => {
-                    if self.ok[*child] {
-                        let s = t - p.nodes[*child].delay;
-                        let w = (b - a) as usize;
-                        let val = self.v[*child];
-                        while dq.front().is_some_and(|(idx, _)| s >= w && *idx < s - w) {
-                            dq.pop_front();
+                (Op::Not(c), _) => {
+                    out.values.extend(children[*c].range(from, end).iter().map(|v| -v));
+                    children[*c].release_before(end);
+                }
+                (Op::Nary { is_min, children: cs }, _) => {
+                    // Child by child over the whole range (vectorisable), in the
+                    // order a per-step fold would combine them.
+                    let start = out.values.len();
+                    out.values.resize(end - out.base, if *is_min { f64::INFINITY } else { f64::NEG_INFINITY });
+                    let acc = &mut out.values[start..];
+                    for (c, _) in cs {
+                        let vals = children[*c].range(from, end);
+                        if *is_min {
+                            acc.iter_mut().zip(vals).for_each(|(a, v)| *a = a.min(*v));
+                        } else {
+                            acc.iter_mut().zip(vals).for_each(|(a, v)| *a = a.max(*v));
                         }
-                        while dq.back().is_some_and(|(_, u)| if *is_min { *u >= val } else { *u <= val }) {
-                            dq.pop_back();
-                        }
-                        dq.push_back((s, val));
-                        (dq.front().map_or(val, |(_, u)| *u), s >= *b as usize)
+                        children[*c].release_before(end);
+                    }
+                }
+                (Op::Window { is_min, child, a, b }, State::Window { deque, next }) => {
+                    let (w, b) = ((b - a) as usize, *b as usize);
+                    let input = &children[*child];
+                    let values = input.range(*next, input.next());
+                    // Window [s − w, s] of the child: the output for step s − b.
+                    if *is_min {
+                        deque.slide::<true>(values, *next, w, self.origin + b, &mut out.values);
                     } else {
-                        (0.0, false)
+                        deque.slide::<false>(values, *next, w, self.origin + b, &mut out.values);
                     }
+                    *next = input.next();
+                    children[*child].release_before(*next);
                 }
-                (Op::Until { f, g, a, b }, State::Until { lines, window, before }) => {
-                    let mut aligned = [0.0; 2];
-                    for (k, ((c, d), line)) in [f, g].into_iter().zip(lines.iter_mut()).enumerate() {
-                        aligned[k] = line.delayed(self.v[*c], self.ok[*c], *d);
-                    }
+                (Op::Until { f, g, a, b }, State::Until { window, before, next }) => {
                     let (a, b) = (*a as usize, *b as usize);
-                    let dd = node.delay - b;
-                    if t >= dd {
+                    let (fo, go) = (&children[f.0], &children[g.0]);
+                    let last = fo.next().min(go.next());
+                    for s in *next..last {
                         // Output k = s − b: f U[0,b−a] g over [k+a, s] in `window`,
                         // and f on [k, k+a−1] (the steps that left it) as a sliding min.
-                        let s = t - dd;
-                        window.push(s, aligned[0], aligned[1]);
+                        window.push(s, fo.at(s), go.at(s));
                         if window.len() > b - a + 1 {
                             let (idx, fv) = window.pop().expect("non-empty");
-                            while before.back().is_some_and(|(_, u)| *u >= fv) {
-                                before.pop_back();
-                            }
-                            before.push_back((idx, fv));
+                            before.enter::<true>(idx, fv);
                         }
-                        if s >= b {
-                            while before.front().is_some_and(|(idx, _)| *idx < s - b) {
-                                before.pop_front();
-                            }
-                            let hold = if a == 0 { f64::INFINITY } else { before.front().map_or(f64::INFINITY, |(_, u)| *u) };
-                            (hold.min(window.value()), true)
-                        } else {
-                            (0.0, false)
+                        if s >= self.origin + b {
+                            before.evict_before(s - b);
+                            let hold = if a == 0 { f64::INFINITY } else { before.front().map_or(f64::INFINITY, |(_, u)| u) };
+                            out.values.push(hold.min(window.value()));
                         }
-                    } else {
-                        (0.0, false)
                     }
+                    *next = last.max(*next);
+                    children[f.0].release_before(*next);
+                    children[g.0].release_before(*next);
                 }
                 _ => unreachable!("state matches its op"),
-            };
-            self.v[i] = v;
-            self.ok[i] = ok;
+            }
+            debug_assert_eq!(out.next(), end.max(from), "node {i} covers the computable steps");
         }
-        let root = p.nodes.len() - 1;
-        self.ok[root].then_some(self.v[root])
+    }
+
+    fn root(&mut self) -> &mut Output {
+        self.outputs.last_mut().expect("a network has a root")
+    }
+}
+
+/// η = coeffs · x + constant for each of the `count` samples of `rows`
+/// (row-major, `dim` values each) into `out`, with the fold order of [`crate::ir::Affine::eval`] (a sum
+/// from −0, then the constant), specialised for the usual small dimensions.
+fn eta(coeffs: &[f64], constant: f64, rows: &[f64], dim: usize, count: usize, out: &mut Vec<f64>) {
+    match (dim, coeffs) {
+        (1, &[c0]) => out.extend(rows.iter().map(|x| (c0 * x) + constant)),
+        (2, &[c0, c1]) => out.extend(rows.chunks_exact(2).map(|x| (c0 * x[0] + c1 * x[1]) + constant)),
+        (3, &[c0, c1, c2]) => out.extend(rows.chunks_exact(3).map(|x| (c0 * x[0] + c1 * x[1] + c2 * x[2]) + constant)),
+        _ => out.extend((0..count).map(|r| coeffs.iter().zip(&rows[r * dim..(r + 1) * dim]).map(|(c, v)| c * v).sum::<f64>() + constant)),
     }
 }
 
@@ -229,73 +337,99 @@ impl Net {
 /// The verdict of a min/max network is the sign of its robustness wherever that
 /// is not zero (the ±1 leaves are monotone images of the predicates' η, and
 /// min/max commute with monotone maps), so the ±1 network runs only once a
-/// robustness of exactly 0 has been met: it is started then on the last L(φ)+1
-/// samples (a step's value depends on samples from that step on only) and runs
-/// alongside from there. Logs without exact ties cost one network, not two.
+/// robustness of exactly 0 has been met: it is started at that step (a step's
+/// value depends on samples from that step on only) and runs alongside from
+/// there. Logs without exact ties cost one network, not two.
 #[derive(Debug, Clone)]
 pub struct Stream {
     formula: Formula,
     plan: Plan,
     robustness: Net,
-    /// The ±1 network, once needed, and the global step its own step 0 is.
-    truth: Option<(Net, usize)>,
-    t: usize,
-    /// The last L(φ)+1 samples: for the ±1 network's start and [`Stream::finish`].
-    recent: VecDeque<Vec<f64>>,
-    length: usize,
+    truth: Option<Net>,
+    /// Samples from step `first` on, row-major: the steps not yet decided (at
+    /// most L(φ) after a block) and the block being taken.
+    samples: Vec<f64>,
+    first: usize,
+    /// Values per sample, from the first one.
+    dim: Option<usize>,
+    /// Samples taken.
+    n: usize,
+    /// Samples the network has run on.
+    run: usize,
 }
 
 impl Stream {
     /// A streaming monitor of `f`.
     pub fn new(f: &Formula) -> Self {
         let plan = plan(f);
-        let length = f.length() as usize;
-        Stream { formula: f.clone(), robustness: Net::new(&plan), truth: None, plan, t: 0, recent: VecDeque::with_capacity(length + 1), length }
+        Stream { formula: f.clone(), robustness: Net::new(&plan, 0, false), truth: None, plan, samples: Vec::new(), first: 0, dim: None, n: 0, run: 0 }
     }
 
-    /// Take the next sample; the verdict of the step it decided, if any.
-    pub fn push(&mut self, x: &[f64]) -> Option<Step> {
-        let t = self.t;
-        self.t += 1;
-        // A full window gives its oldest buffer to the newest sample.
-        let mut slot = if self.recent.len() == self.length + 1 { self.recent.pop_front().unwrap_or_default() } else { Vec::with_capacity(x.len()) };
-        slot.clear();
-        slot.extend_from_slice(x);
-        self.recent.push_back(slot);
-        let r = self.robustness.step(&self.plan, t, x, false);
-        let b = match &mut self.truth {
-            Some((net, base)) => net.step(&self.plan, t - *base, x, true),
-            None => None,
-        };
-        let robustness = r?;
-        let step = t - self.length;
-        let satisfied = match b {
-            Some(truth) => truth > 0.0,
-            None if robustness != 0.0 => robustness > 0.0,
-            None => self.start_truth(step),
-        };
-        Some(Step { step, robustness, satisfied })
-    }
-
-    /// Start the ±1 network at global step `step` on the samples since then
-    /// (the last L(φ)+1), and give its verdict for `step`.
-    fn start_truth(&mut self, step: usize) -> bool {
-        let mut net = Net::new(&self.plan);
-        let mut verdict = None;
-        for (i, x) in self.recent.iter().enumerate() {
-            verdict = net.step(&self.plan, i, x, true);
+    /// Take the next sample. A full block runs the network: `out` sees every
+    /// step then decided, in order.
+    pub fn push(&mut self, x: &[f64], out: &mut impl FnMut(Step)) {
+        let dim = *self.dim.get_or_insert(x.len());
+        debug_assert_eq!(x.len(), dim, "every sample has the model's states");
+        // Value by value: a sample is a few numbers, too few for a memcpy call.
+        self.samples.extend(x.iter().copied());
+        self.n += 1;
+        if self.n - self.run >= BLOCK {
+            self.flush(out);
         }
-        self.truth = Some((net, step));
-        // The last sample decides step 0 of the new network: `step`.
-        verdict.is_some_and(|v| v > 0.0)
     }
 
-    /// The steps the trace end left undecided, with windows cut at the last sample.
+    /// Run the network on the samples taken so far: `out` sees every step they
+    /// decided, in order.
+    pub fn flush(&mut self, out: &mut impl FnMut(Step)) {
+        if self.run == self.n {
+            return;
+        }
+        let dim = self.dim.unwrap_or(0);
+        self.robustness.run(&self.plan, &self.samples, self.first, dim, self.n);
+        let from = self.robustness.root().base;
+        let to = self.robustness.root().next();
+        if self.truth.is_none() {
+            if let Some(zero) = self.robustness.root().values.iter().position(|r| *r == 0.0) {
+                self.truth = Some(Net::new(&self.plan, from + zero, true));
+            }
+        }
+        if let Some(truth) = &mut self.truth {
+            truth.run(&self.plan, &self.samples, self.first, dim, self.n);
+        }
+        let robustness = self.robustness.root();
+        let truth = self.truth.as_mut().map(Net::root);
+        for (k, &r) in (from..to).zip(&robustness.values) {
+            let satisfied = match &truth {
+                Some(t) if k >= t.base => t.at(k) > 0.0,
+                _ => r > 0.0,
+            };
+            out(Step { step: k, robustness: r, satisfied });
+        }
+        robustness.release_before(to);
+        if let Some(t) = truth {
+            t.release_before(to);
+        }
+        self.run = self.n;
+        // Keep the samples of the undecided steps only.
+        self.samples.drain(..(to - self.first) * dim);
+        self.first = to;
+    }
+
+    /// [`Stream::push`] and [`Stream::flush`]: the step this sample decided, if any.
+    pub fn push_now(&mut self, x: &[f64]) -> Option<Step> {
+        let mut decided = None;
+        self.push(x, &mut |s| decided = Some(s));
+        self.flush(&mut |s| decided = Some(s));
+        decided
+    }
+
+    /// The steps not yet decided, with windows cut at the last sample. (Steps a
+    /// [`Stream::flush`] would decide get the same values: their windows are
+    /// whole.)
     pub fn finish(&self) -> Vec<Step> {
-        let n = self.t;
-        let first = n.saturating_sub(self.length);
-        let suffix: Vec<Vec<f64>> = self.recent.iter().skip(self.recent.len() - (n - first)).cloned().collect();
+        let dim = self.dim.unwrap_or(0);
+        let suffix: Vec<Vec<f64>> = (0..self.n - self.first).map(|r| self.samples[r * dim..(r + 1) * dim].to_vec()).collect();
         let sig = super::monitor(&self.formula, &suffix);
-        (0..suffix.len()).map(|i| Step { step: first + i, robustness: sig.robustness[i], satisfied: sig.verdict[i] }).collect()
+        (0..suffix.len()).map(|i| Step { step: self.first + i, robustness: sig.robustness[i], satisfied: sig.verdict[i] }).collect()
     }
 }

@@ -42,7 +42,11 @@ fn long_windows_cost_no_more() {
     // The streaming monitor too, until included.
     let start = std::time::Instant::now();
     let mut s = stlc::monitor::stream::Stream::new(f);
-    let steps: Vec<_> = x.iter().filter_map(|v| s.push(v)).collect();
+    let mut steps = Vec::new();
+    for v in &x {
+        s.push(v, &mut |st| steps.push(st));
+    }
+    s.flush(&mut |st| steps.push(st));
     assert!(start.elapsed().as_secs() < 20);
     assert_eq!(steps.len(), 30_000);
     for k in [0, 1234, 29_999] {
@@ -80,14 +84,25 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
 
     /// The streaming monitor emits every decided step in order, equal to the
-    /// reference; `finish` gives the rest with windows cut at the end.
+    /// reference, whichever samples it runs its network on together (`flush_after`);
+    /// `finish` gives the rest with windows cut at the end (and, without the
+    /// last flush, the steps a flush would have decided, with the same values).
     #[test]
-    fn streaming_monitor_equals_reference_semantics(text in formula_text(), x in trace()) {
+    fn streaming_monitor_equals_reference_semantics(text in formula_text(), x in trace(), flush_after in prop::collection::vec(any::<bool>(), 40)) {
         let a = analyse(format!("model m {{ state x, y; }}\nspec s = {text};").as_bytes(), &Limits::default(), false);
         let f = &a.program().unwrap().specs[0].formula;
         let mut s = stlc::monitor::stream::Stream::new(f);
-        let mut steps: Vec<stlc::monitor::stream::Step> = x.iter().filter_map(|sample| s.push(sample)).collect();
-        prop_assert_eq!(steps.len(), x.len().saturating_sub(f.length() as usize));
+        let mut steps: Vec<stlc::monitor::stream::Step> = Vec::new();
+        for (sample, flush) in x.iter().zip(&flush_after) {
+            s.push(sample, &mut |st| steps.push(st));
+            if *flush {
+                s.flush(&mut |st| steps.push(st));
+            }
+        }
+        if flush_after[39] {
+            s.flush(&mut |st| steps.push(st));
+            prop_assert_eq!(steps.len(), x.len().saturating_sub(f.length() as usize));
+        }
         steps.extend(s.finish());
         prop_assert_eq!(steps.len(), x.len());
         for (k, st) in steps.iter().enumerate() {
@@ -96,9 +111,21 @@ proptest! {
             prop_assert_eq!(st.satisfied, satisfies(f, &x, k), "{} at k={}", text, k);
         }
     }
+
+    /// The CSV reader's decimal fast path gives the double `str::parse` gives,
+    /// or its error: for plain decimals of every length around the fast path's
+    /// limits (19 digits, 2⁵³, 22 after the point), signs, and stray characters.
+    #[test]
+    fn csv_decimals_read_as_parse_reads_them(sign in prop::sample::select(vec!["", "-", "+", "--"]), int in "[0-9]{0,20}", point in any::<bool>(), frac in "[0-9]{0,24}", tail in prop::sample::select(vec!["", "e3", "x", ".", " "])) {
+        let text = format!("{sign}{int}{}{frac}{tail}", if point { "." } else { "" });
+        match (csv::decimal(&text), text.parse::<f64>()) {
+            (Ok(a), Ok(b)) => prop_assert_eq!(a.to_bits(), b.to_bits(), "{}", text),
+            (a, b) => prop_assert_eq!(a.is_ok(), b.is_ok(), "{}", text),
+        }
+    }
 }
 
-/// The signal's number writer (ryu's digits, positional notation) writes every
+/// The signal's number writer (zmij's digits, positional notation) writes every
 /// finite f64 exactly as `{}` does: special values, powers of ten at both ends
 /// of the range, subnormals, and random bit patterns.
 #[test]
@@ -125,5 +152,20 @@ fn signal_numbers_are_written_as_display_writes_them() {
         check(f64::from_bits(s));
         // Short decimals, the usual values of a log.
         check((s % 2_000_001) as f64 / 10_000.0 - 100.0);
+    }
+}
+
+/// The decimal fast path at its edges: m = 2⁵³ and 2⁵³ + 1, 19 and 20 digits,
+/// 22 and 23 digits after the point, signed zeros, lone signs and points.
+#[test]
+fn csv_decimals_at_the_fast_paths_edges() {
+    for text in [
+        "9007199254740992", "9007199254740993", "-9007199254740993.0", "0.9007199254740993", "1234567890123456789", "12345678901234567890", "0.0000000000000000000001", "0.00000000000000000000001",
+        "1.0000000000000000000001", "-0", "-0.0", "+0", "0", ".5", "5.", "-.5", ".", "-", "+", "", "1.2.3", "4.1749", "-0.47079999999999966", "00000000000000000000001.5",
+    ] {
+        match (csv::decimal(text), text.parse::<f64>()) {
+            (Ok(a), Ok(b)) => assert_eq!(a.to_bits(), b.to_bits(), "{text}"),
+            (a, b) => assert_eq!(a.is_ok(), b.is_ok(), "{text}"),
+        }
     }
 }
