@@ -5,7 +5,8 @@
 //!
 //! Needs `rustc`, `cc` and GNU time (`/usr/bin/time`, Debian package `time`).
 //! For each formula (and the same with every window 10× longer) and trace length:
-//! - `stlc monitor`: the release CLI end to end on a CSV file (parsing included);
+//! - `stlc monitor`: the release CLI end to end on a CSV file (parsing included),
+//!   with the report only and with the whole signal (`--signal --format csv`);
 //! - generated Rust / C: the monitor from `stlc compile --emit monitor-rust|monitor-c`,
 //!   compiled with -O / -O2, fed samples computed in-process (monitor cost only).
 //!
@@ -81,8 +82,8 @@ fn main() {
             std::fs::write(&p, s).unwrap();
         }
     }
-    println!("| formula | samples | stlc monitor (CLI, CSV) | generated Rust | generated C |");
-    println!("|---|---|---|---|---|");
+    println!("| formula | samples | stlc monitor (CLI, CSV) | stlc monitor --signal --format csv | generated Rust | generated C |");
+    println!("|---|---|---|---|---|---|");
     for scale in [1u32, 10] {
         for (i, (label, spec)) in specs(scale).into_iter().enumerate() {
             let stl = dir.join(format!("f{scale}_{i}.stl"));
@@ -116,12 +117,13 @@ fn main() {
             for n in &sizes {
                 let trace = dir.join(format!("trace{n}.csv"));
                 let (s1, m1) = timed(time_cmd(&stlc).args(["monitor", stl.to_str().unwrap(), trace.to_str().unwrap()]));
+                let (s4, m4) = timed(time_cmd(&stlc).args(["monitor", stl.to_str().unwrap(), trace.to_str().unwrap(), "--signal", "--format", "csv"]));
                 let (s2, m2) = timed(time_cmd(&rexe).arg(n.to_string()));
                 let (s3, m3) = timed(time_cmd(&cexe).arg(n.to_string()));
                 let rate = |s: f64| if s > 0.0 { format!("{:.2} M/s", *n as f64 / s / 1e6) } else { "< 10 ms".into() };
                 println!(
-                    "| {label} | {n} | {} , {} MB | {} , {} MB | {} , {} MB |",
-                    rate(s1), m1 / 1024, rate(s2), m2 / 1024, rate(s3), m3 / 1024
+                    "| {label} | {n} | {} , {} MB | {} , {} MB | {} , {} MB | {} , {} MB |",
+                    rate(s1), m1 / 1024, rate(s4), m4 / 1024, rate(s2), m2 / 1024, rate(s3), m3 / 1024
                 );
             }
         }

@@ -3,6 +3,7 @@
 //! good_lp ([`solve`]) with microlp (embedded, pure Rust) or HiGHS (cargo feature
 //! `highs`).
 
+pub mod presolve;
 pub mod solve;
 pub mod write;
 

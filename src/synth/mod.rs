@@ -121,6 +121,8 @@ pub struct ProblemStats {
     pub seconds: f64,
     /// How the solve ended.
     pub status: Status,
+    /// Proven infeasible before the solver ran ([`crate::milp::presolve`]).
+    pub refuted: bool,
 }
 
 /// A trajectory of the plant, as simulated from its inputs.
@@ -192,8 +194,17 @@ impl Run<'_> {
     fn attempt(&mut self, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], label: String) -> Attempt {
         let enc = encode::encode(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin);
         let size: Size = enc.model.size();
+        // A segment that cannot meet its target is refuted in milliseconds by
+        // propagation and probing, where branch and bound may take seconds.
+        let started = std::time::Instant::now();
+        if crate::milp::presolve::refute(&enc.model) == crate::milp::presolve::Verdict::Infeasible {
+            let seconds = started.elapsed().as_secs_f64();
+            self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: Status::Infeasible, refuted: true });
+            return Attempt::Infeasible;
+        }
         let out = solve(&enc.model, self.options.backend, self.options.time_limit);
-        self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds: out.seconds, status: out.status });
+        let seconds = started.elapsed().as_secs_f64();
+        self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: out.status, refuted: false });
         match (out.status, out.values) {
             (Status::Optimal | Status::Feasible, Some(v)) => {
                 let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();

@@ -22,6 +22,7 @@ mod logs;
 mod lsp;
 mod monitor;
 mod pictures;
+mod presolve;
 mod props;
 mod rtamt;
 mod semantics;
