@@ -421,10 +421,13 @@ fn hint(backend: Backend) -> &'static str {
     }
 }
 
-/// microlp has been seen to call feasible MILPs infeasible (specs/thermal_zone.stl,
-/// segment 3 from T = 20, which HiGHS solves): say so where it matters.
-fn infeasible_hint(backend: Backend) -> &'static str {
-    if backend == Backend::Microlp {
+/// How the last MILP's infeasibility is known. microlp has been seen to call
+/// feasible MILPs infeasible (specs/thermal_zone.stl, segment 3 from T = 20,
+/// which HiGHS solves): say so where it matters; a refutation is a proof.
+fn infeasible_hint(run: &Run<'_>) -> &'static str {
+    if run.problems.last().is_some_and(|p| p.refuted) {
+        " (proven by bound propagation and probing, before branching)"
+    } else if run.options.backend == Backend::Microlp {
         " (infeasibility as reported by microlp, which can be wrong: a build with `--features highs` confirms it)"
     } else {
         ""
@@ -440,7 +443,7 @@ fn monolithic(run: &mut Run<'_>) -> Synthesis {
         Attempt::Infeasible => failure(
             run,
             Outcome::Infeasible,
-            format!("no trajectory of model `{}` satisfies spec `{}` from its initial state{}", sys.name, spec.name, infeasible_hint(run.options.backend)),
+            format!("no trajectory of model `{}` satisfies spec `{}` from its initial state{}", sys.name, spec.name, infeasible_hint(run)),
             None,
         ),
         Attempt::Timeout => failure(run, Outcome::Timeout, format!("the solver found no solution within {} s{}", run.options.time_limit, hint(run.options.backend)), None),
@@ -560,9 +563,9 @@ fn modular(run: &mut Run<'_>, split: &CompleteSplit, backtrack: bool) -> Synthes
                 let why = if timed_out {
                     format!("the solver found no solution within {} s{}", run.options.time_limit, hint(run.options.backend))
                 } else if joint {
-                    format!("no solution of segments {} and {} together from there either{}", z + 1, z + 2, infeasible_hint(run.options.backend))
+                    format!("no solution of segments {} and {} together from there either{}", z + 1, z + 2, infeasible_hint(run))
                 } else {
-                    format!("its formula has no solution from there{}", infeasible_hint(run.options.backend))
+                    format!("its formula has no solution from there{}", infeasible_hint(run))
                 };
                 let outcome = if timed_out { Outcome::Timeout } else { Outcome::Infeasible };
                 return failure(run, outcome, format!("segment {} of {segments} (steps {t0}..{t1}) failed from state ({}): {why}", z + 1, fmt_state(&x0)), Some(z + 1));
