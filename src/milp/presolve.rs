@@ -6,9 +6,9 @@
 //!
 //! Only a proof is used: a model is reported infeasible when propagation
 //! empties a variable's domain or a row's reachable activity misses its
-//! right-hand side by more than [`GAP`] (exact arithmetic would miss it by at
-//! least that), and every tightened bound is relaxed by a rounding allowance,
-//! so floating-point error can only weaken a proof, never invent one.
+//! right-hand side by more than 10⁻⁷·(1 + |rhs|), and every tightened bound is
+//! relaxed by a rounding allowance, so floating-point error can only weaken a
+//! proof, never invent one.
 
 use super::{Model, Sense};
 

@@ -21,8 +21,10 @@ pub struct Monitored {
 /// Monitor the rows `read` hands over (it calls its argument once per row, as
 /// [`super::source::read_text`] and the columnar readers do). With a `grid`
 /// the rows are timestamped samples aligned to it; without one, row k is step
-/// k. `on_step` sees every step of the spec as soon as it is decided, with its
-/// log time on a grid.
+/// k. `on_step` sees every step of the spec once decided, with its log time on
+/// a grid: the session takes rows a block at a time and catches up at every row
+/// after which the reader has nothing more at hand ([`Row::more`]), so a live
+/// log's verdicts come as soon as its samples do.
 pub fn monitor_log(
     mut session: Session,
     grid: Option<Grid>,
