@@ -193,9 +193,11 @@ fn until_from_zero(f: &[f64], g: &[f64], w: usize) -> Vec<f64> {
 }
 
 /// Refuse, before anything is allocated, a monitor of `spec` whose buffers would
-/// exceed `limits.max_monitor_values`: the two networks and the last L samples.
+/// exceed `limits.max_monitor_values`: the two networks with their block
+/// buffers, and the samples of the undecided steps and of a block.
 pub fn check_limits(spec: &crate::check::Spec, states: usize, limits: &crate::check::Limits) -> Result<(), crate::diagnostics::Diagnostic> {
-    let values = 2 * network::plan(&spec.formula).buffered_values() + (spec.length as u64 + 1) * states as u64;
+    let blocks = 2 * stream::BLOCK_VALUES as u64;
+    let values = 2 * network::plan(&spec.formula).buffered_values() + blocks + (spec.length as u64 + stream::BLOCK as u64) * states as u64;
     if values <= limits.max_monitor_values {
         return Ok(());
     }

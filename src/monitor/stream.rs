@@ -5,7 +5,8 @@
 //! monitors compile) a block of samples at a time: each node extends its output
 //! signal over every step the block made computable, in one tight loop per
 //! node, so dispatch costs once per node and block instead of once per node and
-//! sample. `G`/`F` windows are monotone deques and until is a sliding-window
+//! sample (blocks are shorter for formulas of many nodes: [`BLOCK_VALUES`]).
+//! `G`/`F` windows are monotone deques and until is a sliding-window
 //! aggregation of `Stretch` summaries, O(1) amortised per node and step whatever
 //! the windows; a node keeps only the values its parent has yet to read (the
 //! delay lines). A block ends when it is full or when the reader has no more
@@ -29,7 +30,16 @@ pub struct Step {
 }
 
 /// Samples taken before the network runs on them, at most.
-const BLOCK: usize = 1024;
+pub const BLOCK: usize = 1024;
+
+/// Values one network's block buffers may hold: a formula of many nodes runs
+/// shorter blocks, so the buffers stay within this whatever its size.
+pub const BLOCK_VALUES: usize = 1 << 18;
+
+/// The block length for a network of `nodes` nodes.
+fn block_len(nodes: usize) -> usize {
+    (BLOCK_VALUES / nodes.max(1)).clamp(1, BLOCK)
+}
 
 /// A monotone deque of (step, value) in a ring: values increasing from the
 /// front for a sliding minimum, decreasing for a maximum.
@@ -227,7 +237,7 @@ impl Net {
                 _ => State::None,
             })
             .collect();
-        let outputs = p.nodes.iter().map(|_| Output { values: Vec::with_capacity(BLOCK), base: origin }).collect();
+        let outputs = p.nodes.iter().map(|_| Output { values: Vec::new(), base: origin }).collect();
         Net { outputs, state, origin, boolean }
     }
 
@@ -321,8 +331,9 @@ impl Net {
 }
 
 /// η = coeffs · x + constant for each of the `count` samples of `rows`
-/// (row-major, `dim` values each) into `out`, with the fold order of [`crate::ir::Affine::eval`] (a sum
-/// from −0, then the constant), specialised for the usual small dimensions.
+/// (row-major, `dim` values each) into `out`, with the fold order of
+/// [`crate::ir::Affine::eval`] (a sum from −0, then the constant), specialised
+/// for the usual small dimensions.
 fn eta(coeffs: &[f64], constant: f64, rows: &[f64], dim: usize, count: usize, out: &mut Vec<f64>) {
     match (dim, coeffs) {
         (1, &[c0]) => out.extend(rows.iter().map(|x| (c0 * x) + constant)),
@@ -356,13 +367,16 @@ pub struct Stream {
     n: usize,
     /// Samples the network has run on.
     run: usize,
+    /// Samples per block.
+    block: usize,
 }
 
 impl Stream {
     /// A streaming monitor of `f`.
     pub fn new(f: &Formula) -> Self {
         let plan = plan(f);
-        Stream { formula: f.clone(), robustness: Net::new(&plan, 0, false), truth: None, plan, samples: Vec::new(), first: 0, dim: None, n: 0, run: 0 }
+        let block = block_len(plan.nodes.len());
+        Stream { formula: f.clone(), robustness: Net::new(&plan, 0, false), truth: None, plan, samples: Vec::new(), first: 0, dim: None, n: 0, run: 0, block }
     }
 
     /// Take the next sample. A full block runs the network: `out` sees every
@@ -373,7 +387,7 @@ impl Stream {
         // Value by value: a sample is a few numbers, too few for a memcpy call.
         self.samples.extend(x.iter().copied());
         self.n += 1;
-        if self.n - self.run >= BLOCK {
+        if self.n - self.run >= self.block {
             self.flush(out);
         }
     }
@@ -413,14 +427,6 @@ impl Stream {
         // Keep the samples of the undecided steps only.
         self.samples.drain(..(to - self.first) * dim);
         self.first = to;
-    }
-
-    /// [`Stream::push`] and [`Stream::flush`]: the step this sample decided, if any.
-    pub fn push_now(&mut self, x: &[f64]) -> Option<Step> {
-        let mut decided = None;
-        self.push(x, &mut |s| decided = Some(s));
-        self.flush(&mut |s| decided = Some(s));
-        decided
     }
 
     /// The steps not yet decided, with windows cut at the last sample. (Steps a
