@@ -161,7 +161,8 @@ pub fn read_text(mut input: impl std::io::Read, jsonl: bool, fields: &Fields, si
             start = stop + 1;
         }
         if lines.deliver_held(false, sink).is_break() || got == 0 {
-            return lines.end(offset + filled);
+            // A last line without a line break ends where its break would be.
+            return lines.end(offset + filled + usize::from(got == 0 && filled > 0));
         }
         buf.copy_within(end..filled, 0);
         filled -= end;
@@ -197,7 +198,7 @@ impl<'f> Lines<'f> {
     fn line(&mut self, text: &str, start: usize, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<ControlFlow<()>, TraceError> {
         self.line_no += 1;
         let line_no = self.line_no;
-        let text = text.strip_suffix('\r').unwrap_or(text);
+        let text = text.trim_end_matches('\r');
         let at = |d: Diagnostic| TraceError { diagnostic: d, excerpt: Some((line_no, start, text.to_string())) };
         let (read, time) = match (&mut self.objects, &mut self.csv) {
             (Some(r), _) => (r.row_into(text, start, &mut self.next).map_err(at)?, r.time()),
