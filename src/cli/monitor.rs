@@ -161,12 +161,7 @@ impl Job<'_> {
             Format::Csv | Format::Jsonl => {
                 let jsonl = format == Format::Jsonl;
                 let input: Box<dyn std::io::Read + Send> = if path == "-" { Box::new(std::io::stdin()) } else { Box::new(std::fs::File::open(path).map_err(unreadable)?) };
-                let read = move |sink: &mut dyn FnMut(Row) -> ControlFlow<()>| source::read_text(input, jsonl, fields, sink);
-                if self.read_ahead {
-                    stlc::monitor::log::monitor_log(session, self.grid, |sink| source::read_ahead(read, sink), on_step)
-                } else {
-                    stlc::monitor::log::monitor_log(session, self.grid, read, on_step)
-                }
+                monitor_read(session, self.grid, self.read_ahead, move |sink| source::read_text(input, jsonl, fields, sink), on_step)
             }
             Format::Parquet | Format::Arrow => {
                 if path == "-" {
@@ -179,17 +174,33 @@ impl Job<'_> {
     }
 }
 
-#[cfg(feature = "parquet")]
-fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: Format, fields: &Fields, read_ahead: bool, on_step: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
-    use stlc::monitor::columnar::{read_arrow, read_parquet};
-    let read = move |sink: &mut dyn FnMut(Row) -> ControlFlow<()>| match format {
-        Format::Parquet => read_parquet(file, fields, sink),
-        _ => read_arrow(file, fields, sink),
-    };
-    match read_ahead {
+/// Monitor the rows `read` hands over, reading on a thread of its own when `ahead`.
+fn monitor_read(
+    session: Session,
+    grid: Option<Grid>,
+    ahead: bool,
+    read: impl FnOnce(&mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<source::Read, TraceError> + Send,
+    on_step: &mut dyn FnMut(Step, Option<f64>),
+) -> Result<Monitored, TraceError> {
+    match ahead {
         true => stlc::monitor::log::monitor_log(session, grid, |sink| source::read_ahead(read, sink), on_step),
         false => stlc::monitor::log::monitor_log(session, grid, read, on_step),
     }
+}
+
+#[cfg(feature = "parquet")]
+fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: Format, fields: &Fields, read_ahead: bool, on_step: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
+    use stlc::monitor::columnar::{read_arrow, read_parquet};
+    monitor_read(
+        session,
+        grid,
+        read_ahead,
+        move |sink| match format {
+            Format::Parquet => read_parquet(file, fields, sink),
+            _ => read_arrow(file, fields, sink),
+        },
+        on_step,
+    )
 }
 
 #[cfg(not(feature = "parquet"))]
@@ -226,6 +237,9 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         (None, _) if a.dt.is_some() => return Err(usage(Diagnostic::unlocated(codes::USAGE, "--dt needs --time: without a time column, row k is step k").help("name the log's time column with --time COLUMN"))),
         (None, _) => None,
     };
+    // One file (even a missing one: its error is the report) gets the full
+    // report; a directory or a glob is a fleet even when it holds one log.
+    let single = a.logs.len() == 1 && !a.fleet && !std::path::Path::new(&a.logs[0]).is_dir() && !is_glob(&a.logs[0]);
     let job = Job {
         program,
         spec,
@@ -237,13 +251,9 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         fields: Fields { states: fields(states, a.map.as_deref()).map_err(usage)?, time: a.time.clone() },
         grid,
         format: a.trace_format.map(TraceFormat::format),
-        read_ahead: false,
+        read_ahead: single && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1),
     };
-    // One file (even a missing one: its error is the report) gets the full
-    // report; a directory or a glob is a fleet even when it holds one log.
-    let single = a.logs.len() == 1 && !a.fleet && !std::path::Path::new(&a.logs[0]).is_dir() && !is_glob(&a.logs[0]);
     if single {
-        let job = Job { read_ahead: std::thread::available_parallelism().is_ok_and(|n| n.get() > 1), ..job };
         return one_log(ctx, a, &job, &a.logs[0]);
     }
     if a.signal {

@@ -309,6 +309,19 @@ impl NumberText {
         self.len += n;
     }
 
+    /// `{}`'s own text, for 16 or 17 digits. From 16 digits on, several
+    /// decimals of that length can read back to one f64 (16-digit ones are 0.1
+    /// apart at 6.6e14, where an ulp is 0.125), and zmij and `{}` pick
+    /// differently among them; with 15 or fewer at most one lies within an ulp,
+    /// so both find the same.
+    fn display(&mut self, v: f64) -> &[u8] {
+        use std::io::Write as _;
+        let mut rest: &mut [u8] = &mut self.out;
+        let _ = write!(rest, "{v}");
+        let left = rest.len();
+        &self.out[..self.out.len() - left]
+    }
+
     /// The text of finite `v`.
     pub fn shortest(&mut self, v: f64) -> &[u8] {
         self.len = 0;
@@ -317,23 +330,20 @@ impl NumberText {
             Some((b'-', rest)) => (true, rest),
             _ => (false, text),
         };
-        let exponent_at = text.iter().position(|b| *b == b'e');
-        if exponent_at.is_none() {
+        let Some(e) = text.iter().position(|b| *b == b'e') else {
             // Positional already (`-4.4708`, `1000.0`): with 15 digits or fewer
             // it is `{}`'s text once a whole number's `.0` is gone.
             let plain = text.strip_suffix(b".0").unwrap_or(text);
-            if plain.len() - usize::from(plain.contains(&b'.')) < 16 {
-                let sign = usize::from(negative);
-                self.out[0] = b'-';
-                self.out[sign..sign + plain.len()].copy_from_slice(plain);
-                return &self.out[..sign + plain.len()];
+            if plain.len() - usize::from(plain.contains(&b'.')) >= 16 {
+                return self.display(v);
             }
-        }
-        let (mantissa, exponent) = match exponent_at {
-            Some(e) => (&text[..e], std::str::from_utf8(&text[e + 1..]).ok().and_then(|x| x.parse::<i64>().ok()).unwrap_or(0)),
-            // zmij writes whole numbers as `123.0`: that zero is no digit.
-            None => (text.strip_suffix(b".0").unwrap_or(text), 0),
+            let sign = usize::from(negative);
+            self.out[0] = b'-';
+            self.out[sign..sign + plain.len()].copy_from_slice(plain);
+            return &self.out[..sign + plain.len()];
         };
+        let mantissa = &text[..e];
+        let exponent = std::str::from_utf8(&text[e + 1..]).ok().and_then(|x| x.parse::<i64>().ok()).unwrap_or(0);
         // At most 17 significant digits and a point.
         let mut digits = [0u8; 24];
         let mut count = 0;
@@ -342,15 +352,7 @@ impl NumberText {
             count += 1;
         }
         if count >= 16 {
-            // From 16 digits on, several decimals of that length can read back
-            // to one f64 (16-digit ones are 0.1 apart at 6.6e14, where an ulp
-            // is 0.125), and zmij and `{}` pick differently among them; with 15
-            // or fewer at most one lies within an ulp, so both find the same.
-            use std::io::Write as _;
-            let mut rest: &mut [u8] = &mut self.out;
-            let _ = write!(rest, "{v}");
-            let left = rest.len();
-            return &self.out[..self.out.len() - left];
+            return self.display(v);
         }
         let digits = &digits[..count];
         let point = mantissa.iter().position(|b| *b == b'.').unwrap_or(mantissa.len()) as i64 + exponent;

@@ -23,18 +23,11 @@ fn fields(line: &str, offset: usize) -> Vec<(&str, Span)> {
 
 /// The spans of the fields of `line` (trimmed; `line` begins at byte `offset`)
 /// into `out`, cleared first: the streaming reader reuses one buffer for every
-/// row. Commas are ASCII, so splitting bytes is splitting characters.
+/// row.
 fn field_spans(line: &str, offset: usize, out: &mut Vec<Span>) {
     out.clear();
-    let bytes = line.as_bytes();
-    let mut start = 0;
-    loop {
-        let end = bytes[start..].iter().position(|b| *b == b',').map_or(bytes.len(), |i| start + i);
-        let raw = &bytes[start..end];
-        // Most cells have nothing to trim: no space and no non-ASCII byte
-        // (which might be Unicode whitespace) at either end.
-        let plain = |b: Option<&u8>| b.is_none_or(|b| !b.is_ascii_whitespace() && b.is_ascii());
-        if plain(raw.first()) && plain(raw.last()) {
+    for (start, end) in field_ranges(line.as_bytes()) {
+        if untrimmed(&line.as_bytes()[start..end]) {
             out.push(Span::new(offset + start, offset + end));
         } else {
             let raw = &line[start..end];
@@ -42,11 +35,26 @@ fn field_spans(line: &str, offset: usize, out: &mut Vec<Span>) {
             let len = raw.trim().len();
             out.push(Span::new(offset + start + lead, offset + start + lead + len));
         }
-        if end == bytes.len() {
-            return;
-        }
-        start = end + 1;
     }
+}
+
+/// The byte ranges of a line's comma-separated fields. Commas are ASCII, so
+/// splitting bytes is splitting characters.
+fn field_ranges(bytes: &[u8]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut next = Some(0);
+    std::iter::from_fn(move || {
+        let start = next?;
+        let end = bytes[start..].iter().position(|b| *b == b',').map_or(bytes.len(), |i| start + i);
+        next = (end < bytes.len()).then_some(end + 1);
+        Some((start, end))
+    })
+}
+
+/// A cell with nothing to trim, as most are: no space and no non-ASCII byte
+/// (which might be Unicode whitespace) at either end.
+fn untrimmed(cell: &[u8]) -> bool {
+    let plain = |b: Option<&u8>| b.is_none_or(|b| !b.is_ascii_whitespace() && b.is_ascii());
+    plain(cell.first()) && plain(cell.last())
 }
 
 /// `text` as `str::parse::<f64>` reads it, faster for the usual cells: a plain
@@ -114,7 +122,7 @@ pub struct Reader {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Slot {
     Ignored,
-    /// Into `values[i]`: a state (i below the state count), `k`, `t` or the time.
+    /// Into the sample at `i`: a state (i below the state count), or the time.
     Value(usize),
 }
 
@@ -152,16 +160,16 @@ impl Reader {
         }
         let k_col = cells.iter().position(|(h, _)| *h == "k").filter(|_| time_col.is_none());
         let t_col = cells.iter().position(|(h, _)| *h == "t").filter(|_| time_col.is_none());
+        // The fast path reads the states and the time, each from a column of its
+        // own; `k` and `t` (checked row by row) and shared columns take the
+        // general path.
         let mut slots = vec![Slot::Ignored; cells.len()];
-        let extra = [k_col, t_col, time_col];
-        for (i, c) in columns.iter().copied().chain(extra.iter().flatten().copied()).enumerate() {
-            // A column named by two states (or a state and the time) is read once
-            // by the fast path; the general path handles the rest.
-            if slots[c] == Slot::Ignored {
-                slots[c] = Slot::Value(i);
+        for (i, c) in columns.iter().chain(&time_col).enumerate() {
+            if slots[*c] == Slot::Ignored {
+                slots[*c] = Slot::Value(i);
             }
         }
-        let fast = columns.iter().chain(extra.iter().flatten()).enumerate().all(|(i, c)| slots[*c] == Slot::Value(i));
+        let fast = k_col.is_none() && t_col.is_none() && columns.iter().chain(&time_col).enumerate().all(|(i, c)| slots[*c] == Slot::Value(i));
         Ok(Reader {
             // With a time column the rows are samples, not steps: `k` and `t`
             // are then ordinary columns.
@@ -210,62 +218,37 @@ impl Reader {
         result
     }
 
-    /// The usual row, read without spans: every cell well-formed, the count
-    /// right, `k` and `t` in order. `false` (nothing taken) sends the row to
-    /// the general path, which reads it the same way or says what is wrong.
+    /// The usual row, read without spans: every cell well-formed and the count
+    /// right. `false` (nothing taken) sends the row to the general path, which
+    /// reads it the same way or says what is wrong.
     fn fast_row(&mut self, line: &str, sample: &mut Vec<f64>) -> bool {
         if self.slots.is_empty() || line.is_empty() {
             return false;
         }
-        let bytes = line.as_bytes();
         let states = self.columns.len();
-        // States straight into `sample`, then k, t and the time.
+        // States straight into `sample`, then the time.
         sample.clear();
-        sample.resize(states + 3, 0.0);
-        let values = &mut sample[..];
-        let (mut field, mut start) = (0, 0);
-        loop {
-            let end = bytes[start..].iter().position(|b| *b == b',').map_or(bytes.len(), |i| start + i);
-            match self.slots.get(field) {
+        sample.resize(states + 1, 0.0);
+        let mut fields = 0;
+        for (start, end) in field_ranges(line.as_bytes()) {
+            match self.slots.get(fields) {
                 None => return false,
                 Some(Slot::Value(i)) => {
                     let cell = &line[start..end];
-                    let plain = |b: Option<&u8>| b.is_some_and(|b| !b.is_ascii_whitespace() && b.is_ascii());
-                    if !(plain(cell.as_bytes().first()) && plain(cell.as_bytes().last())) {
-                        return false;
-                    }
                     match decimal(cell) {
-                        Ok(v) if v.is_finite() => values[*i] = v,
+                        Ok(v) if v.is_finite() && untrimmed(cell.as_bytes()) => sample[*i] = v,
                         _ => return false,
                     }
                 }
                 Some(Slot::Ignored) => {}
             }
-            field += 1;
-            if end == bytes.len() {
-                break;
-            }
-            start = end + 1;
+            fields += 1;
         }
-        if field != self.slots.len() {
+        if fields != self.slots.len() {
             return false;
         }
-        let mut extra = states;
-        if self.k_col.is_some() {
-            if values[extra] != self.rows as f64 {
-                return false;
-            }
-            extra += 1;
-        }
-        if self.t_col.is_some() {
-            if values[extra] <= self.last_t {
-                return false;
-            }
-            self.last_t = values[extra];
-            extra += 1;
-        }
         if self.time_col.is_some() {
-            self.time = Some(values[extra]);
+            self.time = Some(sample[states]);
         }
         sample.truncate(states);
         self.rows += 1;

@@ -48,14 +48,17 @@ pub fn monitor_log(
     // Grid step k is at t0 + k·dt; the step decided lags the sample by the windows.
     let mut t0 = 0.0;
     let mut timed = |s: Step, t0: f64| on_step(s, Some(t0 + s.step as f64 * grid.dt));
+    // Grid step k's sample into the session; step 0's time is t0.
+    fn take(session: &mut Session, t0: &mut f64, timed: &mut impl FnMut(Step, f64), k: usize, t: f64, x: &[f64]) {
+        if k == 0 {
+            *t0 = t;
+        }
+        let t0 = *t0;
+        session.push(x, &mut |s| timed(s, t0));
+    }
     let read = read(&mut |row| {
         let more = row.more;
-        let flow = aligner.push(row, &mut |k, t, x| {
-            if k == 0 {
-                t0 = t;
-            }
-            session.push(x, &mut |s| timed(s, t0));
-        });
+        let flow = aligner.push(row, &mut |k, t, x| take(&mut session, &mut t0, &mut timed, k, t, x));
         if !more {
             session.flush(&mut |s| timed(s, t0));
         }
@@ -70,13 +73,7 @@ pub fn monitor_log(
     if let Some(e) = failed {
         return Err(e);
     }
-    let alignment = aligner.finish(&mut |k, t, x| {
-        if k == 0 {
-            t0 = t;
-        }
-        session.push(x, &mut |s| timed(s, t0));
-    });
-    let alignment = alignment.map(|a| Alignment { clock: read.clock, ..a });
+    let alignment = aligner.finish(&mut |k, t, x| take(&mut session, &mut t0, &mut timed, k, t, x)).map(|a| Alignment { clock: read.clock, ..a });
     session.flush(&mut |s| timed(s, t0));
     let tail = session.tail_steps();
     let mut report = session.finish();

@@ -227,6 +227,13 @@ struct SegmentWatch {
     targets: Vec<Option<Watch>>,
 }
 
+impl SegmentWatch {
+    /// Its verdict and its target pieces' are known.
+    fn settled(&self) -> bool {
+        self.watch.at0.is_some() && self.targets.iter().flatten().all(|t| t.at0.is_some())
+    }
+}
+
 /// Monitoring in progress: push samples, then [`Session::finish`].
 pub struct Session {
     spec: String,
@@ -307,7 +314,7 @@ impl Session {
             s.targets.iter_mut().flatten().for_each(Watch::flush);
         }
         // Once every conjunct and segment has its verdict, only the spec runs.
-        self.watching = !(self.conjuncts.iter().all(ConjunctWatch::settled) && self.segments.iter().all(|s| s.watch.at0.is_some() && s.targets.iter().flatten().all(|t| t.at0.is_some())));
+        self.watching = !(self.conjuncts.iter().all(ConjunctWatch::settled) && self.segments.iter().all(SegmentWatch::settled));
         let first = &mut self.first;
         self.whole.flush(&mut |s| Session::see(first, s, on_step));
     }
