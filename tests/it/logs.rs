@@ -208,6 +208,22 @@ fn time_errors_name_the_row() {
     check(&["--time", "t", "--dt", "0.1", "--max-gap", "0"], 2, &["E0601", "--max-gap"]);
 }
 
+/// A line longer than 16 MiB is an error with its line number, not a buffer
+/// grown without end; the rows before it are monitored (their signal is out).
+#[test]
+fn an_overlong_line_is_an_error() {
+    let (dir, spec) = setup("logs-long-line");
+    let log = dir.join("long.csv");
+    let mut text_log = b"x,y\n1,2\n3,4\n".to_vec();
+    text_log.resize(text_log.len() + (17 << 20), b'5');
+    std::fs::write(&log, &text_log).unwrap();
+    let o = stlc(&["--message-format", "json", "monitor", spec.to_str().unwrap(), log.to_str().unwrap(), "--signal", "--format", "csv"]);
+    assert_eq!(code(&o), 2, "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("E0501") && text(&o.stderr).contains("line 4 is longer than 16 MiB"), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).starts_with("k,robustness,verdict\n"), "{}", text(&o.stdout));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn timestamps_are_shown_in_utc() {
     use stlc::emit::report::log_time;
