@@ -67,6 +67,10 @@ pub struct SynthArgs {
     pub mode: ModeArg,
     #[command(flatten)]
     pub solve: SolveArgs,
+    /// With `--mode monolithic`: run modular synthesis first (over the file's split,
+    /// --kappa, or an automatic one) and start the solver from its trajectory.
+    #[arg(long)]
+    pub warm_start: bool,
     /// Seconds per MILP solved; a run that hits it says so.
     #[arg(long, default_value_t = 60.0)]
     pub time_limit: f64,
@@ -120,7 +124,15 @@ pub fn run(ctx: &Context, a: &SynthArgs) -> Exit {
     };
     // Modular modes need the typed fragment and a plan; monolithic takes any spec.
     // An automatic split is made coarser when it fails; a given one is kept.
-    let solved = if a.mode == ModeArg::Monolithic {
+    if a.warm_start && a.mode != ModeArg::Monolithic {
+        return Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, "--warm-start starts the monolithic MILP: use it with --mode monolithic")], None));
+    }
+    let solved = if a.mode == ModeArg::Monolithic && a.warm_start {
+        let fragment = args::fragment(ctx, &loaded, spec, "a warm start from modular synthesis")?;
+        let planned = args::split_plan(ctx, &loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose)?;
+        let split = stlc::lower::complete(&fragment, &planned.plan);
+        synth::synthesise(&plant, spec, Method::WarmMonolithic(&split), &options, &ctx.limits, &mut progress).map(|r| (r, Some(planned.plan), Vec::new()))
+    } else if a.mode == ModeArg::Monolithic {
         synth::synthesise(&plant, spec, Method::Monolithic, &options, &ctx.limits, &mut progress).map(|r| (r, None, Vec::new()))
     } else {
         let fragment = args::fragment(ctx, &loaded, spec, "modular synthesis")?;

@@ -45,7 +45,7 @@ pub fn synth_text(spec: &str, result: &Synthesis, wall_seconds: f64) -> String {
             p.continuous,
             p.constraints,
             p.seconds,
-            status_name(p.status) + if p.refuted { " (refuted by probing, before branching)" } else { "" }
+            status_name(p.status) + if p.refuted { " (refuted by probing, before branching)" } else { "" } + &p.started_from.map(|o| format!(" (started from a solution of objective {o})")).unwrap_or_default()
         );
     }
     out

@@ -77,15 +77,26 @@ pub struct Outcome {
 
 /// Solve `m` (minimise) with `backend`, stopping after `time_limit` seconds.
 pub fn solve(m: &Model, backend: Backend, time_limit: f64) -> Outcome {
-    let start = Instant::now();
+    solve_from(m, backend, time_limit, None)
+}
+
+/// [`solve`], handing the solver `start` (a value for every variable) as its
+/// first incumbent. HiGHS checks the start against the model and keeps it only
+/// if it is feasible; microlp takes no start and solves as without one.
+pub fn solve_from(m: &Model, backend: Backend, time_limit: f64, start: Option<&[f64]>) -> Outcome {
+    let started = Instant::now();
     let mut problem = ProblemVariables::new();
     let vars: Vec<good_lp::Variable> = m
         .vars
         .iter()
-        .map(|v| {
+        .enumerate()
+        .map(|(i, v)| {
             let mut def = variable().min(v.lo).max(v.hi);
             if v.integer {
                 def = def.integer();
+            }
+            if let Some(value) = start.and_then(|s| s.get(i)) {
+                def = def.initial(*value);
             }
             problem.add(def)
         })
@@ -114,7 +125,7 @@ pub fn solve(m: &Model, backend: Backend, time_limit: f64) -> Outcome {
             .map(|s| (s.status(), vars.iter().map(|v| s.value(*v)).collect())),
         Backend::Highs => solve_highs(unsolved, constraints, time_limit, &vars),
     };
-    let seconds = start.elapsed().as_secs_f64();
+    let seconds = started.elapsed().as_secs_f64();
     match result {
         Ok((status, values)) => Outcome {
             // GapLimit: optimal within the solver's default relative gap (1e-4 for HiGHS).

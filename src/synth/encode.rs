@@ -42,6 +42,10 @@ pub struct Encoding {
     pub model: Model,
     /// `u[t - t0][j]`, for t in t0..t1.
     pub u: Vec<Vec<usize>>,
+    /// A feasible point of the model (every variable, binaries included), when
+    /// [`encode_with_start`] was given inputs whose trajectory satisfies the
+    /// formulas: a MIP start for solvers that take one.
+    pub start: Option<Vec<f64>>,
 }
 
 #[derive(Clone, Copy)]
@@ -84,7 +88,7 @@ fn affine_range(p: &Affine, b: &[(f64, f64)]) -> (f64, f64) {
     (lo, hi)
 }
 
-struct Builder<'a> {
+struct Builder<'a, 'f> {
     m: Model,
     t0: usize,
     t1: usize,
@@ -95,9 +99,15 @@ struct Builder<'a> {
     boxes: &'a [Vec<(f64, f64)>],
     memo: HashMap<(*const Formula, usize, bool), usize>,
     never: Option<usize>,
+    /// What each disjunction's binary stands for: all of (formula, time, polarity)
+    /// hold. A MIP start sets each binary from it.
+    meaning: Vec<(usize, Choice<'f>)>,
 }
 
-impl Builder<'_> {
+/// One option of a disjunction: every (formula, time, polarity) in it holds.
+type Choice<'f> = Vec<(&'f Formula, usize, bool)>;
+
+impl<'f> Builder<'_, 'f> {
     fn clip(&self, t: usize, a: u32, b: u32) -> std::ops::RangeInclusive<usize> {
         let lo = t + a as usize;
         let hi = (t + b as usize).min(self.t1);
@@ -144,7 +154,7 @@ impl Builder<'_> {
 
     /// z ⇒ one of the options holds (each option: a list of (formula, time, polarity)
     /// that must all hold).
-    fn disjunction(&mut self, options: Vec<Vec<(&Formula, usize, bool)>>, z: Lit) {
+    fn disjunction(&mut self, options: Vec<Choice<'f>>, z: Lit) {
         match options.len() {
             0 => return self.forbid(z),
             1 => {
@@ -164,15 +174,17 @@ impl Builder<'_> {
                     None => {
                         let b = self.m.binary(format!("b{}", self.m.vars.len()));
                         self.memo.insert(key, b);
+                        self.meaning.push((b, option.clone()));
                         self.enc(f, t, pos, Lit::Var(b));
                         b
                     }
                 }
             } else {
                 let b = self.m.binary(format!("b{}", self.m.vars.len()));
-                for (f, t, pos) in option {
+                for &(f, t, pos) in &option {
                     self.enc(f, t, pos, Lit::Var(b));
                 }
+                self.meaning.push((b, option));
                 b
             };
             lits.push(b);
@@ -187,7 +199,7 @@ impl Builder<'_> {
         }
     }
 
-    fn enc(&mut self, f: &Formula, t: usize, pos: bool, z: Lit) {
+    fn enc(&mut self, f: &'f Formula, t: usize, pos: bool, z: Lit) {
         match (&f.kind, pos) {
             (Kind::True, true) | (Kind::False, false) => {}
             (Kind::True, false) | (Kind::False, true) => self.forbid(z),
@@ -248,6 +260,32 @@ pub fn encode(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: usize, x0
 /// of fixed: "does some start in the box lead to a solution". `compile` writes
 /// later segments' MILPs this way, from the states reachable at their start.
 pub fn encode_from_box(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: usize, start: &[(f64, f64)], objective: Objective, margin: f64) -> Encoding {
+    build(plant, formulas, t0, t1, start, objective, margin, None)
+}
+
+/// [`encode`], with [`Encoding::start`] set from `inputs` (u_{t0} … u_{t1−1}) when
+/// the trajectory they drive from x0 satisfies the formulas: every binary is set
+/// to whether what it stands for holds, ρ to the largest value the trajectory
+/// allows. The modular trajectory warm-starts the monolithic MILP this way.
+// encode's arguments and the inputs.
+#[allow(clippy::too_many_arguments)]
+pub fn encode_with_start(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], objective: Objective, margin: f64, inputs: &[Vec<f64>]) -> Encoding {
+    let start: Vec<(f64, f64)> = x0.iter().map(|v| (*v, *v)).collect();
+    build(plant, formulas, t0, t1, &start, objective, margin, Some((x0, inputs)))
+}
+
+// encode_from_box's arguments and the optional start.
+#[allow(clippy::too_many_arguments)]
+fn build(
+    plant: &Plant<'_>,
+    formulas: &[&Formula],
+    t0: usize,
+    t1: usize,
+    start: &[(f64, f64)],
+    objective: Objective,
+    margin: f64,
+    warm: Option<(&[f64], &[Vec<f64>])>,
+) -> Encoding {
     let boxes = reachable_box(plant, start, t1 - t0);
     let sys = plant.model;
     let n = sys.states.len();
@@ -277,11 +315,13 @@ pub fn encode_from_box(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: 
             m.row(format!("dyn_{}_{t}", sys.states[i]), terms, Sense::Eq, row.constant);
         }
     }
-    let mut b = Builder { m, t0, t1, x, rho, rho_max, margin, boxes: &boxes, memo: HashMap::new(), never: None };
+    let mut b = Builder { m, t0, t1, x, rho, rho_max, margin, boxes: &boxes, memo: HashMap::new(), never: None, meaning: Vec::new() };
     for f in formulas {
         b.enc(f, 0, true, Lit::True);
     }
-    let mut m = b.m;
+    let start = warm.and_then(|(x0, inputs)| b.start(plant, formulas, x0, inputs, rho_hi, &u));
+    let Builder { mut m, .. } = b;
+    let mut start = start;
     match objective {
         Objective::Effort { weight } => {
             for (k, row) in u.iter().enumerate() {
@@ -292,6 +332,9 @@ pub fn encode_from_box(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: 
                     m.row("abs_pos", vec![(a, 1.0), (*uv, -1.0)], Sense::Ge, 0.0);
                     m.row("abs_neg", vec![(a, 1.0), (*uv, 1.0)], Sense::Ge, 0.0);
                     m.objective.push((a, 1.0));
+                    if let Some(values) = &mut start {
+                        values.push(values[*uv].abs());
+                    }
                 }
             }
             m.objective.push((rho, -weight));
@@ -299,7 +342,103 @@ pub fn encode_from_box(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: 
         Objective::Robustness => m.objective.push((rho, -1.0)),
         Objective::Feasibility => {}
     }
-    Encoding { model: m, u }
+    Encoding { model: m, u, start }
+}
+
+/// Values below ρ by no more than this still count as holding when a MIP start
+/// sets its binaries: the solver accepts the start within its own tolerance
+/// (1e-7), and a binary set to 0 where its option is needed would make it reject
+/// the whole start.
+const START_SLACK: f64 = 1e-9;
+
+impl<'f> Builder<'_, 'f> {
+    /// The MIP start of the trajectory `inputs` drive from `x0`, when it
+    /// satisfies `formulas` as the encoding reads them.
+    fn start(&self, plant: &Plant<'_>, formulas: &[&'f Formula], x0: &[f64], inputs: &[Vec<f64>], rho_hi: f64, u: &[Vec<usize>]) -> Option<Vec<f64>> {
+        if inputs.len() != self.t1 - self.t0 {
+            return None;
+        }
+        let states = simulate(plant, x0, inputs);
+        let mut eval = Margins { b: self, states: &states, memo: HashMap::new() };
+        let value = formulas.iter().map(|f| eval.value(f, 0, true)).fold(f64::INFINITY, f64::min);
+        if value < -START_SLACK {
+            return None;
+        }
+        let rho = value.clamp(0.0, rho_hi);
+        let mut values = vec![0.0; self.m.vars.len()];
+        for (k, x) in self.x.iter().enumerate() {
+            for (i, v) in x.iter().enumerate() {
+                values[*v] = states[k][i];
+            }
+        }
+        for (k, row) in u.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                values[*v] = snap(inputs[k][j], plant.model.inputs[j].lo, plant.model.inputs[j].hi);
+            }
+        }
+        values[self.rho] = rho;
+        for (b, choice) in &self.meaning {
+            let holds = choice.iter().all(|&(f, t, pos)| eval.value(f, t, pos) >= rho - START_SLACK);
+            values[*b] = if holds { 1.0 } else { 0.0 };
+        }
+        Some(values)
+    }
+}
+
+/// The encoding's own reading of a formula on a trajectory: the largest ρ for
+/// which its rows hold with literal 1 — the robustness, less the margin on every
+/// predicate after the start, with predicates outside the horizon false, and
+/// until read as the encoding writes it (b at s, a on \[t, s\]).
+struct Margins<'b, 'a, 'f> {
+    b: &'b Builder<'a, 'f>,
+    states: &'b [Vec<f64>],
+    memo: HashMap<(*const Formula, usize, bool), f64>,
+}
+
+impl Margins<'_, '_, '_> {
+    fn value(&mut self, f: &Formula, t: usize, pos: bool) -> f64 {
+        let key = (f as *const Formula, t, pos);
+        if let Some(v) = self.memo.get(&key) {
+            return *v;
+        }
+        let (min, max) = (f64::INFINITY, f64::NEG_INFINITY);
+        let v = match (&f.kind, pos) {
+            (Kind::True, true) | (Kind::False, false) => min,
+            (Kind::True, false) | (Kind::False, true) => max,
+            (Kind::Pred(p), _) => {
+                if t < self.b.t0 || t > self.b.t1 {
+                    max
+                } else {
+                    let eta = p.eval(&self.states[t - self.b.t0]);
+                    let margin = if t > self.b.t0 { self.b.margin } else { 0.0 };
+                    (if pos { eta } else { -eta }) - margin
+                }
+            }
+            (Kind::Not(g), _) => self.value(g, t, !pos),
+            (Kind::And(gs), true) | (Kind::Or(gs), false) => gs.iter().map(|g| self.value(g, t, pos)).fold(min, f64::min),
+            (Kind::Or(gs), true) | (Kind::And(gs), false) => gs.iter().map(|g| self.value(g, t, pos)).fold(max, f64::max),
+            (Kind::Always(i, g), true) | (Kind::Eventually(i, g), false) => self.b.clip(t, i.a, i.b).map(|s| self.value(g, s, pos)).fold(min, f64::min),
+            (Kind::Eventually(i, g), true) | (Kind::Always(i, g), false) => self.b.clip(t, i.a, i.b).map(|s| self.value(g, s, pos)).fold(max, f64::max),
+            (Kind::Until(a, i, b), true) => self
+                .b
+                .clip(t, i.a, i.b)
+                .map(|s| {
+                    let end = self.value(b, s, true);
+                    (t..=s).map(|r| self.value(a, r, true)).fold(end, f64::min)
+                })
+                .fold(max, f64::max),
+            (Kind::Until(a, i, b), false) => self
+                .b
+                .clip(t, i.a, i.b)
+                .map(|s| {
+                    let end = self.value(b, s, false);
+                    (t..=s).map(|r| self.value(a, r, false)).fold(end, f64::max)
+                })
+                .fold(min, f64::min),
+        };
+        self.memo.insert(key, v);
+        v
+    }
 }
 
 /// The inputs as [`simulate`] applies them.

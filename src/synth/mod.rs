@@ -2,6 +2,9 @@
 //!
 //! - [`Mode::Monolithic`]: one MILP for the whole formula over the whole horizon
 //!   (any STL formula).
+//!   [`Method::WarmMonolithic`] first runs modular synthesis over a split and
+//!   hands its trajectory to the solver as the first incumbent: branch and bound
+//!   then starts with a good bound, and the result is still the monolithic optimum.
 //! - [`Mode::Algorithm1`]: the paper's Algorithm 1 over the complete split, literally:
 //!   segment by segment from the previous end state, each segment's target piece
 //!   attempted until a target is met, the segment alone as fallback. Greedy: it can
@@ -24,7 +27,7 @@ use crate::check::{FragmentSpec, Limits, Plant, Spec, SplitPlan};
 use crate::diagnostics::Diagnostic;
 use crate::ir::Formula;
 use crate::lower::CompleteSplit;
-use crate::milp::solve::{solve, Backend, Status};
+use crate::milp::solve::{solve_from, Backend, Status};
 use crate::milp::Size;
 use crate::semantics;
 pub use encode::{Encoding, Objective};
@@ -57,6 +60,9 @@ pub enum Mode {
 pub enum Method<'a> {
     /// One MILP of the whole formula over the whole horizon.
     Monolithic,
+    /// [`Method::Monolithic`], its solver started from the trajectory modular
+    /// synthesis finds over this split (when it finds one).
+    WarmMonolithic(&'a CompleteSplit),
     /// The paper's Algorithm 1, greedy.
     Algorithm1(&'a CompleteSplit),
     /// Algorithm 1 with backtracking.
@@ -67,7 +73,7 @@ impl Method<'_> {
     /// The mode this method runs.
     pub fn mode(&self) -> Mode {
         match self {
-            Method::Monolithic => Mode::Monolithic,
+            Method::Monolithic | Method::WarmMonolithic(_) => Mode::Monolithic,
             Method::Algorithm1(_) => Mode::Algorithm1,
             Method::Modular(_) => Mode::Modular,
         }
@@ -123,6 +129,8 @@ pub struct ProblemStats {
     pub status: Status,
     /// Proven infeasible before the solver ran ([`crate::milp::presolve`]).
     pub refuted: bool,
+    /// The objective of the feasible start the solver was handed, if any.
+    pub started_from: Option<f64>,
 }
 
 /// A trajectory of the plant, as simulated from its inputs.
@@ -191,20 +199,26 @@ enum Attempt {
 }
 
 impl Run<'_> {
-    fn attempt(&mut self, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], label: String) -> Attempt {
-        let enc = encode::encode(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin);
+    /// Solve `formulas` over t0..=t1 from x0; `warm`, inputs for the same steps,
+    /// start the solver when their trajectory satisfies the formulas.
+    fn attempt(&mut self, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], label: String, warm: Option<&[Vec<f64>]>) -> Attempt {
+        let enc = match warm {
+            Some(inputs) => encode::encode_with_start(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin, inputs),
+            None => encode::encode(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin),
+        };
+        let started_from = enc.start.as_ref().map(|start| enc.model.objective_value(start) + 0.0);
         let size: Size = enc.model.size();
         // A segment that cannot meet its target is refuted in milliseconds by
         // propagation and probing, where branch and bound may take seconds.
         let started = std::time::Instant::now();
         if crate::milp::presolve::refute(&enc.model) == crate::milp::presolve::Verdict::Infeasible {
             let seconds = started.elapsed().as_secs_f64();
-            self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: Status::Infeasible, refuted: true });
+            self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: Status::Infeasible, refuted: true, started_from });
             return Attempt::Infeasible;
         }
-        let out = solve(&enc.model, self.options.backend, self.options.time_limit);
+        let out = solve_from(&enc.model, self.options.backend, self.options.time_limit, enc.start.as_deref());
         let seconds = started.elapsed().as_secs_f64();
-        self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: out.status, refuted: false });
+        self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: out.status, refuted: false, started_from });
         match (out.status, out.values) {
             (Status::Optimal | Status::Feasible, Some(v)) => {
                 let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
@@ -327,6 +341,10 @@ pub fn synthesise_coarsening(
 pub fn preflight(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, limits: &Limits) -> Result<(), Diagnostic> {
     let split = match method {
         Method::Monolithic => return encode::check_limits(plant, &[&spec.formula], spec.length as usize, limits, spec.span),
+        Method::WarmMonolithic(split) => {
+            encode::check_limits(plant, &[&spec.formula], spec.length as usize, limits, spec.span)?;
+            split
+        }
         Method::Algorithm1(split) | Method::Modular(split) => split,
     };
     let targets: Vec<&Formula> = split.segments.iter().flat_map(|s| s.targets.iter().flatten().map(|p| &p.formula)).collect();
@@ -343,7 +361,17 @@ fn run_once(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, options: &Option
     let mode = method.mode();
     let mut run = Run { plant, spec, options, mode, margin, problems: Vec::new(), progress };
     let mut result = match method {
-        Method::Monolithic => monolithic(&mut run),
+        Method::Monolithic => monolithic(&mut run, None),
+        Method::WarmMonolithic(split) => {
+            let modular = modular(&mut run, split, true);
+            let start = modular.trajectory.filter(|_| modular.outcome == Outcome::Satisfied);
+            let mut result = monolithic(&mut run, start.as_ref().map(|t| &t.inputs[..]));
+            if run.problems.last().is_some_and(|p| p.started_from.is_none()) {
+                let why = if start.is_some() { "its trajectory was not a feasible start" } else { "it found no trajectory" };
+                result.message = format!("{} (started cold: modular synthesis ran first, but {why})", result.message);
+            }
+            result
+        }
         Method::Modular(split) => modular(&mut run, split, true),
         Method::Algorithm1(split) => modular(&mut run, split, false),
     };
@@ -434,11 +462,11 @@ fn infeasible_hint(run: &Run<'_>) -> &'static str {
     }
 }
 
-fn monolithic(run: &mut Run<'_>) -> Synthesis {
+fn monolithic(run: &mut Run<'_>, warm: Option<&[Vec<f64>]>) -> Synthesis {
     let (spec, sys) = (run.spec, run.plant.model);
     let x0 = run.plant.init.to_vec();
     (run.progress)(Progress { segment: 1, segments: 1, label: "monolithic".into() });
-    match run.attempt(&[&spec.formula], 0, spec.length as usize, &x0, "monolithic".into()) {
+    match run.attempt(&[&spec.formula], 0, spec.length as usize, &x0, "monolithic".into(), warm) {
         Attempt::Solved { states, inputs } => success(run, Trajectory { segment: vec![0; states.len()], states, inputs }),
         Attempt::Infeasible => failure(
             run,
@@ -492,7 +520,7 @@ fn step(run: &mut Run<'_>, split: &CompleteSplit, z: usize, x0: &[f64], met: &[O
     for (formulas, end, label) in attempts {
         (run.progress)(Progress { segment: z + 1, segments, label: label.clone() });
         let refs: Vec<&Formula> = formulas.iter().collect();
-        match run.attempt(&refs, t0, end, x0, label) {
+        match run.attempt(&refs, t0, end, x0, label, None) {
             Attempt::Solved { states, inputs } => return Step::Solved(states, inputs),
             Attempt::Infeasible => {}
             Attempt::Timeout => timed_out = true,

@@ -29,3 +29,4 @@ mod semantics;
 mod split;
 mod synth;
 mod traces;
+mod warm_start;
