@@ -4,6 +4,10 @@
 //!     cargo bench --bench synth                             # microlp
 //!     STLC_BENCH_TIME_LIMIT=30 STLC_BENCH_QUICK=1 cargo bench --bench synth
 //!
+//! Monolithic runs twice: cold, and warm-started from the modular trajectory
+//! (`Method::WarmMonolithic`; its time is the monolithic solve alone, the modular
+//! run before it is the modular column).
+//!
 //! Missions: the case study; the same mission tiled in time (L = 45 … 720, split
 //! every 15 steps); and the case study with more conjuncts (N = 4, 8, 16), the extra
 //! ones implied by the original ones (enlarged regions), so every point stays
@@ -19,7 +23,7 @@ use missions::HEADER;
 use stlc::check::Limits;
 use stlc::driver::analyse;
 use stlc::milp::solve::Backend;
-use stlc::synth::{synthesise, Method, Mode, Objective, Options, Outcome};
+use stlc::synth::{synthesise, Method, Objective, Options, Outcome};
 
 
 /// The case study stretched to length `l`: patrol and home visits all along, the
@@ -74,6 +78,10 @@ fn wider(n: usize) -> String {
 
 struct Measured {
     seconds: f64,
+    /// The last MILP's solve time (the monolithic one of a warm start).
+    last_seconds: f64,
+    /// The objective of the result.
+    objective: Option<f64>,
     /// Some solve stopped at the time limit with a solution, not proven optimal.
     limited: bool,
     outcome: Outcome,
@@ -82,21 +90,31 @@ struct Measured {
     problems: usize,
 }
 
-fn measure(src: &str, mode: Mode, time_limit: f64, backend: Backend) -> Measured {
+#[derive(Clone, Copy, PartialEq)]
+enum Run {
+    Cold,
+    Warm,
+    Modular,
+}
+
+fn measure(src: &str, run: Run, time_limit: f64, backend: Backend) -> Measured {
     let a = analyse(src.as_bytes(), &Limits::default(), false);
     let p = a.program().unwrap_or_else(|| panic!("{:?}", a.diagnostics));
     let spec = &p.specs[0];
     let options = Options { objective: Objective::Effort { weight: 1.0 }, time_limit, backend };
     let plant = p.model_of(spec).plant().unwrap();
     let split = spec.split.as_ref().map(|plan| stlc::lower::complete(&spec.fragment("bench").unwrap(), plan));
-    let method = match (mode, &split) {
-        (Mode::Modular, Some(s)) => Method::Modular(s),
+    let method = match (run, &split) {
+        (Run::Modular, Some(s)) => Method::Modular(s),
+        (Run::Warm, Some(s)) => Method::WarmMonolithic(s),
         _ => Method::Monolithic,
     };
     let start = Instant::now();
     let r = synthesise(&plant, spec, method, &options, &Limits::default(), &mut |_| {}).unwrap();
     Measured {
         seconds: start.elapsed().as_secs_f64(),
+        last_seconds: r.problems.last().map_or(0.0, |p| p.seconds),
+        objective: r.objective,
         limited: r.problems.iter().any(|p| p.status == stlc::milp::solve::Status::Feasible),
         outcome: r.outcome,
         binaries: r.problems.iter().map(|p| p.binaries).max().unwrap_or(0),
@@ -123,8 +141,8 @@ fn main() {
     let quick = std::env::var_os("STLC_BENCH_QUICK").is_some();
     let backend = Backend::best_available();
     println!("solver: {}, time limit per solve: {time_limit} s, objective: effort (weight 1)\n", backend.name());
-    println!("| mission | L | N | monolithic: binaries / rows | monolithic | modular: max binaries / rows per problem (problems) | modular | monolithic ÷ modular |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| mission | L | N | monolithic: binaries / rows | monolithic, cold | monolithic, warm-started | modular: max binaries / rows per problem (problems) | modular | cold ÷ modular |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let mut points: Vec<(String, u32, usize, String)> = Vec::new();
     for l in [45u32, 90, 180, 360, 720] {
         if quick && l > 90 {
@@ -136,17 +154,20 @@ fn main() {
         points.push((format!("{n} conjuncts"), 45, n, wider(n)));
     }
     for (name, l, n, src) in points {
-        let mono = measure(&src, Mode::Monolithic, time_limit, backend);
-        let modular = measure(&src, Mode::Modular, time_limit, backend);
-        let fmt = |m: &Measured| {
+        let mono = measure(&src, Run::Cold, time_limit, backend);
+        let warm = measure(&src, Run::Warm, time_limit, backend);
+        let modular = measure(&src, Run::Modular, time_limit, backend);
+        let fmt_time = |m: &Measured, seconds: f64| {
+            let objective = m.objective.map(|o| format!(", objective {o:.3}")).unwrap_or_default();
             if m.outcome == Outcome::Satisfied && m.limited {
-                format!("{:.2} s (time limit; feasible, not proven optimal)", m.seconds)
+                format!("{seconds:.2} s (time limit; feasible, not proven optimal{objective})")
             } else if m.outcome == Outcome::Satisfied {
-                format!("{:.2} s", m.seconds)
+                format!("{seconds:.2} s{objective}")
             } else {
-                format!("{} ({:.0} s)", outcome(m.outcome), m.seconds)
+                format!("{} ({seconds:.0} s)", outcome(m.outcome))
             }
         };
+        let fmt = |m: &Measured| fmt_time(m, m.seconds);
         let ratio = if mono.outcome == Outcome::Satisfied && !mono.limited && modular.outcome == Outcome::Satisfied {
             format!("{:.1}×", mono.seconds / modular.seconds)
         } else if modular.outcome == Outcome::Satisfied {
@@ -155,10 +176,11 @@ fn main() {
             "—".into()
         };
         println!(
-            "| {name} | {l} | {n} | {} / {} | {} | {} / {} ({}) | {} | {ratio} |",
+            "| {name} | {l} | {n} | {} / {} | {} | {} | {} / {} ({}) | {} | {ratio} |",
             mono.binaries,
             mono.constraints,
             fmt(&mono),
+            fmt_time(&warm, warm.last_seconds),
             modular.binaries,
             modular.constraints,
             modular.problems,

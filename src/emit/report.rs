@@ -45,7 +45,10 @@ pub fn synth_text(spec: &str, result: &Synthesis, wall_seconds: f64) -> String {
             p.continuous,
             p.constraints,
             p.seconds,
-            status_name(p.status) + if p.refuted { " (refuted by probing, before branching)" } else { "" } + &p.started_from.map(|o| format!(" (started from a solution of objective {o})")).unwrap_or_default()
+            status_name(p.status)
+                + if p.refuted { " (refuted by probing, before branching)" } else { "" }
+                + &p.gap.map(|g| format!(" (gap {:.1}% at the time limit)", 100.0 * g)).unwrap_or_default()
+                + &p.started_from.map(|o| format!(" (started from a solution of objective {o})")).unwrap_or_default()
         );
     }
     out

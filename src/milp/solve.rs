@@ -1,5 +1,6 @@
-//! Solving a [`Model`] in-process through good_lp, with one interface for both
-//! backends: microlp (always built) and HiGHS (cargo feature `highs`).
+//! Solving a [`Model`] in-process, with one interface for both backends: microlp
+//! (always built, through good_lp) and HiGHS (cargo feature `highs`, through the
+//! `highs` crate directly, for its MIP start and its gap at the time limit).
 
 use std::time::Instant;
 
@@ -73,6 +74,9 @@ pub struct Outcome {
     pub backend: Backend,
     /// The solver's message, for `Status::Error`.
     pub message: Option<String>,
+    /// The relative gap between the solution and the proven bound, when a solve
+    /// stopped at the time limit with a solution (HiGHS reports it; microlp does not).
+    pub gap: Option<f64>,
 }
 
 /// Solve `m` (minimise) with `backend`, stopping after `time_limit` seconds.
@@ -81,10 +85,15 @@ pub fn solve(m: &Model, backend: Backend, time_limit: f64) -> Outcome {
 }
 
 /// [`solve`], handing the solver `start` (a value for every variable) as its
-/// first incumbent. HiGHS checks the start against the model and keeps it only
-/// if it is feasible; microlp takes no start and solves as without one.
+/// first incumbent. Both solvers check the start against the model and keep it
+/// only if it is feasible.
 pub fn solve_from(m: &Model, backend: Backend, time_limit: f64, start: Option<&[f64]>) -> Outcome {
     let started = Instant::now();
+    if backend == Backend::Highs {
+        let mut out = solve_highs(m, time_limit, start);
+        out.seconds = started.elapsed().as_secs_f64();
+        return out;
+    }
     let mut problem = ProblemVariables::new();
     let vars: Vec<good_lp::Variable> = m
         .vars
@@ -115,59 +124,96 @@ pub fn solve_from(m: &Model, backend: Backend, time_limit: f64, start: Option<&[
             }
         })
         .collect();
-    let unsolved = problem.minimise(objective);
-    let result: Result<(SolutionStatus, Vec<f64>), ResolutionError> = match backend {
-        Backend::Microlp => unsolved
-            .using(good_lp::solvers::microlp::microlp)
-            .with_all(constraints)
-            .with_time_limit(time_limit)
-            .solve()
-            .map(|s| (s.status(), vars.iter().map(|v| s.value(*v)).collect())),
-        Backend::Highs => solve_highs(unsolved, constraints, time_limit, &vars),
-    };
+    let result: Result<(SolutionStatus, Vec<f64>), ResolutionError> = problem
+        .minimise(objective)
+        .using(good_lp::solvers::microlp::microlp)
+        .with_all(constraints)
+        .with_time_limit(time_limit)
+        .solve()
+        .map(|s| (s.status(), vars.iter().map(|v| s.value(*v)).collect()));
     let seconds = started.elapsed().as_secs_f64();
+    let ended = |status, values, message| Outcome { status, values, seconds, backend, message, gap: None };
     match result {
-        Ok((status, values)) => Outcome {
-            // GapLimit: optimal within the solver's default relative gap (1e-4 for HiGHS).
-            status: if matches!(status, SolutionStatus::Optimal | SolutionStatus::GapLimit) { Status::Optimal } else { Status::Feasible },
-            values: Some(values),
-            seconds,
-            backend,
-            message: None,
-        },
-        Err(ResolutionError::Infeasible) => Outcome { status: Status::Infeasible, values: None, seconds, backend, message: None },
-        Err(ResolutionError::Other(msg)) if msg.contains("Time limit") => Outcome { status: Status::Timeout, values: None, seconds, backend, message: None },
+        Ok((status, values)) => ended(if matches!(status, SolutionStatus::Optimal | SolutionStatus::GapLimit) { Status::Optimal } else { Status::Feasible }, Some(values), None),
+        Err(ResolutionError::Infeasible) => ended(Status::Infeasible, None, None),
+        Err(ResolutionError::Other(msg)) if msg.contains("Time limit") => ended(Status::Timeout, None, None),
         Err(e) => {
-            // Running out of time shows up as several error kinds across backends.
+            // Running out of time shows up as several error kinds.
             let timed_out = seconds >= time_limit * 0.99;
-            Outcome { status: if timed_out { Status::Timeout } else { Status::Error }, values: None, seconds, backend, message: Some(e.to_string()) }
+            ended(if timed_out { Status::Timeout } else { Status::Error }, None, Some(e.to_string()))
         }
     }
 }
 
 #[cfg(feature = "highs")]
-fn solve_highs(
-    unsolved: good_lp::variable::UnsolvedProblem,
-    constraints: Vec<good_lp::Constraint>,
-    time_limit: f64,
-    vars: &[good_lp::Variable],
-) -> Result<(SolutionStatus, Vec<f64>), ResolutionError> {
-    let s = unsolved
-        .using(good_lp::solvers::highs::highs)
-        .with_all(constraints)
-        .set_option("output_flag", false)
-        .set_option("threads", 1)
-        .with_time_limit(time_limit)
-        .solve()?;
-    Ok((s.status(), vars.iter().map(|v| s.value(*v)).collect()))
+fn solve_highs(m: &Model, time_limit: f64, start: Option<&[f64]>) -> Outcome {
+    use highs::{HighsModelStatus as H, HighsSolutionStatus, RowProblem, Sense as Direction};
+    let fail = |status, message: String| Outcome { status, values: None, seconds: 0.0, backend: Backend::Highs, message: Some(message), gap: None };
+    let mut cost = vec![0.0; m.vars.len()];
+    for (v, c) in &m.objective {
+        cost[*v] += c;
+    }
+    let mut problem = RowProblem::default();
+    let cols: Vec<highs::Col> = m.vars.iter().zip(&cost).map(|(v, c)| problem.add_column_with_integrality(*c, v.lo..=v.hi, v.integer)).collect();
+    for r in &m.rows {
+        let terms = r.terms.iter().map(|(v, c)| (cols[*v], *c));
+        match r.sense {
+            Sense::Le => problem.add_row(..=r.rhs, terms),
+            Sense::Ge => problem.add_row(r.rhs.., terms),
+            Sense::Eq => problem.add_row(r.rhs..=r.rhs, terms),
+        };
+    }
+    let mut model = match problem.try_optimise(Direction::Minimise) {
+        Ok(model) => model,
+        Err(e) => return fail(Status::Error, format!("HiGHS could not load the model: {e:?}")),
+    };
+    for (option, value) in [("output_flag", None), ("threads", Some(1))] {
+        let set = match value {
+            None => model.try_set_option(option, false),
+            Some(n) => model.try_set_option(option, n),
+        };
+        if let Err(e) = set {
+            return fail(Status::Error, format!("HiGHS option {option}: {e:?}"));
+        }
+    }
+    if let Err(e) = model.try_set_option("time_limit", time_limit) {
+        return fail(Status::Error, format!("HiGHS option time_limit: {e:?}"));
+    }
+    if let Some(start) = start.filter(|s| s.len() == m.vars.len()) {
+        if let Err(e) = model.try_set_solution(Some(start), None, None, None) {
+            return fail(Status::Error, format!("HiGHS refused the start: {e:?}"));
+        }
+    }
+    let solved = match model.try_solve() {
+        Ok(solved) => solved,
+        Err(e) => return fail(Status::Error, format!("HiGHS error while solving: {e:?}")),
+    };
+    let has_solution = solved.primal_solution_status() == HighsSolutionStatus::Feasible;
+    let values = has_solution.then(|| solved.get_solution().columns().to_vec());
+    let ended = |status, values, gap| Outcome { status, values, seconds: 0.0, backend: Backend::Highs, message: None, gap };
+    match solved.status() {
+        // Optimal within HiGHS' relative gap tolerance (1e-4).
+        H::Optimal | H::ObjectiveBound | H::ObjectiveTarget if has_solution => ended(Status::Optimal, values, None),
+        H::Infeasible | H::UnboundedOrInfeasible => ended(Status::Infeasible, None, None),
+        H::ReachedTimeLimit | H::ReachedInterrupt | H::ReachedIterationLimit | H::ReachedSolutionLimit | H::ReachedMemoryLimit => {
+            if has_solution {
+                ended(Status::Feasible, values, Some(solved.mip_gap()).filter(|g| g.is_finite()))
+            } else {
+                ended(Status::Timeout, None, None)
+            }
+        }
+        other => fail(Status::Error, format!("HiGHS ended with status {other:?}")),
+    }
 }
 
 #[cfg(not(feature = "highs"))]
-fn solve_highs(
-    _: good_lp::variable::UnsolvedProblem,
-    _: Vec<good_lp::Constraint>,
-    _: f64,
-    _: &[good_lp::Variable],
-) -> Result<(SolutionStatus, Vec<f64>), ResolutionError> {
-    Err(ResolutionError::Str("this stlc was built without HiGHS: rebuild with `cargo build --release --features highs`".into()))
+fn solve_highs(_: &Model, _: f64, _: Option<&[f64]>) -> Outcome {
+    Outcome {
+        status: Status::Error,
+        values: None,
+        seconds: 0.0,
+        backend: Backend::Highs,
+        message: Some("this stlc was built without HiGHS: rebuild with `cargo build --release --features highs`".into()),
+        gap: None,
+    }
 }

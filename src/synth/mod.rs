@@ -131,6 +131,9 @@ pub struct ProblemStats {
     pub refuted: bool,
     /// The objective of the feasible start the solver was handed, if any.
     pub started_from: Option<f64>,
+    /// For a solve stopped at the time limit with a solution: the relative gap to
+    /// the bound the solver had proven (HiGHS reports it).
+    pub gap: Option<f64>,
 }
 
 /// A trajectory of the plant, as simulated from its inputs.
@@ -213,12 +216,12 @@ impl Run<'_> {
         let started = std::time::Instant::now();
         if crate::milp::presolve::refute(&enc.model) == crate::milp::presolve::Verdict::Infeasible {
             let seconds = started.elapsed().as_secs_f64();
-            self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: Status::Infeasible, refuted: true, started_from });
+            self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: Status::Infeasible, refuted: true, started_from, gap: None });
             return Attempt::Infeasible;
         }
         let out = solve_from(&enc.model, self.options.backend, self.options.time_limit, enc.start.as_deref());
         let seconds = started.elapsed().as_secs_f64();
-        self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: out.status, refuted: false, started_from });
+        self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: out.status, refuted: false, started_from, gap: out.gap });
         match (out.status, out.values) {
             (Status::Optimal | Status::Feasible, Some(v)) => {
                 let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
