@@ -3,10 +3,18 @@
 //!     cargo bench --bench synth --features highs            # HiGHS
 //!     cargo bench --bench synth                             # microlp
 //!     STLC_BENCH_TIME_LIMIT=30 STLC_BENCH_QUICK=1 cargo bench --bench synth
+//!     STLC_BENCH_ONLY="case study" cargo bench --bench synth --features highs  # missions whose name contains it
 //!
 //! Monolithic runs twice: cold, and warm-started from the modular trajectory
 //! (`Method::WarmMonolithic`; its time is the monolithic solve alone, the modular
 //! run before it is the modular column).
+//!
+//! With `STLC_BENCH_STLPY` naming a Python that has stlpy 0.3 and highspy
+//! (`pip install stlpy==0.3.0 highspy`), each mission is also solved through
+//! stlpy's encoding on HiGHS (`benches/stlpy/stlpy_highs.py`, fed the mission as
+//! JSON from stlc's IR), monolithic and modular over the same split:
+//!
+//!     STLC_BENCH_STLPY=/path/to/venv/bin/python cargo bench --bench synth --features highs
 //!
 //! Missions: the case study; the same mission tiled in time (L = 45 … 720, split
 //! every 15 steps); and the case study with more conjuncts (N = 4, 8, 16), the extra
@@ -23,6 +31,7 @@ use missions::HEADER;
 use stlc::check::Limits;
 use stlc::driver::analyse;
 use stlc::milp::solve::Backend;
+use stlc::ir::{Formula, Kind};
 use stlc::synth::{synthesise, Method, Objective, Options, Outcome};
 
 
@@ -123,6 +132,77 @@ fn measure(src: &str, run: Run, time_limit: f64, backend: Backend) -> Measured {
     }
 }
 
+/// An IR formula as the stlpy script reads it.
+fn ir_json(f: &Formula) -> serde_json::Value {
+    use serde_json::json;
+    match &f.kind {
+        Kind::True => json!({"op": "true"}),
+        Kind::False => json!({"op": "false"}),
+        Kind::Pred(p) => json!({"op": "pred", "coeffs": p.coeffs, "constant": p.constant}),
+        Kind::Not(g) => json!({"op": "not", "arg": ir_json(g)}),
+        Kind::And(gs) => json!({"op": "and", "args": gs.iter().map(ir_json).collect::<Vec<_>>()}),
+        Kind::Or(gs) => json!({"op": "or", "args": gs.iter().map(ir_json).collect::<Vec<_>>()}),
+        Kind::Always(i, g) => json!({"op": "always", "a": i.a, "b": i.b, "arg": ir_json(g)}),
+        Kind::Eventually(i, g) => json!({"op": "eventually", "a": i.a, "b": i.b, "arg": ir_json(g)}),
+        Kind::Until(..) => json!({"op": "until"}),
+    }
+}
+
+/// What the stlpy script reported, as table cells: encoding size, monolithic, modular.
+fn stlpy(python: &str, src: &str, time_limit: f64) -> [String; 3] {
+    use serde_json::json;
+    let a = analyse(src.as_bytes(), &Limits::default(), false);
+    let p = a.program().unwrap_or_else(|| panic!("{:?}", a.diagnostics));
+    let spec = &p.specs[0];
+    let plant = p.model_of(spec).plant().unwrap();
+    let split = stlc::lower::complete(&spec.fragment("bench").unwrap(), spec.split.as_ref().unwrap());
+    let segments: Vec<serde_json::Value> = (0..split.segments.len())
+        .map(|z| {
+            let seg = &split.segments[z];
+            let targets: Vec<serde_json::Value> = seg.targets.iter().map(|t| t.as_ref().map_or(serde_json::Value::Null, |p| ir_json(&p.formula))).collect();
+            json!({"start": seg.start, "end": seg.end, "formula": ir_json(&split.segment_formula(z)), "targets": targets})
+        })
+        .collect();
+    let mission = json!({
+        "init": plant.init,
+        "inputs": plant.model.inputs.iter().map(|i| [i.lo, i.hi]).collect::<Vec<_>>(),
+        "dynamics": plant.dynamics.rows.iter().map(|r| json!({"coeffs": r.coeffs, "constant": r.constant})).collect::<Vec<_>>(),
+        "length": spec.length,
+        "formula": ir_json(&spec.formula),
+        "segments": segments,
+        "time_limit": time_limit,
+    });
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/stlpy/stlpy_highs.py");
+    let mut child = std::process::Command::new(python)
+        .arg(script)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{python}: {e}"));
+    {
+        use std::io::Write;
+        child.stdin.take().unwrap().write_all(mission.to_string().as_bytes()).unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    // HiGHS prints its banner on standard output; the report is the last line.
+    let Ok(r) = serde_json::from_str::<serde_json::Value>(text.lines().last().unwrap_or_default()) else {
+        return ["—".into(), format!("script failed: {}", text.trim()), String::new()];
+    };
+    let (mono, modular) = (&r["monolithic"], &r["modular"]);
+    let time = |v: &serde_json::Value, ok: &str| {
+        let status = v["status"].as_str().unwrap_or("?");
+        let seconds = v["seconds"].as_f64().unwrap_or(f64::NAN);
+        let objective = v["objective"].as_f64().map(|o| format!(", objective {o:.3}")).unwrap_or_default();
+        if status == ok {
+            format!("{seconds:.2} s{objective}")
+        } else {
+            format!("{status} ({seconds:.1} s{objective})")
+        }
+    };
+    [format!("{} / {}", mono["binaries"], mono["rows"]), time(mono, "optimal"), format!("{} ({} problems)", time(modular, "ok"), modular["problems"])]
+}
+
 fn outcome(o: Outcome) -> &'static str {
     match o {
         Outcome::Satisfied => "ok",
@@ -139,10 +219,12 @@ fn main() {
     // `cargo bench` passes `--bench`; nothing else is read from the command line.
     let time_limit: f64 = std::env::var("STLC_BENCH_TIME_LIMIT").ok().and_then(|s| s.parse().ok()).unwrap_or(60.0);
     let quick = std::env::var_os("STLC_BENCH_QUICK").is_some();
+    let python = std::env::var("STLC_BENCH_STLPY").ok();
     let backend = Backend::best_available();
     println!("solver: {}, time limit per solve: {time_limit} s, objective: effort (weight 1)\n", backend.name());
-    println!("| mission | L | N | monolithic: binaries / rows | monolithic, cold | monolithic, warm-started | modular: max binaries / rows per problem (problems) | modular | cold ÷ modular |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    let peer = if python.is_some() { " stlpy encoding: binaries / rows | stlpy monolithic | stlpy modular |" } else { "" };
+    println!("| mission | L | N | monolithic: binaries / rows | monolithic, cold | monolithic, warm-started | modular: max binaries / rows per problem (problems) | modular | cold ÷ modular |{peer}");
+    println!("|---|---|---|---|---|---|---|---|---|{}", if python.is_some() { "---|---|---|" } else { "" });
     let mut points: Vec<(String, u32, usize, String)> = Vec::new();
     for l in [45u32, 90, 180, 360, 720] {
         if quick && l > 90 {
@@ -153,7 +235,11 @@ fn main() {
     for n in [8usize, 16] {
         points.push((format!("{n} conjuncts"), 45, n, wider(n)));
     }
+    let only = std::env::var("STLC_BENCH_ONLY").ok();
     for (name, l, n, src) in points {
+        if only.as_deref().is_some_and(|o| !name.contains(o)) {
+            continue;
+        }
         let mono = measure(&src, Run::Cold, time_limit, backend);
         let warm = measure(&src, Run::Warm, time_limit, backend);
         let modular = measure(&src, Run::Modular, time_limit, backend);
@@ -176,7 +262,7 @@ fn main() {
             "—".into()
         };
         println!(
-            "| {name} | {l} | {n} | {} / {} | {} | {} | {} / {} ({}) | {} | {ratio} |",
+            "| {name} | {l} | {n} | {} / {} | {} | {} | {} / {} ({}) | {} | {ratio} |{}",
             mono.binaries,
             mono.constraints,
             fmt(&mono),
@@ -184,7 +270,8 @@ fn main() {
             modular.binaries,
             modular.constraints,
             modular.problems,
-            fmt(&modular)
+            fmt(&modular),
+            python.as_deref().map(|py| format!(" {} |", stlpy(py, &src, time_limit).join(" | "))).unwrap_or_default()
         );
     }
 }

@@ -6,7 +6,7 @@ stlpy 0.3 builds the formula (`LinearPredicate`, `STLTree`, `always`,
 `eventually`) and its `GurobiMICPSolver` defines the encoding; that solver
 imports gurobipy, so the same encoding is written here row for row on highspy:
 states, outputs and inputs free, the start and the dynamics as equalities,
-input bounds as rows, a binary per predicate occurrence and time step with
+input bounds as rows (`AddControlBounds`), a binary per predicate occurrence and time step with
 `a'y_t - b + (1 - z) M >= rho` (M = 1000), `z <= z_i` under a conjunction and
 `z <= sum z_i` under a disjunction, `z_spec = 1`, `rho >= 0`. The objective is
 stlc's effort objective, sum |u| - rho, so both tools solve the same problem.
@@ -126,7 +126,9 @@ def encode(mission, formula, steps, x0):
         for i in range(n):
             milp.row([(y[t][i], 1.0), (x[t][i], -1.0)], 0.0, 0.0)
         for j, (lo, hi) in enumerate(mission["inputs"]):
-            milp.row([(u[t][j], 1.0)], lo, hi)
+            # AddControlBounds: u_min <= u_t and u_t <= u_max, one row each.
+            milp.row([(u[t][j], 1.0)], lo=lo)
+            milp.row([(u[t][j], 1.0)], hi=hi)
 
     def sub(f, z, t):
         if isinstance(f, LinearPredicate):
@@ -157,17 +159,17 @@ def encode(mission, formula, steps, x0):
             milp.row([(a, 1.0), (u[t][j], 1.0)], lo=0.0)
             milp.cost[a] = 1.0
     milp.cost[rho] = -1.0
-    return milp, x
+    return milp, x, u
 
 
-def states_of(values, x):
-    return [[values[c] for c in row] for row in x]
+def values_of(values, cols):
+    return [[values[c] for c in row] for row in cols]
 
 
 def modular(mission, time_limit):
     """Algorithm 1 over the split: greedy, no backtracking."""
     x0 = mission["init"]
-    trajectory = [x0]
+    trajectory, inputs = [x0], []
     met = [False] * len(mission["segments"][0]["targets"])
     seconds, problems, largest = 0.0, 0, (0, 0)
     for seg in mission["segments"]:
@@ -180,13 +182,14 @@ def modular(mission, time_limit):
         attempts.append(here)
         solved = None
         for formula in attempts:
-            milp, x = encode(mission, formula, end - start, trajectory[-1])
+            milp, x, u = encode(mission, formula, end - start, trajectory[-1])
             status, s, values = milp.solve(time_limit)
             seconds += s
             problems += 1
             largest = max(largest, (milp.binaries(), len(milp.rows)))
             if values is not None:
-                solved = states_of(values, x)
+                solved = values_of(values, x)
+                inputs.extend(values_of(values, u)[:end - start])
                 break
             if status == "timeout":
                 return {"status": "timeout", "seconds": seconds, "problems": problems, "binaries": largest[0], "rows": largest[1]}
@@ -200,13 +203,15 @@ def modular(mission, time_limit):
     rho = to_stlpy(mission["formula"]).robustness(np.array(trajectory).T, 0)[0]
     if status == "ok" and rho < -1e-6:
         status = f"violates the spec (robustness {rho})"
-    return {"status": status, "seconds": seconds, "problems": problems, "binaries": largest[0], "rows": largest[1]}
+    # stlc's effort objective on the whole trajectory.
+    objective = sum(abs(v) for row in inputs for v in row) - max(rho, 0.0)
+    return {"status": status, "seconds": seconds, "problems": problems, "binaries": largest[0], "rows": largest[1], "objective": objective}
 
 
 def main():
     mission = json.load(sys.stdin)
     time_limit = mission["time_limit"]
-    milp, _ = encode(mission, to_stlpy(mission["formula"]), mission["length"], mission["init"])
+    milp, _, _ = encode(mission, to_stlpy(mission["formula"]), mission["length"], mission["init"])
     status, seconds, values = milp.solve(time_limit)
     objective = None if values is None else sum(c * v for c, v in zip(milp.cost, values))
     out = {
