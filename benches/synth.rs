@@ -97,6 +97,8 @@ struct Measured {
     binaries: usize,
     constraints: usize,
     problems: usize,
+    /// MILPs answered from an identical earlier one.
+    reused: usize,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -104,17 +106,19 @@ enum Run {
     Cold,
     Warm,
     Modular,
+    /// Modular, every MILP solved (no answer reused for a repeat).
+    ModularAll,
 }
 
 fn measure(src: &str, run: Run, time_limit: f64, backend: Backend) -> Measured {
     let a = analyse(src.as_bytes(), &Limits::default(), false);
     let p = a.program().unwrap_or_else(|| panic!("{:?}", a.diagnostics));
     let spec = &p.specs[0];
-    let options = Options { objective: Objective::Effort { weight: 1.0 }, time_limit, backend };
+    let options = Options { objective: Objective::Effort { weight: 1.0 }, time_limit, backend, reuse_repeats: run != Run::ModularAll };
     let plant = p.model_of(spec).plant().unwrap();
     let split = spec.split.as_ref().map(|plan| stlc::lower::complete(&spec.fragment("bench").unwrap(), plan));
     let method = match (run, &split) {
-        (Run::Modular, Some(s)) => Method::Modular(s),
+        (Run::Modular | Run::ModularAll, Some(s)) => Method::Modular(s),
         (Run::Warm, Some(s)) => Method::WarmMonolithic(s),
         _ => Method::Monolithic,
     };
@@ -129,6 +133,7 @@ fn measure(src: &str, run: Run, time_limit: f64, backend: Backend) -> Measured {
         binaries: r.problems.iter().map(|p| p.binaries).max().unwrap_or(0),
         constraints: r.problems.iter().map(|p| p.constraints).max().unwrap_or(0),
         problems: r.problems.len(),
+        reused: r.problems.iter().filter(|p| p.reused_from.is_some()).count(),
     }
 }
 
@@ -223,8 +228,8 @@ fn main() {
     let backend = Backend::best_available();
     println!("solver: {}, time limit per solve: {time_limit} s, objective: effort (weight 1)\n", backend.name());
     let peer = if python.is_some() { " stlpy encoding: binaries / rows | stlpy monolithic | stlpy modular |" } else { "" };
-    println!("| mission | L | N | monolithic: binaries / rows | monolithic, cold | monolithic, warm-started | modular: max binaries / rows per problem (problems) | modular | cold ÷ modular |{peer}");
-    println!("|---|---|---|---|---|---|---|---|---|{}", if python.is_some() { "---|---|---|" } else { "" });
+    println!("| mission | L | N | monolithic: binaries / rows | monolithic, cold | monolithic, warm-started | modular: max binaries / rows per problem (problems, repeats) | modular | modular, every MILP solved | cold ÷ modular |{peer}");
+    println!("|---|---|---|---|---|---|---|---|---|---|{}", if python.is_some() { "---|---|---|" } else { "" });
     let mut points: Vec<(String, u32, usize, String)> = Vec::new();
     for l in [45u32, 90, 180, 360, 720] {
         if quick && l > 90 {
@@ -243,6 +248,7 @@ fn main() {
         let mono = measure(&src, Run::Cold, time_limit, backend);
         let warm = measure(&src, Run::Warm, time_limit, backend);
         let modular = measure(&src, Run::Modular, time_limit, backend);
+        let every = measure(&src, Run::ModularAll, time_limit, backend);
         let fmt_time = |m: &Measured, seconds: f64| {
             let objective = m.objective.map(|o| format!(", objective {o:.3}")).unwrap_or_default();
             if m.outcome == Outcome::Satisfied && m.limited {
@@ -262,7 +268,7 @@ fn main() {
             "—".into()
         };
         println!(
-            "| {name} | {l} | {n} | {} / {} | {} | {} | {} / {} ({}) | {} | {ratio} |{}",
+            "| {name} | {l} | {n} | {} / {} | {} | {} | {} / {} ({}, {}) | {} | {} | {ratio} |{}",
             mono.binaries,
             mono.constraints,
             fmt(&mono),
@@ -270,7 +276,9 @@ fn main() {
             modular.binaries,
             modular.constraints,
             modular.problems,
+            modular.reused,
             fmt(&modular),
+            fmt(&every),
             python.as_deref().map(|py| format!(" {} |", stlpy(py, &src, time_limit).join(" | "))).unwrap_or_default()
         );
     }

@@ -114,7 +114,7 @@ pub fn run(ctx: &Context, a: &SynthArgs) -> Exit {
     if !(a.time_limit > 0.0 && a.time_limit.is_finite()) {
         return Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--time-limit {}: must be a positive number of seconds", a.time_limit))], None));
     }
-    let options = synth::Options { objective: objective(&a.solve), time_limit: a.time_limit, backend };
+    let options = synth::Options { objective: objective(&a.solve), time_limit: a.time_limit, backend, reuse_repeats: true };
     let started = Instant::now();
     let quiet = ctx.json;
     let mut progress = |p: synth::Progress| {

@@ -35,7 +35,9 @@ pub fn synth_text(spec: &str, result: &Synthesis, wall_seconds: f64) -> String {
     }
     let total_bin: usize = result.problems.iter().map(|p| p.binaries).sum();
     let n = result.problems.len();
-    let _ = writeln!(out, "  {n} MILP{} solved in {:.3} s (wall {wall_seconds:.3} s); {total_bin} binaries in all", if n == 1 { "" } else { "s" }, result.solve_seconds);
+    let reused = result.problems.iter().filter(|p| p.reused_from.is_some()).count();
+    let repeats = if reused > 0 { format!(" ({reused} repeating an earlier one, its answer reused)") } else { String::new() };
+    let _ = writeln!(out, "  {n} MILP{}{repeats} solved in {:.3} s (wall {wall_seconds:.3} s); {total_bin} binaries in all", if n == 1 { "" } else { "s" }, result.solve_seconds);
     for p in &result.problems {
         let _ = writeln!(
             out,
@@ -49,6 +51,7 @@ pub fn synth_text(spec: &str, result: &Synthesis, wall_seconds: f64) -> String {
                 + if p.refuted { " (refuted by probing, before branching)" } else { "" }
                 + &p.gap.map(|g| format!(" (gap {:.1}% at the time limit)", 100.0 * g)).unwrap_or_default()
                 + &p.started_from.map(|o| format!(" (started from a solution of objective {o})")).unwrap_or_default()
+                + &p.reused_from.as_ref().map(|l| format!(" (the same MILP as {l}: its answer reused)")).unwrap_or_default()
         );
     }
     out

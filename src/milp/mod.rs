@@ -98,6 +98,31 @@ impl Model {
         Size { binaries, continuous: self.vars.len() - binaries, constraints: self.rows.len() }
     }
 
+    /// The model's numbers without its names — every bound, integrality, row and
+    /// objective coefficient, in order, as bits: two models with equal
+    /// fingerprints are the same MILP, whatever their variables are called.
+    /// Modular synthesis solves such repeats (the same segment, shifted in time,
+    /// from the same state) once.
+    pub fn fingerprint(&self) -> Vec<u64> {
+        let mut f = Vec::with_capacity(3 * self.vars.len() + 4 * self.rows.len() + 2 * self.objective.len() + 3);
+        f.push(self.vars.len() as u64);
+        for v in &self.vars {
+            f.extend([v.lo.to_bits(), v.hi.to_bits(), u64::from(v.integer)]);
+        }
+        f.push(self.rows.len() as u64);
+        for r in &self.rows {
+            f.extend([r.terms.len() as u64, r.sense as u64, r.rhs.to_bits()]);
+            for (v, c) in &r.terms {
+                f.extend([*v as u64, c.to_bits()]);
+            }
+        }
+        f.push(self.objective.len() as u64);
+        for (v, c) in &self.objective {
+            f.extend([*v as u64, c.to_bits()]);
+        }
+        f
+    }
+
     /// The objective value of an assignment.
     pub fn objective_value(&self, values: &[f64]) -> f64 {
         self.objective.iter().map(|(v, c)| c * values[*v]).sum()

@@ -89,6 +89,10 @@ pub struct Options {
     pub time_limit: f64,
     /// The MILP solver.
     pub backend: Backend,
+    /// Answer a MILP that repeats one solved earlier in the run (the same numbers,
+    /// e.g. a periodic mission's segment from the same state) with that answer
+    /// instead of solving it again. On by default; off to time every solve.
+    pub reuse_repeats: bool,
 }
 
 /// How a synthesis run ended.
@@ -134,6 +138,9 @@ pub struct ProblemStats {
     /// For a solve stopped at the time limit with a solution: the relative gap to
     /// the bound the solver had proven (HiGHS reports it).
     pub gap: Option<f64>,
+    /// Not solved: the same MILP (numbers equal, names aside) was solved earlier
+    /// in the run, as the problem with this label, and its answer is reused.
+    pub reused_from: Option<String>,
 }
 
 /// A trajectory of the plant, as simulated from its inputs.
@@ -192,6 +199,17 @@ struct Run<'a> {
     margin: f64,
     problems: Vec<ProblemStats>,
     progress: &'a mut dyn FnMut(Progress),
+    /// Every MILP solved in this run, by [`crate::milp::Model::fingerprint`]:
+    /// a periodic mission repeats its segments' MILPs exactly.
+    solved: std::collections::HashMap<Vec<u64>, Solved>,
+}
+
+/// A MILP's answer, kept for a repeat of the same MILP.
+struct Solved {
+    /// The problem that solved it (its stats' index).
+    problem: usize,
+    values: Option<Vec<f64>>,
+    message: Option<String>,
 }
 
 enum Attempt {
@@ -211,18 +229,42 @@ impl Run<'_> {
         };
         let started_from = enc.start.as_ref().map(|start| enc.model.objective_value(start) + 0.0);
         let size: Size = enc.model.size();
-        // A segment that cannot meet its target is refuted in milliseconds by
-        // propagation and probing, where branch and bound may take seconds.
         let started = std::time::Instant::now();
-        if crate::milp::presolve::refute(&enc.model) == crate::milp::presolve::Verdict::Infeasible {
-            let seconds = started.elapsed().as_secs_f64();
-            self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: Status::Infeasible, refuted: true, started_from, gap: None });
-            return Attempt::Infeasible;
-        }
-        let out = solve_from(&enc.model, self.options.backend, self.options.time_limit, enc.start.as_deref());
-        let seconds = started.elapsed().as_secs_f64();
-        self.problems.push(ProblemStats { label, binaries: size.binaries, continuous: size.continuous, constraints: size.constraints, seconds, status: out.status, refuted: false, started_from, gap: out.gap });
-        match (out.status, out.values) {
+        let key = enc.model.fingerprint();
+        let stats = |seconds, status, refuted, gap, reused_from| ProblemStats {
+            label,
+            binaries: size.binaries,
+            continuous: size.continuous,
+            constraints: size.constraints,
+            seconds,
+            status,
+            refuted,
+            started_from,
+            gap,
+            reused_from,
+        };
+        let (status, values, message) = if let Some(done) = self.solved.get(&key).filter(|_| self.options.reuse_repeats) {
+            let first = &self.problems[done.problem];
+            let (status, refuted, gap, from) = (first.status, first.refuted, first.gap, first.label.clone());
+            let (values, message) = (done.values.clone(), done.message.clone());
+            self.problems.push(stats(started.elapsed().as_secs_f64(), status, refuted, gap, Some(from)));
+            (status, values, message)
+        } else if crate::milp::presolve::refute(&enc.model) == crate::milp::presolve::Verdict::Infeasible {
+            // A segment that cannot meet its target is refuted in milliseconds by
+            // propagation and probing, where branch and bound may take seconds.
+            self.problems.push(stats(started.elapsed().as_secs_f64(), Status::Infeasible, true, None, None));
+            self.solved.insert(key, Solved { problem: self.problems.len() - 1, values: None, message: None });
+            (Status::Infeasible, None, None)
+        } else {
+            let out = solve_from(&enc.model, self.options.backend, self.options.time_limit, enc.start.as_deref());
+            self.problems.push(stats(started.elapsed().as_secs_f64(), out.status, false, out.gap, None));
+            // A timeout or an error is not an answer to reuse.
+            if matches!(out.status, Status::Optimal | Status::Feasible | Status::Infeasible) {
+                self.solved.insert(key, Solved { problem: self.problems.len() - 1, values: out.values.clone(), message: out.message.clone() });
+            }
+            (out.status, out.values, out.message)
+        };
+        match (status, values) {
             (Status::Optimal | Status::Feasible, Some(v)) => {
                 let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
                 let states = encode::simulate(self.plant, x0, &raw);
@@ -231,7 +273,7 @@ impl Run<'_> {
             }
             (Status::Infeasible, _) => Attempt::Infeasible,
             (Status::Timeout, _) | (Status::Feasible, None) | (Status::Optimal, None) => Attempt::Timeout,
-            (Status::Error, _) => Attempt::Error(out.message.unwrap_or_default()),
+            (Status::Error, _) => Attempt::Error(message.unwrap_or_default()),
         }
     }
 }
@@ -362,7 +404,7 @@ pub fn preflight(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, limits: &Li
 
 fn run_once(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, options: &Options, margin: f64, progress: &mut dyn FnMut(Progress)) -> Synthesis {
     let mode = method.mode();
-    let mut run = Run { plant, spec, options, mode, margin, problems: Vec::new(), progress };
+    let mut run = Run { plant, spec, options, mode, margin, problems: Vec::new(), progress, solved: std::collections::HashMap::new() };
     let mut result = match method {
         Method::Monolithic => monolithic(&mut run, None),
         Method::WarmMonolithic(split) => {

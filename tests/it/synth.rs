@@ -25,7 +25,7 @@ fn load(src: &str) -> stlc::check::Program {
 }
 
 fn options(objective: Objective) -> Options {
-    Options { objective, time_limit: 20.0, backend: Backend::best_available() }
+    Options { objective, time_limit: 20.0, backend: Backend::best_available(), reuse_repeats: true }
 }
 
 /// Synthesise `spec` of `p` in `mode` with the file's own split.
@@ -235,4 +235,62 @@ fn synth_flags_are_checked() {
         let o = stlc(&all);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
     }
+}
+
+/// The case study tiled in time, `tiles` × 45 steps, split every 15: its middle
+/// segments are the same MILP shifted in time once the robot settles into a cycle.
+fn tiled(tiles: u32) -> String {
+    let src = std::fs::read_to_string(root().join("specs/robot_monitoring.stl")).unwrap();
+    let model_and_regions = &src[..src.find("spec monitoring").unwrap()];
+    let l = 45 * tiles;
+    let kappa: Vec<String> = (0..=l).step_by(15).map(|k| k.to_string()).collect();
+    format!(
+        "{model_and_regions}spec m for robot = G[0,{}] F[0,5] TARGET & G[15,{}] F[0,5] HOME & F[{},{}] G[0,3] CHARGER & G[0,{l}] SAFE;\nsplit m at {} tau 3;\n",
+        l - 10,
+        l - 5,
+        l - 25,
+        l - 3,
+        kappa.join(", ")
+    )
+}
+
+/// A repeated MILP is answered from the first one: the same trajectory and
+/// objective as solving every MILP, each reuse naming an earlier problem of the
+/// same size and outcome, and the trajectory rechecked against the spec.
+#[test]
+fn a_periodic_mission_solves_each_repeated_segment_once() {
+    let p = load(&tiled(3));
+    let spec = &p.specs[0];
+    let reusing = synthesise(&p, spec, Mode::Modular, &options(Objective::Effort { weight: 1.0 }));
+    let every = synthesise(&p, spec, Mode::Modular, &Options { reuse_repeats: false, ..options(Objective::Effort { weight: 1.0 }) });
+    assert_eq!(reusing.outcome, Outcome::Satisfied, "{}", reusing.message);
+    assert_eq!(every.outcome, Outcome::Satisfied, "{}", every.message);
+    let (a, b) = (reusing.trajectory.as_ref().unwrap(), every.trajectory.as_ref().unwrap());
+    assert_eq!(a.states, b.states);
+    assert_eq!(a.inputs, b.inputs);
+    assert_eq!(reusing.objective, every.objective);
+    assert!(recheck(&p, a) >= 0.0);
+    assert!(every.problems.iter().all(|q| q.reused_from.is_none()));
+    let reused: Vec<_> = reusing.problems.iter().enumerate().filter(|(_, q)| q.reused_from.is_some()).collect();
+    assert!(reused.len() >= 3, "{:?}", reusing.problems.iter().map(|q| (&q.label, &q.reused_from)).collect::<Vec<_>>());
+    for (i, q) in reused {
+        let from = reusing.problems[..i].iter().find(|e| Some(&e.label) == q.reused_from.as_ref()).expect("reused from an earlier problem");
+        assert_eq!((from.binaries, from.continuous, from.constraints, from.status), (q.binaries, q.continuous, q.constraints, q.status));
+    }
+    // Same numbers, other names: one fingerprint; one number changed: another.
+    let enc = |x0: f64| stlc::synth::encode::encode(&p.model_of(spec).plant().unwrap(), &[&spec.formula], 0, 20, &[x0, 5.0], Objective::Effort { weight: 1.0 }, 0.0).model;
+    let mut renamed = enc(0.0);
+    renamed.vars.iter_mut().for_each(|v| v.name.push('_'));
+    renamed.rows.iter_mut().for_each(|r| r.name.push('_'));
+    assert_eq!(renamed.fingerprint(), enc(0.0).fingerprint());
+    assert_ne!(enc(0.5).fingerprint(), enc(0.0).fingerprint());
+    let mut flipped = enc(0.0);
+    flipped.rows[7].sense = stlc::milp::Sense::Le;
+    assert_ne!(flipped.fingerprint(), enc(0.0).fingerprint());
+    let mut moved = enc(0.0);
+    moved.vars[0].hi += 1.0;
+    assert_ne!(moved.fingerprint(), enc(0.0).fingerprint());
+    let mut integral = enc(0.0);
+    integral.vars[0].integer = true;
+    assert_ne!(integral.fingerprint(), enc(0.0).fingerprint());
 }
