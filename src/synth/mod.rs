@@ -414,6 +414,14 @@ fn run_once(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, options: &Option
             if run.problems.last().is_some_and(|p| p.started_from.is_none()) {
                 let why = if start.is_some() { "its trajectory was not a feasible start" } else { "it found no trajectory" };
                 result.message = format!("{} (started cold: modular synthesis ran first, but {why})", result.message);
+            } else if let (Some(start), Some(found)) = (start, &result.trajectory) {
+                // The start is a feasible point of the monolithic MILP, and the
+                // solver's answer is no worse than it: when that answer meets the
+                // spec only within the solver's tolerance, the start is the answer.
+                if !semantics::satisfies(&spec.formula, &found.states, 0) && semantics::satisfies(&spec.formula, &start.states, 0) {
+                    result.message = "satisfied (the solver's answer met the spec only up to round-off; the start it was given, the modular trajectory, is returned)".into();
+                    result.trajectory = Some(Trajectory { segment: vec![0; start.states.len()], ..start });
+                }
             }
             result
         }
