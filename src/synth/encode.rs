@@ -319,9 +319,8 @@ fn build(
     for f in formulas {
         b.enc(f, 0, true, Lit::True);
     }
-    let start = warm.and_then(|(x0, inputs)| b.start(plant, formulas, x0, inputs, rho_hi, &u));
-    let Builder { mut m, .. } = b;
-    let mut start = start;
+    let mut start = warm.and_then(|(x0, inputs)| b.start(plant, formulas, x0, inputs, rho_hi, &u));
+    let mut m = b.m;
     match objective {
         Objective::Effort { weight } => {
             for (k, row) in u.iter().enumerate() {

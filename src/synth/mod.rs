@@ -3,8 +3,8 @@
 //! - [`Mode::Monolithic`]: one MILP for the whole formula over the whole horizon
 //!   (any STL formula).
 //!   [`Method::WarmMonolithic`] first runs modular synthesis over a split and
-//!   hands its trajectory to the solver as the first incumbent: branch and bound
-//!   then starts with a good bound, and the result is still the monolithic optimum.
+//!   hands its trajectory to the solver as the first incumbent, so a solve stopped
+//!   by its time limit returns at least the modular objective.
 //! - [`Mode::Algorithm1`]: the paper's Algorithm 1 over the complete split, literally:
 //!   segment by segment from the previous end state, each segment's target piece
 //!   attempted until a target is met, the segment alone as fallback. Greedy: it can
