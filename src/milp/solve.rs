@@ -167,17 +167,11 @@ fn solve_highs(m: &Model, time_limit: f64, start: Option<&[f64]>) -> Outcome {
         Ok(model) => model,
         Err(e) => return fail(Status::Error, format!("HiGHS could not load the model: {e:?}")),
     };
-    for (option, value) in [("output_flag", None), ("threads", Some(1))] {
-        let set = match value {
-            None => model.try_set_option(option, false),
-            Some(n) => model.try_set_option(option, n),
-        };
-        if let Err(e) = set {
-            return fail(Status::Error, format!("HiGHS option {option}: {e:?}"));
-        }
-    }
-    if let Err(e) = model.try_set_option("time_limit", time_limit) {
-        return fail(Status::Error, format!("HiGHS option time_limit: {e:?}"));
+    // Quiet, one thread (the machines this runs on have few cores and the
+    // benchmarks compare single solves), and the caller's time limit.
+    let options = model.try_set_option("output_flag", false).and(model.try_set_option("threads", 1)).and(model.try_set_option("time_limit", time_limit));
+    if let Err(e) = options {
+        return fail(Status::Error, format!("HiGHS refused an option: {e:?}"));
     }
     if let Some(start) = start.filter(|s| s.len() == m.vars.len()) {
         if let Err(e) = model.try_set_solution(Some(start), None, None, None) {
