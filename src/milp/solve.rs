@@ -45,6 +45,20 @@ impl Backend {
     }
 }
 
+/// How much a solver searches besides branching and cuts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Search {
+    /// The solver's defaults: what a large MILP needs to find a good solution at all.
+    Full,
+    /// For small MILPs (a modular segment is two segments at most): no sub-MIP
+    /// heuristics (RINS, RENS), no restart after the root, and pseudo-costs
+    /// trusted from the first branching on instead of strong branching. On the
+    /// segment MILPs of the tiled L = 720 mission this takes 0.39× the time with
+    /// the same optima; on a large MILP it can leave HiGHS without any solution by
+    /// its time limit, hence not the default. HiGHS only (microlp has none of these).
+    Light,
+}
+
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -81,16 +95,16 @@ pub struct Outcome {
 
 /// Solve `m` (minimise) with `backend`, stopping after `time_limit` seconds.
 pub fn solve(m: &Model, backend: Backend, time_limit: f64) -> Outcome {
-    solve_from(m, backend, time_limit, None)
+    solve_from(m, backend, time_limit, None, Search::Full)
 }
 
 /// [`solve`], handing the solver `start` (a value for every variable) as its
 /// first incumbent. Both solvers check the start against the model and keep it
 /// only if it is feasible.
-pub fn solve_from(m: &Model, backend: Backend, time_limit: f64, start: Option<&[f64]>) -> Outcome {
+pub fn solve_from(m: &Model, backend: Backend, time_limit: f64, start: Option<&[f64]>, search: Search) -> Outcome {
     let started = Instant::now();
     if backend == Backend::Highs {
-        let mut out = solve_highs(m, time_limit, start);
+        let mut out = solve_highs(m, time_limit, start, search);
         out.seconds = started.elapsed().as_secs_f64();
         return out;
     }
@@ -146,7 +160,7 @@ pub fn solve_from(m: &Model, backend: Backend, time_limit: f64, start: Option<&[
 }
 
 #[cfg(feature = "highs")]
-fn solve_highs(m: &Model, time_limit: f64, start: Option<&[f64]>) -> Outcome {
+fn solve_highs(m: &Model, time_limit: f64, start: Option<&[f64]>, search: Search) -> Outcome {
     use highs::{HighsModelStatus as H, HighsSolutionStatus, RowProblem, Sense as Direction};
     let fail = |status, message: String| Outcome { status, values: None, seconds: 0.0, backend: Backend::Highs, message: Some(message), gap: None };
     let mut cost = vec![0.0; m.vars.len()];
@@ -169,7 +183,14 @@ fn solve_highs(m: &Model, time_limit: f64, start: Option<&[f64]>) -> Outcome {
     };
     // Quiet, one thread (the machines this runs on have few cores and the
     // benchmarks compare single solves), and the caller's time limit.
-    let options = model.try_set_option("output_flag", false).and(model.try_set_option("threads", 1)).and(model.try_set_option("time_limit", time_limit));
+    let mut options = model.try_set_option("output_flag", false).and(model.try_set_option("threads", 1)).and(model.try_set_option("time_limit", time_limit));
+    if search == Search::Light {
+        options = options
+            .and(model.try_set_option("mip_heuristic_run_rins", false))
+            .and(model.try_set_option("mip_heuristic_run_rens", false))
+            .and(model.try_set_option("mip_allow_restart", false))
+            .and(model.try_set_option("mip_pscost_minreliable", 0));
+    }
     if let Err(e) = options {
         return fail(Status::Error, format!("HiGHS refused an option: {e:?}"));
     }
@@ -201,7 +222,7 @@ fn solve_highs(m: &Model, time_limit: f64, start: Option<&[f64]>) -> Outcome {
 }
 
 #[cfg(not(feature = "highs"))]
-fn solve_highs(_: &Model, _: f64, _: Option<&[f64]>) -> Outcome {
+fn solve_highs(_: &Model, _: f64, _: Option<&[f64]>, _: Search) -> Outcome {
     Outcome {
         status: Status::Error,
         values: None,

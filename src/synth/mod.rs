@@ -27,7 +27,7 @@ use crate::check::{FragmentSpec, Limits, Plant, Spec, SplitPlan};
 use crate::diagnostics::Diagnostic;
 use crate::ir::Formula;
 use crate::lower::CompleteSplit;
-use crate::milp::solve::{solve_from, Backend, Status};
+use crate::milp::solve::{solve_from, Backend, Search, Status};
 use crate::milp::Size;
 use crate::semantics;
 pub use encode::{Encoding, Objective};
@@ -222,7 +222,9 @@ enum Attempt {
 impl Run<'_> {
     /// Solve `formulas` over t0..=t1 from x0; `warm`, inputs for the same steps,
     /// start the solver when their trajectory satisfies the formulas.
-    fn attempt(&mut self, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], label: String, warm: Option<&[Vec<f64>]>) -> Attempt {
+    // The problem, its label, its start and how hard to search.
+    #[allow(clippy::too_many_arguments)]
+    fn attempt(&mut self, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], label: String, warm: Option<&[Vec<f64>]>, search: Search) -> Attempt {
         let enc = match warm {
             Some(inputs) => encode::encode_with_start(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin, inputs),
             None => encode::encode(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin),
@@ -256,7 +258,7 @@ impl Run<'_> {
             self.solved.insert(key, Solved { problem: self.problems.len() - 1, values: None, message: None });
             (Status::Infeasible, None, None)
         } else {
-            let out = solve_from(&enc.model, self.options.backend, self.options.time_limit, enc.start.as_deref());
+            let out = solve_from(&enc.model, self.options.backend, self.options.time_limit, enc.start.as_deref(), search);
             self.problems.push(stats(started.elapsed().as_secs_f64(), out.status, false, out.gap, None));
             // A timeout or an error is not an answer to reuse.
             if matches!(out.status, Status::Optimal | Status::Feasible | Status::Infeasible) {
@@ -519,7 +521,7 @@ fn monolithic(run: &mut Run<'_>, warm: Option<&[Vec<f64>]>) -> Synthesis {
     let (spec, sys) = (run.spec, run.plant.model);
     let x0 = run.plant.init.to_vec();
     (run.progress)(Progress { segment: 1, segments: 1, label: "monolithic".into() });
-    match run.attempt(&[&spec.formula], 0, spec.length as usize, &x0, "monolithic".into(), warm) {
+    match run.attempt(&[&spec.formula], 0, spec.length as usize, &x0, "monolithic".into(), warm, Search::Full) {
         Attempt::Solved { states, inputs } => success(run, Trajectory { segment: vec![0; states.len()], states, inputs }),
         Attempt::Infeasible => failure(
             run,
@@ -573,7 +575,8 @@ fn step(run: &mut Run<'_>, split: &CompleteSplit, z: usize, x0: &[f64], met: &[O
     for (formulas, end, label) in attempts {
         (run.progress)(Progress { segment: z + 1, segments, label: label.clone() });
         let refs: Vec<&Formula> = formulas.iter().collect();
-        match run.attempt(&refs, t0, end, x0, label, None) {
+        // Segments are small MILPs (two segments at most).
+        match run.attempt(&refs, t0, end, x0, label, None, Search::Light) {
             Attempt::Solved { states, inputs } => return Step::Solved(states, inputs),
             Attempt::Infeasible => {}
             Attempt::Timeout => timed_out = true,

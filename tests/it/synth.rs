@@ -294,3 +294,26 @@ fn a_periodic_mission_solves_each_repeated_segment_once() {
     integral.vars[0].integer = true;
     assert_ne!(integral.fingerprint(), enc(0.0).fingerprint());
 }
+
+/// HiGHS' lighter search for segment MILPs reaches the optima of its default
+/// search (on each segment of the case study, its start free in the reachable box).
+#[cfg(feature = "highs")]
+#[test]
+fn light_search_finds_the_default_searchs_optima() {
+    use stlc::milp::solve::{solve_from, Search, Status};
+    let p = load(&std::fs::read_to_string(root().join("specs/robot_monitoring.stl")).unwrap());
+    let spec = &p.specs[0];
+    let plant = p.model_of(spec).plant().unwrap();
+    let split = stlc::lower::complete(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap());
+    for z in 0..split.segments.len() {
+        let enc = stlc::synth::segment_encoding_from_reachable(&plant, &split, z, Objective::Effort { weight: 1.0 });
+        let full = solve_from(&enc.model, Backend::Highs, 60.0, None, Search::Full);
+        let light = solve_from(&enc.model, Backend::Highs, 60.0, None, Search::Light);
+        assert_eq!(full.status, light.status, "segment {}", z + 1);
+        assert!(matches!(full.status, Status::Optimal | Status::Infeasible), "segment {}: {:?} {:?}", z + 1, full.status, full.message);
+        if let (Some(a), Some(b)) = (&full.values, &light.values) {
+            let (a, b) = (enc.model.objective_value(a), enc.model.objective_value(b));
+            assert!((a - b).abs() <= 1e-6 * (1.0 + a.abs()), "segment {}: {a} vs {b}", z + 1);
+        }
+    }
+}
