@@ -45,7 +45,8 @@ proptest! {
     #[test]
     fn a_trajectory_starts_its_milp_exactly_when_its_robustness_is_positive(
         text in formula_text(),
-        steps in prop::collection::vec((-2i32..3, -2i32..3), 40),
+        // Formulas of four nested windows of at most 12 steps: L ≤ 48.
+        steps in prop::collection::vec((-2i32..3, -2i32..3), 64),
         robustness in any::<bool>(),
     ) {
         let src = format!("{PLANT}spec s = {text};");
@@ -54,6 +55,7 @@ proptest! {
         let spec = &p.specs[0];
         let plant = p.model_of(spec).plant().unwrap();
         let l = spec.length as usize;
+        prop_assume!(l <= steps.len());
         let inputs: Vec<Vec<f64>> = steps[..l].iter().map(|(a, b)| vec![f64::from(*a) / 2.0, f64::from(*b) / 2.0]).collect();
         let objective = if robustness { Objective::Robustness } else { Objective::Effort { weight: 1.0 } };
         let enc = encode_with_start(&plant, &[&spec.formula], 0, l, &[0.0, 0.0], objective, 0.0, &inputs);
