@@ -103,11 +103,16 @@ pub fn solve(m: &Model, backend: Backend, time_limit: f64) -> Outcome {
 /// only if it is feasible.
 pub fn solve_from(m: &Model, backend: Backend, time_limit: f64, start: Option<&[f64]>, search: Search) -> Outcome {
     let started = Instant::now();
-    if backend == Backend::Highs {
-        let mut out = solve_highs(m, time_limit, start, search);
-        out.seconds = started.elapsed().as_secs_f64();
-        return out;
-    }
+    let mut out = match backend {
+        Backend::Highs => solve_highs(m, time_limit, start, search),
+        Backend::Microlp => solve_microlp(m, time_limit, start),
+    };
+    out.seconds = started.elapsed().as_secs_f64();
+    out
+}
+
+fn solve_microlp(m: &Model, time_limit: f64, start: Option<&[f64]>) -> Outcome {
+    let started = Instant::now();
     let mut problem = ProblemVariables::new();
     let vars: Vec<good_lp::Variable> = m
         .vars
@@ -146,7 +151,7 @@ pub fn solve_from(m: &Model, backend: Backend, time_limit: f64, start: Option<&[
         .solve()
         .map(|s| (s.status(), vars.iter().map(|v| s.value(*v)).collect()));
     let seconds = started.elapsed().as_secs_f64();
-    let ended = |status, values, message| Outcome { status, values, seconds, backend, message, gap: None };
+    let ended = |status, values, message| Outcome { status, values, seconds, backend: Backend::Microlp, message, gap: None };
     match result {
         Ok((status, values)) => ended(if matches!(status, SolutionStatus::Optimal | SolutionStatus::GapLimit) { Status::Optimal } else { Status::Feasible }, Some(values), None),
         Err(ResolutionError::Infeasible) => ended(Status::Infeasible, None, None),

@@ -11,6 +11,7 @@ use stlc::milp::solve::{solve, Backend, Status};
 use stlc::milp::{Model, Sense};
 use stlc::synth::Objective;
 
+use super::common::{code, scratch, stlc, text};
 use super::gen::formula_text;
 
 /// Whether some 0/1 assignment meets every row (brute force).
@@ -107,16 +108,12 @@ fn chains_of_implications_are_refuted() {
 /// before branching, and the run's statistics say so.
 #[test]
 fn the_case_studys_second_segment_with_target_is_refuted() {
-    let dir = std::env::temp_dir().join(format!("stlc-presolve-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("presolve");
     let stats = dir.join("stats.json");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_stlc"))
-        .args(["synth", "specs/robot_monitoring.stl", "--stats", stats.to_str().unwrap()])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("segment 2 with target") && String::from_utf8_lossy(&out.stdout).contains("refuted by probing"));
+    let out = stlc(&["synth", "specs/robot_monitoring.stl", "--stats", stats.to_str().unwrap()]);
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("segment 2 with target") && stdout.contains("refuted by probing"));
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
     let problems = json["problems"].as_array().unwrap();
     let refuted: Vec<&str> = problems.iter().filter(|p| p["refuted"] == true).map(|p| p["label"].as_str().unwrap()).collect();

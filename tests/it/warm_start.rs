@@ -11,6 +11,7 @@ use stlc::semantics;
 use stlc::synth::encode::{encode_with_start, simulate};
 use stlc::synth::Objective;
 
+use super::common::{code, scratch, stlc, text};
 use super::gen::formula_text;
 
 /// The largest amount by which `values` misses a bound, an integrality or a row of `m`.
@@ -108,16 +109,11 @@ fn a_start_respects_the_margin_after_the_first_step() {
 /// objective or better instead of timing out.
 #[test]
 fn the_cli_warm_starts_the_monolithic_milp_from_the_modular_trajectory() {
-    let dir = std::env::temp_dir().join(format!("stlc-warm-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("warm");
     let stats = dir.join("stats.json");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_stlc"))
-        .args(["synth", "specs/robot_monitoring.stl", "--mode", "monolithic", "--warm-start", "--solver", "microlp", "--time-limit", "1", "--stats", stats.to_str().unwrap()])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let out = stlc(&["synth", "specs/robot_monitoring.stl", "--mode", "monolithic", "--warm-start", "--solver", "microlp", "--time-limit", "1", "--stats", stats.to_str().unwrap()]);
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
     assert!(stdout.contains("(monolithic, solver microlp)") && stdout.contains("started from a solution of objective 19"), "{stdout}");
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
     let problems = json["problems"].as_array().unwrap();
@@ -128,8 +124,8 @@ fn the_cli_warm_starts_the_monolithic_milp_from_the_modular_trajectory() {
     assert!(json["objective"].as_f64().unwrap() <= 19.0 + 1e-9);
     assert_eq!(json["status"], "satisfied");
     // Without modular mode to start from, the flag is a usage error.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_stlc")).args(["synth", "specs/robot_monitoring.stl", "--warm-start"]).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--warm-start"));
+    let out = stlc(&["synth", "specs/robot_monitoring.stl", "--warm-start"]);
+    assert_eq!(code(&out), 2);
+    assert!(text(&out.stderr).contains("--warm-start"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
