@@ -7,7 +7,8 @@ use std::ops::ControlFlow;
 
 use stlc::check::Spec;
 use stlc::diagnostics::{codes, Diagnostic, Source};
-use stlc::emit::{fleet as fleet_report, report};
+use stlc::emit::report::{self, SignalLayout};
+use stlc::emit::fleet as fleet_report;
 use stlc::lower::CompleteSplit;
 use stlc::monitor::fleet::{self, FleetReport, LogResult};
 use stlc::monitor::log::Monitored;
@@ -350,27 +351,21 @@ fn walk(dir: &std::path::Path, logs: &mut Vec<String>) {
 /// One log's full report, and its signal with `--signal`.
 fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
     let trace_name = io::report_path(path);
-    let mut signal: Vec<Option<Step>> = Vec::new();
-    let streamed = a.signal && a.format != MonitorFormat::Json;
-    let csv_out = a.format == MonitorFormat::Csv;
+    let layout = match a.format {
+        MonitorFormat::Text => SignalLayout::Text,
+        MonitorFormat::Csv => SignalLayout::Csv,
+        MonitorFormat::Json => SignalLayout::Json,
+    };
     let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout());
-    let mut lines = report::SignalWriter::new(csv_out);
+    let mut lines = report::SignalWriter::new(layout);
     // A reader that stops early (`| head`) ends the output, not the run.
-    if streamed {
-        let header = match (csv_out, job.grid.is_some()) {
-            (true, true) => "k,t,robustness,verdict",
-            (true, false) => "k,robustness,verdict",
-            (false, true) => "k t robustness verdict",
-            (false, false) => "k robustness verdict",
-        };
-        let _ = writeln!(out, "{header}");
+    if a.signal {
+        let _ = lines.begin(&mut out, job.grid.is_some());
     }
     let result = {
         let mut on_step = |step: Step, time: Option<f64>| {
-            if streamed {
+            if a.signal {
                 let _ = lines.line(&mut out, step.step, time, Some(&step));
-            } else if a.signal {
-                signal.push(Some(step));
             }
         };
         job.run(path, &mut on_step)
@@ -378,6 +373,9 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
     let Monitored { report: r, tail: decided } = match result {
         Ok(m) => m,
         Err(e) => {
+            if a.signal {
+                let _ = lines.end(&mut out, None);
+            }
             let _ = out.flush();
             let source = e.excerpt.as_ref().map(|(line, offset, text)| Source { name: &trace_name, text, first_line: line - 1, offset: *offset });
             return Err(ctx.fail(&[e.diagnostic], source.as_ref()));
@@ -387,17 +385,14 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
         // Steps the trace end left open: cut windows, or undecided.
         for k in r.samples.saturating_sub(r.length as usize)..r.samples {
             let s = decided.iter().find(|s| s.step == k).copied();
-            if streamed {
-                let _ = lines.line(&mut out, k, r.time_of(k), s.as_ref());
-            } else {
-                signal.push(s);
-            }
+            let _ = lines.line(&mut out, k, r.time_of(k), s.as_ref());
         }
+        let _ = lines.end(&mut out, Some(&r));
     }
     let _ = out.flush();
     let text = match a.format {
-        MonitorFormat::Json => report::monitor_json(&r, a.signal.then_some(&signal[..])),
-        MonitorFormat::Csv if a.signal => String::new(),
+        _ if a.signal && a.format != MonitorFormat::Text => String::new(),
+        MonitorFormat::Json => report::monitor_json(&r),
         MonitorFormat::Csv => report::monitor_csv(&r),
         MonitorFormat::Text => report::monitor_text(&r, &trace_name),
     };

@@ -205,27 +205,9 @@ pub fn monitor_text(r: &Report, trace_name: &str) -> String {
     out
 }
 
-/// `stlc monitor --format json`: the report, with the signal at every step when
-/// `signal` is given (`None` entries are undecided steps).
-pub fn monitor_json(r: &Report, signal: Option<&[Option<Step>]>) -> String {
-    let mut v = serde_json::to_value(r).unwrap_or_default();
-    if let Some(signal) = signal {
-        let values: Vec<serde_json::Value> = signal
-            .iter()
-            .enumerate()
-            .map(|(k, s)| {
-                let mut v = match s {
-                    Some(s) => json!({"k": k, "robustness": s.robustness.clamp(f64::MIN, f64::MAX), "verdict": if s.satisfied { "satisfied" } else { "violated" }}),
-                    None => json!({"k": k, "robustness": null, "verdict": "undecided"}),
-                };
-                if let Some(t) = r.time_of(k) {
-                    v["t"] = json!(t);
-                }
-                v
-            })
-            .collect();
-        v["signal"] = serde_json::Value::Array(values);
-    }
+/// `stlc monitor --format json`: the report.
+pub fn monitor_json(r: &Report) -> String {
+    let v = serde_json::to_value(r).unwrap_or_default();
     serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"
 }
 
@@ -234,55 +216,126 @@ pub fn monitor_csv(r: &Report) -> String {
     format!("k,robustness,verdict\n0,{},{}\n", r.robustness.map_or(String::new(), |x| number(Some(x))), word(r.verdict))
 }
 
-/// The streamed signal (`--signal`), text or CSV, written line by line straight
-/// into a writer (no string per sample: the signal of a long trace is millions
-/// of lines).
+/// How the streamed signal is laid out.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum SignalLayout {
+    /// `k robustness verdict`, space-separated, under a header line.
+    Text,
+    /// `k,robustness,verdict` under a header line.
+    Csv,
+    /// A JSON document whose `"signal"` array comes first, one step per line,
+    /// and the report's fields after it (they are known only at the end).
+    Json,
+}
+
+/// The streamed signal (`--signal`), written line by line straight into a
+/// writer (no string per sample: the signal of a long trace is millions of
+/// lines), in bounded memory whatever the layout.
 pub struct SignalWriter {
-    csv: bool,
+    layout: SignalLayout,
     number: NumberText,
     line: Vec<u8>,
+    lines: usize,
 }
 
 impl SignalWriter {
-    /// A writer of text (`csv` false: space-separated) or CSV lines.
-    pub fn new(csv: bool) -> Self {
-        SignalWriter { csv, number: NumberText::default(), line: Vec::with_capacity(128) }
+    /// A writer of `layout`.
+    pub fn new(layout: SignalLayout) -> Self {
+        SignalWriter { layout, number: NumberText::default(), line: Vec::with_capacity(128), lines: 0 }
     }
 
-    /// The line of step `k` with its line break; with `time` (a timestamped
-    /// log), the step's log time follows k. `None`: an undecided step.
+    /// What comes before the first step: a header naming the columns (`timed`:
+    /// a timestamped log, whose lines carry the step's time after k), or the
+    /// JSON document's opening.
+    pub fn begin(&mut self, w: &mut impl std::io::Write, timed: bool) -> std::io::Result<()> {
+        let header: &[u8] = match (self.layout, timed) {
+            (SignalLayout::Csv, true) => b"k,t,robustness,verdict\n",
+            (SignalLayout::Csv, false) => b"k,robustness,verdict\n",
+            (SignalLayout::Text, true) => b"k t robustness verdict\n",
+            (SignalLayout::Text, false) => b"k robustness verdict\n",
+            (SignalLayout::Json, _) => b"{\n  \"signal\": [",
+        };
+        w.write_all(header)
+    }
+
+    /// The line of step `k`; with `time`, the step's log time. `None`: an
+    /// undecided step.
     pub fn line(&mut self, w: &mut impl std::io::Write, k: usize, time: Option<f64>, step: Option<&Step>) -> std::io::Result<()> {
         // Built whole, then written once: one copy into `w`'s buffer per line.
-        let sep = if self.csv { b',' } else { b' ' };
-        let line = &mut self.line;
+        let (layout, line, digits) = (self.layout, &mut self.line, &mut self.number);
         line.clear();
-        line.extend_from_slice(itoa::Buffer::new().format(k).as_bytes());
-        line.push(sep);
-        if let Some(t) = time {
-            line.extend_from_slice(self.number.shortest(t));
+        let mut value = |line: &mut Vec<u8>, x: f64| {
+            if x < f64::MAX && x > f64::MIN {
+                line.extend_from_slice(digits.shortest(x));
+            } else if layout == SignalLayout::Json {
+                // JSON has no infinity: the largest finite double stands in,
+                // as in the report's own fields.
+                line.extend_from_slice(serde_json::to_string(&x.clamp(f64::MIN, f64::MAX)).unwrap_or_default().as_bytes());
+            } else {
+                // ±∞ (rare): [`number`]'s rule.
+                line.extend_from_slice(number(Some(x)).as_bytes());
+            }
+        };
+        if layout == SignalLayout::Json {
+            line.extend_from_slice(if self.lines == 0 { b"\n    {\"k\": " } else { b",\n    {\"k\": " });
+            line.extend_from_slice(itoa::Buffer::new().format(k).as_bytes());
+            if let Some(t) = time {
+                line.extend_from_slice(b", \"t\": ");
+                value(line, t);
+            }
+            line.extend_from_slice(b", \"robustness\": ");
+            match step {
+                Some(s) => {
+                    value(line, s.robustness);
+                    line.extend_from_slice(if s.satisfied { b", \"verdict\": \"satisfied\"}" } else { b", \"verdict\": \"violated\"}" });
+                }
+                None => line.extend_from_slice(b"null, \"verdict\": \"undecided\"}"),
+            }
+        } else {
+            let sep = if layout == SignalLayout::Csv { b',' } else { b' ' };
+            line.extend_from_slice(itoa::Buffer::new().format(k).as_bytes());
             line.push(sep);
-        }
-        match step {
-            Some(s) => {
-                // As [`number`] writes it, without its string.
-                if s.robustness < f64::MAX && s.robustness > f64::MIN {
-                    line.extend_from_slice(self.number.shortest(s.robustness));
-                } else {
-                    // ±∞ (rare): [`number`]'s rule.
-                    line.extend_from_slice(number(Some(s.robustness)).as_bytes());
-                }
+            if let Some(t) = time {
+                value(line, t);
                 line.push(sep);
-                line.extend_from_slice(if s.satisfied { b"satisfied\n" } else { b"violated\n" });
             }
-            None => {
-                if !self.csv {
-                    line.extend_from_slice(b"undecided");
+            match step {
+                Some(s) => {
+                    value(line, s.robustness);
+                    line.push(sep);
+                    line.extend_from_slice(if s.satisfied { b"satisfied\n" } else { b"violated\n" });
                 }
-                line.push(sep);
-                line.extend_from_slice(b"undecided\n");
+                None => {
+                    if layout == SignalLayout::Text {
+                        line.extend_from_slice(b"undecided");
+                    }
+                    line.push(sep);
+                    line.extend_from_slice(b"undecided\n");
+                }
             }
         }
+        self.lines += 1;
         w.write_all(line)
+    }
+
+    /// What comes after the last step: for JSON, the end of the array and the
+    /// report's fields (`report` `None`, after an error: the document closed
+    /// with the signal so far, so it still parses). Text and CSV have no
+    /// trailer; their report, if any, is printed apart.
+    pub fn end(&mut self, w: &mut impl std::io::Write, report: Option<&Report>) -> std::io::Result<()> {
+        if self.layout != SignalLayout::Json {
+            return Ok(());
+        }
+        let close: &[u8] = if self.lines == 0 { b"]" } else { b"\n  ]" };
+        w.write_all(close)?;
+        match report.map(monitor_json) {
+            // The report's own document without its opening brace.
+            Some(fields) if fields.starts_with("{\n") => {
+                w.write_all(b",\n")?;
+                w.write_all(fields[2..].as_bytes())
+            }
+            _ => w.write_all(b"\n}\n"),
+        }
     }
 }
 

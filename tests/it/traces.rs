@@ -69,3 +69,81 @@ fn nulls_missing_fields_and_bad_maps_are_errors() {
     check("{\"x\": 1, \"y\": 2}\n", "z=x", 2, &["E0601", "`z` is not a state of the model"]);
     check("{\"x\": 1, \"y\": 2}\n", "x", 2, &["E0601", "expected STATE=FIELD"]);
 }
+
+/// Each `--signal` line of the three layouts, as (k, t, robustness, verdict);
+/// an undecided step's robustness is `None`.
+type SignalRow = (u64, Option<f64>, Option<f64>, String);
+
+fn parse_rows(out: &str, sep: char, timed: bool) -> Vec<SignalRow> {
+    let mut lines = out.lines();
+    lines.next(); // the header
+    lines
+        .take_while(|l| l.chars().next().is_some_and(|c| c.is_ascii_digit()))
+        .map(|l| {
+            let f: Vec<&str> = l.split(sep).collect();
+            let (t, rest) = if timed { (Some(f[1].parse().unwrap()), &f[2..]) } else { (None, &f[1..]) };
+            let r = match rest[0] {
+                "" | "undecided" => None,
+                "inf" => Some(f64::INFINITY),
+                "-inf" => Some(f64::NEG_INFINITY),
+                x => Some(x.parse().unwrap()),
+            };
+            (f[0].parse().unwrap(), t, r, rest[1].to_string())
+        })
+        .collect()
+}
+
+fn json_rows(v: &serde_json::Value) -> Vec<SignalRow> {
+    v["signal"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            // JSON has no infinity: the largest double stands in for it.
+            let r = s["robustness"].as_f64().map(|r| if r.abs() == f64::MAX { r.signum() * f64::INFINITY } else { r });
+            (s["k"].as_u64().unwrap(), s["t"].as_f64(), r, s["verdict"].as_str().unwrap().to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn the_signal_is_the_same_in_text_csv_and_json_and_json_streams_a_whole_document() {
+    let dir = scratch("signal-layouts");
+    let spec = dir.join("m.stl");
+    std::fs::write(&spec, SPEC).unwrap();
+    let trace = dir.join("t.csv");
+    let mut c = String::from("t,x,y\n");
+    for (k, (x, y)) in samples().into_iter().enumerate() {
+        c.push_str(&format!("{},{x},{y}\n", k as f64 * 0.25));
+    }
+    std::fs::write(&trace, &c).unwrap();
+    let run = |format: &str, extra: &[&str]| {
+        let mut args = vec!["monitor", spec.to_str().unwrap(), trace.to_str().unwrap(), "--format", format];
+        args.extend_from_slice(extra);
+        let o = stlc(&args);
+        assert!(code(&o) <= 1, "{}", text(&o.stderr));
+        text(&o.stdout)
+    };
+    for (extra, timed) in [(&["--signal"][..], false), (&["--signal", "--tail", "truncate"][..], false), (&["--signal", "--time", "t", "--dt", "0.25"][..], true)] {
+        let csv = parse_rows(&run("csv", extra), ',', timed);
+        assert_eq!(csv.len(), 12, "{extra:?}");
+        let truncated = extra.contains(&"truncate");
+        assert!(csv.iter().any(|r| r.2.is_some()) && csv.iter().any(|r| r.2.is_none()) != truncated, "decided and open steps: {csv:?}");
+        assert_eq!(parse_rows(&run("text", extra), ' ', timed), csv, "{extra:?}");
+        let json: serde_json::Value = serde_json::from_str(&run("json", extra)).unwrap();
+        assert_eq!(json_rows(&json), csv, "{extra:?}");
+        // The report's fields follow the signal, the same as without it.
+        let mut report: serde_json::Value = serde_json::from_str(&run("json", &extra[1..])).unwrap();
+        report["signal"] = json["signal"].clone();
+        assert_eq!(json, report, "{extra:?}");
+    }
+    // An error mid-log: the document still parses, with the signal so far.
+    std::fs::write(&trace, format!("{c}3.0,oops,1\n")).unwrap();
+    let o = stlc(&["monitor", spec.to_str().unwrap(), trace.to_str().unwrap(), "--format", "json", "--signal"]);
+    assert_eq!(code(&o), 2);
+    assert!(text(&o.stderr).contains("E0501"), "{}", text(&o.stderr));
+    let partial: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = json_rows(&partial);
+    assert!(!rows.is_empty() && rows.iter().all(|r| r.2.is_some()), "{rows:?}");
+    assert!(partial.get("verdict").is_none(), "no verdict for a log that was not read to its end");
+}
