@@ -11,7 +11,7 @@ use stlc::emit::report::{self, SignalLayout};
 use stlc::emit::fleet as fleet_report;
 use stlc::lower::CompleteSplit;
 use stlc::monitor::fleet::{self, FleetReport, LogResult};
-use stlc::monitor::log::Monitored;
+use stlc::monitor::log::{Monitored, Steps};
 use stlc::monitor::report::{Session, Verdict};
 use stlc::monitor::resample::{Grid, Method};
 use stlc::monitor::source::{self, Fields, Format, Row, TraceError};
@@ -153,7 +153,7 @@ struct Job<'a> {
 
 impl Job<'_> {
     /// Monitor the log at `path`; `on_step` sees every decided step.
-    fn run(&self, path: &str, on_step: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
+    fn run(&self, path: &str, on_step: &mut dyn Steps) -> Result<Monitored, TraceError> {
         let session = Session::new(self.program, self.spec, self.tail, self.split);
         let format = self.format.or_else(|| Format::of_path(path)).unwrap_or(Format::Csv);
         let unreadable = |e: std::io::Error| TraceError::from(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}")));
@@ -181,7 +181,7 @@ fn monitor_read(
     grid: Option<Grid>,
     ahead: bool,
     read: impl FnOnce(&mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<source::Read, TraceError> + Send,
-    on_step: &mut dyn FnMut(Step, Option<f64>),
+    on_step: &mut dyn Steps,
 ) -> Result<Monitored, TraceError> {
     match ahead {
         true => stlc::monitor::log::monitor_log(session, grid, |sink| source::read_ahead(read, sink), on_step),
@@ -190,7 +190,7 @@ fn monitor_read(
 }
 
 #[cfg(feature = "parquet")]
-fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: Format, fields: &Fields, read_ahead: bool, on_step: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
+fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: Format, fields: &Fields, read_ahead: bool, on_step: &mut dyn Steps) -> Result<Monitored, TraceError> {
     use stlc::monitor::columnar::{read_arrow, read_parquet};
     monitor_read(
         session,
@@ -205,7 +205,7 @@ fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: F
 }
 
 #[cfg(not(feature = "parquet"))]
-fn columnar(_: Session, _: Option<Grid>, _: std::fs::File, _: Format, _: &Fields, _: bool, _: &mut dyn FnMut(Step, Option<f64>)) -> Result<Monitored, TraceError> {
+fn columnar(_: Session, _: Option<Grid>, _: std::fs::File, _: Format, _: &Fields, _: bool, _: &mut dyn Steps) -> Result<Monitored, TraceError> {
     Err(Diagnostic::unlocated(codes::USAGE, "this build of stlc reads no Parquet or Arrow logs").help("build with the `parquet` feature (on by default)").into())
 }
 
@@ -330,6 +330,66 @@ fn expand(args: &[String]) -> Result<Vec<String>, Diagnostic> {
     Ok(logs)
 }
 
+/// A signal line to write: step, log time, and the step (`None`: undecided).
+type Line = (usize, Option<f64>, Option<Step>);
+
+/// Lines per hand-over to the writer thread, at most.
+const LINES: usize = 2048;
+
+/// Run `monitor` with its decided steps written as signal lines on a thread of
+/// their own: one log has the parser on a second thread already, and on two
+/// cores formatting numbers beside the network instead of after it is a third
+/// of the run (10⁶ samples). Lines go over in batches, and the output is
+/// flushed whenever the monitor has caught up with its reader, so a live log's
+/// lines are not held back. Gives back the writer and output for the trailer.
+fn write_behind<W: Write + Send, T>(mut lines: report::SignalWriter, mut out: W, monitor: impl FnOnce(&mut dyn Steps) -> T) -> (T, (report::SignalWriter, W)) {
+    struct Batches {
+        batch: Vec<Line>,
+        full: std::sync::mpsc::SyncSender<(Vec<Line>, bool)>,
+        empty: std::sync::mpsc::Receiver<Vec<Line>>,
+    }
+    impl Batches {
+        fn send(&mut self, flush: bool) {
+            let next = self.empty.try_recv().unwrap_or_else(|_| Vec::with_capacity(LINES));
+            // A writer gone (its output closed) leaves the run going.
+            let _ = self.full.send((std::mem::replace(&mut self.batch, next), flush));
+        }
+    }
+    impl Steps for Batches {
+        fn step(&mut self, step: Step, time: Option<f64>) {
+            self.batch.push((step.step, time, Some(step)));
+            if self.batch.len() == LINES {
+                self.send(false);
+            }
+        }
+        fn caught_up(&mut self) {
+            self.send(true);
+        }
+    }
+    let (full, batches) = std::sync::mpsc::sync_channel::<(Vec<Line>, bool)>(4);
+    let (recycle, empty) = std::sync::mpsc::channel::<Vec<Line>>();
+    std::thread::scope(|scope| {
+        let writer = scope.spawn(move || {
+            for (mut batch, flush) in batches {
+                for (k, time, step) in &batch {
+                    let _ = lines.line(&mut out, *k, *time, step.as_ref());
+                }
+                if flush {
+                    let _ = lines.flush(&mut out);
+                }
+                batch.clear();
+                let _ = recycle.send(batch);
+            }
+            (lines, out)
+        });
+        let mut sink = Batches { batch: Vec::with_capacity(LINES), full, empty };
+        let result = monitor(&mut sink);
+        sink.send(false);
+        drop(sink);
+        (result, writer.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+    })
+}
+
 /// Files under `dir` whose extension names a log format.
 fn walk(dir: &std::path::Path, logs: &mut Vec<String>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
@@ -356,19 +416,17 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
         MonitorFormat::Csv => SignalLayout::Csv,
         MonitorFormat::Json => SignalLayout::Json,
     };
-    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout());
+    // The signal writer buffers; the report text goes out in one piece.
+    let mut out = std::io::stdout();
     let mut lines = report::SignalWriter::new(layout);
     // A reader that stops early (`| head`) ends the output, not the run.
-    if a.signal {
-        let _ = lines.begin(&mut out, job.grid.is_some());
-    }
-    let result = {
-        let mut on_step = |step: Step, time: Option<f64>| {
-            if a.signal {
-                let _ = lines.line(&mut out, step.step, time, Some(&step));
-            }
-        };
-        job.run(path, &mut on_step)
+    let result = if a.signal {
+        lines.begin(job.grid.is_some());
+        let (result, back) = write_behind(lines, out, |steps| job.run(path, steps));
+        (lines, out) = back;
+        result
+    } else {
+        job.run(path, &mut |_, _| {})
     };
     let Monitored { report: r, tail: decided } = match result {
         Ok(m) => m,
@@ -376,7 +434,6 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
             if a.signal {
                 let _ = lines.end(&mut out, None);
             }
-            let _ = out.flush();
             let source = e.excerpt.as_ref().map(|(line, offset, text)| Source { name: &trace_name, text, first_line: line - 1, offset: *offset });
             return Err(ctx.fail(&[e.diagnostic], source.as_ref()));
         }
@@ -389,7 +446,6 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
         }
         let _ = lines.end(&mut out, Some(&r));
     }
-    let _ = out.flush();
     let text = match a.format {
         _ if a.signal && a.format != MonitorFormat::Text => String::new(),
         MonitorFormat::Json => report::monitor_json(&r),

@@ -18,49 +18,70 @@ pub struct Monitored {
     pub tail: Vec<Step>,
 }
 
+/// Where a monitored log's decided steps go.
+pub trait Steps {
+    /// A step decided, with its log time on a grid.
+    fn step(&mut self, step: Step, time: Option<f64>);
+    /// The reader had nothing more at hand and every step its rows decide has
+    /// been given: the moment to pass them on (a live log's output is flushed
+    /// here, not held back until a buffer fills).
+    fn caught_up(&mut self) {}
+}
+
+impl<F: FnMut(Step, Option<f64>)> Steps for F {
+    fn step(&mut self, step: Step, time: Option<f64>) {
+        self(step, time)
+    }
+}
+
 /// Monitor the rows `read` hands over (it calls its argument once per row, as
 /// [`super::source::read_text`] and the columnar readers do). With a `grid`
 /// the rows are timestamped samples aligned to it; without one, row k is step
 /// k. `on_step` sees every step of the spec once decided, with its log time on
 /// a grid: the session takes rows a block at a time and catches up at every row
-/// after which the reader has nothing more at hand ([`Row::more`]), so a live
-/// log's verdicts come as soon as its samples do.
+/// after which the reader has nothing more at hand ([`Row::more`]), then tells
+/// `on_step` so ([`Steps::caught_up`]): a live log's verdicts come as soon as
+/// its samples do.
 pub fn monitor_log(
     mut session: Session,
     grid: Option<Grid>,
     read: impl FnOnce(&mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<Read, TraceError>,
-    on_step: &mut dyn FnMut(Step, Option<f64>),
+    on_step: &mut dyn Steps,
 ) -> Result<Monitored, TraceError> {
     let Some(grid) = grid else {
-        let mut untimed = |s: Step| on_step(s, None);
         read(&mut |row| {
-            session.push(row.values, &mut untimed);
+            session.push(row.values, &mut |s| on_step.step(s, None));
             if !row.more {
-                session.flush(&mut untimed);
+                session.flush(&mut |s| on_step.step(s, None));
+                on_step.caught_up();
             }
             ControlFlow::Continue(())
         })?;
-        session.flush(&mut untimed);
+        session.flush(&mut |s| on_step.step(s, None));
         return Ok(Monitored { tail: session.tail_steps(), report: session.finish() });
     };
     let mut aligner = Aligner::new(grid);
     let mut failed: Option<TraceError> = None;
     // Grid step k is at t0 + k·dt; the step decided lags the sample by the windows.
     let mut t0 = 0.0;
-    let mut timed = |s: Step, t0: f64| on_step(s, Some(t0 + s.step as f64 * grid.dt));
+    let dt = grid.dt;
+    fn at(t0: f64, dt: f64, s: &Step) -> Option<f64> {
+        Some(t0 + s.step as f64 * dt)
+    }
     // Grid step k's sample into the session; step 0's time is t0.
-    fn take(session: &mut Session, t0: &mut f64, timed: &mut impl FnMut(Step, f64), k: usize, t: f64, x: &[f64]) {
+    fn take(session: &mut Session, t0: &mut f64, dt: f64, on_step: &mut dyn Steps, k: usize, t: f64, x: &[f64]) {
         if k == 0 {
             *t0 = t;
         }
         let t0 = *t0;
-        session.push(x, &mut |s| timed(s, t0));
+        session.push(x, &mut |s| on_step.step(s, at(t0, dt, &s)));
     }
     let read = read(&mut |row| {
         let more = row.more;
-        let flow = aligner.push(row, &mut |k, t, x| take(&mut session, &mut t0, &mut timed, k, t, x));
+        let flow = aligner.push(row, &mut |k, t, x| take(&mut session, &mut t0, dt, on_step, k, t, x));
         if !more {
-            session.flush(&mut |s| timed(s, t0));
+            session.flush(&mut |s| on_step.step(s, at(t0, dt, &s)));
+            on_step.caught_up();
         }
         match flow {
             Ok(flow) => flow,
@@ -73,8 +94,8 @@ pub fn monitor_log(
     if let Some(e) = failed {
         return Err(e);
     }
-    let alignment = aligner.finish(&mut |k, t, x| take(&mut session, &mut t0, &mut timed, k, t, x)).map(|a| Alignment { clock: read.clock, ..a });
-    session.flush(&mut |s| timed(s, t0));
+    let alignment = aligner.finish(&mut |k, t, x| take(&mut session, &mut t0, dt, on_step, k, t, x)).map(|a| Alignment { clock: read.clock, ..a });
+    session.flush(&mut |s| on_step.step(s, at(t0, dt, &s)));
     let tail = session.tail_steps();
     let mut report = session.finish();
     report.time = alignment;

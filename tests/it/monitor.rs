@@ -127,7 +127,8 @@ proptest! {
 
 /// The signal's number writer (zmij's digits, positional notation) writes every
 /// finite f64 exactly as `{}` does: special values, powers of ten at both ends
-/// of the range, subnormals, and random bit patterns.
+/// of the range, subnormals, random bit patterns, and full-precision values at
+/// every binary exponent below 2^27.
 #[test]
 fn signal_numbers_are_written_as_display_writes_them() {
     use stlc::emit::report::NumberText;
@@ -152,6 +153,19 @@ fn signal_numbers_are_written_as_display_writes_them() {
         check(f64::from_bits(s));
         // Short decimals, the usual values of a log.
         check((s % 2_000_001) as f64 / 10_000.0 - 100.0);
+        // Full-precision values (17 digits) around a log's magnitudes, which
+        // the writer takes from zmij without `{}`'s help below 1e8.
+        check(4.0 + (s >> 11) as f64 / (1u64 << 53) as f64 * 3.5 - 2.0);
+        check(-((s >> 11) as f64) / (1u64 << 53) as f64 * 1e-3);
+    }
+    // Random mantissas at every binary exponent up to 2^27 (subnormals included).
+    for e in 0..1050u64 {
+        for _ in 0..200 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            check(f64::from_bits((e << 52) | (s >> 12)));
+        }
     }
 }
 

@@ -147,3 +147,44 @@ fn the_signal_is_the_same_in_text_csv_and_json_and_json_streams_a_whole_document
     assert!(!rows.is_empty() && rows.iter().all(|r| r.2.is_some()), "{rows:?}");
     assert!(partial.get("verdict").is_none(), "no verdict for a log that was not read to its end");
 }
+
+/// A live log (a pipe still open): each step's line comes out as soon as its
+/// samples are in, not when an output buffer fills or the log ends. (In JSON a
+/// step's line is ended by the comma of the next, so it is left out here.)
+#[test]
+fn a_live_logs_signal_lines_come_while_it_is_still_being_written() {
+    use std::io::{BufRead, Write};
+    use std::process::{Command, Stdio};
+    let dir = scratch("live");
+    let spec = dir.join("m.stl");
+    std::fs::write(&spec, SPEC).unwrap();
+    for format in ["csv", "text"] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_stlc"))
+            .args(["monitor", spec.to_str().unwrap(), "-", "--signal", "--format", format])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut input = child.stdin.take().unwrap();
+        let output = std::io::BufReader::new(child.stdout.take().unwrap());
+        let (lines, got) = std::sync::mpsc::channel();
+        let reader = std::thread::spawn(move || output.lines().map_while(Result::ok).for_each(|l| drop(lines.send(l))));
+        // L = 4: ten samples decide steps 0 to 5.
+        input.write_all(b"x,y\n").unwrap();
+        for (x, y) in samples().into_iter().take(10) {
+            input.write_all(format!("{x},{y}\n").as_bytes()).unwrap();
+        }
+        input.flush().unwrap();
+        let mut seen = Vec::new();
+        while !seen.iter().any(|l: &String| l.starts_with("5,") || l.starts_with("5 ")) {
+            match got.recv_timeout(std::time::Duration::from_secs(20)) {
+                Ok(l) => seen.push(l),
+                Err(_) => panic!("{format}: step 5's line did not come while the log was open; got {seen:?}"),
+            }
+        }
+        assert!(!seen.iter().any(|l| l.starts_with("6,") || l.starts_with("6 ")), "{format}: step 6 needs an 11th sample: {seen:?}");
+        drop(input);
+        assert!(child.wait().unwrap().code().is_some_and(|c| c <= 1));
+        reader.join().unwrap();
+    }
+}

@@ -66,7 +66,7 @@ fn reference(spec: &str, samples: &[(f64, f64)]) -> Vec<Option<(f64, bool)>> {
     let fields = Fields { states: vec!["x".into(), "y".into()], time: None };
     let mut out = vec![None; samples.len()];
     let session = Session::new(program, s, stlc::monitor::Tail::Undecided, None);
-    stlc::monitor::log::monitor_log(session, None, |sink| read_text(csv.as_bytes(), false, &fields, sink), &mut |step, _| out[step.step] = Some((step.robustness, step.satisfied))).unwrap();
+    stlc::monitor::log::monitor_log(session, None, |sink| read_text(csv.as_bytes(), false, &fields, sink), &mut |step: stlc::monitor::stream::Step, _: Option<f64>| out[step.step] = Some((step.robustness, step.satisfied))).unwrap();
     out
 }
 
