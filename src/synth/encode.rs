@@ -88,6 +88,14 @@ fn affine_range(p: &Affine, b: &[(f64, f64)]) -> (f64, f64) {
     (lo, hi)
 }
 
+/// What a negated predicate's row demands of −η at least: the strictness of
+/// ¬(η ≥ 0), above the solvers' feasibility tolerance (HiGHS: 10⁻⁷).
+pub const STRICT_MARGIN: f64 = 1e-6;
+
+/// How far from 0 or 1 a solver may leave a binary it calls integral (HiGHS'
+/// `mip_feasibility_tolerance`, 10⁻⁶ by default).
+pub const INTEGRALITY_TOLERANCE: f64 = 1e-6;
+
 struct Builder<'a, 'f> {
     m: Model,
     t0: usize,
@@ -133,23 +141,44 @@ impl<'f> Builder<'_, 'f> {
             // the end of the trace does not hold.
             return self.forbid(z);
         }
+        let demand = self.demand(p, t, positive);
         let p = if positive { p.clone() } else { p.scale(-1.0) };
         let mut terms: Vec<(usize, f64)> = p.coeffs.iter().enumerate().map(|(i, c)| (self.x[t - self.t0][i], *c)).collect();
         terms.push((self.rho, -1.0));
-        // The start state is a constant, so its predicates are exact; later states
-        // are simulated, and a margin keeps their round-off on the right side.
-        let margin = if t > self.t0 { self.margin } else { 0.0 };
         match z {
-            // η − ρ ≥ margin
-            Lit::True => self.m.row(format!("pred_t{t}"), terms, Sense::Ge, margin - p.constant),
-            // η − ρ ≥ margin − M (1 − z)
+            // η − ρ ≥ demand
+            Lit::True => self.m.row(format!("pred_t{t}"), terms, Sense::Ge, demand - p.constant),
+            // η − ρ ≥ demand − M (1 − z)
             Lit::Var(v) => {
-                let (eta_min, _) = affine_range(&p, &self.boxes[t - self.t0]);
-                let big_m = (self.rho_max + margin - eta_min).max(0.0);
+                let big_m = self.big_m(&p, t, demand);
                 terms.push((v, -big_m));
-                self.m.row(format!("pred_t{t}_b{v}"), terms, Sense::Ge, margin - big_m - p.constant);
+                self.m.row(format!("pred_t{t}_b{v}"), terms, Sense::Ge, demand - big_m - p.constant);
             }
         }
+    }
+
+    /// The big-M of a predicate row at `t` (`signed`: η, or −η for a negated
+    /// predicate): the row holds whatever the state when its binary is 0.
+    fn big_m(&self, signed: &Affine, t: usize, demand: f64) -> f64 {
+        let (eta_min, _) = affine_range(signed, &self.boxes[t - self.t0]);
+        (self.rho_max + demand - eta_min).max(0.0)
+    }
+
+    /// What the row of predicate `p` at `t` demands of ±η beyond ρ. After the
+    /// start, the run's margin: later states are simulated, and a margin keeps
+    /// their round-off on the right side (the start state is a constant, so its
+    /// predicates are exact). A negated predicate is strict — ¬(η ≥ 0) holds
+    /// only where η < 0 — while a row can only say −η ≥ something, and an
+    /// optimum presses against the boundary: it demands [`STRICT_MARGIN`], and
+    /// room for a binary the solver leaves [`INTEGRALITY_TOLERANCE`] from its
+    /// value, which moves a big-M row by M times that.
+    fn demand(&self, p: &Affine, t: usize, positive: bool) -> f64 {
+        let margin = if t > self.t0 { self.margin } else { 0.0 };
+        if positive {
+            return margin;
+        }
+        let base = margin + STRICT_MARGIN;
+        base + 2.0 * INTEGRALITY_TOLERANCE * self.big_m(&p.scale(-1.0), t, base)
     }
 
     /// z ⇒ one of the options holds (each option: a list of (formula, time, polarity)
@@ -385,8 +414,8 @@ impl<'f> Builder<'_, 'f> {
 }
 
 /// The encoding's own reading of a formula on a trajectory: the largest ρ for
-/// which its rows hold with literal 1 — the robustness, less the margin on every
-/// predicate after the start, with predicates outside the horizon false, and
+/// which its rows hold with literal 1 — the robustness, less what each
+/// predicate's row demands ([`Builder::demand`]), with predicates outside the horizon false, and
 /// until read as the encoding writes it (b at s, a on \[t, s\]).
 struct Margins<'b, 'a, 'f> {
     b: &'b Builder<'a, 'f>,
@@ -409,8 +438,7 @@ impl Margins<'_, '_, '_> {
                     max
                 } else {
                     let eta = p.eval(&self.states[t - self.b.t0]);
-                    let margin = if t > self.b.t0 { self.b.margin } else { 0.0 };
-                    (if pos { eta } else { -eta }) - margin
+                    (if pos { eta } else { -eta }) - self.b.demand(p, t, pos)
                 }
             }
             (Kind::Not(g), _) => self.value(g, t, !pos),

@@ -2,22 +2,13 @@
 //! synthesiser's own check (dynamics, input bounds, the reference semantics on the
 //! original formula), failures reported as failures.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
 use stlc::check::Limits;
 use stlc::driver::analyse;
 use stlc::milp::solve::Backend;
 use stlc::semantics::robustness;
 use stlc::synth::{Method, Mode, Objective, Options, Outcome, Synthesis};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn stlc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_stlc")).args(args).current_dir(root()).output().unwrap()
-}
+use super::common::{code, root, scratch, stlc, text};
 
 fn load(src: &str) -> stlc::check::Program {
     let a = analyse(src.as_bytes(), &Limits::default(), false);
@@ -316,4 +307,45 @@ fn light_search_finds_the_default_searchs_optima() {
             assert!((a - b).abs() <= 1e-6 * (1.0 + a.abs()), "segment {}: {a} vs {b}", z + 1);
         }
     }
+}
+
+/// A negated predicate is strict (¬(η ≥ 0) is η < 0), and the MILP says so
+/// itself: here the cheapest route grazes the closed WALL at y = −0.5, which the
+/// boolean semantics forbids, and reaching x ≥ 3 in three steps leaves no room
+/// for a margin on the positive predicates, so the run must get strictness
+/// right the first time (a non-strict encoding ends `round_off`).
+#[test]
+fn a_route_past_a_negated_region_keeps_strictly_off_its_boundary() {
+    let dir = scratch("strict");
+    let spec = dir.join("wall.stl");
+    std::fs::write(
+        &spec,
+        "model m { state x, y; input ux in [-1, 1]; input uy in [-1, 1]; x' = x + ux; y' = y + uy; init x = 0, y = 0; }\n\
+         region WALL = box { x in [1, 2], y in [-0.5, 0.5] };\n\
+         spec s = F[0,3] x >= 3 & G[0,3] !WALL;\n",
+    )
+    .unwrap();
+    let out = dir.join("route.csv");
+    let o = stlc(&["synth", spec.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}{}", text(&o.stdout), text(&o.stderr));
+    assert!(text(&o.stdout).contains("satisfied") && !text(&o.stdout).contains("solved again"), "{}", text(&o.stdout));
+    // Off the wall by a little, not by a lot: the route still costs about 3.5.
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&out).unwrap().lines().skip(1).map(|l| l.split(',').map(|c| c.parse().unwrap_or(0.0)).collect()).collect();
+    let y1 = rows[1][2];
+    assert!(y1.abs() > 0.5 && y1.abs() < 0.5 + 1e-4, "y at step 1: {y1}");
+    let o = stlc(&["monitor", spec.to_str().unwrap(), out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stdout));
+}
+
+/// The warehouse patrol's cheapest route passes LANE's corner, which `!LANE`
+/// excludes: with HiGHS (whose binaries may sit 10⁻⁶ from 0 or 1, a give a
+/// big-M row multiplies) it synthesises, and the monitor confirms the route.
+#[cfg(feature = "highs")]
+#[test]
+fn the_warehouse_patrol_synthesises_with_highs() {
+    let out = scratch("warehouse").join("route.csv");
+    let o = stlc(&["synth", "specs/warehouse_patrol.stl", "--solver", "highs", "--out", out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}{}", text(&o.stdout), text(&o.stderr));
+    let o = stlc(&["monitor", "specs/warehouse_patrol.stl", out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stdout));
 }

@@ -61,20 +61,23 @@ proptest! {
         let objective = if robustness { Objective::Robustness } else { Objective::Effort { weight: 1.0 } };
         let enc = encode_with_start(&plant, &[&spec.formula], 0, l, &[0.0, 0.0], objective, 0.0, &inputs);
         let states = simulate(&plant, &[0.0, 0.0], &inputs);
-        // The MILP reads a formula by its robustness (ρ ≥ 0 holds), so a negated
-        // predicate at exactly 0 holds for it and not for the boolean semantics:
-        // compare with the sign of the robustness, whose 0 may go either way.
+        // The MILP reads a formula by its robustness (ρ ≥ 0 holds), and a
+        // negated predicate with a few 10⁻⁶ to spare (its strictness): compare
+        // with the sign of the robustness away from 0, where that does not tell.
         let r = semantics::robustness(&spec.formula, &states, 0);
-        if r != 0.0 {
+        if r < 0.0 || r > 1e-3 {
             prop_assert_eq!(enc.start.is_some(), r > 0.0, "{}: start {:?}, robustness {}", text, enc.start.is_some(), r);
         }
         if let Some(start) = &enc.start {
             let worst = violation(&enc.model, start);
             prop_assert!(worst <= 1e-9, "{}: the start misses a row or bound by {}", text, worst);
-            // ρ is as large as the trajectory allows, within its bound.
+            // ρ is as large as the trajectory allows, within its bound: the
+            // robustness itself, less a negated predicate's few 10⁻⁶.
             let rho = enc.model.vars.iter().position(|v| v.name == "rho").unwrap();
             let expected = semantics::robustness(&spec.formula, &states, 0).min(enc.model.vars[rho].hi);
-            prop_assert!((start[rho] - expected).abs() <= 1e-9, "{}: ρ {} for robustness {}", text, start[rho], expected);
+            let short = expected - start[rho];
+            let room = if text.contains('!') || text.contains("->") { 1e-3 } else { 1e-9 };
+            prop_assert!((-1e-9..=room).contains(&short), "{}: ρ {} for robustness {}", text, start[rho], expected);
         }
     }
 }
