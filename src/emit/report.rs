@@ -346,7 +346,7 @@ impl SignalWriter {
                 // The report's own document without its opening brace.
                 Some(fields) if fields.starts_with("{\n") => {
                     self.buf.extend_from_slice(b",\n");
-                    self.buf.extend_from_slice(fields[2..].as_bytes());
+                    self.buf.extend_from_slice(&fields.as_bytes()[2..]);
                 }
                 _ => self.buf.extend_from_slice(b"\n}\n"),
             }

@@ -65,7 +65,7 @@ proptest! {
         // negated predicate with a few 10⁻⁶ to spare (its strictness): compare
         // with the sign of the robustness away from 0, where that does not tell.
         let r = semantics::robustness(&spec.formula, &states, 0);
-        if r < 0.0 || r > 1e-3 {
+        if !(0.0..=1e-3).contains(&r) {
             prop_assert_eq!(enc.start.is_some(), r > 0.0, "{}: start {:?}, robustness {}", text, enc.start.is_some(), r);
         }
         if let Some(start) = &enc.start {
