@@ -51,6 +51,16 @@ pub struct Model {
 }
 
 impl Model {
+    /// A horizon of `steps` steps in words: `45`, or with a declared step
+    /// `620 (62 s at 0.1 s per step)`.
+    pub fn steps_in_time(&self, steps: u32) -> String {
+        match self.step {
+            // Rounded to 12 digits: 620 × 0.1 is 62.000000000000007.
+            Some(dt) => format!("{steps} ({} s at {dt} s per step)", (f64::from(steps) * dt * 1e12).round() / 1e12),
+            None => steps.to_string(),
+        }
+    }
+
     /// The position of state `name`.
     pub fn state_index(&self, name: &str) -> Option<usize> {
         self.states.iter().position(|s| s == name)

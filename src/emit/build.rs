@@ -99,6 +99,7 @@ pub fn summary_json(program: &Program, spec: &Spec, split: Option<&(SplitPlan, S
         "inputs": model.inputs.iter().map(|i| json!({"name": i.name, "lo": i.lo, "hi": i.hi})).collect::<Vec<_>>(),
         "has_dynamics": model.dynamics.is_some(),
         "length": spec.length,
+        "step": model.step,
         "in_fragment": spec.in_fragment(),
         "conjuncts": conjuncts,
         "split": split.map(|(p, source)| json!({"kappa": p.points(), "tau": p.tau(), "source": source})),

@@ -18,7 +18,7 @@ pub fn check_summary(program: &Program) -> String {
         } else {
             "outside the fragment".to_string()
         };
-        let _ = writeln!(out, "spec {} for {}: L = {}, {}", spec.name, model.name, spec.length, fragment);
+        let _ = writeln!(out, "spec {} for {}: L = {}, {}", spec.name, model.name, model.steps_in_time(spec.length), fragment);
         let texts: Vec<String> = spec.conjuncts.iter().map(|c| print::body(&c.formula, names)).collect();
         let width = texts.iter().map(|t| t.chars().count()).max().unwrap_or(0);
         for (c, text) in spec.conjuncts.iter().zip(&texts) {

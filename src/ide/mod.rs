@@ -215,7 +215,8 @@ impl Document {
                     Some(m) => {
                         let inputs: Vec<String> = m.inputs.iter().map(|i| format!("`{}` ∈ [{}, {}]", i.name, i.lo, i.hi)).collect();
                         let dynamics = if m.dynamics.is_some() { "with next-state equations" } else { "without dynamics (monitoring only)" };
-                        format!("**model** `{}`\n\nstates: {}\n\ninputs: {}\n\n{dynamics}", m.name, m.states.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", "), if inputs.is_empty() { "none".into() } else { inputs.join(", ") })
+                        let step = m.step.map_or(String::new(), |dt| format!("\n\nstep: {dt} s (the grid of timestamped logs)"));
+                        format!("**model** `{}`\n\nstates: {}\n\ninputs: {}\n\n{dynamics}{step}", m.name, m.states.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", "), if inputs.is_empty() { "none".into() } else { inputs.join(", ") })
                     }
                     None => format!("**model** `{}`", e.name),
                 }
@@ -269,7 +270,7 @@ impl Document {
             }
             _ => "no `split` declaration".into(),
         };
-        format!("**spec** `{}` for `{}`\n\nL = {} · {} conjuncts, {class}\n\n{split}", spec.name, model.name, spec.length, spec.conjuncts.len())
+        format!("**spec** `{}` for `{}`\n\nL = {} · {} conjuncts, {class}\n\n{split}", spec.name, model.name, model.steps_in_time(spec.length), spec.conjuncts.len())
     }
 
     /// A top-level conjunct of a spec at `offset`: its class, complete interval

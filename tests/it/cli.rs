@@ -55,6 +55,20 @@ fn check_case_study_prints_summary() {
     assert!(out.contains("split at 0, 15, 30, 45; tau 3, 3"), "{out}");
 }
 
+/// A model's `step` gives the horizon in seconds too, in the summary and its JSON.
+#[test]
+fn check_gives_the_horizon_in_seconds_at_the_models_step() {
+    let o = stlc(&["check", "examples/fleet/rover.stl"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("spec delivery for rover: L = 620 (62 s at 0.1 s per step), in the fragment"), "{}", text(&o.stdout));
+    for (file, step) in [("examples/fleet/rover.stl", serde_json::json!(0.1)), ("specs/robot_monitoring.stl", serde_json::Value::Null)] {
+        let o = stlc(&["compile", file, "--emit", "summary-json"]);
+        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["step"], step, "{file}");
+    }
+}
+
 #[test]
 fn check_error_exits_1_with_code_and_span() {
     let o = stlc(&["check", "--color", "never", "tests/data/err/E0101_undefined_name.stl"]);

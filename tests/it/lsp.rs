@@ -238,6 +238,22 @@ fn hover_on_a_named_formula_gives_its_class() {
     assert!(hover.contains("**target** conjunct") && hover.contains("[0, 3]"), "{hover}");
 }
 
+/// A model's `step` shows in its hover, and a spec's length in seconds.
+#[test]
+fn hover_gives_the_models_step_and_the_horizon_in_seconds() {
+    let text = "model rover { state x; step 0.1; }\nspec s for rover = G[0,600] x >= 0 & F[0,20] x >= 1;\n";
+    let doc = stlc::ide::analyse(text, &stlc::check::Limits::default());
+    let (_, hover) = doc.hover(text.find("rover").unwrap() + 1).unwrap();
+    assert!(hover.contains("step: 0.1 s"), "{hover}");
+    let (_, hover) = doc.hover(text.find("s for").unwrap()).unwrap();
+    assert!(hover.contains("L = 600 (60 s at 0.1 s per step)"), "{hover}");
+    // Without a step, the horizon is in steps only.
+    let text = text.replace(" step 0.1;", "");
+    let doc = stlc::ide::analyse(&text, &stlc::check::Limits::default());
+    let (_, hover) = doc.hover(text.find("s for").unwrap()).unwrap();
+    assert!(hover.contains("L = 600 ·"), "{hover}");
+}
+
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, .. proptest::prelude::ProptestConfig::default() })]
 
