@@ -73,14 +73,23 @@ pub fn default_tau(c: u32) -> u32 {
 /// inside the interval, each with the index of the segment that holds it (the one
 /// where the piece starts; a point piece at κ_z goes to segment z+1).
 pub fn pieces(i: Interval, points: &[u32]) -> Vec<(usize, Interval)> {
+    // `points` increase strictly: binary searches keep this O(log κ) per
+    // piece, which a spec of many conjuncts and many segments needs.
     let segments = points.len() - 1;
-    let mut cuts: Vec<u32> = vec![i.a];
-    cuts.extend(points.iter().copied().filter(|k| *k > i.a && *k < i.b));
+    let first = points.partition_point(|k| *k <= i.a);
+    let inside = &points[first..points.partition_point(|k| *k < i.b).max(first)];
+    let mut cuts: Vec<u32> = Vec::with_capacity(inside.len() + 2);
+    cuts.push(i.a);
+    cuts.extend_from_slice(inside);
     cuts.push(i.b);
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(cuts.len() - 1);
     for w in cuts.windows(2) {
         let (p, q) = (w[0], w[1]);
-        let z = points.windows(2).position(|s| s[0] <= p && p < s[1]).unwrap_or(segments - 1);
+        // The segment [κ_z, κ_z+1) holding p; the last one from κ_last on.
+        let z = match points.partition_point(|k| *k <= p) {
+            0 => segments - 1,
+            at => (at - 1).min(segments - 1),
+        };
         out.push((z, Interval::new(p, q)));
     }
     if i.a == i.b {

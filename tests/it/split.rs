@@ -262,3 +262,32 @@ fn target_ending_at_a_split_point_stays_in_its_segment() {
     assert_eq!(t[0].1, vec!["F[4,8] G[0,2] x >= 1"]);
     assert_eq!(t[1].1, vec!["false"]);
 }
+
+/// The separation's cut of one interval, read off its definition: every point
+/// strictly inside cuts it, and each piece goes to the segment holding its
+/// start (the last segment from the last point on).
+fn pieces_by_definition(a: u32, b: u32, points: &[u32]) -> Vec<(usize, stlc::ir::Interval)> {
+    let segments = points.len() - 1;
+    let mut cuts = vec![a];
+    cuts.extend(points.iter().copied().filter(|k| *k > a && *k < b));
+    cuts.push(b);
+    let mut out: Vec<_> = cuts.windows(2).map(|w| (points.windows(2).position(|s| s[0] <= w[0] && w[0] < s[1]).unwrap_or(segments - 1), stlc::ir::Interval::new(w[0], w[1]))).collect();
+    if a == b {
+        out.truncate(1);
+    }
+    out
+}
+
+proptest! {
+    /// `pieces` (binary searches) cuts as the definition does, at and between
+    /// points, for point intervals and intervals past the last point.
+    #[test]
+    fn pieces_cut_as_the_definition_does(gaps in prop::collection::vec(1u32..6, 1..12), a in 0u32..70, len in 0u32..30) {
+        let mut points = vec![0];
+        for g in gaps {
+            points.push(points.last().unwrap() + g);
+        }
+        let b = a + len;
+        prop_assert_eq!(stlc::check::split::pieces(stlc::ir::Interval::new(a, b), &points), pieces_by_definition(a, b, &points));
+    }
+}
