@@ -337,9 +337,9 @@ type Line = (usize, Option<f64>, Option<Step>);
 const LINES: usize = 2048;
 
 /// Run `monitor` with its decided steps written as signal lines on a thread of
-/// their own: one log has the parser on a second thread already, and on two
-/// cores formatting numbers beside the network instead of after it is a third
-/// of the run (10⁶ samples). Lines go over in batches, and the output is
+/// their own (one log has its parser on a second one already): formatting
+/// numbers beside the network instead of after it takes a quarter off the run
+/// on two cores (10⁶ samples). Lines go over in batches, and the output is
 /// flushed whenever the monitor has caught up with its reader, so a live log's
 /// lines are not held back. Gives back the writer and output for the trailer.
 fn write_behind<W: Write + Send, T>(mut lines: report::SignalWriter, mut out: W, monitor: impl FnOnce(&mut dyn Steps) -> T) -> (T, (report::SignalWriter, W)) {
@@ -447,6 +447,7 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
         let _ = lines.end(&mut out, Some(&r));
     }
     let text = match a.format {
+        // The CSV and JSON signals are the whole output; text adds its report.
         _ if a.signal && a.format != MonitorFormat::Text => String::new(),
         MonitorFormat::Json => report::monitor_json(&r),
         MonitorFormat::Csv => report::monitor_csv(&r),

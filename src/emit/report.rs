@@ -266,54 +266,54 @@ impl SignalWriter {
     /// The line of step `k`; with `time`, the step's log time. `None`: an
     /// undecided step.
     pub fn line(&mut self, w: &mut impl std::io::Write, k: usize, time: Option<f64>, step: Option<&Step>) -> std::io::Result<()> {
-        let (layout, line, digits) = (self.layout, &mut self.buf, &mut self.number);
-        let mut value = |line: &mut Vec<u8>, x: f64| {
+        let (layout, out, digits) = (self.layout, &mut self.buf, &mut self.number);
+        let mut value = |out: &mut Vec<u8>, x: f64| {
             if x < f64::MAX && x > f64::MIN {
-                line.extend_from_slice(digits.shortest(x));
+                out.extend_from_slice(digits.shortest(x));
             } else if layout == SignalLayout::Json {
                 // JSON has no infinity: the largest finite double stands in,
                 // as in the report's own fields.
-                line.extend_from_slice(serde_json::to_string(&x.clamp(f64::MIN, f64::MAX)).unwrap_or_default().as_bytes());
+                out.extend_from_slice(serde_json::to_string(&x.clamp(f64::MIN, f64::MAX)).unwrap_or_default().as_bytes());
             } else {
                 // ±∞ (rare): [`number`]'s rule.
-                line.extend_from_slice(number(Some(x)).as_bytes());
+                out.extend_from_slice(number(Some(x)).as_bytes());
             }
         };
         if layout == SignalLayout::Json {
-            line.extend_from_slice(if self.lines == 0 { b"\n    {\"k\": " } else { b",\n    {\"k\": " });
-            line.extend_from_slice(itoa::Buffer::new().format(k).as_bytes());
+            out.extend_from_slice(if self.lines == 0 { b"\n    {\"k\": " } else { b",\n    {\"k\": " });
+            out.extend_from_slice(itoa::Buffer::new().format(k).as_bytes());
             if let Some(t) = time {
-                line.extend_from_slice(b", \"t\": ");
-                value(line, t);
+                out.extend_from_slice(b", \"t\": ");
+                value(out, t);
             }
-            line.extend_from_slice(b", \"robustness\": ");
+            out.extend_from_slice(b", \"robustness\": ");
             match step {
                 Some(s) => {
-                    value(line, s.robustness);
-                    line.extend_from_slice(if s.satisfied { b", \"verdict\": \"satisfied\"}" } else { b", \"verdict\": \"violated\"}" });
+                    value(out, s.robustness);
+                    out.extend_from_slice(if s.satisfied { b", \"verdict\": \"satisfied\"}" } else { b", \"verdict\": \"violated\"}" });
                 }
-                None => line.extend_from_slice(b"null, \"verdict\": \"undecided\"}"),
+                None => out.extend_from_slice(b"null, \"verdict\": \"undecided\"}"),
             }
         } else {
             let sep = if layout == SignalLayout::Csv { b',' } else { b' ' };
-            line.extend_from_slice(itoa::Buffer::new().format(k).as_bytes());
-            line.push(sep);
+            out.extend_from_slice(itoa::Buffer::new().format(k).as_bytes());
+            out.push(sep);
             if let Some(t) = time {
-                value(line, t);
-                line.push(sep);
+                value(out, t);
+                out.push(sep);
             }
             match step {
                 Some(s) => {
-                    value(line, s.robustness);
-                    line.push(sep);
-                    line.extend_from_slice(if s.satisfied { b"satisfied\n" } else { b"violated\n" });
+                    value(out, s.robustness);
+                    out.push(sep);
+                    out.extend_from_slice(if s.satisfied { b"satisfied\n" } else { b"violated\n" });
                 }
                 None => {
                     if layout == SignalLayout::Text {
-                        line.extend_from_slice(b"undecided");
+                        out.extend_from_slice(b"undecided");
                     }
-                    line.push(sep);
-                    line.extend_from_slice(b"undecided\n");
+                    out.push(sep);
+                    out.extend_from_slice(b"undecided\n");
                 }
             }
         }

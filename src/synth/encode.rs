@@ -415,8 +415,9 @@ impl<'f> Builder<'_, 'f> {
 
 /// The encoding's own reading of a formula on a trajectory: the largest ρ for
 /// which its rows hold with literal 1 — the robustness, less what each
-/// predicate's row demands ([`Builder::demand`]), with predicates outside the horizon false, and
-/// until read as the encoding writes it (b at s, a on \[t, s\]).
+/// predicate's row demands ([`Builder::demand`]), with predicates outside the
+/// horizon false, and until read as the encoding writes it (b at s, a on
+/// \[t, s\]).
 struct Margins<'b, 'a, 'f> {
     b: &'b Builder<'a, 'f>,
     states: &'b [Vec<f64>],
