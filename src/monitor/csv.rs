@@ -39,12 +39,13 @@ fn field_spans(line: &str, offset: usize, out: &mut Vec<Span>) {
 }
 
 /// The byte ranges of a line's comma-separated fields. Commas are ASCII, so
-/// splitting bytes is splitting characters.
+/// splitting bytes is splitting characters; one memchr scan finds them all.
 fn field_ranges(bytes: &[u8]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut commas = memchr::memchr_iter(b',', bytes);
     let mut next = Some(0);
     std::iter::from_fn(move || {
         let start = next?;
-        let end = bytes[start..].iter().position(|b| *b == b',').map_or(bytes.len(), |i| start + i);
+        let end = commas.next().unwrap_or(bytes.len());
         next = (end < bytes.len()).then_some(end + 1);
         Some((start, end))
     })
@@ -61,7 +62,9 @@ fn untrimmed(cell: &[u8]) -> bool {
 /// decimal (`-12.345`) of at most 19 digits whose digits make an integer m ≤ 2⁵³
 /// with at most 22 after the point is m / 10^f, one correctly rounded division
 /// of two exact doubles (Clinger's fast path), so the same double `parse` gives.
-/// Anything else is handed to `parse`.
+/// Anything else is handed to `parse`, at once when the text is too long for
+/// the fast path (18 characters and more, as full-precision logs write their
+/// numbers: 17 digits make m > 2⁵³ unless they start with zeros).
 pub fn decimal(text: &str) -> Result<f64, std::num::ParseFloatError> {
     const POW10: [f64; 23] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
     let bytes = text.as_bytes();
@@ -70,6 +73,9 @@ pub fn decimal(text: &str) -> Result<f64, std::num::ParseFloatError> {
         Some(b'+') => (false, &bytes[1..]),
         _ => (false, bytes),
     };
+    if digits.len() > 17 {
+        return text.parse();
+    }
     // Digits, an optional point, digits; m wraps past 19 digits, which are refused.
     let mut m = 0u64;
     let mut i = 0;
