@@ -172,28 +172,37 @@ impl std::fmt::Debug for Monitor {
 }
 
 impl PartitionEvaluator for Evaluator {
-    /// The whole partition at once: stlc's offline monitor, O(|φ|·n).
+    /// The whole partition, through stlc's streaming monitor: besides the
+    /// result column, memory for the spec's windows only (the offline
+    /// monitor would hold a signal per formula node and row).
     fn evaluate_all(&mut self, values: &[ArrayRef], num_rows: usize) -> Result<ArrayRef> {
         let columns: Vec<&Float64Array> = match values[2..].iter().map(|v| v.as_any().downcast_ref::<Float64Array>()).collect::<Option<_>>() {
             Some(c) => c,
             None => return exec_err!("stl: the state columns were not coerced to doubles"),
         };
-        let mut trace = Vec::with_capacity(num_rows);
+        let mut stream = stlc::monitor::stream::Stream::new(&self.monitor.formula);
+        // Steps come decided in order, from 0.
+        let (mut robustness, mut verdict) = (Vec::with_capacity(num_rows), Vec::with_capacity(num_rows));
+        let mut take = |s: stlc::monitor::stream::Step| {
+            robustness.push(s.robustness);
+            verdict.push(s.satisfied);
+        };
+        let mut sample = vec![0.0; columns.len()];
         for k in 0..num_rows {
-            let mut sample = Vec::with_capacity(columns.len());
-            for (c, state) in columns.iter().zip(&self.monitor.states) {
+            for ((c, state), x) in columns.iter().zip(&self.monitor.states).zip(&mut sample) {
                 if c.is_null(k) || !c.value(k).is_finite() {
                     return exec_err!("stl: row {} of the partition has no finite value for state `{state}`: a missing value is not a sample", k + 1);
                 }
-                sample.push(c.value(k));
+                *x = c.value(k);
             }
-            trace.push(sample);
+            stream.push(&sample, &mut take);
         }
-        let signal = stlc::monitor::monitor(&self.monitor.formula, &trace);
-        let decided = |k: usize| k < signal.decided;
+        stream.flush(&mut take);
+        // The rest are undecided: NULL.
+        let decided = robustness.len();
         Ok(match self.output {
-            Output::Robustness => Arc::new((0..num_rows).map(|k| decided(k).then(|| signal.robustness[k])).collect::<Float64Array>()),
-            Output::Satisfied => Arc::new((0..num_rows).map(|k| decided(k).then(|| signal.verdict[k])).collect::<BooleanArray>()),
+            Output::Robustness => Arc::new((0..num_rows).map(|k| (k < decided).then(|| robustness[k])).collect::<Float64Array>()),
+            Output::Satisfied => Arc::new((0..num_rows).map(|k| (k < decided).then(|| verdict[k])).collect::<BooleanArray>()),
         })
     }
 }
