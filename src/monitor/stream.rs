@@ -335,11 +335,16 @@ impl Net {
 /// [`crate::ir::Affine::eval`] (a sum from −0, then the constant), specialised
 /// for the usual small dimensions.
 fn eta(coeffs: &[f64], constant: f64, rows: &[f64], dim: usize, count: usize, out: &mut Vec<f64>) {
+    // Into slots made first: a loop of stores without a capacity check each,
+    // which the compiler vectorises.
+    let start = out.len();
+    out.resize(start + count, 0.0);
+    let out = &mut out[start..];
     match (dim, coeffs) {
-        (1, &[c0]) => out.extend(rows.iter().map(|x| (c0 * x) + constant)),
-        (2, &[c0, c1]) => out.extend(rows.chunks_exact(2).map(|x| (c0 * x[0] + c1 * x[1]) + constant)),
-        (3, &[c0, c1, c2]) => out.extend(rows.chunks_exact(3).map(|x| (c0 * x[0] + c1 * x[1] + c2 * x[2]) + constant)),
-        _ => out.extend((0..count).map(|r| coeffs.iter().zip(&rows[r * dim..(r + 1) * dim]).map(|(c, v)| c * v).sum::<f64>() + constant)),
+        (1, &[c0]) => out.iter_mut().zip(rows).for_each(|(o, x)| *o = (c0 * x) + constant),
+        (2, &[c0, c1]) => out.iter_mut().zip(rows.chunks_exact(2)).for_each(|(o, x)| *o = (c0 * x[0] + c1 * x[1]) + constant),
+        (3, &[c0, c1, c2]) => out.iter_mut().zip(rows.chunks_exact(3)).for_each(|(o, x)| *o = (c0 * x[0] + c1 * x[1] + c2 * x[2]) + constant),
+        _ => out.iter_mut().zip(rows.chunks_exact(dim)).for_each(|(o, x)| *o = coeffs.iter().zip(x).map(|(c, v)| c * v).sum::<f64>() + constant),
     }
 }
 
