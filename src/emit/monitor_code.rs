@@ -35,6 +35,18 @@ fn lit(v: f64, c: bool) -> String {
     }
 }
 
+/// η as an expression over `x`, added in [`crate::ir::Affine::eval`]'s order —
+/// every coefficient's term left to right (zeros too: they can decide the sign
+/// of a zero), then the constant — so that a generated monitor gives the
+/// interpreter's values to the bit (`c` chooses C's literals).
+fn eta(coeffs: &[f64], constant: f64, c: bool) -> String {
+    let terms: Vec<String> = coeffs.iter().enumerate().map(|(j, a)| format!("{} * x[{j}]", lit(*a, c))).collect();
+    match terms.is_empty() {
+        true => lit(constant, c),
+        false => format!("{} + {}", terms.join(" + "), lit(constant, c)),
+    }
+}
+
 /// Memory of the network in f64/index slots, for the documentation comment.
 fn slots(p: &Plan) -> usize {
     p.nodes
@@ -97,12 +109,7 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
                 let _ = writeln!(step, "        self.v[{i}] = if boolean {{ if {} > 0.0 {{ 1.0 }} else {{ -1.0 }} }} else {{ {} }}; self.ok[{i}] = true;", lit(*v, false), lit(*v, false));
             }
             Op::Pred { coeffs, constant } => {
-                let mut e = lit(*constant, false);
-                for (j, c) in coeffs.iter().enumerate() {
-                    if *c != 0.0 {
-                        let _ = write!(e, " + {} * x[{j}]", lit(*c, false));
-                    }
-                }
+                let e = eta(coeffs, *constant, false);
                 let _ = writeln!(step, "        {{ let eta: f64 = {e}; self.v[{i}] = if boolean {{ if eta >= 0.0 {{ 1.0 }} else {{ -1.0 }} }} else {{ eta }}; self.ok[{i}] = true; }}");
             }
             Op::Not(c) => {
@@ -261,12 +268,7 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
                 let _ = writeln!(step, "    net->v[{i}] = boolean ? ({} > 0 ? 1.0 : -1.0) : {}; net->ok[{i}] = 1;", lit(*v, true), lit(*v, true));
             }
             Op::Pred { coeffs, constant } => {
-                let mut e = lit(*constant, true);
-                for (j, c) in coeffs.iter().enumerate() {
-                    if *c != 0.0 {
-                        let _ = write!(e, " + {} * x[{j}]", lit(*c, true));
-                    }
-                }
+                let e = eta(coeffs, *constant, true);
                 let _ = writeln!(step, "    {{ double eta = {e}; net->v[{i}] = boolean ? (eta >= 0.0 ? 1.0 : -1.0) : eta; net->ok[{i}] = 1; }}");
             }
             Op::Not(c) => {
@@ -382,7 +384,10 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
     let _ = writeln!(h, " * verdict and returns 1 (0 before). Fixed memory ({} slots per network, two", slots(&p));
     let _ = writeln!(h, " * networks, the last {up}_LENGTH + 1 samples), no allocation: a {name}_monitor can live");
     let _ = writeln!(h, " * on the stack or in static storage. The truth network starts only at the first");
-    let _ = writeln!(h, " * robustness of exactly 0; elsewhere the verdict is the robustness's sign. */");
+    let _ = writeln!(h, " * robustness of exactly 0; elsewhere the verdict is the robustness's sign.");
+    let _ = writeln!(h, " * Its values equal `stlc monitor`'s to the bit when the compiler keeps IEEE");
+    let _ = writeln!(h, " * arithmetic as written: no -ffast-math, and no fused multiply-add contraction");
+    let _ = writeln!(h, " * (GCC contracts by default where the target has FMA: use -ffp-contract=off). */");
     let _ = writeln!(h, "#ifndef {up}_H\n#define {up}_H\n\n#include <stddef.h>\n#include <stdint.h>\n");
     let _ = writeln!(h, "#define {up}_STATES {}\n#define {up}_LENGTH {l}u\n", states.len());
     let _ = writeln!(h, "typedef struct {{\n    uint64_t step;\n    double robustness;\n    int satisfied;\n}} {name}_verdict;\n");

@@ -22,6 +22,9 @@ fn formulas(count: usize) -> Vec<(String, Formula)> {
         // The case-study mission itself, and long windows.
         ("G[0,35] F[0,5] (x >= 1 & y <= 2) & F[20,42] G[0,3] x >= 2".to_string(), None),
         ("G[2,30] (x >= 0 U[3,12] y <= 1) | F[0,25] !(x - y >= 1)".to_string(), None),
+        // Fractional coefficients on several states: the sums round, so the
+        // generated code must add in the interpreter's order to give its values.
+        ("F[0,4] (0.1*x + 0.7*y >= 0.3) & G[0,3] (0.3*x - 0.2*y <= 0.05 | 1.3*x + 0.9*y >= 2.2)".to_string(), None),
     ];
     while out.len() < count {
         out.push((formula_text().new_tree(&mut runner).unwrap().current(), None));
@@ -38,7 +41,9 @@ fn formulas(count: usize) -> Vec<(String, Formula)> {
 fn traces(count: usize) -> Vec<Vec<Vec<f64>>> {
     let mut runner = TestRunner::deterministic();
     let long = (0..80).map(|k| vec![((k * 7) % 9) as f64 / 2.0 - 2.0, ((k * 5) % 7) as f64 / 2.0 - 1.5]).collect();
-    std::iter::once(long).chain((1..count).map(|_| trace().new_tree(&mut runner).unwrap().current())).collect()
+    // Values that are not dyadic, as real logs have them.
+    let real = (0..80).map(|k| vec![(k as f64 * 0.37).sin() * 2.3, (k as f64 * 0.11).cos() * 1.7 - 0.1]).collect();
+    [long, real].into_iter().chain((2..count).map(|_| trace().new_tree(&mut runner).unwrap().current())).collect()
 }
 
 fn parse_f64(s: &str) -> f64 {
