@@ -344,7 +344,8 @@ fn eta(coeffs: &[f64], constant: f64, rows: &[f64], dim: usize, count: usize, ou
         (1, &[c0]) => out.iter_mut().zip(rows).for_each(|(o, x)| *o = (c0 * x) + constant),
         (2, &[c0, c1]) => out.iter_mut().zip(rows.chunks_exact(2)).for_each(|(o, x)| *o = (c0 * x[0] + c1 * x[1]) + constant),
         (3, &[c0, c1, c2]) => out.iter_mut().zip(rows.chunks_exact(3)).for_each(|(o, x)| *o = (c0 * x[0] + c1 * x[1] + c2 * x[2]) + constant),
-        _ => out.iter_mut().zip(rows.chunks_exact(dim)).for_each(|(o, x)| *o = coeffs.iter().zip(x).map(|(c, v)| c * v).sum::<f64>() + constant),
+        // By index, not `chunks_exact`: a model may have no states (dim 0).
+        _ => out.iter_mut().enumerate().for_each(|(r, o)| *o = coeffs.iter().zip(&rows[r * dim..(r + 1) * dim]).map(|(c, v)| c * v).sum::<f64>() + constant),
     }
 }
 

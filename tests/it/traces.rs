@@ -188,3 +188,17 @@ fn a_live_logs_signal_lines_come_while_it_is_still_being_written() {
         reader.join().unwrap();
     }
 }
+
+/// A model without states (constant predicates only) is monitored like any
+/// other: its samples are empty rows.
+#[test]
+fn a_model_without_states_is_monitored() {
+    let dir = scratch("stateless");
+    let spec = dir.join("m.stl");
+    std::fs::write(&spec, "model m { }\nspec s = G[0,2] (1 >= 0);\n").unwrap();
+    let log = dir.join("t.jsonl");
+    std::fs::write(&log, "{\"a\": 1}\n".repeat(4)).unwrap();
+    let o = stlc(&["monitor", spec.to_str().unwrap(), log.to_str().unwrap(), "--signal", "--format", "csv"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    assert_eq!(text(&o.stdout), "k,robustness,verdict\n0,1,satisfied\n1,1,satisfied\n2,,undecided\n3,,undecided\n");
+}
