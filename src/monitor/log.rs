@@ -18,7 +18,9 @@ pub struct Monitored {
     pub tail: Vec<Step>,
 }
 
-/// Where a monitored log's decided steps go.
+/// Where a monitored log's decided steps go. A closure is one:
+/// `&mut |step: Step, time: Option<f64>| …` (with its argument types written
+/// out, as a `dyn` parameter does not give them to it).
 pub trait Steps {
     /// A step decided, with its log time on a grid.
     fn step(&mut self, step: Step, time: Option<f64>);
