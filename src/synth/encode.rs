@@ -141,8 +141,9 @@ impl<'f> Builder<'_, 'f> {
             // the end of the trace does not hold.
             return self.forbid(z);
         }
-        let demand = self.demand(p, t, positive);
         let p = if positive { p.clone() } else { p.scale(-1.0) };
+        let (eta_min, _) = affine_range(&p, &self.boxes[t - self.t0]);
+        let demand = self.demand(eta_min, t, positive);
         let mut terms: Vec<(usize, f64)> = p.coeffs.iter().enumerate().map(|(i, c)| (self.x[t - self.t0][i], *c)).collect();
         terms.push((self.rho, -1.0));
         match z {
@@ -150,35 +151,35 @@ impl<'f> Builder<'_, 'f> {
             Lit::True => self.m.row(format!("pred_t{t}"), terms, Sense::Ge, demand - p.constant),
             // η − ρ ≥ demand − M (1 − z)
             Lit::Var(v) => {
-                let big_m = self.big_m(&p, t, demand);
+                let big_m = self.big_m(eta_min, demand);
                 terms.push((v, -big_m));
                 self.m.row(format!("pred_t{t}_b{v}"), terms, Sense::Ge, demand - big_m - p.constant);
             }
         }
     }
 
-    /// The big-M of a predicate row at `t` (`signed`: η, or −η for a negated
-    /// predicate): the row holds whatever the state when its binary is 0.
-    fn big_m(&self, signed: &Affine, t: usize, demand: f64) -> f64 {
-        let (eta_min, _) = affine_range(signed, &self.boxes[t - self.t0]);
+    /// The big-M of a predicate row whose ±η is at least `eta_min` over the
+    /// reachable box: the row holds whatever the state when its binary is 0.
+    fn big_m(&self, eta_min: f64, demand: f64) -> f64 {
         (self.rho_max + demand - eta_min).max(0.0)
     }
 
-    /// What the row of predicate `p` at `t` demands of ±η beyond ρ. After the
-    /// start, the run's margin: later states are simulated, and a margin keeps
-    /// their round-off on the right side (the start state is a constant, so its
-    /// predicates are exact). A negated predicate is strict — ¬(η ≥ 0) holds
-    /// only where η < 0 — while a row can only say −η ≥ something, and an
-    /// optimum presses against the boundary: it demands [`STRICT_MARGIN`], and
-    /// room for a binary the solver leaves [`INTEGRALITY_TOLERANCE`] from its
-    /// value, which moves a big-M row by M times that.
-    fn demand(&self, p: &Affine, t: usize, positive: bool) -> f64 {
+    /// What the row of a predicate at `t` (±η at least `eta_min` over the
+    /// reachable box) demands of ±η beyond ρ. After the start, the run's
+    /// margin: later states are simulated, and a margin keeps their round-off
+    /// on the right side (the start state is a constant, so its predicates are
+    /// exact). A negated predicate is strict — ¬(η ≥ 0) holds only where η < 0 —
+    /// while a row can only say −η ≥ something, and an optimum presses against
+    /// the boundary: it demands [`STRICT_MARGIN`], and room for a binary the
+    /// solver leaves [`INTEGRALITY_TOLERANCE`] from its value, which moves a
+    /// big-M row by M times that.
+    fn demand(&self, eta_min: f64, t: usize, positive: bool) -> f64 {
         let margin = if t > self.t0 { self.margin } else { 0.0 };
         if positive {
             return margin;
         }
         let base = margin + STRICT_MARGIN;
-        base + 2.0 * INTEGRALITY_TOLERANCE * self.big_m(&p.scale(-1.0), t, base)
+        base + 2.0 * INTEGRALITY_TOLERANCE * self.big_m(eta_min, base)
     }
 
     /// z ⇒ one of the options holds (each option: a list of (formula, time, polarity)
@@ -439,7 +440,10 @@ impl Margins<'_, '_, '_> {
                     max
                 } else {
                     let eta = p.eval(&self.states[t - self.b.t0]);
-                    (if pos { eta } else { -eta }) - self.b.demand(p, t, pos)
+                    // The range of −η is that of η, negated.
+                    let (lo, hi) = affine_range(p, &self.b.boxes[t - self.b.t0]);
+                    let eta_min = if pos { lo } else { -hi };
+                    (if pos { eta } else { -eta }) - self.b.demand(eta_min, t, pos)
                 }
             }
             (Kind::Not(g), _) => self.value(g, t, !pos),
