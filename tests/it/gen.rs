@@ -11,6 +11,12 @@ pub fn formula_text() -> impl Strategy<Value = String> {
         Just("true".to_string()),
         Just("false".to_string()),
     ];
+    formula_over(leaf.boxed())
+}
+
+/// Formulas nesting every operator over `leaf`: up to four deep, windows
+/// [a, a + w] with a < 6 and w < 8.
+pub fn formula_over(leaf: BoxedStrategy<String>) -> impl Strategy<Value = String> {
     let interval = (0u32..6, 0u32..8).prop_map(|(a, w)| format!("[{a},{}]", a + w));
     leaf.prop_recursive(4, 24, 2, move |inner| {
         prop_oneof![

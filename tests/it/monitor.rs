@@ -188,17 +188,7 @@ fn csv_decimals_at_the_fast_paths_edges() {
 /// sums round: `0.3*x - 0.7*y >= 0.1`.
 fn fractional_formula() -> impl Strategy<Value = String> {
     let leaf = (1u32..10, 1u32..10, 0u32..10, any::<bool>()).prop_map(|(a, b, c, minus)| format!("0.{a}*x {} 0.{b}*y >= 0.{c}", if minus { "-" } else { "+" }));
-    let interval = (0u32..4, 0u32..5).prop_map(|(a, w)| format!("[{a},{}]", a + w));
-    leaf.prop_recursive(3, 12, 2, move |inner| {
-        prop_oneof![
-            inner.clone().prop_map(|f| format!("!({f})")),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} & {b})")),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} | {b})")),
-            (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("G{i} ({f})")),
-            (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("F{i} ({f})")),
-            (inner.clone(), interval.clone(), inner.clone()).prop_map(|(a, i, b)| format!("({a}) U{i} ({b})")),
-        ]
-    })
+    super::gen::formula_over(leaf.boxed())
 }
 
 proptest! {
@@ -208,7 +198,7 @@ proptest! {
     /// and the offline monitor give the reference's robustness to the bit: each
     /// adds a predicate's terms in [`stlc::ir::Affine::eval`]'s order.
     #[test]
-    fn monitors_round_as_the_reference_does(text in fractional_formula(), x in prop::collection::vec(prop::collection::vec(-3.0f64..3.0, 2), 1..30)) {
+    fn monitors_round_as_the_reference_does(text in fractional_formula(), x in prop::collection::vec(prop::collection::vec(-3.0f64..3.0, 2), 1..64)) {
         let a = analyse(format!("model m {{ state x, y; }}\nspec s = {text};").as_bytes(), &Limits::default(), false);
         let f = &a.program().unwrap().specs[0].formula;
         let mut s = stlc::monitor::stream::Stream::new(f);
