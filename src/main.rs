@@ -7,17 +7,6 @@ mod cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    // A malformed Parquet or Arrow file can make their decoders panic; the
-    // library turns that into the log's E0501, so the panic message is noise.
-    #[cfg(feature = "parquet")]
-    {
-        let default = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if !info.location().is_some_and(|l| stlc::monitor::columnar::is_decoder_panic(l.file())) {
-                default(info);
-            }
-        }));
-    }
     // The library bounds nesting, so recursion is bounded too; a large stack keeps
     // the bound generous in debug builds.
     let worker = std::thread::Builder::new().stack_size(256 * 1024 * 1024).spawn(cli::run);

@@ -17,17 +17,6 @@ fn check(result: Result<stlc::monitor::source::Read, TraceError>) {
 }
 
 fuzz_target!(|data: &[u8]| {
-    // The decoders' own asserts are caught by the library (E0501), as the CLI
-    // does; libFuzzer's hook would abort on them, so they are let through it.
-    static HOOK: std::sync::Once = std::sync::Once::new();
-    HOOK.call_once(|| {
-        let abort = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if !info.location().is_some_and(|l| stlc::monitor::columnar::is_decoder_panic(l.file())) {
-                abort(info);
-            }
-        }));
-    });
     // The example fleet's layout (its logs seed the corpus).
     let fields = Fields { states: vec!["pose.x".into(), "pose.y".into()], time: Some("time".into()) };
     let grid = Grid::new(0.1, Method::Hold, 10.0).unwrap();
@@ -44,7 +33,7 @@ fuzz_target!(|data: &[u8]| {
                 }
             }
         };
-        let result = if parquet { read_parquet(bytes::Bytes::copy_from_slice(data), &fields, &mut sink) } else { read_arrow(std::io::Cursor::new(data), &fields, &mut sink) };
+        let result = if parquet { read_parquet(std::io::Cursor::new(data), &fields, &mut sink) } else { read_arrow(std::io::Cursor::new(data), &fields, &mut sink) };
         check(result);
         if let Some(e) = failed {
             check(Err(e));

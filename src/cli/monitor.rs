@@ -189,7 +189,6 @@ fn monitor_read(
     }
 }
 
-#[cfg(feature = "parquet")]
 fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: Format, fields: &Fields, read_ahead: bool, on_step: &mut dyn Steps) -> Result<Monitored, TraceError> {
     use stlc::monitor::columnar::{read_arrow, read_parquet};
     monitor_read(
@@ -202,11 +201,6 @@ fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: F
         },
         on_step,
     )
-}
-
-#[cfg(not(feature = "parquet"))]
-fn columnar(_: Session, _: Option<Grid>, _: std::fs::File, _: Format, _: &Fields, _: bool, _: &mut dyn Steps) -> Result<Monitored, TraceError> {
-    Err(Diagnostic::unlocated(codes::USAGE, "this build of stlc reads no Parquet or Arrow logs").help("build with the `parquet` feature (on by default)").into())
 }
 
 pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {

@@ -16,7 +16,6 @@
 //! Boolean verdicts come from the same computation on ±1 values (a predicate is +1
 //! where η ≥ 0), since every operator is a composition of min and max.
 
-#[cfg(feature = "parquet")]
 pub mod columnar;
 pub mod csv;
 pub mod fleet;

@@ -130,7 +130,6 @@ fn a_satisfied_fleet_exits_zero_and_the_text_report_counts() {
     assert!(text(&o.stderr).contains("E0602"), "{}", text(&o.stderr));
 }
 
-#[cfg(feature = "parquet")]
 #[test]
 fn the_shipped_fleet_runs_as_the_readme_shows() {
     let (exit, r, _) = report(&["monitor", "examples/fleet/rover.stl", "examples/fleet/logs", "--time", "time", "--map", "x=pose.x,y=pose.y", "--format", "json"]);

@@ -237,79 +237,67 @@ fn timestamps_are_shown_in_utc() {
     assert_eq!(log_time(12.5, Clock::Seconds), "12.5 s");
 }
 
-#[cfg(feature = "parquet")]
+/// Parquet and Arrow IPC logs written by pyarrow (`tests/data/logs/columnar/make.py`):
+/// an independent writer, with every codec, page version, encoding and layout
+/// stlc reads.
 mod columnar {
-    use std::path::Path;
-    use std::sync::Arc;
-
-    use arrow_array::{ArrayRef, Decimal128Array, Float64Array, Int32Array, RecordBatch, StructArray, TimestampMillisecondArray};
-    use arrow_schema::{DataType, Field, Fields, Schema, TimeUnit};
 
     use super::*;
 
-    /// The log as one table: `time` a millisecond timestamp (or seconds as a
-    /// float), `pose { x: decimal(10,2), y: int32 }`, in batches of 16 rows.
-    fn batches(l: &Log, timestamp: bool) -> (Arc<Schema>, Vec<RecordBatch>) {
-        let pose_fields = Fields::from(vec![Field::new("x", DataType::Decimal128(10, 2), true), Field::new("y", DataType::Int32, true)]);
-        let time_type = if timestamp { DataType::Timestamp(TimeUnit::Millisecond, None) } else { DataType::Float64 };
-        let schema = Arc::new(Schema::new(vec![Field::new("time", time_type, false), Field::new("pose", DataType::Struct(pose_fields.clone()), true)]));
-        let mut out = vec![];
-        for start in (0..l.ms.len()).step_by(16) {
-            let r = start..(start + 16).min(l.ms.len());
-            let time: ArrayRef = if timestamp {
-                Arc::new(TimestampMillisecondArray::from(l.ms[r.clone()].to_vec()))
-            } else {
-                Arc::new(Float64Array::from(l.ms[r.clone()].iter().map(|m| *m as f64 / 1000.0).collect::<Vec<_>>()))
-            };
-            let x = Decimal128Array::from(l.x[r.clone()].iter().map(|v| (v * 100.0).round() as i128).collect::<Vec<_>>()).with_precision_and_scale(10, 2).unwrap();
-            let pose = StructArray::new(pose_fields.clone(), vec![Arc::new(x) as ArrayRef, Arc::new(Int32Array::from(l.y[r.clone()].to_vec()))], None);
-            out.push(RecordBatch::try_new(schema.clone(), vec![time, Arc::new(pose)]).unwrap());
-        }
-        (schema, out)
-    }
-
-    pub fn write_parquet(path: &Path, schema: Arc<Schema>, batches: &[RecordBatch]) {
-        let mut w = parquet::arrow::ArrowWriter::try_new(std::fs::File::create(path).unwrap(), schema, None).unwrap();
-        for b in batches {
-            w.write(b).unwrap();
-        }
-        w.close().unwrap();
+    fn fixture(name: &str) -> PathBuf {
+        super::super::common::root().join("tests/data/logs/columnar").join(name)
     }
 
     #[test]
     fn parquet_and_arrow_logs_equal_an_independent_zero_order_hold() {
         let (dir, spec) = setup("logs-columnar");
         let args = ["--time", "time", "--dt", "0.1", "--map", "x=pose.x,y=pose.y"];
+        // Seed 1: Snappy, v1 pages, dictionaries, row groups of 16; 2: zstd, v2
+        // pages of a few values, plain; 3: gzip, v2, BYTE_STREAM_SPLIT seconds,
+        // INT96 timestamps; 4: LZ4_RAW, DELTA_BINARY_PACKED, columns of other
+        // layouts around (strings, lists, a dictionary, views). Arrow: plain,
+        // LZ4-frame and zstd buffers.
         for seed in 1..=4 {
             let l = log(seed, 60);
             let steps = dir.join(format!("steps-{seed}.csv"));
             write_steps(&steps, &hold(&l));
             let reference = signal(&spec, &steps, &[]);
-            for timestamp in [true, false] {
-                let (schema, b) = batches(&l, timestamp);
-                let pq = dir.join(format!("log-{seed}-{timestamp}.parquet"));
-                write_parquet(&pq, schema.clone(), &b);
-                assert_eq!(signal(&spec, &pq, &args), reference, "seed {seed}, Parquet");
-                let file = dir.join(format!("log-{seed}-{timestamp}.arrow"));
-                let mut w = arrow_ipc::writer::FileWriter::try_new(std::fs::File::create(&file).unwrap(), &schema).unwrap();
-                b.iter().for_each(|b| w.write(b).unwrap());
-                w.finish().unwrap();
-                assert_eq!(signal(&spec, &file, &args), reference, "seed {seed}, Arrow file");
-                let stream = dir.join(format!("log-{seed}-{timestamp}.arrows"));
-                let mut w = arrow_ipc::writer::StreamWriter::try_new(std::fs::File::create(&stream).unwrap(), &schema).unwrap();
-                b.iter().for_each(|b| w.write(b).unwrap());
-                w.finish().unwrap();
-                assert_eq!(signal(&spec, &stream, &args), reference, "seed {seed}, Arrow stream");
+            for time in ["ts", "seconds"] {
+                for ext in ["parquet", "arrow", "arrows"] {
+                    let log = fixture(&format!("log-{seed}-{time}.{ext}"));
+                    assert_eq!(signal(&spec, &log, &args), reference, "{}", log.display());
+                }
             }
         }
         // Rows as steps, without a time column, read the same as CSV.
-        let l = log(9, 30);
-        let (schema, b) = batches(&l, false);
-        let pq = dir.join("steps.parquet");
-        write_parquet(&pq, schema, &b);
+        let l = log(1, 60);
         let steps = dir.join("steps.csv");
         write_steps(&steps, &l.x.iter().zip(&l.y).map(|(x, y)| (*x, *y as f64)).collect::<Vec<_>>());
-        assert_eq!(signal(&spec, &pq, &["--map", "x=pose.x,y=pose.y"]), signal(&spec, &steps, &[]));
+        for ext in ["parquet", "arrows"] {
+            assert_eq!(signal(&spec, &fixture(&format!("log-1-seconds.{ext}")), &["--map", "x=pose.x,y=pose.y"]), signal(&spec, &steps, &[]));
+        }
+    }
+
+    #[test]
+    fn every_numeric_type_reads_as_the_same_numbers_in_text() {
+        let (_, spec) = setup("logs-columnar-types");
+        let csv = fixture("types.csv");
+        let header = std::fs::read_to_string(&csv).unwrap();
+        let columns: Vec<&str> = header.lines().next().unwrap().split(',').filter(|c| *c != "elapsed").collect();
+        assert_eq!(columns.len(), 16);
+        for column in columns {
+            let map = format!("x={column},y=f64");
+            let reference = signal(&spec, &csv, &["--map", &map]);
+            for file in ["types.parquet", "types-int-decimals.parquet", "types.arrow"] {
+                assert_eq!(signal(&spec, &fixture(file), &["--map", &map]), reference, "{file}, column {column}");
+            }
+        }
+        // A duration is a time column (Parquet knows it from the stored Arrow schema).
+        let timed = ["--time", "elapsed", "--dt", "0.5", "--map", "x=f32,y=i16"];
+        let reference = signal(&spec, &csv, &timed);
+        for file in ["types.parquet", "types.arrow"] {
+            assert_eq!(signal(&spec, &fixture(file), &timed), reference, "{file}");
+        }
     }
 
     #[test]
@@ -322,45 +310,55 @@ mod columnar {
                 assert!(text(&o.stderr).contains(w), "no {w} in {}", text(&o.stderr));
             }
         };
-        let schema = Arc::new(Schema::new(vec![Field::new("x", DataType::Float64, true), Field::new("y", DataType::Float64, true), Field::new("name", DataType::Utf8, true)]));
-        let table = |x: Vec<Option<f64>>| {
-            let n = x.len();
-            let y: ArrayRef = Arc::new(Float64Array::from(vec![2.0; n]));
-            let name: ArrayRef = Arc::new(arrow_array::StringArray::from(vec!["a"; n]));
-            RecordBatch::try_new(schema.clone(), vec![Arc::new(Float64Array::from(x)), y, name]).unwrap()
-        };
-        let null = dir.join("null.parquet");
-        // The null is in the second batch: its row counts from the log's start.
-        write_parquet(&null, schema.clone(), &[table(vec![Some(1.0); 10]), table(vec![Some(1.0), None, Some(1.0)])]);
+        // The null is in the second row group: its row counts from the log's start.
+        let null = fixture("null.parquet");
         check(&null, "", &["E0501", "row 12, column `x`: null"]);
-        let nan = dir.join("nan.parquet");
-        write_parquet(&nan, schema.clone(), &[table(vec![Some(1.0), Some(f64::NAN)])]);
+        let nan = fixture("nan.parquet");
         check(&nan, "", &["E0501", "row 2, column `x`: NaN is not a finite number"]);
-        check(&nan, "x=name", &["E0501", "column `name` has type Utf8, not a number"]);
+        check(&nan, "x=name", &["E0501", "column `name` has type BYTE_ARRAY (STRING), not a number"]);
         check(&nan, "x=nope", &["E0501", "no column `nope`"]);
-        check(&nan, "x=x.inner", &["E0501", "no column `x.inner`: `x` is a Float64, not a struct"]);
+        check(&nan, "x=x.inner", &["E0501", "no column `x.inner`: `x` is a DOUBLE, not a struct"]);
         check(&nan, "x=nope", &["(columns: x, y, name)"]);
+        // A null struct is a null field, in both formats.
+        check(&fixture("null-parent.parquet"), "x=pose.x,y=pose.y", &["E0501", "row 3, column `pose.x`: null"]);
+        check(&fixture("null-parent.arrow"), "x=pose.x,y=pose.y", &["E0501", "row 3, column `pose.x`: null"]);
+        check(&fixture("log-4-ts.arrow"), "x=name,y=pose.y", &["E0501", "column `name` has type Utf8, not a number"]);
+        check(&fixture("log-4-ts.arrow"), "x=label,y=pose.y", &["E0501", "column `label` has type Dictionary(Utf8), not a number"]);
+        check(&fixture("log-4-ts.parquet"), "x=pair,y=pose.y", &["E0501", "column `pair` has type a group (LIST), not a number"]);
+        check(&fixture("types.parquet"), "x=elapsed,y=f64", &["E0501", "column `elapsed` has type INT64, not a number"]);
         let whole = std::fs::read(&null).unwrap();
-        let truncated = dir.join("truncated.parquet");
-        std::fs::write(&truncated, &whole[..whole.len() / 2]).unwrap();
-        check(&truncated, "", &["E0501", "cannot read the Parquet log"]);
-        // Found by fuzzing: metadata the Parquet decoder asserts on (a panic in
-        // the parquet crate), which must be this log's E0501 like any other.
+        for cut in [whole.len() / 2, whole.len() - 1, 3] {
+            let truncated = dir.join("truncated.parquet");
+            std::fs::write(&truncated, &whole[..cut]).unwrap();
+            check(&truncated, "", &["E0501", "cannot read the Parquet log"]);
+        }
+        // Every byte of a log flipped in turn: an error or rows, never a panic.
+        for name in ["log-2-ts.parquet", "log-4-ts.arrows"] {
+            let whole = std::fs::read(fixture(name)).unwrap();
+            let corrupt = dir.join(name);
+            for at in (0..whole.len()).step_by(whole.len() / 40) {
+                let mut bytes = whole.clone();
+                bytes[at] ^= 0xA5;
+                std::fs::write(&corrupt, &bytes).unwrap();
+                let o = stlc(&["monitor", spec.to_str().unwrap(), corrupt.to_str().unwrap(), "--map", "x=pose.x,y=pose.y"]);
+                assert!(code(&o) <= 2 && !text(&o.stderr).contains("panicked"), "{name}, byte {at}: {}", text(&o.stderr));
+            }
+        }
+        // Found by fuzzing: a block length of 4 GB in a 2 KB file, which an
+        // Arrow reader would allocate before reading.
+        let huge = super::super::common::root().join("tests/data/logs/huge-block-length.arrow");
+        check(&huge, "x=pose.x,y=pose.y", &["E0501", "a block of 320 + 4294968416 bytes at 336 in a file of 2272"]);
+        // Found by fuzzing: a dictionary page claiming 2·10^9 doubles in 320
+        // bytes, which a Parquet decoder would allocate (16 GB) before decoding.
+        let dictionary = super::super::common::root().join("tests/data/logs/huge-dictionary.parquet");
+        check(&dictionary, "x=pose.x,y=pose.y", &["E0501", "a dictionary page of column `pose.x` claims 2013265920 values in 320 bytes"]);
         let malformed = super::super::common::root().join("tests/data/logs/malformed-column-range.parquet");
-        check(&malformed, "x=pose.x,y=pose.y", &["E0501", "cannot read the Parquet log: the file is malformed"]);
+        check(&malformed, "x=pose.x,y=pose.y", &["E0501", "cannot read the Parquet log"]);
         let o = stlc(&["monitor", spec.to_str().unwrap(), malformed.to_str().unwrap(), nan.to_str().unwrap(), "--format", "json"]);
         assert_eq!(code(&o), 2);
         assert!(text(&o.stderr).is_empty(), "no panic message: {}", text(&o.stderr));
         let r: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
         assert_eq!(r["summary"]["unreadable"], 2, "{r}");
-        // Found by fuzzing: a block length of 4 GB in a 2 KB file, which the
-        // Arrow reader would allocate before reading.
-        let huge = super::super::common::root().join("tests/data/logs/huge-block-length.arrow");
-        check(&huge, "x=pose.x,y=pose.y", &["E0501", "a block of 320 + 4294968416 bytes at 336 in a file of 2272"]);
-        // Found by fuzzing: a dictionary page claiming 2·10^9 doubles in 320
-        // bytes, which the Parquet decoder would allocate (16 GB) before decoding.
-        let dictionary = super::super::common::root().join("tests/data/logs/huge-dictionary.parquet");
-        check(&dictionary, "x=pose.x,y=pose.y", &["E0501", "a dictionary page of column `pose.x` claims 2013265920 values in 320 bytes"]);
         let arrow = dir.join("garbage.arrow");
         std::fs::write(&arrow, b"ARROW1 and then nothing").unwrap();
         check(&arrow, "", &["E0501", "cannot read the Arrow log"]);

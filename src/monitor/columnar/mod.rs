@@ -1,0 +1,240 @@
+//! Parquet and Arrow IPC logs, read by stlc's own decoders: only the columns the
+//! fields name are decoded, page by page (Parquet) or batch by batch (Arrow), so
+//! memory is bounded by a page or a record batch, not by the log. Each state is
+//! a numeric column of any width (integers, floats, decimals, booleans as 0/1),
+//! found by name or by dotted path into struct columns (`pose.x`); the time
+//! column may also be a timestamp or duration of any unit. A null (at any level
+//! of the path) or a NaN is an error naming the row and the column, never a
+//! skipped sample.
+//!
+//! Why not the `parquet` and `arrow` crates: they were more than half of stlc's
+//! build (a newcomer's first `cargo run` took four times as long) for the small
+//! part of the formats a log of numbers uses, and they panic or allocate what a
+//! corrupt length claims on some malformed files. These readers check every
+//! length against the bytes there are before they allocate, and every limit is
+//! an error (see [`MAX_PAGE`]).
+
+use std::ops::ControlFlow;
+
+use super::source::{unlocated, Clock, Read as LogRead, Row, TraceError};
+
+mod arrow;
+mod codec;
+mod parquet;
+mod thrift;
+
+pub use arrow::read_arrow;
+pub use parquet::read_parquet;
+
+/// The largest page, buffer or metadata block decoded (uncompressed): larger
+/// ones are an error, not an allocation.
+pub const MAX_PAGE: usize = 1 << 30;
+
+/// Whether a path is read as a state or as the time.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Kind {
+    State,
+    Time,
+}
+
+/// How a column's stored numbers become the f64 a state or time is.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Number {
+    /// As they are (signed integers, floats, booleans as 0/1).
+    Plain,
+    /// Unsigned integers stored in a signed type.
+    Unsigned,
+    /// An unscaled decimal of this scale (the value is unscaled · 10^-scale).
+    Decimal(i32),
+    /// IEEE half precision, two bytes.
+    Half,
+    /// A timestamp in units of this many seconds (time column only).
+    Timestamp(f64),
+    /// A duration in units of this many seconds (time column only).
+    Duration(f64),
+}
+
+impl Number {
+    /// An integer value as this number: decimals correctly rounded.
+    fn integer(self, v: i128) -> f64 {
+        match self {
+            Number::Decimal(scale) => decimal(v < 0, v.unsigned_abs(), scale, || v.to_string()),
+            Number::Timestamp(s) | Number::Duration(s) => v as f64 * s,
+            _ => v as f64,
+        }
+    }
+
+    fn is_time_only(self) -> bool {
+        matches!(self, Number::Timestamp(_) | Number::Duration(_))
+    }
+}
+
+/// A column that is no number for `kind`: the error naming its type.
+fn not_a_number(path: &str, type_name: &str, kind: Kind) -> TraceError {
+    let wanted = if kind == Kind::Time { "a number of seconds or a timestamp" } else { "a number" };
+    unlocated(format!("column `{path}` has type {type_name}, not {wanted}"))
+}
+
+fn null_at(path: &str, row: usize) -> TraceError {
+    unlocated(format!("row {}, column `{path}`: null (a missing value is not a sample)", row + 1))
+}
+
+/// `values` (rows from `first_row`, 0-based) are all finite.
+fn check_finite(path: &str, first_row: usize, values: &[f64]) -> Result<(), TraceError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(unlocated(format!("row {}, column `{path}`: {} is not a finite number", first_row + i + 1, values[i]))),
+        None => Ok(()),
+    }
+}
+
+/// The decimal ±`magnitude` · 10^-scale (`digits` its decimal text) as the
+/// nearest f64: one division where both operands are exact in f64 (so the
+/// quotient is correctly rounded), the standard library's correctly rounded
+/// parser otherwise. Dividing a rounded integer would round twice.
+fn decimal(negative: bool, magnitude: u128, scale: i32, digits: impl FnOnce() -> String) -> f64 {
+    if magnitude < 1 << 53 && (0..=22).contains(&scale) {
+        let v = if negative { -(magnitude as f64) } else { magnitude as f64 };
+        return v / 10f64.powi(scale);
+    }
+    format!("{}e{}", digits(), -scale).parse().unwrap_or(f64::NAN)
+}
+
+/// A two's-complement integer of any length (most significant byte first) in
+/// decimal digits, and its magnitude if it fits in 128 bits.
+fn twos_complement_digits(be: &[u8]) -> (String, u128) {
+    let negative = be.first().is_some_and(|b| b & 0x80 != 0);
+    // The magnitude: for a negative number, the complement plus one.
+    let mut mag: Vec<u8> = be.iter().map(|b| if negative { !b } else { *b }).collect();
+    if negative {
+        for b in mag.iter_mut().rev() {
+            let (v, carry) = b.overflowing_add(1);
+            *b = v;
+            if !carry {
+                break;
+            }
+        }
+    }
+    let first = mag.iter().position(|b| *b != 0).unwrap_or(mag.len());
+    let mag = &mag[first..];
+    let small = (mag.len() <= 16).then(|| mag.iter().fold(0u128, |v, b| (v << 8) | u128::from(*b)));
+    // Base 10^9 limbs by repeated division (decimals have at most 77 digits).
+    let mut limbs = vec![];
+    let mut rest = mag.to_vec();
+    while rest.iter().any(|b| *b != 0) {
+        let mut rem = 0u64;
+        for b in rest.iter_mut() {
+            let cur = (rem << 8) | u64::from(*b);
+            *b = (cur / 1_000_000_000) as u8;
+            rem = cur % 1_000_000_000;
+        }
+        limbs.push(rem);
+    }
+    let mut digits = String::from(if negative { "-" } else { "" });
+    match limbs.split_last() {
+        None => digits.push('0'),
+        Some((top, lower)) => {
+            digits.push_str(&top.to_string());
+            lower.iter().rev().for_each(|l| digits.push_str(&format!("{l:09}")));
+        }
+    }
+    (digits, small.unwrap_or(u128::MAX))
+}
+
+/// A big-endian two's-complement integer of any length as `number`.
+fn big_integer(be: &[u8], number: Number) -> f64 {
+    match number {
+        Number::Decimal(scale) => {
+            let (digits, magnitude) = twos_complement_digits(be);
+            decimal(digits.starts_with('-'), magnitude, scale, || digits)
+        }
+        _ => {
+            let (digits, _) = twos_complement_digits(be);
+            digits.parse().unwrap_or(f64::NAN)
+        }
+    }
+}
+
+/// IEEE 754 binary16 bits as f64.
+fn half_to_f64(bits: u16) -> f64 {
+    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exp = i32::from((bits >> 10) & 0x1F);
+    let frac = f64::from(bits & 0x3FF);
+    sign * match exp {
+        0 => frac * 2f64.powi(-24),
+        31 if frac == 0.0 => f64::INFINITY,
+        31 => f64::NAN,
+        _ => (1.0 + frac / 1024.0) * 2f64.powi(exp - 15),
+    }
+}
+
+/// Rows handed to the sink, a decoded batch at a time.
+struct Rows<'s> {
+    rows: usize,
+    sample: Vec<f64>,
+    sink: &'s mut dyn FnMut(Row) -> ControlFlow<()>,
+}
+
+impl<'s> Rows<'s> {
+    fn new(sink: &'s mut dyn FnMut(Row) -> ControlFlow<()>) -> Self {
+        Rows { rows: 0, sample: Vec::new(), sink }
+    }
+
+    /// One batch: `states[i][r]` is state i at row r, `time[r]` its time.
+    fn batch(&mut self, states: &[Vec<f64>], time: Option<&[f64]>, n: usize) -> ControlFlow<()> {
+        for i in 0..n {
+            self.sample.clear();
+            self.sample.extend(states.iter().map(|c| c[i]));
+            // A batch is decoded whole: its last row is the one with nothing more at hand.
+            let row = Row { index: self.rows, time: time.map(|t| t[i]), values: &self.sample, more: i + 1 < n };
+            self.rows += 1;
+            (self.sink)(row)?;
+        }
+        ControlFlow::Continue(())
+    }
+
+    fn done(self, clock: Clock) -> Result<LogRead, TraceError> {
+        if self.rows == 0 {
+            return Err(unlocated("the log has no rows".into()));
+        }
+        Ok(LogRead { rows: self.rows, clock })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimals_round_once_to_the_nearest_double() {
+        let n = Number::Decimal(6);
+        // (−10^31 + 3)·10^-6: dividing the rounded integer gives −9999999999999999e9.
+        let v = -(10i128.pow(31)) + 3;
+        assert_eq!(n.integer(v), -1e25);
+        assert_eq!(n.integer(123_456), 0.123456);
+        assert_eq!(Number::Decimal(2).integer(-5), -0.05);
+        assert_eq!(Number::Decimal(-3).integer(7), 7000.0);
+        let be = |v: i128, len: usize| {
+            let mut b = vec![if v < 0 { 0xFF } else { 0 }; len - 16];
+            b.extend(v.to_be_bytes());
+            b
+        };
+        for len in [16, 20, 32] {
+            assert_eq!(big_integer(&be(v, len), n), -1e25, "{len} bytes");
+            assert_eq!(big_integer(&be(256, len), Number::Decimal(0)), 256.0);
+        }
+        assert_eq!(big_integer(&[0xFF, 0xFE], Number::Decimal(0)), -2.0);
+        assert_eq!(twos_complement_digits(&[0x80, 0, 0, 0]).0, "-2147483648");
+        assert_eq!(twos_complement_digits(&[]).0, "0");
+    }
+
+    #[test]
+    fn half_precision_values_convert_exactly() {
+        let h = half_to_f64;
+        assert_eq!(h(0x3C00), 1.0);
+        assert_eq!(h(0xC000), -2.0);
+        assert_eq!(h(0x7BFF), 65504.0);
+        assert_eq!(h(0x0001), 2f64.powi(-24));
+        assert_eq!(h(0x3555), 0.333251953125);
+        assert!(h(0x7E00).is_nan() && h(0x7C00).is_infinite());
+    }
+}
