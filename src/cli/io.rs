@@ -66,6 +66,7 @@ impl Staged {
         let temp = target.with_file_name(format!(".{name}.stlc-{}.tmp", std::process::id()));
         let written = std::fs::File::create(&temp).and_then(|mut f| {
             f.write_all(text.as_bytes())?;
+            keep_owner_and_mode(&f, &target)?;
             f.sync_all()
         });
         match written {
@@ -80,6 +81,23 @@ impl Staged {
     fn discard(self) {
         let _ = std::fs::remove_file(&self.temp);
     }
+}
+
+/// A file that replaces `target` by renaming gets `target`'s permissions, and
+/// its owner and group where this process may give them (a user may set the
+/// group to one of theirs; only root the owner): a rename must not turn a
+/// 0664 file into 0644, nor hand a shared file to whoever formatted it.
+fn keep_owner_and_mode(file: &std::fs::File, target: &std::path::Path) -> std::io::Result<()> {
+    let Ok(old) = std::fs::metadata(target) else {
+        // A new file: the umask decides, as for any file created.
+        return Ok(());
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let _ = std::os::unix::fs::fchown(file, Some(old.uid()), Some(old.gid())).or_else(|_| std::os::unix::fs::fchown(file, None, Some(old.gid())));
+    }
+    file.set_permissions(old.permissions())
 }
 
 /// Where `path` really is: a symlink to a file is followed (renaming over the

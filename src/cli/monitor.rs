@@ -6,7 +6,7 @@ use std::io::Write;
 use std::ops::ControlFlow;
 
 use stlc::check::Spec;
-use stlc::diagnostics::{codes, Diagnostic, Source};
+use stlc::diagnostics::{codes, Diagnostic};
 use stlc::emit::report::{self, SignalLayout};
 use stlc::emit::fleet as fleet_report;
 use stlc::lower::CompleteSplit;
@@ -428,8 +428,7 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
             if a.signal {
                 let _ = lines.end(&mut out, None);
             }
-            let source = e.excerpt.as_ref().map(|(line, offset, text)| Source { name: &trace_name, text, first_line: line - 1, offset: *offset });
-            return Err(ctx.fail(&[e.diagnostic], source.as_ref()));
+            return Err(ctx.fail(std::slice::from_ref(&e.diagnostic), e.source(&trace_name).as_ref()));
         }
     };
     if a.signal {

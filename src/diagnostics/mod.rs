@@ -197,9 +197,17 @@ pub fn render(diags: &[Diagnostic], source: Option<&Source<'_>>, color: bool) ->
             Severity::Error => ReportKind::Error,
             Severity::Warning => ReportKind::Warning,
         };
+        // Within the text and on character boundaries (ariadne slices there):
+        // a span from another view of the bytes must not end inside a character.
         let clamp = |s: Span| {
-            let end = s.end.saturating_sub(offset).min(text.len());
-            let start = s.start.saturating_sub(offset).min(end);
+            let mut end = s.end.saturating_sub(offset).min(text.len());
+            while !text.is_char_boundary(end) {
+                end += 1;
+            }
+            let mut start = s.start.saturating_sub(offset).min(end);
+            while !text.is_char_boundary(start) {
+                start -= 1;
+            }
             start..end
         };
         let config = Config::default().with_index_type(IndexType::Byte).with_color(color);

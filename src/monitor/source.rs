@@ -93,6 +93,14 @@ pub struct TraceError {
     pub excerpt: Option<(usize, usize, String)>,
 }
 
+impl TraceError {
+    /// What the diagnostic's spans point into, for rendering: the excerpt of a
+    /// text log (`name` is the log's name in reports).
+    pub fn source<'a>(&'a self, name: &'a str) -> Option<crate::diagnostics::Source<'a>> {
+        self.excerpt.as_ref().map(|(line, offset, text)| crate::diagnostics::Source { name, text, first_line: line - 1, offset: *offset })
+    }
+}
+
 impl From<Diagnostic> for TraceError {
     fn from(diagnostic: Diagnostic) -> Self {
         TraceError { diagnostic, excerpt: None }
@@ -142,9 +150,7 @@ pub fn read_text(mut input: impl std::io::Read, jsonl: bool, fields: &Fields, si
             if bad && stop == text.len() {
                 let _ = lines.deliver_held(false, sink);
                 let line = &buf[start..memchr::memchr(b'\n', &buf[start..end]).map_or(end, |i| start + i)];
-                let at = offset + start;
-                let d = Diagnostic::new(codes::BAD_TRACE, Span::new(at, at + line.len()), "this line is not UTF-8 text");
-                return Err(TraceError { diagnostic: d, excerpt: Some((lines.line_no + 1, at, String::from_utf8_lossy(line).into_owned())) });
+                return Err(not_utf8(line, text.len() - start, offset + start, lines.line_no + 1));
             }
             if start >= text.len() {
                 break;
@@ -168,6 +174,36 @@ pub fn read_text(mut input: impl std::io::Read, jsonl: bool, fields: &Fields, si
         filled -= end;
         offset += end;
     }
+}
+
+/// Line `line_no` (starting at byte `at` of the log), whose first `valid`
+/// bytes are UTF-8 and the next are not, as an error: the span is the first
+/// bad byte, and the excerpt is the line as text, the valid part as it is and
+/// the rest with bad bytes and control characters written `\xNN`, so that
+/// the excerpt is readable and the span's offsets mean the same in both.
+fn not_utf8(line: &[u8], valid: usize, at: usize, line_no: usize) -> TraceError {
+    use std::fmt::Write;
+    let (good, rest) = line.split_at(valid.min(line.len()));
+    let mut excerpt = String::from_utf8_lossy(good).into_owned();
+    for chunk in rest.utf8_chunks() {
+        for c in chunk.valid().chars() {
+            if c.is_control() && c != '\t' {
+                let _ = write!(excerpt, "\\x{:02X}", c as u32);
+            } else {
+                excerpt.push(c);
+            }
+        }
+        for b in chunk.invalid() {
+            let _ = write!(excerpt, "\\x{b:02X}");
+        }
+    }
+    let first = rest.first().copied().unwrap_or_default();
+    let column = String::from_utf8_lossy(good).chars().count() + 1;
+    let span = Span::new(at + valid, at + valid + 1);
+    let d = Diagnostic::new(codes::BAD_TRACE, span, format!("line {line_no} is not UTF-8 text: byte 0x{first:02X} at column {column}"))
+        .label("not UTF-8")
+        .help("logs are UTF-8 text (CSV, JSON Lines) or Parquet and Arrow files; re-encode the file, e.g. `iconv -f UTF-16 -t UTF-8`");
+    TraceError { diagnostic: d, excerpt: Some((line_no, at, excerpt)) }
 }
 
 /// The longest line of a text log.

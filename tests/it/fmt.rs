@@ -150,3 +150,31 @@ fn shipped_specs_are_formatted_and_check_exits_1_with_a_diff() {
     assert_eq!(code(&o), 1, "{}", text(&o.stderr));
     assert_eq!(std::fs::read_to_string(&messy).unwrap(), "spec s = G[0,5 x;\n");
 }
+
+/// Found from outside: the atomic rename gave a formatted file the mode of a
+/// new file (0664 became 0644). Every in-place write keeps the file's
+/// permissions: `fmt`, and `split --out` over an existing file.
+#[cfg(unix)]
+#[test]
+fn rewriting_in_place_keeps_the_files_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("fmt-mode");
+    let file = dir.join("m.stl");
+    let out = dir.join("split.txt");
+    for mode in [0o664, 0o600, 0o640, 0o444] {
+        std::fs::write(&file, "model m {\n    state x;\n}\nspec s = G[0,3]   x >= 0;\n").unwrap();
+        std::fs::write(&out, "old").unwrap();
+        for f in [&file, &out] {
+            std::fs::set_permissions(f, std::fs::Permissions::from_mode(mode)).unwrap();
+        }
+        let o = stlc(&["fmt", file.to_str().unwrap()]);
+        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "model m {\n    state x;\n}\nspec s = G[0,3] x >= 0;\n", "rewritten");
+        let o = stlc(&["split", file.to_str().unwrap(), "--kappa", "0,3", "--out", out.to_str().unwrap()]);
+        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+        assert_ne!(std::fs::read_to_string(&out).unwrap(), "old");
+        for f in [&file, &out] {
+            assert_eq!(std::fs::metadata(f).unwrap().permissions().mode() & 0o7777, mode, "{}", f.display());
+        }
+    }
+}

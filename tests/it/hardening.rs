@@ -186,3 +186,30 @@ fn internal_errors_render_with_their_code() {
     let v: serde_json::Value = serde_json::from_str(json_lines(&[d], None).trim()).unwrap();
     assert_eq!((v["code"].as_str(), v["rule"].as_str(), v["file"].is_null()), (Some("E0604"), Some("internal"), true));
 }
+
+/// Found from outside: a log whose header is not UTF-8 (a UTF-16 byte order
+/// mark) made the diagnostic renderer panic on a span inside a replacement
+/// character (internal error E0604). Any bytes give E0501 with a readable
+/// excerpt, in text and in JSON, on the header or on a later line.
+#[test]
+fn a_log_that_is_not_utf8_is_e0501_with_a_readable_excerpt() {
+    let d = dir("not-utf8");
+    let spec = write(&d, "m.stl", "model m { state x, y; }\nspec s = G[0,1] x >= 0;\n");
+    let cases: [(&[u8], &str, &str); 3] = [
+        (b"\xFF\xFE\x2C\x00\x0A\x31\x2C\x32\x0A", "line 1 is not UTF-8 text: byte 0xFF at column 1", "\\xFF\\xFE,\\x00"),
+        (b"x,y\n1,2\n3,\xE2\x82\n", "line 3 is not UTF-8 text: byte 0xE2 at column 3", "3,\\xE2\\x82"),
+        (b"x,y\n1,\xC3\xA9\xFF9\n", "line 2 is not UTF-8 text: byte 0xFF at column 4", "1,é\\xFF9"),
+    ];
+    for (bytes, message, excerpt) in cases {
+        let log = d.join("log.csv");
+        std::fs::write(&log, bytes).unwrap();
+        let o = stlc(&["monitor", &spec, log.to_str().unwrap()]);
+        let err = text(&o.stderr);
+        assert_eq!(code(&o), 2, "{err}");
+        assert!(err.contains("E0501") && err.contains(message) && err.contains(excerpt), "{err}");
+        assert!(!err.contains("E0604") && !err.contains("panicked"), "{err}");
+        let o = stlc(&["--message-format", "json", "monitor", &spec, log.to_str().unwrap()]);
+        let j: serde_json::Value = serde_json::from_str(text(&o.stderr).lines().next().unwrap()).unwrap();
+        assert_eq!((j["code"].as_str(), j["message"].as_str()), (Some("E0501"), Some(message)));
+    }
+}
