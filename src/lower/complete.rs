@@ -17,9 +17,9 @@ use super::{separate, CompleteSplit, Piece, Role};
 use crate::check::{FragmentSpec, SplitPlan};
 use crate::ir::Interval;
 
-/// The complete split of `fragment` at `plan`.
-pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> CompleteSplit {
-    let mut form = separate::separate(fragment, plan);
+/// The complete split of `fragment` at `plan`, of the conjuncts `keep` keeps.
+pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan, keep: &dyn Fn(usize) -> bool) -> CompleteSplit {
+    let mut form = separate::separate(fragment, plan, keep);
     form.form = super::Form::Complete;
     let conjuncts = fragment.conjuncts();
     let segments = form.segments.len();

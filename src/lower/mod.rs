@@ -117,12 +117,32 @@ impl CompleteSplit {
 
 /// The syntactic timing separation of `fragment` at `plan` (equivalent to the spec).
 pub fn separate(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> SplitForm {
-    separate::separate(fragment, plan)
+    separate::separate(fragment, plan, &|_| true)
 }
 
 /// The complete split of `fragment` at `plan` (sound for the spec).
 pub fn complete(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> CompleteSplit {
-    complete::split(fragment, plan)
+    complete::split(fragment, plan, &|_| true)
+}
+
+/// The segment \[j, k\] of the complete split of `fragment` at any points where
+/// j and k are neighbours (its content depends on nothing else: a carry-in on
+/// j and τ), lowered from the conjuncts whose complete intervals reach it
+/// only, not the whole spec: what pricing a candidate segment needs. Its
+/// targets are indexed as in the whole split.
+pub fn complete_segment(fragment: &FragmentSpec<'_>, j: u32, k: u32, tau: &[u32]) -> Segment {
+    let mut points = vec![0, j, k, fragment.spec().length];
+    points.dedup();
+    let plan = SplitPlan::unvalidated(points, tau.to_vec());
+    let conjuncts = fragment.conjuncts();
+    // [a, b + c]: the steps a conjunct's pieces, carry-ins and held windows span.
+    let reaches = |i: usize| {
+        let c = &conjuncts[i];
+        c.interval.a <= k && c.interval.b + c.window() >= j
+    };
+    let split = complete::split(fragment, &plan, &reaches);
+    let mut segments = split.0.segments.into_iter();
+    segments.find(|s| s.start == j).unwrap_or(Segment { start: j, end: k, pieces: vec![], targets: vec![None; split.0.target_conjuncts.len()] })
 }
 
 /// `fragment` in the form asked for.

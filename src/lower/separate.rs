@@ -7,8 +7,9 @@ use super::{Piece, Role, Segment, SplitForm};
 use crate::check::split::pieces;
 use crate::check::{FragmentSpec, Shape, SplitPlan};
 
-/// The syntactic separation of `fragment` at `plan`'s points.
-pub fn separate(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> SplitForm {
+/// The syntactic separation of `fragment` at `plan`'s points, of the conjuncts
+/// `keep` keeps (by index; the others have no pieces).
+pub fn separate(fragment: &FragmentSpec<'_>, plan: &SplitPlan, keep: &dyn Fn(usize) -> bool) -> SplitForm {
     let target_conjuncts: Vec<usize> = fragment.targets().map(|c| c.index).collect();
     let mut segments: Vec<Segment> =
         plan.segments().map(|s| Segment { start: s.a, end: s.b, pieces: Vec::new(), targets: vec![None; target_conjuncts.len()] }).collect();
@@ -20,7 +21,7 @@ pub fn separate(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> SplitForm {
                 Shape::Progress { .. } => Role::Progress,
                 Shape::Target { .. } => continue,
             };
-            if role != pass {
+            if role != pass || !keep(c.index) {
                 continue;
             }
             for (z, piece) in pieces(c.interval, plan.points()) {
@@ -28,7 +29,7 @@ pub fn separate(fragment: &FragmentSpec<'_>, plan: &SplitPlan) -> SplitForm {
             }
         }
     }
-    for (t, c) in fragment.targets().enumerate() {
+    for (t, c) in fragment.targets().enumerate().filter(|(_, c)| keep(c.index)) {
         for (z, piece) in pieces(c.interval, plan.points()) {
             segments[z].targets[t] = Some(Piece { formula: c.over(piece), interval: piece, role: Role::Target, conjunct: c.index });
         }

@@ -270,13 +270,7 @@ impl<'a> Pricer<'a> {
     }
 
     fn price(&mut self, j: u32, k: u32) -> Priced {
-        // The segment's content depends only on its end points (its carry-in on j
-        // and τ), so any split through j and k gives it.
-        let mut points = vec![0, j, k, self.length];
-        points.dedup();
-        let plan = SplitPlan::unvalidated(points, self.tau.clone());
-        let split = lower::complete(self.fragment, &plan);
-        let Some(seg) = split.segments.iter().find(|s| s.start == j) else { return Priced { cost: self.base(k - j), carry_out: 0 } };
+        let seg = lower::complete_segment(self.fragment, j, k, &self.tau);
         let pieces: Vec<Piece> = seg.pieces.iter().chain(seg.targets.iter().flatten()).cloned().collect();
         let mut priced = Priced { cost: self.base(k - j), carry_out: 0 };
         for p in &pieces {

@@ -237,6 +237,20 @@ proptest! {
             prop_assert!(f.length() <= spec.length as u64);
         }
     }
+
+    /// (5) A segment lowered alone from the conjuncts that reach it (what the
+    /// automatic split prices) is the segment of the whole complete split.
+    #[test]
+    fn a_segment_lowered_alone_is_the_whole_splits(c in case()) {
+        let p = program(&c.source);
+        if let Some(split) = split_of(&c, &p, Form::Complete) {
+            let fragment = p.specs[0].fragment("test").unwrap();
+            for s in &split.segments {
+                let alone = stlc::lower::complete_segment(&fragment, s.start, s.end, split.plan.tau());
+                prop_assert_eq!(&alone, s, "{} at {:?}", c.source, split.plan);
+            }
+        }
+    }
 }
 
 #[test]
