@@ -766,7 +766,7 @@ impl<'w> Column<'w> {
                 let day = i64::from(u32::from_le_bytes([b[8], b[9], b[10], b[11]]));
                 (day - 2_440_588) as f64 * 86_400.0 + nanos as f64 * 1e-9
             })),
-            (Physical::FixedLenByteArray(w), Number::Half) if w == 2 => out.extend(body.chunks_exact(2).map(|b| half_to_f64(u16::from_le_bytes([b[0], b[1]])))),
+            (Physical::FixedLenByteArray(2), Number::Half) => out.extend(body.chunks_exact(2).map(|b| half_to_f64(u16::from_le_bytes([b[0], b[1]])))),
             (Physical::FixedLenByteArray(w), _) => out.extend(body.chunks_exact(w).map(|b| big_integer(b, number))),
             (Physical::ByteArray, _) => {
                 let mut rest = body;
@@ -902,7 +902,7 @@ fn rle_hybrid(mut buf: &[u8], width: u32, n: usize, mut each: impl FnMut(u32)) -
                 for i in 0..count {
                     let bit = i * width as usize;
                     let mut word = 0u64;
-                    for k in 0..=(width as usize + 7) / 8 {
+                    for k in 0..=(width as usize).div_ceil(8) {
                         if let Some(b) = buf.get(bit / 8 + k) {
                             word |= u64::from(*b) << (8 * k);
                         }
