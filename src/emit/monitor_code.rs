@@ -6,8 +6,11 @@
 //!
 //! - predicate: η(x_t); negation: −v; `&`/`|`: min/max over children, each child
 //!   delayed by a ring buffer to the node's delay;
-//! - `G`/`F[a,b]`: sliding min/max over the child's stream with a monotone deque of
-//!   capacity b − a + 1 (O(1) amortised per sample);
+//! - `G`/`F[a,b]`: sliding min/max over the child's stream by van Herk /
+//!   Gil-Werman in blocks of w = b − a + 1 (a suffix extremum of the previous
+//!   block and a running prefix of this one: about three comparisons per sample
+//!   and none that branches on the data, where a monotone deque's loops
+//!   mispredict on signals that turn often);
 //! - `f U[a,b] g`: sliding-window aggregation of until summaries in a two-stack
 //!   queue of capacity b − a + 2, and a sliding min of f over the a steps before it
 //!   (O(1) amortised per sample, as in [`crate::monitor::stream`]).
@@ -125,25 +128,37 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
                 let _ = writeln!(step, "          self.v[{i}] = acc; self.ok[{i}] = {}; }}", ge_rs("t", d));
             }
             Op::Window { is_min, child, a, b } => {
+                // Van Herk / Gil-Werman: the child's values in blocks of w; the
+                // window ending at s is the suffix extremum of the previous block
+                // from s − w + 1 on, then the prefix extremum of this block up to
+                // s. Branch-free per sample, and ties go to the latest value, as
+                // in the interpreter.
                 let w = (b - a + 1) as usize;
-                let _ = writeln!(fields, "    n{i}_idx: [u64; {w}],\n    n{i}_val: [f64; {w}],\n    n{i}_head: usize,\n    n{i}_len: usize,");
-                let _ = writeln!(init, "            n{i}_idx: [0; {w}], n{i}_val: [0.0; {w}], n{i}_head: 0, n{i}_len: 0,");
-                let worse = if *is_min { ">=" } else { "<=" };
+                let (lt, inf) = if *is_min { ("<", "f64::INFINITY") } else { (">", "f64::NEG_INFINITY") };
+                let _ = writeln!(fields, "    n{i}_buf: [f64; {w}],\n    n{i}_suf: [f64; {w1}],\n    n{i}_pre: f64,\n    n{i}_pos: usize,", w1 = w + 1);
+                let _ = writeln!(init, "            n{i}_buf: [0.0; {w}], n{i}_suf: [{inf}; {w1}], n{i}_pre: 0.0, n{i}_pos: 0,", w1 = w + 1);
                 let _ = writeln!(
                     step,
                     "        if self.ok[{child}] {{
             let s = t - {cd};
             let val = self.v[{child}];
-            while self.n{i}_len > 0 && {fresh} && self.n{i}_idx[self.n{i}_head] < s - {wm1} {{ self.n{i}_head = (self.n{i}_head + 1) % {w}; self.n{i}_len -= 1; }}
-            while self.n{i}_len > 0 && self.n{i}_val[(self.n{i}_head + self.n{i}_len - 1) % {w}] {worse} val {{ self.n{i}_len -= 1; }}
-            let back = (self.n{i}_head + self.n{i}_len) % {w};
-            self.n{i}_idx[back] = s; self.n{i}_val[back] = val; self.n{i}_len += 1;
+            let pos = self.n{i}_pos;
+            self.n{i}_buf[pos] = val;
+            self.n{i}_pre = if pos == 0 || !(self.n{i}_pre {lt} val) {{ val }} else {{ self.n{i}_pre }};
+            let older = self.n{i}_suf[pos + 1];
+            self.v[{i}] = if older {lt} self.n{i}_pre {{ older }} else {{ self.n{i}_pre }};
             self.ok[{i}] = {full};
-            self.v[{i}] = self.n{i}_val[self.n{i}_head];
+            if pos == {wm1} {{
+                self.n{i}_suf[{wm1}] = self.n{i}_buf[{wm1}];
+                for k in (0..{wm1}).rev() {{
+                    let (v, later) = (self.n{i}_buf[k], self.n{i}_suf[k + 1]);
+                    self.n{i}_suf[k] = if v {lt} later {{ v }} else {{ later }};
+                }}
+                self.n{i}_pos = 0;
+            }} else {{ self.n{i}_pos = pos + 1; }}
         }} else {{ self.ok[{i}] = false; }}",
                     cd = p.nodes[*child].delay,
                     wm1 = w - 1,
-                    fresh = ge_rs("s", w - 1),
                     full = ge_rs("s", *b as usize)
                 );
             }
@@ -284,25 +299,32 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
                 let _ = writeln!(step, "      net->v[{i}] = acc; net->ok[{i}] = {}; }}", ge_c("t", d));
             }
             Op::Window { is_min, child, a, b } => {
+                // Van Herk / Gil-Werman, as in the Rust module.
                 let w = (b - a + 1) as usize;
-                let _ = writeln!(fields, "    uint64_t n{i}_idx[{w}]; double n{i}_val[{w}]; size_t n{i}_head, n{i}_len;");
-                let worse = if *is_min { ">=" } else { "<=" };
+                let (lt, inf) = if *is_min { ("<", "INFINITY") } else { (">", "(-INFINITY)") };
+                let _ = writeln!(fields, "    double n{i}_buf[{w}], n{i}_suf[{w1}], n{i}_pre; size_t n{i}_pos;", w1 = w + 1);
+                let _ = writeln!(net_init, "    net->n{i}_suf[{w}] = {inf};");
                 let _ = writeln!(
                     step,
                     "    if (net->ok[{child}]) {{
         uint64_t s = t - {cd}u;
-        double val = net->v[{child}];
-        size_t back;
-        while (net->n{i}_len > 0 && {fresh} && net->n{i}_idx[net->n{i}_head] < s - {wm1}u) {{ net->n{i}_head = (net->n{i}_head + 1) % {w}; net->n{i}_len--; }}
-        while (net->n{i}_len > 0 && net->n{i}_val[(net->n{i}_head + net->n{i}_len - 1) % {w}] {worse} val) net->n{i}_len--;
-        back = (net->n{i}_head + net->n{i}_len) % {w};
-        net->n{i}_idx[back] = s; net->n{i}_val[back] = val; net->n{i}_len++;
+        double val = net->v[{child}], older;
+        size_t pos = net->n{i}_pos;
+        net->n{i}_buf[pos] = val;
+        net->n{i}_pre = (pos == 0 || !(net->n{i}_pre {lt} val)) ? val : net->n{i}_pre;
+        older = net->n{i}_suf[pos + 1];
+        net->v[{i}] = older {lt} net->n{i}_pre ? older : net->n{i}_pre;
         net->ok[{i}] = {full};
-        net->v[{i}] = net->n{i}_val[net->n{i}_head];
+        (void)s;
+        if (pos == {wm1}u) {{
+            size_t k = {wm1}u;
+            net->n{i}_suf[k] = net->n{i}_buf[k];
+            while (k-- > 0) net->n{i}_suf[k] = net->n{i}_buf[k] {lt} net->n{i}_suf[k + 1] ? net->n{i}_buf[k] : net->n{i}_suf[k + 1];
+            net->n{i}_pos = 0;
+        }} else net->n{i}_pos = pos + 1;
     }} else net->ok[{i}] = 0;",
                     cd = p.nodes[*child].delay,
                     wm1 = w - 1,
-                    fresh = ge_c("s", w - 1),
                     full = ge_c("s", *b as usize)
                 );
             }

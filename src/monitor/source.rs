@@ -145,7 +145,8 @@ pub fn read_text(mut input: impl std::io::Read, jsonl: bool, fields: &Fields, si
             Err(e) => (std::str::from_utf8(&buf[..e.valid_up_to()]).unwrap_or_default(), true),
         };
         let mut start = 0;
-        loop {
+        // Past the end only after a last line without a line break.
+        while start <= text.len() {
             let stop = memchr::memchr(b'\n', &text.as_bytes()[start..]).map_or(text.len(), |i| start + i);
             if bad && stop == text.len() {
                 let _ = lines.deliver_held(false, sink);

@@ -213,3 +213,24 @@ fn a_log_that_is_not_utf8_is_e0501_with_a_readable_excerpt() {
         assert_eq!((j["code"].as_str(), j["message"].as_str()), (Some("E0501"), Some(message)));
     }
 }
+
+/// Found by fuzzing the trace reader: a log whose last line has no line break
+/// made the reader slice past its text (internal error E0604). It reads as the
+/// same log with the break, in both text formats.
+#[test]
+fn a_last_line_without_a_line_break_is_read_like_one_with_it() {
+    let d = dir("no-final-newline");
+    let spec = write(&d, "m.stl", "model m { state x, y; }\nspec s = G[0,1] x >= 0;\n");
+    for (name, body) in [("log.csv", "x,y\n1,2\n3,4\n-1,0"), ("log.jsonl", "{\"x\": 1, \"y\": 2}\n{\"x\": -1, \"y\": 0}")] {
+        let signal = |contents: &str| {
+            let log = d.join(name);
+            std::fs::write(&log, contents).unwrap();
+            let o = stlc(&["monitor", &spec, log.to_str().unwrap(), "--signal", "--format", "csv"]);
+            assert!(code(&o) <= 1, "{name}: {}", text(&o.stderr));
+            text(&o.stdout)
+        };
+        let without = signal(body);
+        assert_eq!(without, signal(&format!("{body}\n")), "{name}");
+        assert_eq!(without.lines().count(), 1 + body.lines().count() - usize::from(name.ends_with("csv")), "{name}: {without}");
+    }
+}

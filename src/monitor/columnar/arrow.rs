@@ -483,6 +483,9 @@ impl<R: Read + Seek> Log<'_, '_, R> {
             };
             let root = Table::root(&message.meta).map_err(|e| bad(format!("a message header does not parse: {e}")))?;
             body_end(&message, &root, self.len)?;
+            if root.u8(1, 0).map_err(bad)? != 3 {
+                return Err(bad(format!("the block at {offset} is not a record batch")));
+            }
             if self.record_batch(&message, &root)?.is_break() {
                 break;
             }
