@@ -16,10 +16,12 @@
 //!   (O(1) amortised per sample, as in [`crate::monitor::stream`]).
 //!
 //! The network runs on robustness (leaf η). Where that is not 0 its sign is the
-//! verdict; at the first robustness of exactly 0 a second copy starts on truth
-//! values (leaf ±1), replayed over the last L + 1 samples (kept in a fixed ring),
-//! and runs alongside from then on: the verdict is always the exact boolean
-//! semantics, not `ρ ≥ 0` (as in [`crate::monitor::stream::Stream`]).
+//! verdict; at a robustness of exactly 0 a second copy starts on truth values
+//! (leaf ±1), replayed over the last L + 1 samples (kept in a fixed ring), and
+//! runs alongside until L + 1 steps pass without another tie: the verdict is
+//! always the exact boolean semantics, not `ρ ≥ 0` (as in
+//! [`crate::monitor::stream::Stream`]), and a log that ties now and then pays
+//! for the second network near its ties only.
 
 use std::fmt::Write;
 
@@ -257,10 +259,10 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
     let _ = writeln!(out, "#[derive(Clone)]\nstruct Net {{\n    v: [f64; {n}],\n    ok: [bool; {n}],\n{fields}}}\n");
     let _ = writeln!(out, "impl Net {{\n    fn new() -> Self {{\n        Net {{\n            v: [0.0; {n}], ok: [false; {n}],\n{init}        }}\n    }}\n");
     let _ = writeln!(out, "    #[allow(unused_variables, clippy::all)]\n    fn step(&mut self, t: u64, x: &[f64; STATES], boolean: bool) -> Option<f64> {{\n{step}        if self.ok[{root}] {{ Some(self.v[{root}]) }} else {{ None }}\n    }}\n}}\n");
-    out.push_str("/// The streaming monitor.\n#[derive(Clone)]\npub struct Monitor {\n    t: u64,\n    robustness: Net,\n    /// The truth network, once a robustness of exactly 0 needed it, and the step its own step 0 is.\n    truth: Net,\n    truth_base: Option<u64>,\n    /// The last LENGTH + 1 samples, by t modulo LENGTH + 1.\n    recent: [[f64; STATES]; LENGTH as usize + 1],\n}\n\n");
+    out.push_str("/// The streaming monitor.\n#[derive(Clone)]\npub struct Monitor {\n    t: u64,\n    robustness: Net,\n    /// The truth network, once a robustness of exactly 0 needed it, and the step its own step 0 is.\n    truth: Net,\n    truth_base: Option<u64>,\n    /// The last step whose robustness was exactly 0: the truth network stops LENGTH + 1 steps after it.\n    last_tie: u64,\n    /// The last LENGTH + 1 samples, by t modulo LENGTH + 1.\n    recent: [[f64; STATES]; LENGTH as usize + 1],\n}\n\n");
     out.push_str("impl Default for Monitor {\n    fn default() -> Self {\n        Self::new()\n    }\n}\n\n");
-    out.push_str("impl Monitor {\n    /// A monitor before its first sample.\n    pub fn new() -> Self {\n        Monitor { t: 0, robustness: Net::new(), truth: Net::new(), truth_base: None, recent: [[0.0; STATES]; LENGTH as usize + 1] }\n    }\n\n");
-    out.push_str("    /// Take the next sample; the verdict of the step that became decidable, if any.\n    pub fn push(&mut self, x: &[f64; STATES]) -> Option<Verdict> {\n        let t = self.t;\n        self.t += 1;\n        self.recent[(t % (LENGTH + 1)) as usize] = *x;\n        let r = self.robustness.step(t, x, false);\n        let b = match self.truth_base {\n            Some(base) => self.truth.step(t - base, x, true),\n            None => None,\n        };\n        let robustness = r?;\n        let step = t - LENGTH;\n        let satisfied = match b {\n            Some(truth) => truth > 0.0,\n            None if robustness != 0.0 => robustness > 0.0,\n            None => self.start_truth(step),\n        };\n        Some(Verdict { step, robustness, satisfied })\n    }\n\n");
+    out.push_str("impl Monitor {\n    /// A monitor before its first sample.\n    pub fn new() -> Self {\n        Monitor { t: 0, robustness: Net::new(), truth: Net::new(), truth_base: None, last_tie: 0, recent: [[0.0; STATES]; LENGTH as usize + 1] }\n    }\n\n");
+    out.push_str("    /// Take the next sample; the verdict of the step that became decidable, if any.\n    pub fn push(&mut self, x: &[f64; STATES]) -> Option<Verdict> {\n        let t = self.t;\n        self.t += 1;\n        self.recent[(t % (LENGTH + 1)) as usize] = *x;\n        let r = self.robustness.step(t, x, false);\n        let b = match self.truth_base {\n            Some(base) => self.truth.step(t - base, x, true),\n            None => None,\n        };\n        let robustness = r?;\n        let step = t - LENGTH;\n        if robustness == 0.0 {\n            self.last_tie = step;\n        }\n        let satisfied = match b {\n            Some(truth) => truth > 0.0,\n            None if robustness != 0.0 => robustness > 0.0,\n            None => self.start_truth(step),\n        };\n        // Long after the last tie the truth network is not needed: a later tie restarts it.\n        if self.truth_base.is_some() && step - self.last_tie > LENGTH {\n            self.truth_base = None;\n        }\n        Some(Verdict { step, robustness, satisfied })\n    }\n\n");
     out.push_str("    /// Start the truth network at `step` on the samples since then; its verdict for `step`.\n    fn start_truth(&mut self, step: u64) -> bool {\n        self.truth = Net::new();\n        self.truth_base = Some(step);\n        let mut verdict = None;\n        for i in 0..=LENGTH {\n            let x = self.recent[((step + i) % (LENGTH + 1)) as usize];\n            verdict = self.truth.step(i, &x, true);\n        }\n        verdict.is_some_and(|v| v > 0.0)\n    }\n}\n");
     out
 }
@@ -414,7 +416,7 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
     let _ = writeln!(h, "#define {up}_STATES {}\n#define {up}_LENGTH {l}u\n", states.len());
     let _ = writeln!(h, "typedef struct {{\n    uint64_t step;\n    double robustness;\n    int satisfied;\n}} {name}_verdict;\n");
     let _ = writeln!(h, "typedef struct {{\n    double v[{n}];\n    unsigned char ok[{n}];\n{fields}}} {name}_net;\n");
-    let _ = writeln!(h, "typedef struct {{\n    uint64_t t;\n    {name}_net robustness, truth;\n    int truth_on;\n    uint64_t truth_base;\n    double recent[{up}_LENGTH + 1][{up}_STATES];\n}} {name}_monitor;\n");
+    let _ = writeln!(h, "typedef struct {{\n    uint64_t t;\n    {name}_net robustness, truth;\n    int truth_on;\n    uint64_t truth_base, last_tie;\n    double recent[{up}_LENGTH + 1][{up}_STATES];\n}} {name}_monitor;\n");
     let _ = writeln!(h, "void {name}_init({name}_monitor *m);\nint {name}_push({name}_monitor *m, const double x[{up}_STATES], {name}_verdict *out);\n\n#endif");
     let mut c = String::new();
     let _ = writeln!(c, "/* Generated by stlc {}. Do not edit. */\n#include \"{header_name}\"\n#include <math.h>\n#include <string.h>\n\n/* Plain comparisons: samples are finite, so fmin/fmax's NaN rules are not needed. */\nstatic inline double stl_min(double a, double b) {{ return a < b ? a : b; }}\nstatic inline double stl_max(double a, double b) {{ return a > b ? a : b; }}\n", env!("CARGO_PKG_VERSION"));
@@ -423,7 +425,7 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
     let _ = writeln!(c, "void {name}_init({name}_monitor *m) {{\n    memset(m, 0, sizeof *m);\n    {name}_net_init(&m->robustness);\n    {name}_net_init(&m->truth);\n}}\n");
     let _ = writeln!(
         c,
-        "int {name}_push({name}_monitor *m, const double x[{up}_STATES], {name}_verdict *out) {{\n    uint64_t t = m->t++;\n    memcpy(m->recent[t % ({up}_LENGTH + 1)], x, sizeof m->recent[0]);\n    int r = {name}_step(&m->robustness, t, x, 0);\n    int b = m->truth_on ? {name}_step(&m->truth, t - m->truth_base, x, 1) : 0;\n    if (!r) return 0;\n    out->step = t - {up}_LENGTH;\n    out->robustness = m->robustness.v[{root}];\n    if (b) {{\n        out->satisfied = m->truth.v[{root}] > 0;\n    }} else if (out->robustness != 0) {{\n        out->satisfied = out->robustness > 0;\n    }} else {{\n        /* The first exact tie: start the truth network on the samples since this step. */\n        memset(&m->truth, 0, sizeof m->truth);\n        {name}_net_init(&m->truth);\n        m->truth_on = 1;\n        m->truth_base = out->step;\n        int decided = 0;\n        for (uint64_t i = 0; i <= {up}_LENGTH; i++) decided = {name}_step(&m->truth, i, m->recent[(out->step + i) % ({up}_LENGTH + 1)], 1);\n        out->satisfied = decided && m->truth.v[{root}] > 0;\n    }}\n    return 1;\n}}"
+        "int {name}_push({name}_monitor *m, const double x[{up}_STATES], {name}_verdict *out) {{\n    uint64_t t = m->t++;\n    memcpy(m->recent[t % ({up}_LENGTH + 1)], x, sizeof m->recent[0]);\n    int r = {name}_step(&m->robustness, t, x, 0);\n    int b = m->truth_on ? {name}_step(&m->truth, t - m->truth_base, x, 1) : 0;\n    if (!r) return 0;\n    out->step = t - {up}_LENGTH;\n    out->robustness = m->robustness.v[{root}];\n    if (out->robustness == 0) m->last_tie = out->step;\n    if (b) {{\n        out->satisfied = m->truth.v[{root}] > 0;\n    }} else if (out->robustness != 0) {{\n        out->satisfied = out->robustness > 0;\n    }} else {{\n        /* An exact tie with the truth network off: start it on the samples since this step. */\n        memset(&m->truth, 0, sizeof m->truth);\n        {name}_net_init(&m->truth);\n        m->truth_on = 1;\n        m->truth_base = out->step;\n        int decided = 0;\n        for (uint64_t i = 0; i <= {up}_LENGTH; i++) decided = {name}_step(&m->truth, i, m->recent[(out->step + i) % ({up}_LENGTH + 1)], 1);\n        out->satisfied = decided && m->truth.v[{root}] > 0;\n    }}\n    /* Long after the last tie the truth network is not needed: a later tie restarts it. */\n    if (m->truth_on && out->step - m->last_tie > {up}_LENGTH) m->truth_on = 0;\n    return 1;\n}}"
     );
     (h, c)
 }

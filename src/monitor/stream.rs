@@ -6,9 +6,9 @@
 //! signal over every step the block made computable, in one tight loop per
 //! node, so dispatch costs once per node and block instead of once per node and
 //! sample (blocks are shorter for formulas of many nodes: [`BLOCK_VALUES`]).
-//! `G`/`F` windows are monotone deques and until is a sliding-window
-//! aggregation of `Stretch` summaries, O(1) amortised per node and step whatever
-//! the windows; a node keeps only the values its parent has yet to read (the
+//! `G`/`F` windows are van Herk / Gil-Werman sliding extrema ([`Sliding`]) and
+//! until is a sliding-window aggregation of `Stretch` summaries, O(1) per node
+//! and step whatever the windows; a node keeps only the values its parent has yet to read (the
 //! delay lines). A block ends when it is full or when the reader has no more
 //! input at hand ([`Stream::flush`]), so a live log's verdicts are not held back.
 //! For the truncate convention, [`Stream::finish`] evaluates the steps the trace
@@ -42,7 +42,8 @@ fn block_len(nodes: usize) -> usize {
 }
 
 /// A monotone deque of (step, value) in a ring: values increasing from the
-/// front for a sliding minimum, decreasing for a maximum.
+/// front for a sliding minimum, decreasing for a maximum (until's sliding min
+/// of f over the steps that left its window).
 #[derive(Debug, Clone)]
 struct Deque {
     ring: Vec<(usize, f64)>,
@@ -101,17 +102,62 @@ impl Deque {
         self.len += 1;
     }
 
-    /// Slide the window [s − w, s] over the child's steps `s = from, from + 1, …`
-    /// with `values`; from step `emit_from` on, each window's extremum is the
+}
+
+/// Sliding extrema by van Herk / Gil-Werman: the child's values (the last w
+/// before a run, then the run's) cut into blocks of w + 1; the window \[s − w, s\]
+/// is the suffix extremum of its first block from s − w on and the prefix
+/// extremum of its second up to s. Three comparisons per value and no branch on
+/// the data, where a monotone deque's loops mispredict on signals that turn
+/// often (a random walk through a region's edges). Ties go to the latest
+/// value, as in a deque that drops the entries a new one does not beat.
+#[derive(Debug, Clone, Default)]
+struct Sliding {
+    /// The child's last values before the next step (at most w of them).
+    tail: Vec<f64>,
+    /// Scratch of a run: the tail and the new values, their blocks' prefix and
+    /// suffix extrema.
+    all: Vec<f64>,
+    prefix: Vec<f64>,
+    suffix: Vec<f64>,
+}
+
+impl Sliding {
+    /// Slide the window \[s − w, s\] over the child's steps `s = from, from + 1,
+    /// …` with `values`; from step `emit_from` on, each window's extremum is the
     /// output for step s − b.
     fn slide<const MIN: bool>(&mut self, values: &[f64], from: usize, w: usize, emit_from: usize, out: &mut Vec<f64>) {
-        for (s, &v) in (from..).zip(values) {
-            self.evict_before(s.saturating_sub(w));
-            self.enter::<MIN>(s, v);
-            if s >= emit_from {
-                out.push(self.ring[self.head].1);
+        // `a` strictly beats `b`.
+        let beats = |a: f64, b: f64| if MIN { a < b } else { a > b };
+        let base = from - self.tail.len();
+        self.all.clear();
+        self.all.extend_from_slice(&self.tail);
+        self.all.extend_from_slice(values);
+        let n = self.all.len();
+        self.prefix.resize(n, 0.0);
+        self.suffix.resize(n, 0.0);
+        for start in (0..n).step_by(w + 1) {
+            let block = &self.all[start..(start + w + 1).min(n)];
+            let (prefix, suffix) = (&mut self.prefix[start..start + block.len()], &mut self.suffix[start..start + block.len()]);
+            let mut acc = block[0];
+            for (p, &v) in prefix.iter_mut().zip(block) {
+                acc = if beats(acc, v) { acc } else { v };
+                *p = acc;
+            }
+            let mut acc = block[block.len() - 1];
+            for (s, &v) in suffix.iter_mut().zip(block).rev() {
+                acc = if beats(v, acc) { v } else { acc };
+                *s = acc;
             }
         }
+        let first = self.tail.len().max(w).max(emit_from.saturating_sub(base));
+        if first < n {
+            let (older, newer) = (&self.suffix[first - w..n - w], &self.prefix[first..n]);
+            out.extend(older.iter().zip(newer).map(|(&o, &p)| if beats(o, p) { o } else { p }));
+        }
+        let keep = n.min(w);
+        self.tail.clear();
+        self.tail.extend_from_slice(&self.all[n - keep..]);
     }
 }
 
@@ -181,8 +227,8 @@ impl UntilWindow {
 #[derive(Debug, Clone)]
 enum State {
     None,
-    /// A window's deque and the next child step it takes.
-    Window { deque: Deque, next: usize },
+    /// A window's sliding extrema and the next child step it takes.
+    Window { sliding: Sliding, next: usize },
     /// An until's window, the f values that left it (a sliding min), the next step taken.
     Until { window: UntilWindow, before: Deque, next: usize },
 }
@@ -232,7 +278,7 @@ impl Net {
             .nodes
             .iter()
             .map(|n| match &n.op {
-                Op::Window { a, b, .. } => State::Window { deque: Deque::new((b - a + 1) as usize), next: origin },
+                Op::Window { .. } => State::Window { sliding: Sliding::default(), next: origin },
                 Op::Until { a, .. } => State::Until { window: UntilWindow::default(), before: Deque::new(*a as usize + 1), next: origin },
                 _ => State::None,
             })
@@ -284,15 +330,15 @@ impl Net {
                         children[*c].release_before(end);
                     }
                 }
-                (Op::Window { is_min, child, a, b }, State::Window { deque, next }) => {
+                (Op::Window { is_min, child, a, b }, State::Window { sliding, next }) => {
                     let (w, b) = ((b - a) as usize, *b as usize);
                     let input = &children[*child];
                     let values = input.range(*next, input.next());
                     // Window [s − w, s] of the child: the output for step s − b.
                     if *is_min {
-                        deque.slide::<true>(values, *next, w, self.origin + b, &mut out.values);
+                        sliding.slide::<true>(values, *next, w, self.origin + b, &mut out.values);
                     } else {
-                        deque.slide::<false>(values, *next, w, self.origin + b, &mut out.values);
+                        sliding.slide::<false>(values, *next, w, self.origin + b, &mut out.values);
                     }
                     *next = input.next();
                     children[*child].release_before(*next);
@@ -355,8 +401,9 @@ fn eta(coeffs: &[f64], constant: f64, rows: &[f64], dim: usize, count: usize, ou
 /// is not zero (the ±1 leaves are monotone images of the predicates' η, and
 /// min/max commute with monotone maps), so the ±1 network runs only once a
 /// robustness of exactly 0 has been met: it is started at that step (a step's
-/// value depends on samples from that step on only) and runs alongside from
-/// there. Logs without exact ties cost one network, not two.
+/// value depends on samples from that step on only) and runs alongside until
+/// L + 1 steps pass without another tie. Logs without exact ties cost one
+/// network, logs with a few pay for the second near them only.
 #[derive(Debug, Clone)]
 pub struct Stream {
     formula: Formula,
@@ -375,6 +422,10 @@ pub struct Stream {
     run: usize,
     /// Samples per block.
     block: usize,
+    /// The last step whose robustness was exactly 0.
+    last_tie: usize,
+    /// L(φ).
+    length: usize,
 }
 
 impl Stream {
@@ -382,7 +433,8 @@ impl Stream {
     pub fn new(f: &Formula) -> Self {
         let plan = plan(f);
         let block = block_len(plan.nodes.len());
-        Stream { formula: f.clone(), robustness: Net::new(&plan, 0, false), truth: None, plan, samples: Vec::new(), first: 0, dim: None, n: 0, run: 0, block }
+        let length = f.length() as usize;
+        Stream { formula: f.clone(), robustness: Net::new(&plan, 0, false), truth: None, plan, samples: Vec::new(), first: 0, dim: None, n: 0, run: 0, block, last_tie: 0, length }
     }
 
     /// Take the next sample. A full block runs the network: `out` sees every
@@ -413,6 +465,9 @@ impl Stream {
                 self.truth = Some(Net::new(&self.plan, from + zero, true));
             }
         }
+        if let Some(zero) = self.robustness.root().values.iter().rposition(|r| *r == 0.0) {
+            self.last_tie = from + zero;
+        }
         if let Some(truth) = &mut self.truth {
             truth.run(&self.plan, &self.samples, self.first, dim, self.n);
         }
@@ -428,6 +483,11 @@ impl Stream {
         robustness.release_before(to);
         if let Some(t) = truth {
             t.release_before(to);
+        }
+        // Long after the last tie the ±1 network is not needed: a later tie
+        // starts a new one at its step (on the samples kept from there on).
+        if self.truth.is_some() && to > self.last_tie + self.length + 1 {
+            self.truth = None;
         }
         self.run = self.n;
         // Keep the samples of the undecided steps only.
