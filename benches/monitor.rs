@@ -19,7 +19,8 @@
 //!
 //! For each formula (and the case-study mission with every window 10× longer),
 //! family and length: `stlc monitor` (the release CLI end to end on a CSV file,
-//! report only and with `--signal --format csv`, best of 3 runs, peak memory
+//! report only and with `--signal --format csv`, best of 3 runs (5 against a
+//! baseline), peak memory
 //! from GNU time), and the monitors `stlc compile --emit monitor-rust|monitor-c`
 //! generates, compiled with `rustc -O` / `cc -O2` as the header says, driven
 //! through their push API by a harness that reads the same samples from a
@@ -243,8 +244,7 @@ struct Figures {
     peak_mb: u64,
 }
 
-fn measure(stlc: &Path, stl: &Path, (rexe, cexe): &(PathBuf, PathBuf), csv: &Path, bin: &Path, n: usize) -> Figures {
-    let runs = 3;
+fn measure(stlc: &Path, stl: &Path, (rexe, cexe): &(PathBuf, PathBuf), csv: &Path, bin: &Path, n: usize, runs: usize) -> Figures {
     let (s1, m1) = timed(stlc, &["monitor", stl.to_str().unwrap(), csv.to_str().unwrap()], runs);
     let (s2, m2) = timed(stlc, &["monitor", stl.to_str().unwrap(), csv.to_str().unwrap(), "--signal", "--format", "csv"], runs);
     Figures { report: n as f64 / s1, signal: n as f64 / s2, rust: pushed(rexe, bin, runs), c: pushed(cexe, bin, runs), peak_mb: m1.max(m2) / 1024 }
@@ -254,6 +254,9 @@ fn main() {
     let max: usize = std::env::var("STLC_BENCH_MAX").ok().and_then(|s| s.parse().ok()).unwrap_or(10_000_000);
     let floor: f64 = std::env::var("STLC_BENCH_FLOOR").ok().and_then(|s| s.parse().ok()).unwrap_or(0.67);
     let baseline = std::env::var_os("STLC_BENCH_BASELINE").map(PathBuf::from);
+    // Best of more runs when the figures are compared: a ratio of two noisy
+    // minima is noisier than either.
+    let runs = if baseline.is_some() { 5 } else { 3 };
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let dir = std::env::temp_dir().join("stlc-bench-monitor");
     std::fs::create_dir_all(&dir).unwrap();
@@ -275,10 +278,10 @@ fn main() {
         for n in sizes {
             for name in FAMILIES {
                 let (csv, bin) = write_trace(&dir, name, n);
-                let f = measure(&stlc, &stl, &ours, &csv, &bin, n);
+                let f = measure(&stlc, &stl, &ours, &csv, &bin, n, runs);
                 print!("| {label} | {name} | {n} | {} | {} | {} | {} | {} |", rate(f.report), rate(f.signal), rate(f.rust), rate(f.c), f.peak_mb);
                 if let Some((b, h)) = &theirs {
-                    let g = measure(b, &stl, h, &csv, &bin, n);
+                    let g = measure(b, &stl, h, &csv, &bin, n, runs);
                     let ratios = [f.report / g.report, f.signal / g.signal, f.rust / g.rust, f.c / g.c];
                     worst = ratios.iter().copied().fold(worst, f64::min);
                     print!(" {} |", ratios.map(|r| format!("{r:.2}")).join(", "));

@@ -32,7 +32,7 @@ pub struct Limits {
     /// Largest MILP a synthesis job may build, in constraint entries (an upper
     /// bound computed from the formula before anything is allocated).
     pub max_milp_entries: u64,
-    /// Largest memory a monitor may hold, in buffered values (window deques,
+    /// Largest memory a monitor may hold, in buffered values (window blocks,
     /// delay lines and the last L samples).
     pub max_monitor_values: u64,
 }

@@ -58,7 +58,7 @@ fn slots(p: &Plan) -> usize {
         .iter()
         .map(|n| match &n.op {
             Op::Nary { children, .. } => children.iter().map(|(_, d)| d + 1).sum::<usize>(),
-            Op::Window { a, b, .. } => 2 * (b - a + 1) as usize,
+            Op::Window { a, b, .. } => 2 * (b - a + 1) as usize + 2,
             Op::Until { f, g, a, b } => f.1 + g.1 + 2 + 7 * (b - a + 2) as usize + 2 * (*a as usize + 1),
             _ => 0,
         } + 2)

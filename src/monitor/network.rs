@@ -101,8 +101,8 @@ pub fn plan(f: &Formula) -> Plan {
 
 
 impl Plan {
-    /// Values the streaming network buffers at most: each window's deque (b + 1
-    /// entries), each until's window, and each child's delay line. Two networks
+    /// Values the streaming network buffers at most: each window's two blocks
+    /// (2(b − a + 1) + 1 values), each until's window, and each child's delay line. Two networks
     /// run (robustness and truth), so a monitor holds twice this.
     pub fn buffered_values(&self) -> u64 {
         self.nodes
@@ -110,7 +110,7 @@ impl Plan {
             .map(|n| match &n.op {
                 Op::Const(_) | Op::Pred { .. } | Op::Not(_) => 0,
                 Op::Nary { children, .. } => children.iter().map(|(_, d)| *d as u64).sum(),
-                Op::Window { b, .. } => *b as u64 + 1,
+                Op::Window { a, b, .. } => 2 * (*b as u64 - *a as u64 + 1) + 1,
                 Op::Until { f, g, b, .. } => f.1 as u64 + g.1 as u64 + 2 * (*b as u64 + 1),
             })
             .sum()
