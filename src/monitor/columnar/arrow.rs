@@ -314,8 +314,7 @@ struct Wanted {
     repr: Repr,
 }
 
-/// The schema's fields in pre-order (the order of a record batch's nodes),
-/// with the index of each field's parent.
+/// The schema's fields in pre-order: the order of a record batch's nodes.
 fn preorder(fields: &[Field]) -> Vec<&Field> {
     fn walk<'f>(fields: &'f [Field], out: &mut Vec<&'f Field>) {
         for f in fields {

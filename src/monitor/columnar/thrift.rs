@@ -19,7 +19,7 @@ pub const MAP: u8 = 11;
 pub const STRUCT: u8 = 12;
 
 /// The error of bytes that end inside a value.
-pub const ENDS_EARLY: &str = "the metadata ends early";
+const ENDS_EARLY: &str = "the metadata ends early";
 
 /// Deeper nesting than any Parquet metadata has.
 const MAX_DEPTH: usize = 64;
