@@ -331,7 +331,9 @@ pub struct Coarsening {
 
 /// Modular synthesis over an automatically chosen split (`backtrack` false runs
 /// Algorithm 1 literally). A split that fails — a segment infeasible even after
-/// backtracking, or a target no segment met — is made coarser by merging two
+/// backtracking, a target no segment met, or a trajectory that meets the split
+/// only up to round-off (where it misses it: [`round_off_failure`]) — is made
+/// coarser by merging two
 /// neighbouring segments ([`autosplit::coarser`]) and the run is repeated, until
 /// it succeeds, fails otherwise (a timeout), or one segment is left (the spec
 /// itself). Every split tried is sound (validated by the same checks as a
@@ -363,6 +365,9 @@ pub fn synthesise_coarsening(
         let failure = match result.outcome {
             Outcome::Infeasible => result.failed_segment.map(|z| autosplit::Failure::Segment(z - 1)),
             Outcome::TargetNotMet => result.unmet_target.map(autosplit::Failure::Target),
+            // Smaller segments leave the solver less room: merge where the
+            // trajectory missed the split exactly.
+            Outcome::RoundOff => result.trajectory.as_ref().and_then(|t| round_off_failure(&split, &t.states)),
             _ => None,
         };
         let Some((next, merged)) = failure.and_then(|f| autosplit::coarser(fragment, plant.model, &plan, f, options.objective, limits)) else { break result };
@@ -380,6 +385,19 @@ pub fn synthesise_coarsening(
     result.problems = problems;
     result.solve_seconds = seconds;
     Ok((result, plan, history))
+}
+
+/// Where `states`, a trajectory that met the spec only up to round-off, misses
+/// the complete split in the exact semantics: the first segment whose formula
+/// it does not satisfy, else the first target (by conjunct) none of whose
+/// pieces it satisfies. `None` when it satisfies the split (then it satisfies
+/// the spec: the split is sound).
+pub fn round_off_failure(split: &CompleteSplit, states: &[Vec<f64>]) -> Option<autosplit::Failure> {
+    if let Some(z) = (0..split.segments.len()).find(|z| !semantics::satisfies(&split.segment_formula(*z), states, 0)) {
+        return Some(autosplit::Failure::Segment(z));
+    }
+    let unmet = (0..split.target_conjuncts.len()).find(|t| split.segments.iter().all(|s| s.targets[*t].as_ref().is_none_or(|p| !semantics::satisfies(&p.formula, states, 0))));
+    unmet.map(|t| autosplit::Failure::Target(split.target_conjuncts[t]))
 }
 
 /// The largest MILPs `method` builds, checked against the limit: the whole

@@ -168,3 +168,34 @@ fn a_split_with_an_infeasible_segment_is_made_coarser_until_it_is_not() {
     assert!(err.contains("failed (a segment has no solution); merging segments into"), "{err}");
     assert!(out.contains("split that worked: 0,"), "{out}");
 }
+
+/// A trajectory that meets a split only up to round-off is merged where it
+/// misses the split exactly: the first segment it fails, else the first target
+/// none of whose pieces it meets.
+#[test]
+fn round_off_is_located_at_the_segment_or_target_it_misses() {
+    use stlc::synth::autosplit::Failure;
+    use stlc::synth::round_off_failure;
+    let src = "model m { state x; }\nspec s = G[0,5] x >= 0 & G[6,11] x >= 1 & F[0,9] G[0,1] x >= 3;\nsplit s at 0, 6, 11;\n";
+    let p = program(src);
+    let spec = &p.specs[0];
+    let fragment = spec.fragment("test").unwrap();
+    let plan = spec.split.clone().expect("declared");
+    let split = stlc::lower::complete(&fragment, &plan);
+    let trace = |xs: &[f64]| xs.iter().map(|x| vec![*x]).collect::<Vec<_>>();
+    let good = [0.0, 3.0, 3.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+    assert!(stlc::semantics::satisfies(&spec.formula, &trace(&good), 0));
+    assert_eq!(round_off_failure(&split, &trace(&good)), None);
+    // Step 8 a hair below 1: the second segment.
+    let mut second = good;
+    second[8] = 1.0 - 1e-12;
+    assert_eq!(round_off_failure(&split, &trace(&second)), Some(Failure::Segment(1)));
+    // Step 0 a hair below 0: the first, though the second fails too.
+    let mut first = second;
+    first[0] = -1e-12;
+    assert_eq!(round_off_failure(&split, &trace(&first)), Some(Failure::Segment(0)));
+    // The target held for one step instead of two: conjunct 2.
+    let mut target = good;
+    target[2] = 3.0 - 1e-12;
+    assert_eq!(round_off_failure(&split, &trace(&target)), Some(Failure::Target(2)));
+}
