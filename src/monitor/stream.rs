@@ -6,7 +6,7 @@
 //! signal over every step the block made computable, in one tight loop per
 //! node, so dispatch costs once per node and block instead of once per node and
 //! sample (blocks are shorter for formulas of many nodes: [`BLOCK_VALUES`]).
-//! `G`/`F` windows are van Herk / Gil-Werman sliding extrema ([`Sliding`]) and
+//! `G`/`F` windows are van Herk / Gil-Werman sliding extrema (`Sliding`) and
 //! until is a sliding-window aggregation of `Stretch` summaries, O(1) per node
 //! and step whatever the windows; a node keeps only the values its parent has yet to read (the
 //! delay lines). A block ends when it is full or when the reader has no more
