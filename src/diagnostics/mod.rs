@@ -236,11 +236,76 @@ pub fn render(diags: &[Diagnostic], source: Option<&Source<'_>>, color: bool) ->
         let _ = report.finish().write((path, &src), &mut out);
     }
     let mut text = String::from_utf8_lossy(&out).into_owned();
+    if first_line > 0 {
+        text = renumber_gutter(&text, first_line, source.map_or(1, |s| s.text.lines().count().max(1)));
+    }
     if diags.len() > RENDER_LIMIT {
         let whence = if path.is_empty() { String::new() } else { format!(" in {path}") };
         text.push_str(&format!("… and {} more diagnostics{whence} (use --message-format json for all of them)\n", diags.len() - RENDER_LIMIT));
     }
     text
+}
+
+/// ariadne (0.6) numbers an excerpt's lines in the gutter from 1 whatever its
+/// display offset (which only its header line honours): a log's line 12 345
+/// would show as line 1. So the gutter is renumbered here: each numbered line
+/// gets its number plus `first_line`, and every other line of a report (but
+/// its title) is widened to the new width, as ariadne would have drawn it.
+/// (`k == 0` below is the first title.)
+/// Colour escapes are stepped over; `lines` is how many lines the excerpt has.
+fn renumber_gutter(report: &str, first_line: usize, lines: usize) -> String {
+    let digits = |n: usize| n.to_string().len();
+    let extra = digits(first_line + lines).saturating_sub(digits(lines));
+    // Byte ranges of the visible text of `line`, between colour escapes.
+    fn visible(line: &str) -> Vec<(usize, char)> {
+        let mut out = Vec::new();
+        let mut chars = line.char_indices().peekable();
+        while let Some((i, c)) = chars.next() {
+            if c == '\u{1b}' {
+                // CSI: ESC [ parameters final byte.
+                for (_, c) in chars.by_ref() {
+                    if c.is_ascii_alphabetic() {
+                        break;
+                    }
+                }
+                continue;
+            }
+            out.push((i, c));
+        }
+        out
+    }
+    let mut out = String::with_capacity(report.len() + 64);
+    for (k, line) in report.split_inclusive('\n').enumerate() {
+        let shown = visible(line);
+        let first = shown.iter().position(|(_, c)| *c != ' ');
+        let numbered = first.and_then(|f| {
+            let end = shown[f..].iter().position(|(_, c)| !c.is_ascii_digit()).map_or(shown.len(), |e| f + e);
+            (end > f && shown.get(end).is_some_and(|(_, c)| *c == ' ') && shown.get(end + 1).is_some_and(|(_, c)| *c == '│')).then_some((f, end))
+        });
+        // A report's title (`[E0501] Error: …`) and the count of the rest have no gutter.
+        let title = first.is_some_and(|f| matches!(shown[f].1, '[' | '…'));
+        if k == 0 || title || line.trim().is_empty() {
+            out.push_str(line);
+        } else if let Some((f, end)) = numbered {
+            let (start, stop) = (shown[f].0, shown[end].0);
+            let n: usize = line[start..stop].parse().unwrap_or(0) + first_line;
+            let pad = digits(first_line + lines) - digits(n);
+            // The old padding (before the digits) was digits(lines) − its digits wide.
+            let old_pad = digits(lines).saturating_sub(stop - start);
+            out.push_str(&line[..start]);
+            out.push_str(&" ".repeat(pad.saturating_sub(old_pad)));
+            out.push_str(&n.to_string());
+            out.push_str(&line[stop..]);
+        } else if let Some(&(at, '─')) = first.map(|f| &shown[f]) {
+            out.push_str(&line[..at]);
+            out.push_str(&"─".repeat(extra));
+            out.push_str(&line[at..]);
+        } else {
+            out.push_str(&" ".repeat(extra));
+            out.push_str(line);
+        }
+    }
+    out
 }
 
 /// Diagnostics as JSON Lines, one object per diagnostic with the fields of the

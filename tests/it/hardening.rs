@@ -234,3 +234,28 @@ fn a_last_line_without_a_line_break_is_read_like_one_with_it() {
         assert_eq!(without.lines().count(), 1 + body.lines().count() - usize::from(name.ends_with("csv")), "{name}: {without}");
     }
 }
+
+/// A log's error shows the line it is on: ariadne numbered an excerpt's gutter
+/// from 1 (line 12 346 showed as line 1), with colour and without.
+#[test]
+fn an_excerpt_of_a_long_log_is_numbered_with_its_own_line() {
+    let d = dir("excerpt-line");
+    let spec = write(&d, "m.stl", "model m { state x, y; }\nspec s = G[0,1] x >= 0;\n");
+    let mut log = String::from("x,y\n");
+    log.push_str(&"1,2\n".repeat(12_344));
+    log.push_str("3,abc\n");
+    let path = write(&d, "log.csv", &log);
+    let o = stlc(&["monitor", &spec, &path]);
+    let err = text(&o.stderr);
+    assert_eq!(code(&o), 2, "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert!(lines[0].starts_with("[E0501] Error: `abc` in column `y`"), "{err}");
+    assert!(lines[1].starts_with("       ╭─[ ") && lines[1].ends_with("log.csv:12346:3 ]"), "{err}");
+    assert_eq!(lines[3], " 12346 │ 3,abc", "{err}");
+    assert!(lines[4].starts_with("       │   ─┬─"), "{err}");
+    assert_eq!(*lines.last().unwrap(), "───────╯", "{err}");
+    // The third line, in a short log: the width does not change.
+    let path = write(&d, "short.csv", "x,y\n1,2\n3,abc\n");
+    let err = text(&stlc(&["monitor", &spec, &path]).stderr);
+    assert!(err.contains("\n 3 │ 3,abc\n") && err.ends_with("───╯\n"), "{err}");
+}
