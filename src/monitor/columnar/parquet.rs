@@ -233,7 +233,8 @@ fn schema_element(t: &mut Thrift) -> thrift::Result<Element> {
 fn column_chunk(t: &mut Thrift) -> thrift::Result<Chunk> {
     let mut chunk = Chunk { codec: 0, num_values: 0, start: -1, size: 0 };
     let (mut data, mut dictionary) = (-1i64, 0i64);
-    t.read_struct(|t, id, ty| {
+    // ColumnChunk's field 3 is its ColumnMetaData; the rest is not needed.
+    t.read_struct(|t, id, _| {
         if id != 3 {
             return Ok(false);
         }
@@ -248,7 +249,6 @@ fn column_chunk(t: &mut Thrift) -> thrift::Result<Chunk> {
             }
             Ok(true)
         })?;
-        let _ = ty;
         Ok(true)
     })?;
     // A dictionary page comes first; some writers set its offset to 0 for none.
@@ -364,20 +364,20 @@ fn type_name(e: &Element) -> String {
 /// How a leaf's values read as numbers, or the type that has no such reading.
 fn reading(e: &Element, duration: Option<f64>, kind: Kind) -> Option<Number> {
     let p = e.physical?;
-    let number = match (&e.logical, p) {
-        (Logical::None, Physical::Int64) if duration.is_some() => Number::Duration(duration.unwrap_or_default()),
-        (Logical::None, Physical::Boolean | Physical::Int32 | Physical::Int64 | Physical::Float | Physical::Double) => Number::Plain,
-        (Logical::None, Physical::Int96) => Number::Timestamp(1e-9),
-        (Logical::Integer { signed, .. }, Physical::Int32 | Physical::Int64) => {
+    let number = match (&e.logical, p, duration) {
+        (Logical::None, Physical::Int64, Some(seconds)) => Number::Duration(seconds),
+        (Logical::None, Physical::Boolean | Physical::Int32 | Physical::Int64 | Physical::Float | Physical::Double, _) => Number::Plain,
+        (Logical::None, Physical::Int96, _) => Number::Timestamp(1e-9),
+        (Logical::Integer { signed, .. }, Physical::Int32 | Physical::Int64, _) => {
             if *signed {
                 Number::Plain
             } else {
                 Number::Unsigned
             }
         }
-        (Logical::Decimal { scale }, Physical::Int32 | Physical::Int64 | Physical::ByteArray | Physical::FixedLenByteArray(_)) => Number::Decimal(*scale),
-        (Logical::Timestamp { seconds_per_unit }, Physical::Int64) => Number::Timestamp(*seconds_per_unit),
-        (Logical::Float16, Physical::FixedLenByteArray(2)) => Number::Half,
+        (Logical::Decimal { scale }, Physical::Int32 | Physical::Int64 | Physical::ByteArray | Physical::FixedLenByteArray(_), _) => Number::Decimal(*scale),
+        (Logical::Timestamp { seconds_per_unit }, Physical::Int64, _) => Number::Timestamp(*seconds_per_unit),
+        (Logical::Float16, Physical::FixedLenByteArray(2), _) => Number::Half,
         _ => return None,
     };
     (kind == Kind::Time || !number.is_time_only()).then_some(number)
