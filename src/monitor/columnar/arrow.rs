@@ -190,10 +190,16 @@ fn unit_name(unit: i16) -> &'static str {
     ["Second", "Millisecond", "Microsecond", "Nanosecond"][unit.clamp(0, 3) as usize]
 }
 
-fn field(t: Table, depth: usize) -> Fb<Field> {
+/// More fields than any log has. Flatbuffer offsets may share a table, so a
+/// small message can describe a tree of any size: this bounds the work.
+const MAX_FIELDS: usize = 100_000;
+
+/// A `Field` table, its children counted against `budget` fields.
+fn field(t: Table, depth: usize, budget: &mut usize) -> Fb<Field> {
     if depth > 64 {
         return Err("the schema nests too deeply".into());
     }
+    *budget = budget.checked_sub(1).ok_or_else(|| format!("the schema has more than {MAX_FIELDS} fields"))?;
     let name = t.string(0)?;
     let type_id = t.u8(2, 0)?;
     let ty = t.table(3)?;
@@ -243,7 +249,7 @@ fn field(t: Table, depth: usize) -> Fb<Field> {
     };
     let union_dense = type_id == 14 && get16(0, 0)? == 1;
     let dictionary = t.table(4)?.is_some();
-    let children = t.tables(5)?.into_iter().map(|c| field(c, depth + 1)).collect::<Fb<Vec<_>>>()?;
+    let children = t.tables(5)?.into_iter().map(|c| field(c, depth + 1, budget)).collect::<Fb<Vec<_>>>()?;
     Ok(Field { name, type_id, number, type_name, union_dense, dictionary, children })
 }
 
@@ -252,7 +258,8 @@ fn schema(t: Table) -> Result<Vec<Field>, TraceError> {
     if t.i16(0, 0).map_err(bad)? != 0 {
         return Err(bad("the log is big-endian; stlc reads little-endian Arrow (re-write it with a little-endian writer)"));
     }
-    t.tables(1).and_then(|fs| fs.into_iter().map(|f| field(f, 0)).collect()).map_err(|e| bad(format!("the schema does not parse: {e}")))
+    let mut budget = MAX_FIELDS;
+    t.tables(1).and_then(|fs| fs.into_iter().map(|f| field(f, 0, &mut budget)).collect()).map_err(|e| bad(format!("the schema does not parse: {e}")))
 }
 
 /// The time columns a Parquet file's stored Arrow schema (`ARROW:schema`: an
@@ -629,4 +636,51 @@ fn body_end(m: &Message, root: &Table, len: u64) -> Result<u64, TraceError> {
         return Err(bad(format!("a message body of {body} bytes at {} in a file of {len}", m.body)));
     }
     Ok(m.body + body as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A schema message whose fields share their children: 12 levels of 10
+    /// children each, all offsets to one table per level, 10^12 fields in
+    /// 600 bytes. Reading it must stop at the field budget, not walk the tree.
+    #[test]
+    fn a_schema_of_shared_children_is_an_error_not_a_hang() {
+        let (levels, fanout) = (12u32, 10u32);
+        let mut buf: Vec<u8> = Vec::new();
+        let put = |buf: &mut Vec<u8>, v: u32| buf.extend(v.to_le_bytes());
+        // 0: root offset (patched); 4: Schema's vtable (slot 1: fields); 12: Field's (slot 5: children).
+        put(&mut buf, 0);
+        buf.extend([8, 0, 8, 0, 0, 0, 4, 0]);
+        buf.extend([16, 0, 8, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 4, 0]);
+        // The Schema table at 28, its one-field vector right after it (36),
+        // whose entry points at level 0 right after the vector.
+        let schema = buf.len() as u32;
+        buf[..4].copy_from_slice(&schema.to_le_bytes());
+        put(&mut buf, schema - 4);
+        put(&mut buf, 4);
+        put(&mut buf, 1);
+        put(&mut buf, 4);
+        // Level i: its table (soffset to the Field vtable, offset to its children
+        // vector right after it), then the vector of `fanout` offsets to level i + 1.
+        for level in 0..=levels {
+            let table = buf.len() as u32;
+            put(&mut buf, table - 12);
+            put(&mut buf, 4);
+            let children = if level == levels { 0 } else { fanout };
+            put(&mut buf, children);
+            let next = buf.len() as u32 + 4 * children;
+            for k in 0..children {
+                let at = buf.len() as u32;
+                assert!(next > at, "{k}");
+                put(&mut buf, next - at);
+            }
+        }
+        let started = std::time::Instant::now();
+        let schema = Table::root(&buf).unwrap();
+        let err = super::schema(schema).unwrap_err();
+        assert!(err.diagnostic.message.contains("more than 100000 fields"), "{:?}", err.diagnostic);
+        assert!(started.elapsed().as_secs() < 10);
+    }
 }
