@@ -237,7 +237,7 @@ pub fn render(diags: &[Diagnostic], source: Option<&Source<'_>>, color: bool) ->
     }
     let mut text = String::from_utf8_lossy(&out).into_owned();
     if first_line > 0 {
-        text = renumber_gutter(&text, first_line, source.map_or(1, |s| s.text.lines().count().max(1)));
+        text = renumber_gutter(&text, first_line);
     }
     if diags.len() > RENDER_LIMIT {
         let whence = if path.is_empty() { String::new() } else { format!(" in {path}") };
@@ -251,15 +251,14 @@ pub fn render(diags: &[Diagnostic], source: Option<&Source<'_>>, color: bool) ->
 /// would show as line 1. So the gutter is renumbered here: each numbered line
 /// gets its number plus `first_line`, and every other line of a report (but
 /// its title) is widened to the new width, as ariadne would have drawn it.
-/// (`k == 0` below is the first title.)
-/// Colour escapes are stepped over; `lines` is how many lines the excerpt has.
-fn renumber_gutter(report: &str, first_line: usize, lines: usize) -> String {
+/// Colour escapes are stepped over. The widths come from the numbers ariadne
+/// drew (it may count more lines than `str::lines`: a vertical tab breaks one).
+fn renumber_gutter(report: &str, first_line: usize) -> String {
     let digits = |n: usize| n.to_string().len();
-    let extra = digits(first_line + lines).saturating_sub(digits(lines));
-    // Byte ranges of the visible text of `line`, between colour escapes.
+    // The visible characters of `line` with their byte offsets, between colour escapes.
     fn visible(line: &str) -> Vec<(usize, char)> {
         let mut out = Vec::new();
-        let mut chars = line.char_indices().peekable();
+        let mut chars = line.char_indices();
         while let Some((i, c)) = chars.next() {
             if c == '\u{1b}' {
                 // CSI: ESC [ parameters final byte.
@@ -274,35 +273,66 @@ fn renumber_gutter(report: &str, first_line: usize, lines: usize) -> String {
         }
         out
     }
-    let mut out = String::with_capacity(report.len() + 64);
-    for (k, line) in report.split_inclusive('\n').enumerate() {
-        let shown = visible(line);
-        let first = shown.iter().position(|(_, c)| *c != ' ');
-        let numbered = first.and_then(|f| {
+    enum Row {
+        /// A report's title (`[E0501] Error: …`), the count of the rest, a blank.
+        Plain,
+        /// A gutter numbered at these bytes.
+        Numbered(usize, usize),
+        /// The closing `───╯`, its first `─` at this byte.
+        Closing(usize),
+        /// Any other line of a report: its gutter starts with spaces.
+        Gutter,
+    }
+    let rows: Vec<(&str, Row)> = report
+        .split_inclusive('\n')
+        .enumerate()
+        .map(|(k, line)| {
+            let shown = visible(line);
+            let Some(f) = shown.iter().position(|(_, c)| *c != ' ' && *c != '\n') else { return (line, Row::Plain) };
+            if k == 0 || matches!(shown[f].1, '[' | '…') {
+                return (line, Row::Plain);
+            }
+            if shown[f].1 == '─' {
+                return (line, Row::Closing(shown[f].0));
+            }
             let end = shown[f..].iter().position(|(_, c)| !c.is_ascii_digit()).map_or(shown.len(), |e| f + e);
-            (end > f && shown.get(end).is_some_and(|(_, c)| *c == ' ') && shown.get(end + 1).is_some_and(|(_, c)| *c == '│')).then_some((f, end))
-        });
-        // A report's title (`[E0501] Error: …`) and the count of the rest have no gutter.
-        let title = first.is_some_and(|f| matches!(shown[f].1, '[' | '…'));
-        if k == 0 || title || line.trim().is_empty() {
-            out.push_str(line);
-        } else if let Some((f, end)) = numbered {
-            let (start, stop) = (shown[f].0, shown[end].0);
-            let n: usize = line[start..stop].parse().unwrap_or(0) + first_line;
-            let pad = digits(first_line + lines) - digits(n);
-            // The old padding (before the digits) was digits(lines) − its digits wide.
-            let old_pad = digits(lines).saturating_sub(stop - start);
-            out.push_str(&line[..start]);
-            out.push_str(&" ".repeat(pad.saturating_sub(old_pad)));
-            out.push_str(&n.to_string());
-            out.push_str(&line[stop..]);
-        } else if let Some(&(at, '─')) = first.map(|f| &shown[f]) {
-            out.push_str(&line[..at]);
-            out.push_str(&"─".repeat(extra));
-            out.push_str(&line[at..]);
-        } else {
-            out.push_str(&" ".repeat(extra));
-            out.push_str(line);
+            let numbered = end > f && shown.get(end).is_some_and(|(_, c)| *c == ' ') && shown.get(end + 1).is_some_and(|(_, c)| *c == '│');
+            (line, if numbered { Row::Numbered(shown[f].0, shown[end].0) } else { Row::Gutter })
+        })
+        .collect();
+    let old_max = rows.iter().filter_map(|(line, r)| if let Row::Numbered(a, b) = r { line[*a..*b].parse::<usize>().ok() } else { None }).max().unwrap_or(1);
+    let (old_width, new_width) = (digits(old_max), digits(old_max.saturating_add(first_line)));
+    let extra = new_width.saturating_sub(old_width);
+    let mut out = String::with_capacity(report.len() + 64);
+    for (line, row) in rows {
+        match row {
+            Row::Plain => out.push_str(line),
+            Row::Numbered(start, stop) => {
+                let old = &line[start..stop];
+                let n = old.parse::<usize>().unwrap_or(0).saturating_add(first_line).to_string();
+                // The padding before the digits was old_width − |old| wide; now new_width − |n|.
+                let delta = (new_width as isize - n.len() as isize) - (old_width as isize - old.len() as isize);
+                let before = &line[..start];
+                if delta >= 0 {
+                    out.push_str(before);
+                    out.push_str(&" ".repeat(delta.unsigned_abs()));
+                } else {
+                    // Drop that many of the spaces just before the digits.
+                    let spaces = before.len() - before.trim_end_matches(' ').len();
+                    out.push_str(&before[..before.len() - spaces.min(delta.unsigned_abs())]);
+                }
+                out.push_str(&n);
+                out.push_str(&line[stop..]);
+            }
+            Row::Closing(at) => {
+                out.push_str(&line[..at]);
+                out.push_str(&"─".repeat(extra));
+                out.push_str(&line[at..]);
+            }
+            Row::Gutter => {
+                out.push_str(&" ".repeat(extra));
+                out.push_str(line);
+            }
         }
     }
     out

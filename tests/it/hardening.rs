@@ -259,3 +259,22 @@ fn an_excerpt_of_a_long_log_is_numbered_with_its_own_line() {
     let err = text(&stlc(&["monitor", &spec, &path]).stderr);
     assert!(err.contains("\n 3 │ 3,abc\n") && err.ends_with("───╯\n"), "{err}");
 }
+
+/// Found by fuzzing the rendering: a header of vertical tabs (a line break to
+/// ariadne, not to the reader) made the gutter renumbering subtract past zero.
+#[test]
+fn a_header_of_vertical_tabs_renders_its_error() {
+    let d = dir("vertical-tabs");
+    let spec = write(&d, "m.stl", "model m { state x, y; }\nspec s = G[0,1] x >= 0;\n");
+    let path = d.join("log.csv");
+    std::fs::write(&path, b"\n\n\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b\x0b0").unwrap();
+    for extra in [&[][..], &["--time", "t", "--dt", "0.1"]] {
+        let mut args = vec!["monitor", spec.as_str(), path.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o = stlc(&args);
+        let err = text(&o.stderr);
+        assert_eq!(code(&o), 2, "{err}");
+        assert!(err.contains("E0501") && !err.contains("E0604") && !err.contains("panicked"), "{err}");
+        assert!(err.contains("log.csv:3:1"), "{err}");
+    }
+}
