@@ -352,6 +352,11 @@ mod columnar {
         // bytes, which a Parquet decoder would allocate (16 GB) before decoding.
         let dictionary = super::super::common::root().join("tests/data/logs/huge-dictionary.parquet");
         check(&dictionary, "x=pose.x,y=pose.y", &["E0501", "a dictionary page of column `pose.x` claims 2013265920 values in 320 bytes"]);
+        // Found by fuzzing: a bit-packed run of 2^60 groups of 0-bit values,
+        // whose value count overflowed.
+        let overflow = super::super::common::root().join("tests/data/logs/rle-run-overflow.parquet");
+        let o = stlc(&["monitor", spec.to_str().unwrap(), overflow.to_str().unwrap(), "--time", "time", "--dt", "0.1", "--map", "x=pose.x,y=pose.y"]);
+        assert!(code(&o) <= 2 && !text(&o.stderr).contains("panicked") && !text(&o.stderr).contains("E0604"), "{}", text(&o.stderr));
         let malformed = super::super::common::root().join("tests/data/logs/malformed-column-range.parquet");
         check(&malformed, "x=pose.x,y=pose.y", &["E0501", "cannot read the Parquet log"]);
         let o = stlc(&["monitor", spec.to_str().unwrap(), malformed.to_str().unwrap(), nan.to_str().unwrap(), "--format", "json"]);

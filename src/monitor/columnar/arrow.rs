@@ -592,7 +592,8 @@ impl<R: Read + Seek> Log<'_, '_, R> {
                 }
             }
             let leaf = *w.chain.last().unwrap_or(&0);
-            let need = if w.repr == Repr::Bool { rows.div_ceil(8) } else { rows * w.repr.width() };
+            let need = if w.repr == Repr::Bool { Some(rows.div_ceil(8)) } else { rows.checked_mul(w.repr.width()) };
+            let need = need.filter(|n| *n <= MAX_PAGE).ok_or_else(|| bad(format!("a batch of {rows} rows of `{}` is larger than the limit of {MAX_PAGE} bytes", w.path)))?;
             let values = self.buffer(message.body, body_len, buffer(first_buffer[leaf] + 1).map_err(bad)?, codec, need)?;
             out.clear();
             decode(&values, rows, w.repr, w.number, out);

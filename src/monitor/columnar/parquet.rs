@@ -592,6 +592,11 @@ impl<'w> Column<'w> {
     fn values_in_page(&mut self, num_values: i32) -> Result<usize, TraceError> {
         let n = u64::try_from(num_values).ok().filter(|n| *n <= self.left && *n > 0);
         let n = n.ok_or_else(|| self.fail(format!("a page of {num_values} values with {} left in the chunk", self.left)))?;
+        // Run-length encoding puts any number of values in a few bytes: the
+        // decoded page, not the stored one, is what must fit.
+        if n > (MAX_PAGE / 8) as u64 {
+            return Err(self.fail(format!("a page of {n} values is more than the limit of {}", MAX_PAGE / 8)));
+        }
         self.left -= n;
         Ok(n as usize)
     }
@@ -641,7 +646,7 @@ impl<'w> Column<'w> {
             Physical::Boolean => 1,
             p => 8 * p.width() as u64,
         };
-        if n as u64 * bits > 8 * body.len() as u64 {
+        if n as u128 * bits as u128 > 8 * body.len() as u128 {
             return Err(bad(format!("a dictionary page of column `{}` claims {n} values in {} bytes", self.wanted.path, body.len())));
         }
         let mut values = Vec::with_capacity(n);
@@ -895,7 +900,7 @@ fn rle_hybrid(mut buf: &[u8], width: u32, n: usize, mut each: impl FnMut(u32)) -
             if bytes > buf.len() {
                 return Err(format!("a bit-packed run of {bytes} bytes with {} left", buf.len()));
             }
-            let count = (groups * 8).min(n - done);
+            let count = groups.saturating_mul(8).min(n - done);
             if width == 0 {
                 (0..count).for_each(|_| each(0));
             } else {
