@@ -301,9 +301,10 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
                 let _ = writeln!(step, "      net->v[{i}] = acc; net->ok[{i}] = {}; }}", ge_c("t", d));
             }
             Op::Window { is_min, child, a, b } => {
-                // Van Herk / Gil-Werman, as in the Rust module.
+                // Van Herk / Gil-Werman, as in the Rust module. stl_min(a, b) is
+                // `a < b ? a : b`: b, the later value, on ties.
                 let w = (b - a + 1) as usize;
-                let (lt, inf) = if *is_min { ("<", "INFINITY") } else { (">", "(-INFINITY)") };
+                let (pick, inf) = if *is_min { ("stl_min", "INFINITY") } else { ("stl_max", "(-INFINITY)") };
                 let _ = writeln!(fields, "    double n{i}_buf[{w}], n{i}_suf[{w1}], n{i}_pre; size_t n{i}_pos;", w1 = w + 1);
                 let _ = writeln!(net_init, "    net->n{i}_suf[{w}] = {inf};");
                 let _ = writeln!(
@@ -313,15 +314,15 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
         double val = net->v[{child}], older;
         size_t pos = net->n{i}_pos;
         net->n{i}_buf[pos] = val;
-        net->n{i}_pre = (pos == 0 || !(net->n{i}_pre {lt} val)) ? val : net->n{i}_pre;
+        net->n{i}_pre = pos == 0 ? val : {pick}(net->n{i}_pre, val);
         older = net->n{i}_suf[pos + 1];
-        net->v[{i}] = older {lt} net->n{i}_pre ? older : net->n{i}_pre;
+        net->v[{i}] = {pick}(older, net->n{i}_pre);
         net->ok[{i}] = {full};
         (void)s;
         if (pos == {wm1}u) {{
             size_t k = {wm1}u;
             net->n{i}_suf[k] = net->n{i}_buf[k];
-            while (k-- > 0) net->n{i}_suf[k] = net->n{i}_buf[k] {lt} net->n{i}_suf[k + 1] ? net->n{i}_buf[k] : net->n{i}_suf[k + 1];
+            while (k-- > 0) net->n{i}_suf[k] = {pick}(net->n{i}_buf[k], net->n{i}_suf[k + 1]);
             net->n{i}_pos = 0;
         }} else net->n{i}_pos = pos + 1;
     }} else net->ok[{i}] = 0;",

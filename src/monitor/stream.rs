@@ -424,8 +424,6 @@ pub struct Stream {
     block: usize,
     /// The last step whose robustness was exactly 0.
     last_tie: usize,
-    /// L(φ).
-    length: usize,
 }
 
 impl Stream {
@@ -433,8 +431,7 @@ impl Stream {
     pub fn new(f: &Formula) -> Self {
         let plan = plan(f);
         let block = block_len(plan.nodes.len());
-        let length = f.length() as usize;
-        Stream { formula: f.clone(), robustness: Net::new(&plan, 0, false), truth: None, plan, samples: Vec::new(), first: 0, dim: None, n: 0, run: 0, block, last_tie: 0, length }
+        Stream { formula: f.clone(), robustness: Net::new(&plan, 0, false), truth: None, plan, samples: Vec::new(), first: 0, dim: None, n: 0, run: 0, block, last_tie: 0 }
     }
 
     /// Take the next sample. A full block runs the network: `out` sees every
@@ -460,13 +457,13 @@ impl Stream {
         self.robustness.run(&self.plan, &self.samples, self.first, dim, self.n);
         let from = self.robustness.root().base;
         let to = self.robustness.root().next();
-        if self.truth.is_none() {
-            if let Some(zero) = self.robustness.root().values.iter().position(|r| *r == 0.0) {
-                self.truth = Some(Net::new(&self.plan, from + zero, true));
+        // One scan of the block for ties: the last is looked for only if there is a first.
+        let values = &self.robustness.root().values;
+        if let Some(first_tie) = values.iter().position(|r| *r == 0.0) {
+            self.last_tie = from + values.iter().rposition(|r| *r == 0.0).unwrap_or(first_tie);
+            if self.truth.is_none() {
+                self.truth = Some(Net::new(&self.plan, from + first_tie, true));
             }
-        }
-        if let Some(zero) = self.robustness.root().values.iter().rposition(|r| *r == 0.0) {
-            self.last_tie = from + zero;
         }
         if let Some(truth) = &mut self.truth {
             truth.run(&self.plan, &self.samples, self.first, dim, self.n);
@@ -486,7 +483,8 @@ impl Stream {
         }
         // Long after the last tie the ±1 network is not needed: a later tie
         // starts a new one at its step (on the samples kept from there on).
-        if self.truth.is_some() && to > self.last_tie + self.length + 1 {
+        let length = self.plan.nodes.last().map_or(0, |root| root.delay);
+        if self.truth.is_some() && to > self.last_tie + length + 1 {
             self.truth = None;
         }
         self.run = self.n;
