@@ -38,7 +38,8 @@ module.exports = grammar({
 
     _model_declaration: ($) => choice($.state_declaration, $.input_declaration, $.equation, $.init_declaration, $.step_declaration),
 
-    state_declaration: ($) => seq('state', commaSep1(field('state', $._name)), ';'),
+    // `state x, v in [-1, 1];`: each state optionally bounded.
+    state_declaration: ($) => seq('state', commaSep1(seq(field('state', $._name), optional(seq('in', field('bounds', $.bounds))))), ';'),
 
     input_declaration: ($) => seq('input', field('name', $._name), 'in', $.bounds, ';'),
 

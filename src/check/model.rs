@@ -39,6 +39,9 @@ pub struct Model {
     pub states: Vec<String>,
     /// Where each state is declared.
     pub state_spans: Vec<Span>,
+    /// The declared bounds of each state (`state x in [lo, hi]`; −∞, ∞ where
+    /// none is declared): synthesis keeps every trajectory within them.
+    pub state_bounds: Vec<(f64, f64)>,
     /// Inputs, in declaration order.
     pub inputs: Vec<Input>,
     /// `None` for a monitoring-only model (no equations at all).
@@ -135,6 +138,8 @@ fn const_value(e: &ast::Arith, diags: &mut Vec<Diagnostic>, what: &str) -> Optio
 pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
     let mut states: Vec<String> = Vec::new();
     let mut state_spans = Vec::new();
+    let mut state_bounds = Vec::new();
+    let mut bound_spans = Vec::new();
     let mut inputs: Vec<Input> = Vec::new();
     let mut seen: HashMap<String, Span> = HashMap::new();
     let mut declare = |name: &ast::Ident, diags: &mut Vec<Diagnostic>| -> bool {
@@ -153,10 +158,12 @@ pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
     for d in &m.decls {
         match d {
             ast::ModelDecl::State(names, _) => {
-                for n in names {
-                    if declare(n, diags) {
-                        states.push(n.node.clone());
-                        state_spans.push(n.span);
+                for s in names {
+                    if declare(&s.name, diags) {
+                        states.push(s.name.node.clone());
+                        state_spans.push(s.name.span);
+                        state_bounds.push(state_range(s, diags));
+                        bound_spans.push(s.range.as_ref().map_or(s.name.span, |(lo, hi)| s.name.span.to(hi.span).to(lo.span)));
                     }
                 }
             }
@@ -284,7 +291,33 @@ pub fn check_model(m: &ast::Model, diags: &mut Vec<Diagnostic>) -> Model {
     // `collect` into Option: every row (every value) present, or none.
     let dynamics = if any_equation { rows.into_iter().collect::<Option<Vec<_>>>().map(|rows| Dynamics { rows }) } else { None };
     let init = if any_init { init.into_iter().collect::<Option<Vec<f64>>>() } else { None };
-    Model { name: m.name.node.clone(), span: m.span, states, state_spans, inputs, dynamics, init, step }
+    for (i, v) in init.iter().flatten().enumerate() {
+        let (lo, hi) = state_bounds[i];
+        if !(lo..=hi).contains(v) && lo <= hi {
+            let at = init_spans[i].unwrap_or(state_spans[i]);
+            diags.push(
+                Diagnostic::new(codes::MODEL_BAD_STATE_BOUNDS, at, format!("the initial value of `{}` is outside its bounds", states[i]))
+                    .label(format!("{} is not in [{}, {}]", v, lo, hi))
+                    .with_secondary(bound_spans[i], "bounds declared here"),
+            );
+        }
+    }
+    Model { name: m.name.node.clone(), span: m.span, states, state_spans, state_bounds, inputs, dynamics, init, step }
+}
+
+/// The bounds of a declared state: (−∞, ∞) unless `x in [lo, hi]` gives them.
+fn state_range(s: &ast::StateName, diags: &mut Vec<Diagnostic>) -> (f64, f64) {
+    let Some((lo, hi)) = &s.range else {
+        return (f64::NEG_INFINITY, f64::INFINITY);
+    };
+    if lo.value > hi.value {
+        diags.push(
+            Diagnostic::new(codes::MODEL_BAD_STATE_BOUNDS, lo.span.to(hi.span), format!("state `{}` has an empty range", s.name.node))
+                .label(format!("{} is greater than {}", lo.value, hi.value))
+                .help(format!("write `{} in [{}, {}]`", s.name.node, hi.value, lo.value)),
+        );
+    }
+    (lo.value, hi.value)
 }
 
 fn extend(mut v: Vec<f64>, n: usize) -> Vec<f64> {

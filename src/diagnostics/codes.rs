@@ -57,6 +57,7 @@ codes! {
     MODEL_BAD_DECL = "E0205", "bad-model-declaration", "an equation or initial value for something that is not a state, or given twice";
     MODEL_BAD_INPUT = "E0206", "bad-input-bounds", "input bounds that are empty or not finite";
     MODEL_UNKNOWN_VARIABLE = "E0207", "unknown-model-variable", "an equation or initial value that uses an unknown name";
+    MODEL_BAD_STATE_BOUNDS = "E0208", "bad-state-bounds", "state bounds that are empty, or an initial value outside them";
     // Intervals and horizon.
     INTERVAL_REVERSED = "E0301", "reversed-interval", "an interval [a,b] with a > b";
     INTERVAL_NEGATIVE = "E0302", "negative-bound", "a negative time bound";

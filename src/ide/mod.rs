@@ -118,7 +118,7 @@ fn index(source: &str, file: &ast::File) -> (Vec<Entity>, Vec<Occurrence>) {
             for d in &m.decls {
                 match d {
                     ModelDecl::State(names, span) => {
-                        for n in names {
+                        for n in names.iter().map(|s| &s.name) {
                             entities.push(Entity { name: n.node.clone(), kind: EntityKind::State(at), definition: n.span, declaration: *span });
                         }
                     }

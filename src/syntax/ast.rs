@@ -63,8 +63,8 @@ pub struct Model {
 /// One declaration inside a model.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModelDecl {
-    /// `state x, y;`
-    State(Vec<Ident>, Span),
+    /// `state x, y in [0, 10];`
+    State(Vec<StateName>, Span),
     /// `input u in [lo, hi];`
     Input {
         /// The input's name.
@@ -89,6 +89,16 @@ pub enum ModelDecl {
     Init(Vec<(Ident, Arith)>, Span),
     /// `step 0.1;`: the time between two steps, in seconds (for timestamped logs).
     Step(Number, Span),
+}
+
+/// One state of a `state` declaration: `x`, or `x in [lo, hi]` with the bounds
+/// every trajectory synthesis writes must keep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateName {
+    /// The state's name.
+    pub name: Ident,
+    /// Its bounds, when declared.
+    pub range: Option<(Number, Number)>,
 }
 
 /// `region NAME = f;` or `formula NAME = f;`

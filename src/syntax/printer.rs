@@ -167,7 +167,13 @@ pub fn file(file: &File) -> String {
                 for d in &m.decls {
                     match d {
                         ModelDecl::State(names, _) => {
-                            let names: Vec<&str> = names.iter().map(|n| n.node.as_str()).collect();
+                            let names: Vec<String> = names
+                                .iter()
+                                .map(|s| match &s.range {
+                                    Some((lo, hi)) => format!("{} in [{}, {}]", s.name.node, number(lo.value), number(hi.value)),
+                                    None => s.name.node.clone(),
+                                })
+                                .collect();
                             let _ = writeln!(out, "    state {};", names.join(", "));
                         }
                         ModelDecl::Input { name, lo, hi, .. } => {

@@ -46,6 +46,22 @@ pub struct Encoding {
     /// [`encode_with_start`] was given inputs whose trajectory satisfies the
     /// formulas: a MIP start for solvers that take one.
     pub start: Option<Vec<f64>>,
+    /// What the trajectory must keep after the start state, where a margin
+    /// keeps solver and simulation round-off on the right side: every predicate
+    /// row, and every declared state bound. [`crate::synth`]'s polish gives
+    /// each of them what margin the dynamics leave.
+    pub keeps: Vec<Keep>,
+}
+
+/// A constraint of the trajectory after its start, in an [`Encoding`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Keep {
+    /// The predicate row with this index (`η − ρ ≥ …`).
+    Row(usize),
+    /// Variable ≥ bound (a declared lower state bound).
+    AtLeast(usize, f64),
+    /// Variable ≤ bound (a declared upper state bound).
+    AtMost(usize, f64),
 }
 
 #[derive(Clone, Copy)]
@@ -54,12 +70,17 @@ enum Lit {
     Var(usize),
 }
 
-/// Interval bounds on each state at each step from the start box `x0`.
+/// Interval bounds on each state at each step from the start box `x0`, within
+/// the model's declared state bounds (every MILP keeps its states in these
+/// boxes, so the bounds hold on every trajectory it finds). A box may come out
+/// empty (lo > hi): no trajectory keeps the bounds that long.
 pub fn reachable_box(plant: &Plant<'_>, x0: &[(f64, f64)], steps: usize) -> Vec<Vec<(f64, f64)>> {
     let (dynamics, inputs) = (plant.dynamics, &plant.model.inputs);
     let n = plant.states();
+    let bounds = &plant.model.state_bounds;
+    let within = |b: Vec<(f64, f64)>| -> Vec<(f64, f64)> { b.into_iter().zip(bounds).map(|((lo, hi), (blo, bhi))| (lo.max(*blo), hi.min(*bhi))).collect() };
     let mut boxes = Vec::with_capacity(steps + 1);
-    let mut prev = x0.to_vec();
+    let mut prev = within(x0.to_vec());
     for _ in 0..steps {
         let next: Vec<(f64, f64)> = (0..n)
             .map(|i| {
@@ -73,7 +94,7 @@ pub fn reachable_box(plant: &Plant<'_>, x0: &[(f64, f64)], steps: usize) -> Vec<
                 (lo, hi)
             })
             .collect();
-        boxes.push(std::mem::replace(&mut prev, next));
+        boxes.push(std::mem::replace(&mut prev, within(next)));
     }
     boxes.push(prev);
     boxes
@@ -110,6 +131,8 @@ struct Builder<'a, 'f> {
     /// What each disjunction's binary stands for: all of (formula, time, polarity)
     /// hold. A MIP start sets each binary from it.
     meaning: Vec<(usize, Choice<'f>)>,
+    /// The predicate rows after t0 ([`Encoding::keeps`]).
+    keeps: Vec<Keep>,
 }
 
 /// One option of a disjunction: every (formula, time, polarity) in it holds.
@@ -146,6 +169,9 @@ impl<'f> Builder<'_, 'f> {
         let demand = self.demand(eta_min, t, positive);
         let mut terms: Vec<(usize, f64)> = p.coeffs.iter().enumerate().map(|(i, c)| (self.x[t - self.t0][i], *c)).collect();
         terms.push((self.rho, -1.0));
+        if t > self.t0 {
+            self.keeps.push(Keep::Row(self.m.rows.len()));
+        }
         match z {
             // η − ρ ≥ demand
             Lit::True => self.m.row(format!("pred_t{t}"), terms, Sense::Ge, demand - p.constant),
@@ -320,8 +346,18 @@ fn build(
     let sys = plant.model;
     let n = sys.states.len();
     let mut m = Model::default();
+    // A state whose declared bounds cannot be kept: the MILP is infeasible (a
+    // `false` row below), its variables pinned so the bounds stay ordered.
+    let empty = boxes.iter().flatten().any(|(lo, hi)| lo > hi);
     let x: Vec<Vec<usize>> = (t0..=t1)
-        .map(|t| (0..n).map(|i| m.var(format!("x_{}_{t}", sys.states[i]), boxes[t - t0][i].0, boxes[t - t0][i].1)).collect())
+        .map(|t| {
+            (0..n)
+                .map(|i| {
+                    let (lo, hi) = boxes[t - t0][i];
+                    m.var(format!("x_{}_{t}", sys.states[i]), lo, if lo > hi { lo } else { hi })
+                })
+                .collect()
+        })
         .collect();
     let u: Vec<Vec<usize>> = (t0..t1).map(|t| sys.inputs.iter().map(|inp| m.var(format!("u_{}_{t}", inp.name), inp.lo, inp.hi)).collect()).collect();
     let union: Vec<(f64, f64)> = (0..n).map(|i| boxes.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| (lo.min(b[i].0), hi.max(b[i].1)))).collect();
@@ -345,12 +381,26 @@ fn build(
             m.row(format!("dyn_{}_{t}", sys.states[i]), terms, Sense::Eq, row.constant);
         }
     }
-    let mut b = Builder { m, t0, t1, x, rho, rho_max, margin, boxes: &boxes, memo: HashMap::new(), never: None, meaning: Vec::new() };
+    let mut keeps = Vec::new();
+    for k in &x[1..] {
+        for (v, (lo, hi)) in k.iter().zip(&sys.state_bounds) {
+            if lo.is_finite() {
+                keeps.push(Keep::AtLeast(*v, *lo));
+            }
+            if hi.is_finite() {
+                keeps.push(Keep::AtMost(*v, *hi));
+            }
+        }
+    }
+    let mut b = Builder { m, t0, t1, x, rho, rho_max, margin, boxes: &boxes, memo: HashMap::new(), never: None, meaning: Vec::new(), keeps };
+    if empty {
+        b.infeasible();
+    }
     for f in formulas {
         b.enc(f, 0, true, Lit::True);
     }
     let mut start = warm.and_then(|(x0, inputs)| b.start(plant, formulas, x0, inputs, rho_hi, &u));
-    let mut m = b.m;
+    let (mut m, keeps) = (b.m, b.keeps);
     match objective {
         Objective::Effort { weight } => {
             for (k, row) in u.iter().enumerate() {
@@ -371,7 +421,7 @@ fn build(
         Objective::Robustness => m.objective.push((rho, -1.0)),
         Objective::Feasibility => {}
     }
-    Encoding { model: m, u, start }
+    Encoding { model: m, u, start, keeps }
 }
 
 /// Values below ρ by no more than this still count as holding when a MIP start

@@ -268,9 +268,27 @@ impl Run<'_> {
         };
         match (status, values) {
             (Status::Optimal | Status::Feasible, Some(v)) => {
-                let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
-                let states = encode::simulate(self.plant, x0, &raw);
-                let inputs = encode::snapped_inputs(self.plant, &raw);
+                let trajectory = |v: &[f64]| {
+                    let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
+                    (encode::simulate(self.plant, x0, &raw), encode::snapped_inputs(self.plant, &raw))
+                };
+                let (mut states, mut inputs) = trajectory(&v);
+                // The solver's answer as it is, unless its simulated trajectory misses
+                // the formulas by round-off: then the same choices with margins.
+                let exact = |states: &[Vec<f64>]| exact_margin(self.plant.model, formulas, t0, states);
+                let missed = exact(&states);
+                if missed < 0.0 {
+                    let began = std::time::Instant::now();
+                    if let Some(polished) = polish(&enc, &v, self.options.backend, self.options.time_limit) {
+                        let (s, u) = trajectory(&polished);
+                        if exact(&s) > missed {
+                            (states, inputs) = (s, u);
+                        }
+                    }
+                    if let Some(last) = self.problems.last_mut() {
+                        last.seconds += began.elapsed().as_secs_f64();
+                    }
+                }
                 Attempt::Solved { states, inputs }
             }
             (Status::Infeasible, _) => Attempt::Infeasible,
@@ -278,6 +296,73 @@ impl Run<'_> {
             (Status::Error, _) => Attempt::Error(message.unwrap_or_default()),
         }
     }
+}
+
+/// How well `states` (x_{t0}, x_{t0+1}, …) meet `formulas` (absolute time) and
+/// the model's state bounds, exactly: ≥ 0 when they do, else the robustness
+/// (or the distance outside a bound), whichever is worse. Formulas of a segment
+/// read only its own steps, so the steps before t0 are filled with x_{t0}.
+fn exact_margin(model: &crate::check::Model, formulas: &[&Formula], t0: usize, states: &[Vec<f64>]) -> f64 {
+    let mut trace = vec![states[0].clone(); t0];
+    trace.extend_from_slice(states);
+    let mut worst = f64::INFINITY;
+    for f in formulas {
+        if !semantics::satisfies(f, &trace, 0) {
+            worst = worst.min(semantics::robustness(f, &trace, 0).min(-f64::MIN_POSITIVE));
+        }
+    }
+    if let Some((_, i, v)) = outside_bounds(model, states) {
+        let (lo, hi) = model.state_bounds[i];
+        worst = worst.min(-(lo - v).max(v - hi));
+    }
+    worst
+}
+
+/// The solver's answer with its choices kept and its margins made: with every
+/// binary fixed at its rounded value the MILP is an LP, solved twice — first
+/// for the largest margin, up to [`ROUND_OFF_MARGIN`], each predicate row and
+/// declared state bound after the start can have ([`encode::Keep`]), then for
+/// the objective with each keeping at least half of it. A predicate the
+/// dynamics pin to its boundary keeps none, and needs none: its value comes
+/// from constants and is exact. The solver's own answer meets its rows only
+/// to its tolerances — 10⁻⁶ on a binary moves a big-M row by M · 10⁻⁶ — and the
+/// trajectory, simulated from its inputs, would miss the spec by that much.
+/// `None` when either LP fails (the answer is then used as it is).
+fn polish(enc: &encode::Encoding, values: &[f64], backend: Backend, time_limit: f64) -> Option<Vec<f64>> {
+    use crate::milp::Sense;
+    if enc.keeps.is_empty() {
+        return None;
+    }
+    let mut m = enc.model.clone();
+    for (v, value) in m.vars.iter_mut().zip(values) {
+        if v.integer {
+            let fixed = value.round().clamp(v.lo, v.hi);
+            (v.lo, v.hi, v.integer) = (fixed, fixed, false);
+        }
+    }
+    let objective = std::mem::take(&mut m.objective);
+    let slack: Vec<usize> = enc
+        .keeps
+        .iter()
+        .map(|keep| {
+            let s = m.var("margin", 0.0, ROUND_OFF_MARGIN);
+            match *keep {
+                encode::Keep::Row(r) => m.rows[r].terms.push((s, -1.0)),
+                encode::Keep::AtLeast(x, lo) => m.row("margin_lo", vec![(x, 1.0), (s, -1.0)], Sense::Ge, lo),
+                encode::Keep::AtMost(x, hi) => m.row("margin_hi", vec![(x, 1.0), (s, 1.0)], Sense::Le, hi),
+            }
+            s
+        })
+        .collect();
+    m.objective = slack.iter().map(|s| (*s, -1.0)).collect();
+    let widest = solve_from(&m, backend, time_limit, None, Search::Full).values?;
+    for s in &slack {
+        m.vars[*s].lo = 0.5 * widest[*s];
+    }
+    m.objective = objective;
+    let mut best = solve_from(&m, backend, time_limit, None, Search::Full).values?;
+    best.truncate(values.len());
+    Some(best)
 }
 
 fn objective_value(objective: Objective, inputs: &[Vec<f64>], rho: f64) -> f64 {
@@ -455,7 +540,18 @@ fn run_once(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, options: &Option
         // `+ 0.0` turns −0 into 0 for the reports.
         result.robustness = Some(rho + 0.0);
         result.objective = Some(objective_value(options.objective, &traj.inputs, rho) + 0.0);
-        if result.outcome == Outcome::Satisfied && !semantics::satisfies(&spec.formula, &traj.states, 0) {
+        if let Some((k, i, v)) = outside_bounds(plant.model, &traj.states).filter(|_| result.outcome == Outcome::Satisfied) {
+            let (lo, hi) = plant.model.state_bounds[i];
+            let by = (lo - v).max(v - hi);
+            let name = &plant.model.states[i];
+            if by <= SOLVER_TOLERANCE {
+                result.outcome = Outcome::RoundOff;
+                result.message = format!("the trajectory keeps the bounds of `{name}` only up to round-off ({v:e} at step {k}, outside [{lo}, {hi}] by {by:e})");
+            } else {
+                result.outcome = Outcome::CheckFailed;
+                result.message = format!("internal error: the synthesised trajectory leaves the bounds of `{name}` ({v} at step {k}, outside [{lo}, {hi}]); please report this with the spec");
+            }
+        } else if result.outcome == Outcome::Satisfied && !semantics::satisfies(&spec.formula, &traj.states, 0) {
             if rho >= -SOLVER_TOLERANCE {
                 result.outcome = Outcome::RoundOff;
                 result.message = format!(
@@ -468,6 +564,14 @@ fn run_once(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, options: &Option
         }
     }
     result
+}
+
+/// The first (step, state, value) of `states` outside the model's declared
+/// state bounds.
+pub fn outside_bounds(model: &crate::check::Model, states: &[Vec<f64>]) -> Option<(usize, usize, f64)> {
+    states.iter().enumerate().find_map(|(k, x)| {
+        x.iter().zip(&model.state_bounds).position(|(v, (lo, hi))| !(lo..=hi).contains(&v)).map(|i| (k, i, x[i]))
+    })
 }
 
 /// The MILP of the whole formula over the whole horizon from `start`.

@@ -349,3 +349,85 @@ fn the_warehouse_patrol_synthesises_with_highs() {
     let o = stlc(&["monitor", "specs/warehouse_patrol.stl", out.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", text(&o.stdout));
 }
+
+/// Monolithic and modular synthesis with every objective on `src`: satisfied
+/// on the first run (no retry with a margin), the trajectory re-checked here
+/// and within the declared bounds. (Greedy Algorithm 1 may end a segment where
+/// the next cannot go on.)
+fn satisfied_first_time_everywhere(src: &str) {
+    let p = load(src);
+    let spec = &p.specs[0];
+    let model = p.model_of(spec);
+    for mode in [Mode::Monolithic, Mode::Modular] {
+        for objective in [Objective::Effort { weight: 1.0 }, Objective::Robustness, Objective::Feasibility] {
+            let r = synthesise(&p, spec, mode, &options(objective));
+            assert_eq!(r.outcome, Outcome::Satisfied, "{mode:?} {objective:?}: {}", r.message);
+            assert!(!r.message.contains("solved again"), "{mode:?} {objective:?}: {}", r.message);
+            let traj = r.trajectory.as_ref().unwrap();
+            assert!(stlc::semantics::satisfies(&spec.formula, &traj.states, 0), "{mode:?} {objective:?}");
+            recheck(&p, traj);
+            for x in &traj.states {
+                for (v, (lo, hi)) in x.iter().zip(&model.state_bounds) {
+                    assert!(lo <= v && v <= hi, "{mode:?} {objective:?}: {v} outside [{lo}, {hi}]");
+                }
+            }
+        }
+    }
+}
+
+/// The dynamics pin z to the region's edge: z_1 = z_0 + vz_0 = 0 whatever the
+/// input, so no margin can be had at step 1, and the solver's answer (a
+/// binary 10⁻⁶ from 1, an input of −10⁻¹⁷) would put z a hair below 0 later:
+/// the polish gives every other predicate its margin and leaves this one at
+/// its exact value.
+#[test]
+fn a_state_the_dynamics_pin_to_a_region_edge_synthesises_exactly() {
+    satisfied_first_time_everywhere(
+        "model drone { state z, vz; input az in [-0.5, 0.5]; z' = z + vz; vz' = vz + az; init z = 0, vz = 0; }\n\
+         region SKY = box { z in [0, 6] };\n\
+         spec hover for drone = G[0,20] SKY & F[5,10] z >= 3 & G[12,20] z <= 1;\n\
+         split hover at 0, 10, 20;\n",
+    );
+}
+
+/// `state v in [lo, hi]` bounds every trajectory synthesis writes: the fastest
+/// way to x ≥ 5 would run v up to 1, the bound holds it at 0.6; at 0.5 the
+/// target is out of reach (x_10 ≤ 4.5), which synthesis reports as infeasible.
+#[test]
+fn declared_state_bounds_hold_on_every_trajectory() {
+    let src = |vmax: f64| {
+        format!(
+            "model cart {{ state x, v in [-{vmax}, {vmax}]; input a in [-0.5, 0.5]; x' = x + v; v' = v + a; init x = 0, v = 0; }}\n\
+             spec go for cart = F[8,10] x >= 5 & G[0,10] x <= 6;\nsplit go at 0, 10;\n"
+        )
+    };
+    satisfied_first_time_everywhere(&src(0.6));
+    let p = load(&src(0.5));
+    let r = synthesise(&p, &p.specs[0], Mode::Monolithic, &options(Objective::Feasibility));
+    assert_eq!(r.outcome, Outcome::Infeasible, "{}", r.message);
+    // Without the bound, v exceeds 0.6 on the cheapest route in robustness.
+    let free = load(&src(0.6).replace(" in [-0.6, 0.6]", ""));
+    let r = synthesise(&free, &free.specs[0], Mode::Monolithic, &options(Objective::Robustness));
+    let vmax = r.trajectory.unwrap().states.iter().map(|x| x[1]).fold(f64::MIN, f64::max);
+    assert!(vmax > 0.6 + 1e-6, "the bound must matter: v reaches only {vmax}");
+}
+
+/// Bounds that are empty or do not contain the initial value are E0208, and
+/// the formatter keeps the bounds.
+#[test]
+fn state_bounds_are_checked_and_formatted() {
+    for src in [
+        "model m { state x in [1, 0]; input u in [-1, 1]; x' = x + u; init x = 0; }\nspec s = G[0,2] x >= 0;",
+        "model m { state x in [0, 1]; input u in [-1, 1]; x' = x + u; init x = 2; }\nspec s = G[0,2] x >= 0;",
+    ] {
+        let a = analyse(src.as_bytes(), &Limits::default(), false);
+        assert!(a.diagnostics.iter().any(|d| d.code.0 == "E0208"), "{src}: {:?}", a.diagnostics);
+    }
+    let dir = scratch("state-bounds-fmt");
+    let file = dir.join("b.stl");
+    std::fs::write(&file, "model m { state x in [0,10], y; input u in [-1,1]; x' = x + u; y' = y; init x = 0, y = 0; }\nspec s = G[0,2] x >= 0;\n").unwrap();
+    let o = stlc(&["fmt", file.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let formatted = std::fs::read_to_string(&file).unwrap();
+    assert!(formatted.contains("state x in [0, 10], y;"), "{formatted}");
+}
