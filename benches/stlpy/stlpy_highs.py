@@ -19,6 +19,7 @@ encoding. Times are HiGHS' run() alone, model building excluded.
 """
 
 import json
+import os
 import sys
 import time
 
@@ -90,6 +91,9 @@ class Milp:
                 value.append(v)
         h.addRows(len(self.rows), np.array([r[0] for r in self.rows]), np.array([r[1] for r in self.rows]), len(index),
                   np.array(starts, dtype=np.int32), np.array(index, dtype=np.int32), np.array(value))
+        if os.environ.get("STLC_STLPY_WRITE"):
+            # The model as solved, for reading it with another tool.
+            h.writeModel(os.environ["STLC_STLPY_WRITE"])
         began = time.perf_counter()
         h.run()
         seconds = time.perf_counter() - began

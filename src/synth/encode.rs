@@ -208,9 +208,39 @@ impl<'f> Builder<'_, 'f> {
         base + 2.0 * INTEGRALITY_TOLERANCE * self.big_m(eta_min, base)
     }
 
+    /// The options of a disjunctive node at `t`, or `None` for a conjunctive one
+    /// or a predicate.
+    fn options_of(&self, f: &'f Formula, t: usize, pos: bool) -> Option<Vec<Choice<'f>>> {
+        match (&f.kind, pos) {
+            (Kind::Not(g), _) => self.options_of(g, t, !pos),
+            (Kind::Or(gs), true) | (Kind::And(gs), false) => Some(gs.iter().map(|g| vec![(g, t, pos)]).collect()),
+            (Kind::Eventually(i, g), true) | (Kind::Always(i, g), false) => Some(self.clip(t, i.a, i.b).map(|s| vec![(&**g, s, pos)]).collect()),
+            _ => None,
+        }
+    }
+
     /// z ⇒ one of the options holds (each option: a list of (formula, time, polarity)
-    /// that must all hold).
+    /// that must all hold). An option that is itself a disjunction is replaced by
+    /// its options (F\[0,25\] (A | B) is one choice among 52, not 26 choices of 2):
+    /// fewer binaries, and no layer of them whose LP relaxation can sit between
+    /// two choices.
     fn disjunction(&mut self, options: Vec<Choice<'f>>, z: Lit) {
+        let mut flat = Vec::with_capacity(options.len());
+        let mut todo = options;
+        todo.reverse();
+        while let Some(option) = todo.pop() {
+            match option[..] {
+                [(f, t, pos)] => match self.options_of(f, t, pos) {
+                    Some(mut inner) => {
+                        inner.reverse();
+                        todo.extend(inner);
+                    }
+                    None => flat.push(option),
+                },
+                _ => flat.push(option),
+            }
+        }
+        let options = flat;
         match options.len() {
             0 => return self.forbid(z),
             1 => {
@@ -349,11 +379,17 @@ fn build(
     // A state whose declared bounds cannot be kept: the MILP is infeasible (a
     // `false` row below), its variables pinned so the bounds stay ordered.
     let empty = boxes.iter().flatten().any(|(lo, hi)| lo > hi);
+    // The start state lies in its box; later states are bounded by what the
+    // model declares, not by their reachable boxes: those follow from the
+    // dynamics and the input bounds, and as column bounds they cost HiGHS
+    // several times the time on stlpy's benchmark scenarios (its cut
+    // separation works on them: 9 137 cuts instead of 1 463 on NarrowPassage)
+    // while tightening nothing. They still give every big-M.
     let x: Vec<Vec<usize>> = (t0..=t1)
         .map(|t| {
             (0..n)
                 .map(|i| {
-                    let (lo, hi) = boxes[t - t0][i];
+                    let (lo, hi) = if t == t0 { boxes[0][i] } else { sys.state_bounds[i] };
                     m.var(format!("x_{}_{t}", sys.states[i]), lo, if lo > hi { lo } else { hi })
                 })
                 .collect()
@@ -532,12 +568,17 @@ fn snap(v: f64, lo: f64, hi: f64) -> f64 {
     to_grid(v).clamp(lo, hi)
 }
 
-/// `v` on the 1e-9 grid (and never −0). Solver round-off (1e-15 where 0 or a
-/// region's bound is meant) disappears, which matters where a value is handed on:
-/// an input applied to the model, a state that starts the next segment.
+/// `v` without solver round-off: the nearest point of the 1e-9 grid when `v` is
+/// within 1e-12 of it (1e-15 off 0 or a region's bound, 0.49999999999999994 for
+/// 0.5), else `v` itself, and never −0. This matters where a value is handed on
+/// (an input applied to the model, a state that starts the next segment); a
+/// value off the grid stays as the solver found it, as moving it would move
+/// every state after it (by up to 10⁻⁷ over 25 steps of a double integrator).
 pub fn to_grid(v: f64) -> f64 {
     const STEPS_PER_UNIT: f64 = 1e9;
+    const NOISE: f64 = 1e-12;
     let s = (v * STEPS_PER_UNIT).round() / STEPS_PER_UNIT;
+    let s = if (s - v).abs() <= NOISE { s } else { v };
     if s == 0.0 {
         0.0
     } else {

@@ -736,7 +736,7 @@ fn modular(run: &mut Run<'_>, split: &CompleteSplit, backtrack: bool) -> Synthes
                 // The state that starts the next segment, without round-off: a state
                 // that ended on a region's bound (20 − 4e-15 for 20) would otherwise
                 // make the next segment infeasible. The step it introduces into the
-                // dynamics is below 1e-9.
+                // dynamics is below 1e-12.
                 if let Some(last) = states.last_mut() {
                     last.iter_mut().for_each(|v| *v = encode::to_grid(*v));
                 }
