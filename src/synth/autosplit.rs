@@ -137,6 +137,8 @@ pub struct Pricer<'a> {
     pieces: HashMap<(usize, u8, u32, u32, u32), Cost>,
     base: HashMap<u32, Cost>,
     segments: HashMap<(u32, u32), Option<Priced>>,
+    /// The shortest segment allowed besides Lemma 2 ([`reach_steps`]).
+    min_len: u32,
 }
 
 /// A segment's cost, and the binaries of its carry-outs: what it can lose by
@@ -195,7 +197,8 @@ impl<'a> Pricer<'a> {
             })
             .collect();
         let plant = Plant { model, dynamics: &pricing.dynamics, init: &pricing.start };
-        Ok(Pricer { fragment, plant, objective, tau, length: spec.length, gamma, pieces: HashMap::new(), base: HashMap::new(), segments: HashMap::new() })
+        let min_len = reach_steps(fragment, model).min(spec.length);
+        Ok(Pricer { fragment, plant, objective, tau, length: spec.length, gamma, pieces: HashMap::new(), base: HashMap::new(), segments: HashMap::new(), min_len })
     }
 
     /// τ per progress conjunct, as every priced split uses it.
@@ -247,7 +250,8 @@ impl<'a> Pricer<'a> {
     /// conjunct with a piece or a carry-in in it (its complete interval
     /// \[a, b+c\] reaches into the segment's interior).
     fn allowed(&self, j: u32, k: u32) -> bool {
-        self.fragment.progress().all(|p| {
+        k - j >= self.min_len
+            && self.fragment.progress().all(|p| {
             let c = p.window();
             let lives = p.interval.a < k && p.interval.b + c > j;
             !lives || k - j >= c
@@ -314,6 +318,49 @@ impl<'a> Pricer<'a> {
     }
 }
 
+/// For a mission with targets and no progress conjunct: the fewest steps in
+/// which the model can first meet a target from its initial state, as far as
+/// interval bounds on the reachable states tell (a lower bound: the boxes
+/// over-approximate), and 1 otherwise. Modular synthesis moves toward a target
+/// only in a segment that holds a piece of it, from where the segment starts:
+/// one-step segments of a reach-avoid mission (the cheapest, with no binaries)
+/// never get there, and the coarsening then merges them one pair at a time.
+/// Segments at least this long can each hold the way to a target. (Progress
+/// windows set their own segment lengths, by Lemma 2.)
+pub fn reach_steps(fragment: &FragmentSpec<'_>, model: &Model) -> u32 {
+    let (Some(dynamics), Some(init), None) = (&model.dynamics, &model.init, fragment.progress().next()) else { return 1 };
+    let plant = Plant { model, dynamics, init };
+    let start: Vec<(f64, f64)> = init.iter().map(|v| (*v, *v)).collect();
+    let boxes = encode::reachable_box(&plant, &start, fragment.spec().length as usize);
+    let earliest = |c: &crate::check::FragmentConjunct<'_>| -> Option<u32> {
+        let hold = c.window();
+        (c.interval.a..=c.interval.b).find(|s| (*s..=s + hold).all(|t| boxes.get(t as usize).is_some_and(|b| possible(c.gamma, true, b)))).map(|s| s + hold)
+    };
+    fragment.targets().filter_map(earliest).min().unwrap_or(1).max(1)
+}
+
+/// `f` (temporal-free) may hold somewhere in the box `b`, by interval
+/// arithmetic: false only when it holds nowhere in it.
+fn possible(f: &crate::ir::Formula, pos: bool, b: &[(f64, f64)]) -> bool {
+    use crate::ir::Kind;
+    match (&f.kind, pos) {
+        (Kind::True, p) | (Kind::False, p) => p == matches!(f.kind, Kind::True),
+        (Kind::Pred(p), _) => {
+            let (lo, hi) = p.coeffs.iter().zip(b).fold((p.constant, p.constant), |(lo, hi), (c, (a, z))| (lo + (c * a).min(c * z), hi + (c * a).max(c * z)));
+            if pos {
+                hi >= 0.0
+            } else {
+                lo < 0.0
+            }
+        }
+        (Kind::Not(g), _) => possible(g, !pos, b),
+        (Kind::And(gs), true) | (Kind::Or(gs), false) => gs.iter().all(|g| possible(g, pos, b)),
+        (Kind::Or(gs), true) | (Kind::And(gs), false) => gs.iter().any(|g| possible(g, pos, b)),
+        // Not in a γ; assume it may hold.
+        _ => true,
+    }
+}
+
 /// Best known way to reach a point in the search.
 #[derive(Clone, Copy)]
 struct Reach {
@@ -328,7 +375,7 @@ pub fn choose(fragment: &FragmentSpec<'_>, model: &Model, tau: Option<&[f64]>, o
     let pricing = PricingModel::new(model);
     let mut pricer = Pricer::new(fragment, model, &pricing, tau, objective, limits)?;
     let l = fragment.spec().length;
-    let step = fragment.progress().map(|p| p.window()).max().unwrap_or(0).max(1);
+    let step = fragment.progress().map(|p| p.window()).max().unwrap_or(0).max(pricer.min_len).max(1);
     // Points a target needs free, added when a found split leaves a target out.
     let mut forbidden = vec![false; l as usize + 1];
     let points = loop {
@@ -370,7 +417,7 @@ pub fn alternatives(fragment: &FragmentSpec<'_>, model: &Model, chosen: &SplitPl
     let Ok(mut pricer) = Pricer::new(fragment, model, &pricing, Some(tau.as_slice()).filter(|t| !t.is_empty()), objective, limits) else { return Vec::new() };
     let spec = fragment.spec();
     let l = spec.length;
-    let step = fragment.progress().map(|p| p.window()).max().unwrap_or(0).max(1);
+    let step = fragment.progress().map(|p| p.window()).max().unwrap_or(0).max(pricer.min_len).max(1);
     let mut out = Vec::new();
     if let Some(declared) = &spec.split {
         out.push(Candidate { label: "declared".into(), points: declared.points().to_vec(), priced: pricer.price_split(declared.points()) });

@@ -199,3 +199,34 @@ fn round_off_is_located_at_the_segment_or_target_it_misses() {
     target[2] = 3.0 - 1e-12;
     assert_eq!(round_off_failure(&split, &trace(&target)), Some(Failure::Target(2)));
 }
+
+/// A reach-avoid mission (no progress conjuncts): the goal is at least 6 steps
+/// away by the reachable boxes (p ≥ 7 from 1 with |a| ≤ 0.5 needs
+/// 0.25 t (t − 1) ≥ 6), so no segment is shorter — one-step segments, the
+/// cheapest, would each be solved from where the last stopped and never head
+/// for the goal — and modular synthesis meets it on the first split tried.
+#[test]
+fn reach_only_missions_start_from_segments_that_can_reach_a_target() {
+    let src = "model di { state px, py, vx, vy; input ux in [-0.5, 0.5]; input uy in [-0.5, 0.5];\n\
+               px' = px + vx; py' = py + vy; vx' = vx + ux; vy' = vy + uy; init px = 1, py = 2, vx = 0, vy = 0; }\n\
+               region GOAL = box { px in [7, 8], py in [8, 9] };\n\
+               region WALL = box { px in [3, 5], py in [4, 6] };\n\
+               spec reach for di = G[0,14] !WALL & F[0,14] GOAL;\n";
+    let p = program(src);
+    let spec = &p.specs[0];
+    let model = p.model_of(spec);
+    let fragment = spec.fragment("test").unwrap();
+    assert_eq!(stlc::synth::autosplit::reach_steps(&fragment, model), 6);
+    let auto = choose(&fragment, model, None, EFFORT, &Limits::default()).unwrap();
+    let points = auto.plan.points();
+    assert!(points.windows(2).all(|w| w[1] - w[0] >= 6), "{points:?}");
+    let options = stlc::synth::Options { objective: EFFORT, time_limit: 20.0, backend: stlc::milp::solve::Backend::best_available(), reuse_repeats: true };
+    let (r, _, tried) = stlc::synth::synthesise_coarsening(&model.plant().unwrap(), &fragment, auto.plan.clone(), true, &options, &Limits::default(), &mut |_| {}, &mut |_| {}).unwrap();
+    assert_eq!(r.outcome, stlc::synth::Outcome::Satisfied, "{}", r.message);
+    assert!(stlc::semantics::satisfies(&spec.formula, &r.trajectory.unwrap().states, 0));
+    assert!(tried.len() <= 1, "{} splits failed first", tried.len());
+    // A goal beyond reach of the boxes by the deadline: no limit is invented.
+    let far = program(&src.replace("px in [7, 8], py in [8, 9]", "px in [70, 80], py in [8, 9]"));
+    let fragment = far.specs[0].fragment("test").unwrap();
+    assert_eq!(stlc::synth::autosplit::reach_steps(&fragment, far.model_of(&far.specs[0])), 1);
+}
