@@ -27,8 +27,10 @@ on the same problem:
 
 Every stlc trajectory is checked with stlpy's own `robustness()` (it must be
 >= 0) before its time is reported. The table gives whole-process seconds, the
-solver's seconds as each tool reports them, binaries, and the ratio stlc/stlpy
-of whole-process times, with the geometric mean.
+solver's seconds as each tool reports them, binaries (stlc: of its largest
+MILP), the MILPs stlc solved, and the ratio stlc/stlpy of whole-process
+times, with the geometric mean. Exit status 1 when some stlc run did not end
+satisfied.
 
 stlpy's `until` (`a.until(b, t1, t2)`) asks for a on [t1, t') and b at t'; stlc's
 `a U[t1,t2] b` asks for a on [t, t'] — the switching step included. With t1 = 0
@@ -308,7 +310,7 @@ def main():
     work = args.keep or tempfile.mkdtemp(prefix="stlc-stlpy-")
     os.makedirs(work, exist_ok=True)
     rows = []
-    header = f"{'scenario':<18} {'stlc s':>8} {'(solver)':>9} {'bin':>5} {'stlpy s':>8} {'(solver)':>9} {'bin':>5} {'ratio':>6}  stlc outcome / stlpy status"
+    header = f"{'scenario':<18} {'stlc s':>8} {'(solver)':>9} {'bin':>5} {'MILPs':>5} {'stlpy s':>8} {'(solver)':>9} {'bin':>5} {'ratio':>6}  stlc outcome / stlpy status"
     print(f"objective {args.objective}, mode {args.mode}, state bounds {'on' if args.bounds else 'off'}; whole-process seconds, one HiGHS thread each")
     print(header)
     for name, scenario, x0, bounds, T in scenarios(args.seed_multitarget, args.seed_stones, args.stones, args.groups):
@@ -346,11 +348,11 @@ def main():
         except (IndexError, ValueError):
             pout = {"status": f"error: {pproc.stderr.strip()[-200:]}", "solver_seconds": float("nan"), "binaries": 0}
         ratio = stlc_wall / peer_wall
-        rows.append({"scenario": name, "stlc_seconds": stlc_wall, "stlc_solver_seconds": stlc_solver, "stlc_binaries": stlc_bin,
+        rows.append({"scenario": name, "stlc_seconds": stlc_wall, "stlc_solver_seconds": stlc_solver, "stlc_binaries": stlc_bin, "stlc_milps": len(problems),
                      "stlc_outcome": outcome, "stlc_robustness_by_stlpy": checked, "stlpy_seconds": peer_wall,
                      "stlpy_solver_seconds": pout["solver_seconds"], "stlpy_binaries": pout["binaries"], "stlpy_status": pout["status"],
                      "stlpy_robustness": pout.get("robustness"), "ratio": ratio})
-        print(f"{name:<18} {stlc_wall:8.3f} {stlc_solver:9.3f} {stlc_bin:5d} {peer_wall:8.3f} {pout['solver_seconds']:9.3f} {pout['binaries']:5d} {ratio:6.2f}  {outcome} / {pout['status']}", flush=True)
+        print(f"{name:<18} {stlc_wall:8.3f} {stlc_solver:9.3f} {stlc_bin:5d} {len(problems):5d} {peer_wall:8.3f} {pout['solver_seconds']:9.3f} {pout['binaries']:5d} {ratio:6.2f}  {outcome} / {pout['status']}", flush=True)
     if rows:
         gm = math.exp(sum(math.log(r["ratio"]) for r in rows) / len(rows))
         print(f"geometric mean of stlc/stlpy (whole process): {gm:.2f}; slowest ratio {max(r['ratio'] for r in rows):.2f}")

@@ -6,6 +6,8 @@
 //! window c long (Lemma 2), τ as given or ⌈c/2⌉ per progress conjunct, and every
 //! target keeping a piece in some segment (eq. 9 clips each target piece to end in
 //! its segment; a target with no piece left would make the split unsatisfiable).
+//! A mission without progress conjuncts has no segment shorter than the steps
+//! the model needs to first meet a target ([`reach_steps`]).
 //!
 //! Each candidate is priced without solving anything, by the MILP modular
 //! synthesis builds first for each segment (its pieces and its target pieces, as

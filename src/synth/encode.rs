@@ -285,6 +285,43 @@ impl<'f> Builder<'_, 'f> {
         }
     }
 
+    /// z ⇒ some s in `window`: b at s and a on \[t, s\]. A chain of continuous
+    /// p_r ("a held on \[t, r\]": p_r ⇒ a at r, p_r ≤ p_{r−1}) carries the prefix,
+    /// and option s asks o_s ≤ p_s: a at each r is encoded once, not once per
+    /// option that covers r (linear in the window, not quadratic), with the
+    /// same LP relaxation.
+    fn until(&mut self, a: &'f Formula, b: &'f Formula, t: usize, window: std::ops::RangeInclusive<usize>, z: Lit) {
+        let (first, last) = (*window.start(), *window.end());
+        if first > last {
+            return self.forbid(z);
+        }
+        let mut prefix: Vec<usize> = Vec::with_capacity(last - t + 1);
+        for r in t..=last {
+            let p = self.m.var(format!("held{}", self.m.vars.len()), 0.0, 1.0);
+            self.meaning.push((p, (t..=r).map(|q| (a, q, true)).collect()));
+            self.enc(a, r, true, Lit::Var(p));
+            if let Some(prev) = prefix.last() {
+                self.m.row("held", vec![(p, 1.0), (*prev, -1.0)], Sense::Le, 0.0);
+            }
+            prefix.push(p);
+        }
+        let mut terms = Vec::with_capacity(last - first + 2);
+        for s in window {
+            let o = self.m.binary(format!("b{}", self.m.vars.len()));
+            self.meaning.push((o, std::iter::once((b, s, true)).chain((t..=s).map(|r| (a, r, true))).collect()));
+            self.enc(b, s, true, Lit::Var(o));
+            self.m.row("until", vec![(o, 1.0), (prefix[s - t], -1.0)], Sense::Le, 0.0);
+            terms.push((o, 1.0));
+        }
+        match z {
+            Lit::True => self.m.row("or", terms, Sense::Ge, 1.0),
+            Lit::Var(v) => {
+                terms.push((v, -1.0));
+                self.m.row("or", terms, Sense::Ge, 0.0);
+            }
+        }
+    }
+
     fn enc(&mut self, f: &'f Formula, t: usize, pos: bool, z: Lit) {
         match (&f.kind, pos) {
             (Kind::True, true) | (Kind::False, false) => {}
@@ -308,11 +345,7 @@ impl<'f> Builder<'_, 'f> {
                 let options = self.clip(t, i.a, i.b).map(|s| vec![(&**g, s, pos)]).collect();
                 self.disjunction(options, z);
             }
-            (Kind::Until(a, i, b), true) => {
-                // some s in the window: b at s and a on [t, s]
-                let options = self.clip(t, i.a, i.b).map(|s| std::iter::once((&**b, s, true)).chain((t..=s).map(|r| (&**a, r, true))).collect()).collect();
-                self.disjunction(options, z);
-            }
+            (Kind::Until(a, i, b), true) => self.until(a, b, t, self.clip(t, i.a, i.b), z),
             (Kind::Until(a, i, b), false) => {
                 // every s in the window: ¬b at s, or ¬a somewhere on [t, s]
                 for s in self.clip(t, i.a, i.b) {
