@@ -26,7 +26,8 @@ on the same problem:
   objective 0 (feasibility) or -rho (robustness, stlpy's `robustness_cost`).
 
 Every stlc trajectory is checked with stlpy's own `robustness()` (it must be
->= 0) before its time is reported. The table gives whole-process seconds, the
+>= 0) and by `stlc monitor` on the CSV as written (exit 0) before its time is
+reported. The table gives whole-process seconds, the
 solver's seconds as each tool reports them, binaries (stlc: of its largest
 MILP), the MILPs stlc solved, and the ratio stlc/stlpy of whole-process
 times, with the geometric mean. Exit status 1 when some stlc run did not end
@@ -337,6 +338,10 @@ def main():
             checked = stlpy_robustness(scenario, traj, T)
             if checked < 0:
                 outcome = f"VIOLATES (stlpy robustness {checked:.3g})"
+            # And stlc's own monitor, reading the trajectory back as written.
+            monitor = subprocess.run([args.stlc, "monitor", path, traj], capture_output=True, text=True)
+            if monitor.returncode != 0:
+                outcome = f"monitor exit {monitor.returncode}: {monitor.stdout.strip()[-200:]}"
         peer_cmd = [sys.executable, os.path.abspath(__file__), "--peer", name, "--objective", args.objective,
                     "--time-limit", str(args.time_limit), "--seed-multitarget", str(args.seed_multitarget),
                     "--seed-stones", str(args.seed_stones), "--stones", str(args.stones), "--groups", str(args.groups)]

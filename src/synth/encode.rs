@@ -198,11 +198,18 @@ impl<'f> Builder<'_, 'f> {
     /// while a row can only say −η ≥ something, and an optimum presses against
     /// the boundary: it demands [`STRICT_MARGIN`], and room for a binary the
     /// solver leaves [`INTEGRALITY_TOLERANCE`] from its value, which moves a
-    /// big-M row by M times that.
+    /// big-M row by M times that. A positive predicate gets that room too when
+    /// a margin is demanded; without one it demands nothing, as a state the
+    /// dynamics pin to a region's edge has no room to give.
     fn demand(&self, eta_min: f64, t: usize, positive: bool) -> f64 {
         let margin = if t > self.t0 { self.margin } else { 0.0 };
+        if positive && margin == 0.0 {
+            return 0.0;
+        }
         if positive {
-            return margin;
+            // A run that demands a margin (the retry after round-off) gets it
+            // whatever the solver does with its binaries.
+            return margin + 2.0 * INTEGRALITY_TOLERANCE * self.big_m(eta_min, margin);
         }
         let base = margin + STRICT_MARGIN;
         base + 2.0 * INTEGRALITY_TOLERANCE * self.big_m(eta_min, base)
