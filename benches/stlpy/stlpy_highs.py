@@ -109,6 +109,36 @@ class Milp:
         return name, seconds, values
 
 
+def add_stl(milp, formula, y, rho):
+    """GurobiMICPSolver.AddSTLConstraints: `formula` holds at time 0 of the
+    outputs `y[t][i]` with robustness at least `rho`. A binary per predicate
+    occurrence and step, a'y_t - b + (1 - z) M >= rho; continuous z >= 0 for
+    every other node (gurobipy's default lower bound), z <= z_i under "and",
+    z <= sum z_i under "or"; z_spec = 1."""
+
+    def sub(f, z, t):
+        if isinstance(f, LinearPredicate):
+            a, b = f.a.flatten(), float(np.asarray(f.b).flatten()[0])
+            terms = [(y[t][i], float(c)) for i, c in enumerate(a) if c] + [(z, -BIG_M), (rho, -1.0)]
+            milp.row(terms, b - BIG_M)
+            bin_ = milp.var(0.0, 1.0, integer=True)
+            milp.row([(z, 1.0), (bin_, -1.0)], 0.0, 0.0)
+            return
+        zs = []
+        for g, dt in zip(f.subformula_list, f.timesteps):
+            zg = milp.var(lo=0.0)
+            sub(g, zg, t + dt)
+            zs.append(zg)
+            if f.combination_type == "and":
+                milp.row([(z, 1.0), (zg, -1.0)], hi=0.0)
+        if f.combination_type == "or":
+            milp.row([(z, 1.0)] + [(zg, -1.0) for zg in zs], hi=0.0)
+
+    z_spec = milp.var(lo=0.0)
+    sub(formula, z_spec, 0)
+    milp.row([(z_spec, 1.0)], 1.0, 1.0)
+
+
 def encode(mission, formula, steps, x0):
     """GurobiMICPSolver's encoding of `formula` over `steps` + 1 samples from x0,
     with stlc's effort objective. Returns the model and the state columns."""
@@ -134,28 +164,7 @@ def encode(mission, formula, steps, x0):
             milp.row([(u[t][j], 1.0)], lo=lo)
             milp.row([(u[t][j], 1.0)], hi=hi)
 
-    def sub(f, z, t):
-        if isinstance(f, LinearPredicate):
-            a, b = f.a.flatten(), float(f.b[0])
-            # a'y_t - b + (1 - z) M >= rho
-            terms = [(y[t][i], float(a[i])) for i in range(n) if a[i]] + [(z, -BIG_M), (rho, -1.0)]
-            milp.row(terms, b - BIG_M)
-            bin_ = milp.var(0.0, 1.0, integer=True)
-            milp.row([(z, 1.0), (bin_, -1.0)], 0.0, 0.0)
-            return
-        zs = []
-        for g, dt in zip(f.subformula_list, f.timesteps):
-            zg = milp.var(lo=0.0)
-            sub(g, zg, t + dt)
-            zs.append(zg)
-            if f.combination_type == "and":
-                milp.row([(z, 1.0), (zg, -1.0)], hi=0.0)
-        if f.combination_type == "or":
-            milp.row([(z, 1.0)] + [(zg, -1.0) for zg in zs], hi=0.0)
-
-    z_spec = milp.var(lo=0.0)
-    sub(formula, z_spec, 0)
-    milp.row([(z_spec, 1.0)], 1.0, 1.0)
+    add_stl(milp, formula, y, rho)
     for t in range(T):
         for j in range(m):
             a = milp.var(lo=0.0)

@@ -204,16 +204,13 @@ def peer(name, objective, with_bounds, time_limit, args):
     """Build and solve GurobiMICPSolver's encoding of scenario `name` on HiGHS;
     print one JSON line."""
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    import highspy
-    from stlpy.STL import LinearPredicate
-    from stlpy_highs import Milp
+    from stlpy_highs import Milp, add_stl
 
     found = [s for s in scenarios(args.seed_multitarget, args.seed_stones, args.stones, args.groups) if s[0] == name]
     _, scenario, x0, bounds, T = found[0]
     spec, system = scenario.GetSpecification(), scenario.GetSystem()
     n, m, p = system.n, system.m, system.p
     S = T + 1  # stlpy's solvers use T + 1 samples
-    big_m = 1000.0
     milp = Milp()
     y = [[milp.var() for _ in range(p)] for _ in range(S)]
     x = [[milp.var() for _ in range(n)] for _ in range(S)]
@@ -237,26 +234,7 @@ def peer(name, objective, with_bounds, time_limit, args):
                 milp.row([(x[t][i], 1.0)], lo=bounds[0][i])
                 milp.row([(x[t][i], 1.0)], hi=bounds[1][i])
 
-    def sub(f, z, t):
-        if isinstance(f, LinearPredicate):
-            a, b = f.a.flatten(), float(np.asarray(f.b).flatten()[0])
-            milp.row([(y[t][i], float(a[i])) for i in range(p) if a[i]] + [(z, -big_m), (rho, -1.0)], b - big_m)
-            bin_ = milp.var(0.0, 1.0, integer=True)
-            milp.row([(z, 1.0), (bin_, -1.0)], 0.0, 0.0)
-            return
-        zs = []
-        for g, dt in zip(f.subformula_list, f.timesteps):
-            zg = milp.var()
-            sub(g, zg, t + dt)
-            zs.append(zg)
-            if f.combination_type == "and":
-                milp.row([(z, 1.0), (zg, -1.0)], hi=0.0)
-        if f.combination_type == "or":
-            milp.row([(z, 1.0)] + [(zg, -1.0) for zg in zs], hi=0.0)
-
-    z_spec = milp.var()
-    sub(spec, z_spec, 0)
-    milp.row([(z_spec, 1.0)], 1.0, 1.0)
+    add_stl(milp, spec, y, rho)
     if objective == "robustness":
         milp.cost[rho] = -1.0
     status, seconds, values = milp.solve(time_limit)
@@ -265,7 +243,6 @@ def peer(name, objective, with_bounds, time_limit, args):
         ys = np.array([[values[c] for c in row] for row in y]).T
         out["robustness"] = float(spec.robustness(ys, 0)[0])
     print(json.dumps(out))
-    del highspy
 
 
 # ---------------------------------------------------------------- driver

@@ -306,6 +306,9 @@ impl<'a> Pricer<'a> {
         for w in points.windows(2) {
             match self.segment(w[0], w[1]) {
                 Some(cost) => out.push(SegmentCost { start: w[0], end: w[1], cost }),
+                None if w[1] - w[0] < self.min_len => {
+                    return Err(format!("segment [{},{}] is shorter than the {} steps the model needs to reach a target", w[0], w[1], self.min_len))
+                }
                 None => return Err(format!("segment [{},{}] is shorter than a progress window in it (Lemma 2)", w[0], w[1])),
             }
         }

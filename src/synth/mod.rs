@@ -377,9 +377,11 @@ fn objective_value(objective: Objective, inputs: &[Vec<f64>], rho: f64) -> f64 {
 ///
 /// A trajectory is reported satisfying only when it satisfies the spec exactly
 /// (the reference boolean semantics on the states as simulated, which is what
-/// `stlc monitor` reads back). When the solver's answer meets the spec only up to
-/// round-off, the run is repeated with every predicate after the start demanded
-/// to hold by [`ROUND_OFF_MARGIN`].
+/// `stlc monitor` reads back) and keeps the model's state bounds. A MILP answer
+/// whose trajectory misses its formulas by round-off is polished (its choices
+/// kept, margins made where the dynamics leave room); when the run's trajectory
+/// still misses the spec, the run is repeated with every predicate after the
+/// start demanded to hold by [`ROUND_OFF_MARGIN`].
 ///
 /// Fails before solving anything when a MILP it would build exceeds
 /// `limits.max_milp_entries`.
