@@ -114,7 +114,7 @@ fn measure(src: &str, run: Run, time_limit: f64, backend: Backend) -> Measured {
     let a = analyse(src.as_bytes(), &Limits::default(), false);
     let p = a.program().unwrap_or_else(|| panic!("{:?}", a.diagnostics));
     let spec = &p.specs[0];
-    let options = Options { objective: Objective::Effort { weight: 1.0 }, time_limit, backend, reuse_repeats: run != Run::ModularAll };
+    let options = Options { objective: Objective::Effort { weight: 1.0 }, time_limit, backend, reuse_repeats: run != Run::ModularAll, interrupt: None };
     let plant = p.model_of(spec).plant().unwrap();
     let split = spec.split.as_ref().map(|plan| stlc::lower::complete(&spec.fragment("bench").unwrap(), plan));
     let method = match (run, &split) {

@@ -1,8 +1,8 @@
 //! Flag values the library needs as numbers or plans, parsed into diagnostics.
 
-use stlc::check::{split, FragmentSpec, SplitPlan};
+use stlc::check::FragmentSpec;
 use stlc::diagnostics::{codes, Diagnostic};
-use stlc::synth::autosplit::{self, AutoSplit};
+use stlc::synth::autosplit::{self, Points};
 use stlc::synth::Objective;
 
 use super::context::{Context, EXIT_ERROR};
@@ -25,20 +25,7 @@ pub fn optional_list(flag: &str, text: &Option<String>) -> Result<Option<Vec<f64
     text.as_deref().map(|t| number_list(flag, t)).transpose()
 }
 
-/// Where split points come from when neither `--kappa` nor a declaration gives them.
-#[derive(Clone, Copy, PartialEq)]
-pub enum Missing {
-    /// Choose them automatically (modular synthesis, `compile`).
-    Choose,
-    /// Report E0410 (commands where a split is optional or shown).
-    Refuse,
-}
-
-/// A split plan, and the automatic choice behind it when there was one.
-pub struct Planned {
-    pub plan: SplitPlan,
-    pub auto: Option<AutoSplit>,
-}
+pub use stlc::synth::autosplit::{Missing, Planned};
 
 /// The split plan of `fragment` from `--kappa`/`--tau` over the file's
 /// declaration (`--kappa auto`, or `missing` = `Choose` with neither, picks the
@@ -46,38 +33,29 @@ pub struct Planned {
 /// An automatic choice is announced on standard error.
 pub fn split_plan(ctx: &Context, loaded: &Loaded, fragment: &FragmentSpec<'_>, kappa: &Option<String>, tau: &Option<String>, missing: Missing) -> Result<Planned, u8> {
     let tau_values = optional_list("--tau", tau).map_err(|d| ctx.fail(&[d], None))?;
-    let declared = fragment.spec().split_request.is_some();
-    let auto = match kappa.as_deref() {
-        Some(k) => k.trim() == "auto",
-        None => !declared && missing == Missing::Choose,
+    let kappa_values = match kappa.as_deref().map(str::trim) {
+        Some("auto") => None,
+        _ => optional_list("--kappa", kappa).map_err(|d| ctx.fail(&[d], None))?,
     };
-    if auto {
-        let model = loaded.program.model_of(fragment.spec());
-        let chosen = autosplit::choose(fragment, model, tau_values.as_deref(), Objective::Effort { weight: 1.0 }, &ctx.limits).map_err(|d| {
-            let code = loaded.fail(ctx, &d);
-            if tau.is_some() {
-                EXIT_ERROR
-            } else {
-                code
-            }
-        })?;
-        if !ctx.json {
-            let largest = chosen.largest();
-            eprintln!("split chosen automatically: {} (largest segment: {} binaries, {} rows)", chosen.describe(), largest.binaries, largest.rows);
+    let points = match (kappa.as_deref().map(str::trim), &kappa_values) {
+        (Some("auto"), _) => Points::Auto,
+        (_, Some(k)) => Points::Given(k),
+        (_, None) => Points::Declared,
+    };
+    let model = loaded.program.model_of(fragment.spec());
+    let planned = autosplit::plan(fragment, model, points, tau_values.as_deref(), missing, Objective::Effort { weight: 1.0 }, &ctx.limits).map_err(|e| {
+        let code = loaded.fail(ctx, &e.diagnostics);
+        if e.from_flags {
+            EXIT_ERROR
+        } else {
+            code
         }
-        return Ok(Planned { plan: chosen.plan.clone(), auto: Some(chosen) });
+    })?;
+    if let (Some(chosen), false) = (&planned.auto, ctx.json) {
+        let largest = chosen.largest();
+        eprintln!("split chosen automatically: {} (largest segment: {} binaries, {} rows)", chosen.describe(), largest.binaries, largest.rows);
     }
-    let kappa = optional_list("--kappa", kappa).map_err(|d| ctx.fail(&[d], None))?;
-    split::plan(fragment, kappa.as_deref(), tau_values.as_deref(), &ctx.limits)
-        .map(|plan| Planned { plan, auto: None })
-        .map_err(|e| {
-            let code = loaded.fail(ctx, &e.diagnostics);
-            if e.from_flags {
-                EXIT_ERROR
-            } else {
-                code
-            }
-        })
+    Ok(planned)
 }
 
 /// The typed view of a spec in the fragment, or the report of why not (exit 1).

@@ -66,23 +66,6 @@ pub enum ResampleArg {
     Linear,
 }
 
-/// The field each state is read from: `--map` entries, else its own name.
-fn fields(states: &[String], map: Option<&str>) -> Result<Vec<String>, Diagnostic> {
-    let mut fields = states.to_vec();
-    for entry in map.into_iter().flat_map(|m| m.split(',')).map(str::trim).filter(|e| !e.is_empty()) {
-        let Some((state, field)) = entry.split_once('=') else {
-            return Err(Diagnostic::unlocated(codes::USAGE, format!("--map {entry}: expected STATE=FIELD")).help("e.g. --map x=pose.x,y=pose.y"));
-        };
-        let (state, field) = (state.trim(), field.trim());
-        match states.iter().position(|s| s == state) {
-            Some(i) if !field.is_empty() => fields[i] = field.to_string(),
-            Some(_) => return Err(Diagnostic::unlocated(codes::USAGE, format!("--map {entry}: the field is empty"))),
-            None => return Err(Diagnostic::unlocated(codes::USAGE, format!("--map {entry}: `{state}` is not a state of the model")).help(format!("the states are: {}", states.join(", ")))),
-        }
-    }
-    Ok(fields)
-}
-
 #[derive(clap::Args)]
 pub struct MonitorArgs {
     pub file: String,
@@ -243,7 +226,7 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
             TailArg::Undecided => Tail::Undecided,
             TailArg::Truncate => Tail::Truncate,
         },
-        fields: Fields { states: fields(states, a.map.as_deref()).map_err(usage)?, time: a.time.clone() },
+        fields: Fields::mapped(states, a.map.as_deref(), a.time.clone()).map_err(usage)?,
         grid,
         format: a.trace_format.map(TraceFormat::format),
         read_ahead: single && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1),

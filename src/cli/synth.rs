@@ -6,7 +6,7 @@ use std::time::Instant;
 use stlc::diagnostics::{codes, Diagnostic};
 use stlc::emit::report;
 use stlc::milp::solve::Backend;
-use stlc::synth::{self, autosplit, Method, Objective, Outcome};
+use stlc::synth::{self, autosplit, Objective, Outcome};
 
 use super::args;
 use super::context::{Exit, Context, EXIT_ERROR, EXIT_FINDINGS, EXIT_OK};
@@ -114,7 +114,7 @@ pub fn run(ctx: &Context, a: &SynthArgs) -> Exit {
     if !(a.time_limit > 0.0 && a.time_limit.is_finite()) {
         return Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--time-limit {}: must be a positive number of seconds", a.time_limit))], None));
     }
-    let options = synth::Options { objective: objective(&a.solve), time_limit: a.time_limit, backend, reuse_repeats: true };
+    let options = synth::Options { objective: objective(&a.solve), time_limit: a.time_limit, backend, reuse_repeats: true, interrupt: None };
     let started = Instant::now();
     let quiet = ctx.json;
     let mut progress = |p: synth::Progress| {
@@ -122,37 +122,31 @@ pub fn run(ctx: &Context, a: &SynthArgs) -> Exit {
             let _ = writeln!(std::io::stderr(), "[{:>6.1}s] segment {} of {}: solving {}", started.elapsed().as_secs_f64(), p.segment, p.segments, p.label);
         }
     };
-    // Modular modes need the typed fragment and a plan; monolithic takes any spec.
-    // An automatic split is made coarser when it fails; a given one is kept.
+    // Modular modes (and a warm start) need the typed fragment and a plan;
+    // monolithic takes any spec.
     if a.warm_start && a.mode != ModeArg::Monolithic {
         return Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, "--warm-start starts the monolithic MILP: use it with --mode monolithic")], None));
     }
-    let solved = if a.mode == ModeArg::Monolithic && a.warm_start {
-        let fragment = args::fragment(ctx, &loaded, spec, "a warm start from modular synthesis")?;
-        let planned = args::split_plan(ctx, &loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose)?;
-        let split = stlc::lower::complete(&fragment, &planned.plan);
-        synth::synthesise(&plant, spec, Method::WarmMonolithic(&split), &options, &ctx.limits, &mut progress).map(|r| (r, Some(planned.plan), Vec::new()))
-    } else if a.mode == ModeArg::Monolithic {
-        synth::synthesise(&plant, spec, Method::Monolithic, &options, &ctx.limits, &mut progress).map(|r| (r, None, Vec::new()))
+    let mode = match a.mode {
+        ModeArg::Modular => synth::Mode::Modular,
+        ModeArg::Algorithm1 => synth::Mode::Algorithm1,
+        ModeArg::Monolithic => synth::Mode::Monolithic,
+    };
+    let (fragment, planned) = if a.mode == ModeArg::Monolithic && !a.warm_start {
+        (None, None)
     } else {
-        let fragment = args::fragment(ctx, &loaded, spec, "modular synthesis")?;
+        let what = if a.warm_start { "a warm start from modular synthesis" } else { "modular synthesis" };
+        let fragment = args::fragment(ctx, &loaded, spec, what)?;
         let planned = args::split_plan(ctx, &loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose)?;
-        let backtrack = a.mode == ModeArg::Modular;
-        if planned.auto.is_some() {
-            let mut announce = |c: &synth::Coarsening| {
-                if !quiet {
-                    let why = if c.outcome == Outcome::TargetNotMet { "a target was not met" } else { "a segment has no solution" };
-                    eprintln!("split {} failed ({why}); merging segments into [{},{}] and trying again", autosplit::describe(&c.plan), c.merged.0, c.merged.1);
-                }
-            };
-            synth::synthesise_coarsening(&plant, &fragment, planned.plan, backtrack, &options, &ctx.limits, &mut progress, &mut announce).map(|(r, p, h)| (r, Some(p), h))
-        } else {
-            let split = stlc::lower::complete(&fragment, &planned.plan);
-            let method = if backtrack { Method::Modular(&split) } else { Method::Algorithm1(&split) };
-            synth::synthesise(&plant, spec, method, &options, &ctx.limits, &mut progress).map(|r| (r, Some(planned.plan), Vec::new()))
+        (Some(fragment), Some(planned))
+    };
+    let mut announce = |c: &synth::Coarsening| {
+        if !quiet {
+            eprintln!("split {} failed ({}); merging segments into [{},{}] and trying again", autosplit::describe(&c.plan), c.why(), c.merged.0, c.merged.1);
         }
     };
-    let (result, plan, coarsenings) = match solved {
+    let solved = synth::synthesise_mode(&plant, spec, fragment.as_ref(), mode, planned, &options, &ctx.limits, &mut progress, &mut announce);
+    let synth::Planned { synthesis: result, plan, coarsenings } = match solved {
         Ok(r) => r,
         Err(d) => return Err(loaded.fail(ctx, &[d])),
     };

@@ -47,6 +47,26 @@ pub struct Fields {
     pub time: Option<String>,
 }
 
+impl Fields {
+    /// Each state read from the field `map` gives it (`x=pose_x,y=pose.y`, the
+    /// command line's `--map`), else from a field of its own name.
+    pub fn mapped(states: &[String], map: Option<&str>, time: Option<String>) -> Result<Fields, Diagnostic> {
+        let mut fields = states.to_vec();
+        for entry in map.into_iter().flat_map(|m| m.split(',')).map(str::trim).filter(|e| !e.is_empty()) {
+            let Some((state, field)) = entry.split_once('=') else {
+                return Err(Diagnostic::unlocated(codes::USAGE, format!("--map {entry}: expected STATE=FIELD")).help("e.g. --map x=pose.x,y=pose.y"));
+            };
+            let (state, field) = (state.trim(), field.trim());
+            match states.iter().position(|s| s == state) {
+                Some(i) if !field.is_empty() => fields[i] = field.to_string(),
+                Some(_) => return Err(Diagnostic::unlocated(codes::USAGE, format!("--map {entry}: the field is empty"))),
+                None => return Err(Diagnostic::unlocated(codes::USAGE, format!("--map {entry}: `{state}` is not a state of the model")).help(format!("the states are: {}", states.join(", ")))),
+            }
+        }
+        Ok(Fields { states: fields, time })
+    }
+}
+
 /// One row of a log.
 #[derive(Debug, Clone, Copy)]
 pub struct Row<'a> {

@@ -588,3 +588,56 @@ pub fn coarser(fragment: &FragmentSpec<'_>, model: &Model, plan: &SplitPlan, fai
     let plan = crate::check::split::validate(fragment, &request, limits).ok()?;
     Some((plan, merged(best.1)))
 }
+
+/// Where the points of a split come from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Points<'a> {
+    /// The file's `split` declaration; without one, `missing` decides.
+    Declared,
+    /// Chosen by [`choose`].
+    Auto,
+    /// Given by the caller (the command line's `--kappa`, a binding's argument).
+    Given(&'a [f64]),
+}
+
+/// What to do when neither the caller nor the file gives split points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Missing {
+    /// Choose them automatically (modular synthesis, `compile`).
+    Choose,
+    /// Report E0410 (operations where a split is optional or shown).
+    Refuse,
+}
+
+/// A split plan, and the automatic choice behind it when there was one.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The plan, validated.
+    pub plan: SplitPlan,
+    /// How it was chosen, when it was chosen automatically.
+    pub auto: Option<AutoSplit>,
+}
+
+/// The split plan of `fragment` an operation uses: `points` and `tau` given by
+/// the caller override the file's declaration (`tau` alone keeps the declared
+/// points); [`Points::Auto`], or no points anywhere with [`Missing::Choose`],
+/// chooses them. An automatic choice is priced for `objective`. A failure
+/// names whether the caller's values (`from_flags`) or the file are at fault.
+pub fn plan(fragment: &FragmentSpec<'_>, model: &Model, points: Points<'_>, tau: Option<&[f64]>, missing: Missing, objective: Objective, limits: &Limits) -> Result<Planned, crate::check::split::PlanError> {
+    let declared = fragment.spec().split_request.is_some();
+    let auto = match points {
+        Points::Auto => true,
+        Points::Declared => !declared && missing == Missing::Choose,
+        Points::Given(_) => false,
+    };
+    if auto {
+        return choose(fragment, model, tau, objective, limits)
+            .map(|chosen| Planned { plan: chosen.plan.clone(), auto: Some(chosen) })
+            .map_err(|diagnostics| crate::check::split::PlanError { diagnostics, from_flags: tau.is_some() });
+    }
+    let kappa = match points {
+        Points::Given(k) => Some(k),
+        _ => None,
+    };
+    crate::check::split::plan(fragment, kappa, tau, limits).map(|plan| Planned { plan, auto: None })
+}

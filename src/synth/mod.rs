@@ -93,6 +93,9 @@ pub struct Options {
     /// e.g. a periodic mission's segment from the same state) with that answer
     /// instead of solving it again. On by default; off to time every solve.
     pub reuse_repeats: bool,
+    /// Set by another thread to stop the run before its next MILP (a Python
+    /// caller's Ctrl-C); the run then ends in [`Outcome::Error`].
+    pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// How a synthesis run ended.
@@ -225,6 +228,9 @@ impl Run<'_> {
     // The problem, its label, its start and how hard to search.
     #[allow(clippy::too_many_arguments)]
     fn attempt(&mut self, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], label: String, warm: Option<&[Vec<f64>]>, search: Search) -> Attempt {
+        if self.options.interrupt.as_ref().is_some_and(|i| i.load(std::sync::atomic::Ordering::Relaxed)) {
+            return Attempt::Error("interrupted".into());
+        }
         let enc = match warm {
             Some(inputs) => encode::encode_with_start(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin, inputs),
             None => encode::encode(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin),
@@ -403,6 +409,55 @@ pub fn synthesise(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, options: &
     Ok(second)
 }
 
+/// A run of [`synthesise_mode`]: the synthesis, the split it ran over, and the
+/// merges an automatic split went through.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// What the run produced.
+    pub synthesis: Synthesis,
+    /// The split the run ended with (modular modes and warm starts).
+    pub plan: Option<SplitPlan>,
+    /// Every failed split an automatic one went through, with its merge.
+    pub coarsenings: Vec<Coarsening>,
+}
+
+/// Synthesis as a user asks for it: `mode`, over `split` for the modular modes
+/// (and for a warm-started monolithic run: `split` given with
+/// [`Mode::Monolithic`]). An automatic split ([`autosplit::Planned::auto`]) is
+/// made coarser when it fails ([`synthesise_coarsening`]); a given one is kept.
+/// `fragment` is the spec's typed view, needed with a split.
+// synthesise's arguments, plus the split and who hears of each merge.
+#[allow(clippy::too_many_arguments)]
+pub fn synthesise_mode(
+    plant: &Plant<'_>,
+    spec: &Spec,
+    fragment: Option<&FragmentSpec<'_>>,
+    mode: Mode,
+    split: Option<autosplit::Planned>,
+    options: &Options,
+    limits: &Limits,
+    progress: &mut dyn FnMut(Progress),
+    on_coarsen: &mut dyn FnMut(&Coarsening),
+) -> Result<Planned, Diagnostic> {
+    let plain = |synthesis, plan| Planned { synthesis, plan, coarsenings: Vec::new() };
+    let (split, fragment) = match (split, fragment) {
+        (None, _) if mode == Mode::Monolithic => return synthesise(plant, spec, Method::Monolithic, options, limits, progress).map(|r| plain(r, None)),
+        (Some(split), Some(fragment)) => (split, fragment),
+        _ => return Err(Diagnostic::unlocated(crate::diagnostics::codes::INTERNAL, format!("{} synthesis needs the spec's split", crate::emit::report::mode_name(mode)))),
+    };
+    if mode != Mode::Monolithic && split.auto.is_some() {
+        let (synthesis, plan, coarsenings) = synthesise_coarsening(plant, fragment, split.plan, mode == Mode::Modular, options, limits, progress, on_coarsen)?;
+        return Ok(Planned { synthesis, plan: Some(plan), coarsenings });
+    }
+    let complete = crate::lower::complete(fragment, &split.plan);
+    let method = match mode {
+        Mode::Monolithic => Method::WarmMonolithic(&complete),
+        Mode::Modular => Method::Modular(&complete),
+        Mode::Algorithm1 => Method::Algorithm1(&complete),
+    };
+    synthesise(plant, spec, method, options, limits, progress).map(|r| plain(r, Some(split.plan)))
+}
+
 /// A split that failed in [`synthesise_coarsening`], and the merge that followed.
 #[derive(Debug, Clone)]
 pub struct Coarsening {
@@ -414,6 +469,17 @@ pub struct Coarsening {
     pub message: String,
     /// The two segments merged for the next try, as the merged segment \[start, end\].
     pub merged: (u32, u32),
+}
+
+impl Coarsening {
+    /// Why the split failed, in a few words.
+    pub fn why(&self) -> &'static str {
+        match self.outcome {
+            Outcome::TargetNotMet => "a target was not met",
+            Outcome::RoundOff => "its trajectory met the split only up to round-off",
+            _ => "a segment has no solution",
+        }
+    }
 }
 
 /// Modular synthesis over an automatically chosen split (`backtrack` false runs

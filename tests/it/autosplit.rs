@@ -220,7 +220,7 @@ fn reach_only_missions_start_from_segments_that_can_reach_a_target() {
     let auto = choose(&fragment, model, None, EFFORT, &Limits::default()).unwrap();
     let points = auto.plan.points();
     assert!(points.windows(2).all(|w| w[1] - w[0] >= 6), "{points:?}");
-    let options = stlc::synth::Options { objective: EFFORT, time_limit: 20.0, backend: stlc::milp::solve::Backend::best_available(), reuse_repeats: true };
+    let options = stlc::synth::Options { objective: EFFORT, time_limit: 20.0, backend: stlc::milp::solve::Backend::best_available(), reuse_repeats: true, interrupt: None };
     let (r, _, tried) = stlc::synth::synthesise_coarsening(&model.plant().unwrap(), &fragment, auto.plan.clone(), true, &options, &Limits::default(), &mut |_| {}, &mut |_| {}).unwrap();
     assert_eq!(r.outcome, stlc::synth::Outcome::Satisfied, "{}", r.message);
     assert!(stlc::semantics::satisfies(&spec.formula, &r.trajectory.unwrap().states, 0));

@@ -16,7 +16,7 @@ fn load(src: &str) -> stlc::check::Program {
 }
 
 fn options(objective: Objective) -> Options {
-    Options { objective, time_limit: 20.0, backend: Backend::best_available(), reuse_repeats: true }
+    Options { objective, time_limit: 20.0, backend: Backend::best_available(), reuse_repeats: true, interrupt: None }
 }
 
 /// Synthesise `spec` of `p` in `mode` with the file's own split.

@@ -1,0 +1,568 @@
+"""stlc from Python: check, split, monitor and synthesise Signal Temporal Logic
+specifications written in stlc's `.stl` language.
+
+    import stlc
+    program = stlc.load("specs/robot_monitoring.stl")
+    spec = program.spec()                       # the only spec, or spec("name")
+    spec.check()["conjuncts"]                   # classes, complete intervals, L
+    result = spec.monitor({"x": xs, "y": ys})   # numpy, pandas, Polars, pyarrow
+    result.robustness                           # one value per step, NaN if undecided
+    run = spec.synthesize(mode="modular")       # states and inputs as numpy arrays
+
+Every problem stlc reports is raised as `StlError`, with the code, message,
+file, line and column of the first error and the text the command line prints.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _native
+from ._native import StlError, __version__, has_highs
+
+__all__ = [
+    "StlError",
+    "Program",
+    "Model",
+    "Spec",
+    "MonitorResult",
+    "OnlineMonitor",
+    "Step",
+    "Synthesis",
+    "load",
+    "parse",
+    "has_highs",
+    "error_codes",
+    "__version__",
+]
+
+Kappa = Union[None, str, Sequence[float]]
+
+
+def parse(text: Union[str, bytes], name: str = "<string>") -> "Program":
+    """Parse and check `.stl` source text; `name` is the file name errors show.
+
+    Raises `StlError` with every error of the file."""
+    if not isinstance(text, (str, bytes)):
+        raise TypeError(f"text: expected str or bytes, got {type(text).__name__}")
+    if not isinstance(name, str):
+        raise TypeError(f"name: expected str, got {type(name).__name__}")
+    return Program(_native.Program.parse(text, name))
+
+
+def load(path: Union[str, "os.PathLike[str]"]) -> "Program":
+    """Read, parse and check a `.stl` file.
+
+    A file that cannot be read is an `StlError` with code E0602, like the
+    command line's."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path: expected a path, got {type(path).__name__}")
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            # One byte past stlc's source limit, so that an oversized file is its error.
+            text = f.read(64 * 1024 * 1024 + 1)
+    except OSError as e:
+        raise _io_error(f"cannot read `{path}`: {e.strerror or e}") from None
+    return Program(_native.Program.parse(text, path))
+
+
+def error_codes() -> List[Tuple[str, str, str]]:
+    """Every diagnostic code stlc reports: (code, rule, what it means)."""
+    return _native.error_codes()
+
+
+def _io_error(message: str) -> StlError:
+    err = StlError(f"error[E0602]: {message}")
+    err.code, err.message, err.file, err.line, err.column, err.help = "E0602", message, None, None, None, None
+    err.rendered = str(err)
+    err.diagnostics = [{"code": "E0602", "message": message, "severity": "error"}]
+    return err
+
+
+@dataclass(frozen=True)
+class Model:
+    """A model of the file: its states, inputs (name, lo, hi) and step in seconds."""
+
+    name: str
+    states: Tuple[str, ...]
+    inputs: Tuple[Tuple[str, float, float], ...]
+    step: Optional[float]
+
+
+class Program:
+    """A `.stl` file, parsed and checked without errors."""
+
+    def __init__(self, native: "_native.Program"):
+        self._native = native
+
+    @property
+    def name(self) -> str:
+        """The file name diagnostics show."""
+        return self._native.name
+
+    @property
+    def source(self) -> str:
+        """The source text."""
+        return self._native.source
+
+    @property
+    def specs(self) -> List["Spec"]:
+        """Every spec, in file order."""
+        return [Spec(self, n) for n in self._native.specs()]
+
+    @property
+    def models(self) -> List[str]:
+        """Every model's name, in file order."""
+        return list(self._native.models())
+
+    def spec(self, name: Optional[str] = None) -> "Spec":
+        """The spec called `name`, or the only one (E0403 when there are several
+        and no name is given; the error lists them)."""
+        if name is not None and not isinstance(name, str):
+            raise TypeError(f"name: expected str, got {type(name).__name__}")
+        self._native.model_of(name)  # raises StlError for an unknown spec
+        if name is None:
+            name = self._native.specs()[0]
+        return Spec(self, name)
+
+    def __repr__(self) -> str:
+        return f"<stlc.Program {self.name!r}: specs {', '.join(self._native.specs())}>"
+
+
+class Spec:
+    """One spec of a program, and everything stlc does with it."""
+
+    def __init__(self, program: Program, name: str):
+        self.program = program
+        self.name = name
+
+    @property
+    def _n(self) -> "_native.Program":
+        return self.program._native
+
+    @property
+    def model(self) -> Model:
+        """The spec's model."""
+        name, states, inputs, step = self._n.model_of(self.name)
+        return Model(name, tuple(states), tuple(tuple(i) for i in inputs), step)
+
+    def __repr__(self) -> str:
+        return f"<stlc.Spec {self.name!r} for model {self.model.name!r}>"
+
+    # ------------------------------------------------------------ front end
+
+    def check(self) -> Dict[str, Any]:
+        """`stlc check`'s summary: the conjuncts with their class (safety,
+        progress, target, general), interval, window and complete interval, the
+        horizon L (`length`), whether the spec is in the fragment, its declared
+        split, the model's states and inputs."""
+        return json.loads(self._n.summary(self.name))
+
+    def split(self, kappa: Kappa = None, tau: Optional[Sequence[float]] = None, form: str = "complete", emit: str = "json") -> Any:
+        """The split of the spec: over `kappa` (split points, `"auto"` to choose
+        them, None for the file's `split` declaration) and `tau`. `form` is
+        "complete" (non-overlapping complete intervals, what synthesis solves) or
+        "syntactic"; `emit` "json" (a dict), "yaml", "text" (`.stl` text) or
+        "svg" (the timeline)."""
+        _check_choice("form", form, ("complete", "syntactic"))
+        _check_choice("emit", emit, ("json", "yaml", "text", "svg"))
+        text = self._n.split(self.name, _kappa(kappa), _numbers("tau", tau), form, emit)
+        return json.loads(text) if emit == "json" else text
+
+    def milp(self, format: str = "lp", segment: Optional[int] = None, start: Optional[Sequence[float]] = None, objective: str = "effort", weight: float = 1.0, kappa: Kappa = None, tau: Optional[Sequence[float]] = None) -> str:
+        """The MILP stlc solves, as CPLEX LP (`format="lp"`) or free MPS ("mps"),
+        for any other solver: the monolithic one, or that of `segment` (1-based)
+        of the complete split from `start` (default: the model's `init`)."""
+        _check_choice("format", format, ("lp", "mps"))
+        if segment is not None and (not isinstance(segment, int) or isinstance(segment, bool)):
+            raise TypeError(f"segment: expected int, got {type(segment).__name__}")
+        return self._n.milp(self.name, format, segment, _numbers("start", start), objective, float(weight), _kappa(kappa), _numbers("tau", tau))
+
+    def compile(self, out_dir: Union[str, "os.PathLike[str]"], objective: str = "effort", weight: float = 1.0, kappa: Kappa = None, tau: Optional[Sequence[float]] = None) -> List[str]:
+        """Write every artifact `stlc compile` builds for this spec (the split,
+        the MILP as LP and MPS, monitors in Rust and C, the summary, a manifest
+        with hashes) into `out_dir`; returns the paths written. Files whose
+        content is unchanged are left alone."""
+        artifacts, _warnings = self._n.artifacts(self.name, objective, float(weight), _kappa(kappa), _numbers("tau", tau))
+        root = os.fspath(out_dir)
+        written = []
+        for rel, _kind, text in artifacts:
+            path = os.path.join(root, rel)
+            os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+            try:
+                with open(path, encoding="utf-8", newline="") as f:
+                    if f.read() == text:
+                        written.append(path)
+                        continue
+            except OSError:
+                pass
+            tmp = f"{path}.stlc-{os.getpid()}.tmp"
+            with open(tmp, "w", encoding="utf-8", newline="") as f:
+                f.write(text)
+            os.replace(tmp, path)
+            written.append(path)
+        return written
+
+    # ------------------------------------------------------------ monitoring
+
+    def monitor(
+        self,
+        data: Any,
+        time: Optional[str] = None,
+        dt: Optional[float] = None,
+        map: Union[None, str, Mapping[str, str]] = None,
+        resample: str = "hold",
+        max_gap: float = 10.0,
+        tail: str = "undecided",
+        kappa: Kappa = None,
+        tau: Optional[Sequence[float]] = None,
+    ) -> "MonitorResult":
+        """Monitor a recorded trace, as `stlc monitor` does.
+
+        `data`: a dict of 1-D arrays (or lists), a pandas or Polars DataFrame, a
+        pyarrow Table, RecordBatch or RecordBatchReader, or anything with the
+        Arrow PyCapsule interface (`__arrow_c_stream__`); float64 columns are
+        read without a copy. Each state is read from the column `map` names
+        (`{"x": "pose.x"}` or `"x=pose.x,y=pose.y"`: dotted paths go into struct
+        columns), else from the column of its own name. With `time` (the time
+        column: seconds, or timestamps) the samples are put on the grid of step
+        `dt` (default: the model's `step`), held (`resample="hold"`) or
+        interpolated ("linear"); a gap longer than `max_gap` steps ends the
+        monitored part. Without `time`, row k is step k. A null, NaN or
+        non-numeric value is an `StlError` E0501 naming row and column.
+
+        `tail`: steps whose windows reach past the end stay "undecided" (NaN) or
+        are decided on cut windows ("truncate"). `kappa`/`tau` monitor the
+        complete split as well (per-segment verdicts)."""
+        _check_choice("resample", resample, ("hold", "linear"))
+        _check_choice("tail", tail, ("undecided", "truncate"))
+        if time is not None and not isinstance(time, str):
+            raise TypeError(f"time: expected a column name, got {type(time).__name__}")
+        dt = _number("dt", dt)
+        max_gap = _number("max_gap", max_gap)
+        states = self.model.states
+        fields = _fields(states, map)
+        args = dict(spec=self.name, dt=dt, resample=resample, max_gap=max_gap, tail=tail, kappa=_kappa(kappa), tau=_numbers("tau", tau))
+        if isinstance(data, Mapping):
+            columns = [_column(data, f, f"data[{f!r}]") for f in fields]
+            clock = "seconds"
+            times = None
+            if time is not None:
+                times, clock = _time_column(data, time)
+            report, rob, verdicts = self._n.monitor_columns(columns, list(fields), time=times, clock=clock, **args)
+        elif hasattr(data, "__arrow_c_stream__") or hasattr(data, "__arrow_c_array__"):
+            report, rob, verdicts = self._n.monitor_arrow(data, list(fields), time=time, **args)
+        elif _is_pandas(data):
+            # pandas without the Arrow PyCapsule interface (before 2.2).
+            names = set(fields) | ({time} if time else set())
+            return self.monitor({c: data[c].to_numpy() for c in data.columns if c in names}, time, dt, map, resample, max_gap, tail, kappa, tau)
+        else:
+            raise TypeError(
+                "data: expected a dict of arrays, a pandas or Polars DataFrame, or a pyarrow "
+                f"Table, RecordBatch or RecordBatchReader; got {type(data).__name__}"
+            )
+        return MonitorResult(json.loads(report), rob, verdicts)
+
+    def online(self, kappa: Kappa = None, tau: Optional[Sequence[float]] = None) -> "OnlineMonitor":
+        """The streaming monitor: `update(x=…, y=…)` one sample per step; each
+        call returns the steps it decided."""
+        return OnlineMonitor(self._n.online(self.name, _kappa(kappa), _numbers("tau", tau)))
+
+    # ------------------------------------------------------------ synthesis
+
+    def synthesize(
+        self,
+        mode: str = "modular",
+        solver: Optional[str] = None,
+        objective: str = "effort",
+        weight: float = 1.0,
+        time_limit: float = 60.0,
+        kappa: Kappa = None,
+        tau: Optional[Sequence[float]] = None,
+        warm_start: bool = False,
+    ) -> "Synthesis":
+        """Synthesise a trajectory of the model that satisfies the spec, as
+        `stlc synth` does: `mode` "modular" (segment by segment over the
+        complete split, with backtracking), "algorithm1" (the paper's, greedy)
+        or "monolithic" (one MILP); `solver` "highs" (when built with it) or
+        "microlp"; `objective` "effort" (Σ|u| − weight·ρ), "robustness" or
+        "feasibility"; `time_limit` seconds per MILP. Without `kappa` (and no
+        `split` in the file) the split is chosen automatically and made coarser
+        where it fails.
+
+        The GIL is released while solving; Ctrl-C stops the run before its next
+        MILP. Every trajectory is checked against the original formula before it
+        is reported satisfying."""
+        _check_choice("mode", mode, ("modular", "algorithm1", "monolithic"))
+        _check_choice("objective", objective, ("effort", "robustness", "feasibility"))
+        if solver is not None:
+            _check_choice("solver", solver, ("highs", "microlp"))
+        time_limit = _number("time_limit", time_limit)
+        outcome, message, rho, value, states, inputs, stats = self._n.synthesize(
+            self.name, mode, solver, objective, float(weight), time_limit, _kappa(kappa), _numbers("tau", tau), bool(warm_start)
+        )
+        return Synthesis(outcome, message, rho, value, states, inputs, json.loads(stats), self.model)
+
+
+@dataclass(frozen=True)
+class Step:
+    """A decided step of the streaming monitor."""
+
+    step: int
+    robustness: float
+    satisfied: bool
+
+
+class OnlineMonitor:
+    """The streaming monitor of one spec (`Spec.online()`)."""
+
+    def __init__(self, native: "_native.Online"):
+        self._native = native
+        self.states: Tuple[str, ...] = tuple(native.states)
+
+    def update(self, **values: float) -> List[Step]:
+        """Push the next sample, one keyword per state (`update(x=1.0, y=2.0)`);
+        returns the steps it decided, oldest first."""
+        missing = [s for s in self.states if s not in values]
+        unknown = [k for k in values if k not in self.states]
+        if unknown:
+            raise TypeError(f"update() got values for {', '.join(unknown)}, which are not states (the states are {', '.join(self.states)})")
+        if missing:
+            raise TypeError(f"update() is missing a value for {', '.join(missing)}")
+        return self.push([values[s] for s in self.states])
+
+    def push(self, values: Sequence[float]) -> List[Step]:
+        """Push the next sample as a sequence in the model's state order."""
+        try:
+            row = [float(v) for v in values]
+        except (TypeError, ValueError):
+            raise TypeError("values: a sequence of numbers, one per state") from None
+        return [Step(k, r, s) for k, r, s in self._native.push(row)]
+
+    def finish(self) -> Dict[str, Any]:
+        """End the stream; the report (as `MonitorResult.report`)."""
+        return json.loads(self._native.finish())
+
+
+class MonitorResult:
+    """What `Spec.monitor` found: the report `stlc monitor --format json` prints
+    (`report`), and the signal step by step."""
+
+    def __init__(self, report: Dict[str, Any], robustness: np.ndarray, verdicts: np.ndarray):
+        self.report = report
+        #: Robustness at every step (NaN where undecided).
+        self.robustness: np.ndarray = robustness
+        #: Verdict at every step: 1 satisfied, 0 violated, -1 undecided.
+        self.verdicts: np.ndarray = verdicts
+
+    @property
+    def verdict(self) -> str:
+        """"satisfied", "violated" or "undecided" (at step 0)."""
+        return self.report["verdict"]
+
+    @property
+    def satisfied(self) -> Optional[bool]:
+        """The verdict at step 0 as a bool; None when undecided."""
+        return {"satisfied": True, "violated": False}.get(self.verdict)
+
+    @property
+    def conjuncts(self) -> List[Dict[str, Any]]:
+        """Per conjunct: class, formula, robustness, verdict, first violation."""
+        return self.report["conjuncts"]
+
+    @property
+    def segments(self) -> List[Dict[str, Any]]:
+        """Per segment of the split (with kappa= or a declared split)."""
+        return self.report["segments"]
+
+    @property
+    def first_violation(self) -> Optional[Dict[str, Any]]:
+        """The violated conjunct to look at first, with the step (and log time)
+        where it fails when it is a G: `{"conjunct", "formula", "step", "time"}`."""
+        failing = [(i, c) for i, c in enumerate(self.conjuncts) if c["verdict"] == "violated"]
+        if not failing:
+            return None
+        stepped = [(c["first_violation"], i) for i, c in failing if c["first_violation"] is not None]
+        i = min(stepped)[1] if stepped else failing[0][0]
+        c = self.conjuncts[i]
+        k = c["first_violation"]
+        return {"conjunct": i, "formula": c["formula"], "step": k, "time": None if k is None else self.time_of(k)}
+
+    @property
+    def times(self) -> Optional[np.ndarray]:
+        """The log time of every step, for a trace with a time column."""
+        t = self.report.get("time")
+        if t is None:
+            return None
+        return t["t0"] + np.arange(len(self.robustness)) * t["dt"]
+
+    def time_of(self, step: int) -> Optional[float]:
+        t = self.report.get("time")
+        return None if t is None else t["t0"] + step * t["dt"]
+
+    def __repr__(self) -> str:
+        return f"<stlc.MonitorResult {self.verdict}, robustness {self.report['robustness']}, {len(self.robustness)} steps>"
+
+
+class Synthesis:
+    """What `Spec.synthesize` produced."""
+
+    def __init__(self, outcome: str, message: str, robustness: Optional[float], objective: Optional[float], states: Optional[np.ndarray], inputs: Optional[np.ndarray], stats: Dict[str, Any], model: Model):
+        #: "satisfied", "infeasible", "timeout", "target_not_met", "round_off", "check_failed" or "error".
+        self.outcome = outcome
+        self.message = message
+        #: ρ of the spec on the trajectory.
+        self.robustness = robustness
+        self.objective = objective
+        #: x_0 … x_L, one row per step (None without a trajectory).
+        self.states: Optional[np.ndarray] = states
+        #: u_0 … u_{L−1}.
+        self.inputs: Optional[np.ndarray] = inputs
+        #: `stlc synth --stats`: the split, every MILP solved (binaries, rows, seconds, status), coarsenings.
+        self.stats = stats
+        self.model = model
+
+    @property
+    def satisfied(self) -> bool:
+        return self.outcome == "satisfied"
+
+    @property
+    def problems(self) -> List[Dict[str, Any]]:
+        """Every MILP solved, in order, with its size, time and status."""
+        return self.stats.get("problems", [])
+
+    def trajectory(self) -> Dict[str, np.ndarray]:
+        """The trajectory as columns by state and input name (inputs padded with
+        NaN at the last step), ready for `Spec.monitor` or a DataFrame."""
+        if self.states is None or self.inputs is None:
+            raise ValueError(f"no trajectory: the run ended {self.outcome}: {self.message}")
+        out = {s: self.states[:, i] for i, s in enumerate(self.model.states)}
+        for j, (name, _, _) in enumerate(self.model.inputs):
+            u = np.full(len(self.states), np.nan)
+            u[: len(self.inputs)] = self.inputs[:, j]
+            out[name] = u
+        return out
+
+    def __repr__(self) -> str:
+        return f"<stlc.Synthesis {self.outcome}, robustness {self.robustness}, {len(self.problems)} MILP(s)>"
+
+
+# ---------------------------------------------------------------- argument checks
+
+
+def _check_choice(name: str, value: Any, choices: Tuple[str, ...]) -> None:
+    if not isinstance(value, str):
+        raise TypeError(f"{name}: expected one of {', '.join(map(repr, choices))}, got {type(value).__name__}")
+    if value not in choices:
+        raise ValueError(f"{name}={value!r}: expected one of {', '.join(map(repr, choices))}")
+
+
+def _number(name: str, value: Any) -> Optional[float]:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name}: expected a number, got {type(value).__name__}")
+    return float(value)
+
+
+def _numbers(name: str, values: Optional[Iterable[Any]]) -> Optional[List[float]]:
+    if values is None:
+        return None
+    if isinstance(values, (str, bytes)):
+        raise TypeError(f"{name}: expected a sequence of numbers, got {type(values).__name__}")
+    try:
+        return [_number(name, v) for v in values]  # type: ignore[misc]
+    except TypeError:
+        raise TypeError(f"{name}: expected a sequence of numbers") from None
+
+
+def _kappa(kappa: Kappa) -> Union[None, str, List[float]]:
+    if kappa is None:
+        return None
+    if isinstance(kappa, str):
+        if kappa != "auto":
+            raise ValueError(f"kappa={kappa!r}: a sequence of split points or 'auto'")
+        return kappa
+    return _numbers("kappa", kappa)
+
+
+def _fields(states: Sequence[str], mapping: Union[None, str, Mapping[str, str]]) -> List[str]:
+    """The column each state is read from."""
+    fields = {s: s for s in states}
+    if mapping is None:
+        return list(fields.values())
+    if isinstance(mapping, str):
+        pairs = []
+        for entry in filter(None, (e.strip() for e in mapping.split(","))):
+            if "=" not in entry:
+                raise ValueError(f"map: {entry!r}: expected STATE=FIELD, e.g. 'x=pose.x,y=pose.y'")
+            state, col = entry.split("=", 1)
+            pairs.append((state.strip(), col.strip()))
+    elif isinstance(mapping, Mapping):
+        pairs = list(mapping.items())
+    else:
+        raise TypeError(f"map: expected a dict or 'x=col,…', got {type(mapping).__name__}")
+    for state, col in pairs:
+        if state not in fields:
+            raise ValueError(f"map: {state!r} is not a state of the model (the states are {', '.join(states)})")
+        if not isinstance(col, str) or not col:
+            raise ValueError(f"map: the column for {state!r} must be a non-empty string")
+        fields[state] = col
+    return list(fields.values())
+
+
+def _column(data: Mapping[str, Any], name: str, label: str) -> np.ndarray:
+    """`data[name]` as a contiguous float64 array (the array itself when it is one)."""
+    if name not in data:
+        raise _missing_column(name, data)
+    raw = data[name]
+    if hasattr(raw, "to_numpy") and not isinstance(raw, np.ndarray):
+        raw = raw.to_numpy()
+    a = np.asarray(raw)
+    if a.ndim != 1:
+        raise ValueError(f"{label}: expected a 1-D array, got shape {a.shape}")
+    if a.dtype == object or not (np.issubdtype(a.dtype, np.number) or a.dtype == np.bool_):
+        raise TypeError(f"{label}: expected numbers, got dtype {a.dtype}")
+    if np.issubdtype(a.dtype, np.complexfloating):
+        raise TypeError(f"{label}: expected real numbers, got dtype {a.dtype}")
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _time_column(data: Mapping[str, Any], name: str) -> Tuple[np.ndarray, str]:
+    if name not in data:
+        raise _missing_column(name, data)
+    raw = data[name]
+    if hasattr(raw, "to_numpy") and not isinstance(raw, np.ndarray):
+        raw = raw.to_numpy()
+    a = np.asarray(raw)
+    if np.issubdtype(a.dtype, np.datetime64):
+        if np.isnat(a).any():
+            raise _trace_error(f"row {int(np.argmax(np.isnat(a))) + 1}, column `{name}`: null (a missing value is not a sample)")
+        return np.ascontiguousarray(a.astype("datetime64[ns]").astype(np.int64) / 1e9), "timestamp"
+    if np.issubdtype(a.dtype, np.timedelta64):
+        return np.ascontiguousarray(a.astype("timedelta64[ns]").astype(np.int64) / 1e9), "seconds"
+    return _column(data, name, f"data[{name!r}]"), "seconds"
+
+
+def _trace_error(message: str) -> StlError:
+    err = StlError(f"error[E0501]: {message}")
+    err.code, err.message, err.file, err.line, err.column, err.help = "E0501", message, None, None, None, None
+    err.rendered = str(err)
+    err.diagnostics = [{"code": "E0501", "message": message, "severity": "error"}]
+    return err
+
+
+def _missing_column(name: str, data: Mapping[str, Any]) -> StlError:
+    err = _trace_error(f"no column `{name}` in the data")
+    err.help = f"its columns are: {', '.join(map(str, data.keys()))}"
+    return err
+
+
+def _is_pandas(data: Any) -> bool:
+    return type(data).__module__.startswith("pandas") and hasattr(data, "columns")
