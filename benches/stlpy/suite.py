@@ -78,124 +78,26 @@ def scenarios(seed_multitarget=0, seed_stones=1, stones=15, groups=5):
 
 # ---------------------------------------------------------------- translation
 
-def num(v):
-    """A float as .stl text (shortest round-trip form, integers without `.0`)."""
-    v = float(v)
-    return str(int(v)) if v == int(v) and abs(v) < 1e15 else repr(v)
+def _translation():
+    """The Python package's stlpy translation (python/stlc/stlpy.py), loaded by
+    path: it needs neither the package's native module nor its installation."""
+    import importlib.util
 
-
-def predicate(f, names):
-    """stlpy's a'y - b >= 0 as stlc text; y = (x, u) with C = [I; 0]."""
-    a, b = f.a.flatten(), float(np.asarray(f.b).flatten()[0])
-    nz = [(i, float(c)) for i, c in enumerate(a) if c != 0.0]
-    if any(i >= len(names) for i, _ in nz):
-        raise ValueError("a predicate on the inputs: stlc's predicates are over states")
-    if len(nz) == 1 and abs(nz[0][1]) == 1.0:
-        i, c = nz[0]
-        return f"{names[i]} >= {num(b)}" if c > 0 else f"{names[i]} <= {num(-b)}"
-    terms = " + ".join(f"{num(c)} * {names[i]}" for i, c in nz) or "0"
-    return f"{terms} >= {num(b)}"
-
-
-def until_parts(f):
-    """(a, b, t1, t2) when `f` is the tree stlpy's `a.until(b, t1, t2)` builds."""
-    from stlpy.STL import STLTree
-
-    if f.combination_type != "or" or not all(isinstance(g, STLTree) and g.combination_type == "and" for g in f.subformula_list):
-        return None
-    kids = f.subformula_list
-    b = kids[0].subformula_list[-1]
-    t1 = kids[0].timesteps[0]
-    a = kids[1].subformula_list[0] if len(kids) > 1 else None
-    for j, g in enumerate(kids):
-        if len(g.subformula_list) != j + 1 or list(g.timesteps) != list(range(t1, t1 + j + 1)):
-            return None
-        if g.subformula_list[-1] is not b or any(s is not a for s in g.subformula_list[:-1]):
-            return None
-    if a is None or len(set(f.timesteps)) != 1 or f.timesteps[0] != 0:
-        return None
-    return a, b, t1, t1 + len(kids) - 1
-
-
-def formula(f, names):
-    """An stlpy formula as stlc text."""
-    from stlpy.STL import LinearPredicate
-
-    if isinstance(f, LinearPredicate):
-        return predicate(f, names)
-    if not hasattr(f, "combination_type"):
-        raise ValueError(f"no MILP encoding for {type(f).__name__} (nonlinear predicates: E0201 in stlc)")
-    parts = until_parts(f)
-    if parts is not None:
-        a, b, t1, t2 = parts
-        sa, sb = operand(a, names), operand(b, names)
-        core = f"({sa} | {sb}) U[0,{t2 - t1}] {sb}"
-        return core if t1 == 0 else f"G[{t1},{t1}] ({core})"
-    op, temporal_op = ("&", "G") if f.combination_type == "and" else ("|", "F")
-    if temporal(f):
-        return f"{temporal_op}[{f.timesteps[0]},{f.timesteps[-1]}] {operand(f.subformula_list[0], names)}"
-    parts = []
-    for k, t in flat(f):
-        parts.append(operand(k, names) if t == 0 else f"G[{t},{t}] {operand(k, names)}")
-    return f" {op} ".join(parts)
-
-
-def flat(f):
-    """(operand, time step) pairs of `f`, nested operands of the same kind at
-    offset 0 lifted into `f` (stlpy nests `a & b & c` as ((a & b) & c))."""
-    out = []
-    for k, t in zip(f.subformula_list, f.timesteps):
-        same = getattr(k, "combination_type", None) == f.combination_type
-        if t == 0 and same and until_parts(k) is None and not temporal(k):
-            out += flat(k)
-        else:
-            out.append((k, t))
-    return out
-
-
-def temporal(f):
-    """`f` is stlpy's always/eventually: one operand repeated over consecutive steps."""
-    kids, steps = f.subformula_list, list(f.timesteps)
-    return len(kids) > 1 and all(k is kids[0] for k in kids) and steps == list(range(steps[0], steps[0] + len(steps)))
-
-
-def operand(f, names):
-    """`f` as an operand of a binary or temporal operator: parenthesised unless a predicate."""
-    from stlpy.STL import LinearPredicate
-
-    text = formula(f, names)
-    return text if isinstance(f, LinearPredicate) else f"({text})"
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python", "stlc", "stlpy.py")
+    spec = importlib.util.spec_from_file_location("stlc_stlpy_translation", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def stl_file(name, scenario, x0, bounds, T):
     """The scenario as a `.stl` file; `bounds` (lo, hi) per state or None."""
     system = scenario.GetSystem()
-    n, m = system.n, system.m
-    if n != len(STATE_NAMES) or m != len(INPUT_NAMES):
+    if system.n != len(STATE_NAMES) or system.m != len(INPUT_NAMES):
         raise ValueError("the translation names the states of stlpy's 2-D double integrator")
-    if not (np.allclose(system.C[:n], np.eye(n)) and np.allclose(system.D[:n], 0)):
-        raise ValueError("the outputs must start with the states (C = [I; ...], D = [0; ...])")
-    lines = [f"// stlpy.benchmarks.{type(scenario).__name__}, translated by benches/stlpy/suite.py", f"model di {{"]
-    if bounds is None:
-        lines.append(f"    state {', '.join(STATE_NAMES)};")
-    else:
-        decl = ", ".join(f"{s} in [{num(lo)}, {num(hi)}]" for s, lo, hi in zip(STATE_NAMES, bounds[0], bounds[1]))
-        lines.append(f"    state {decl};")
-    for u in INPUT_NAMES:
-        lines.append(f"    input {u} in [{num(-U_BOUND)}, {num(U_BOUND)}];")
-    names = STATE_NAMES + INPUT_NAMES
-    for i, s in enumerate(STATE_NAMES):
-        row = list(system.A[i]) + list(system.B[i])
-        terms = [(c, names[j]) for j, c in enumerate(row) if c != 0.0]
-        rhs = " + ".join(v if c == 1.0 else f"{num(c)} * {v}" for c, v in terms) or "0"
-        lines.append(f"    {s}' = {rhs};")
-    lines.append("    init " + ", ".join(f"{s} = {num(v)}" for s, v in zip(STATE_NAMES, x0)) + ";")
-    lines.append("}")
-    lines.append("")
-    lines.append(f"spec {name.lower()} for di = {formula(scenario.GetSpecification(), STATE_NAMES)};")
-    if len(lines[-1]) > 0:
-        lines.append("")
-    return "\n".join(lines)
+    return _translation().stl_text(
+        scenario.GetSpecification(), system, x0, (-U_BOUND, U_BOUND), bounds, STATE_NAMES, INPUT_NAMES,
+        name=name.lower(), comment=f"stlpy.benchmarks.{type(scenario).__name__}, translated by benches/stlpy/suite.py")
 
 
 # ---------------------------------------------------------------- stlpy's encoding on HiGHS

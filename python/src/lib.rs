@@ -364,7 +364,7 @@ impl Program {
     /// seconds (`clock` "seconds" or "timestamp"), put on the grid of step `dt`.
     /// Returns the report as JSON, the robustness per step (NaN where
     /// undecided) and the verdict per step (1 satisfied, 0 violated, -1 undecided).
-    #[pyo3(signature = (columns, names, spec = None, time = None, clock = "seconds", dt = None, resample = "hold", max_gap = 10.0, tail = "undecided", kappa = Kappa::Declared, tau = None))]
+    #[pyo3(signature = (columns, names, spec = None, time = None, clock = "seconds", dt = None, resample = "hold", max_gap = 10.0, tail = "undecided", kappa = Kappa::Declared, tau = None, log = "<data>"))]
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
     fn monitor_columns<'py>(
         &self,
@@ -380,7 +380,8 @@ impl Program {
         tail: &str,
         kappa: Kappa,
         tau: Option<Vec<f64>>,
-    ) -> PyResult<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i8>>)> {
+        log: &str,
+    ) -> PyResult<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i8>>, String)> {
         let slices: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect::<std::result::Result<_, _>>().map_err(|_| PyValueError::new_err("columns must be contiguous"))?;
         let time_slice = match &time {
             Some(t) => Some(t.as_slice().map_err(|_| PyValueError::new_err("time must be contiguous"))?),
@@ -394,18 +395,18 @@ impl Program {
                 if slices.len() != job.states.len() {
                     return Err(value_error(format!("{} columns for {} states", slices.len(), job.states.len())));
                 }
-                job.run(|sink| columns_rows(&slices, &names, time_slice, clock, sink))
+                job.run(log, |sink| columns_rows(&slices, &names, time_slice, clock, sink))
             })
         });
-        let (report, robustness, verdicts) = out.map_err(|f| failure_to_py(py, f))?;
-        Ok((report, PyArray1::from_vec(py, robustness), PyArray1::from_vec(py, verdicts)))
+        let (report, robustness, verdicts, row) = out.map_err(|f| failure_to_py(py, f))?;
+        Ok((report, PyArray1::from_vec(py, robustness), PyArray1::from_vec(py, verdicts), row))
     }
 
     /// [`Program::monitor_columns`] for Arrow data: anything with
     /// `__arrow_c_stream__` or `__arrow_c_array__` (a pyarrow Table, RecordBatch
     /// or RecordBatchReader, a Polars or pandas DataFrame). `fields[i]` is the
     /// column (or dotted path into struct columns) of state i; `time` the time column.
-    #[pyo3(signature = (data, fields, spec = None, time = None, dt = None, resample = "hold", max_gap = 10.0, tail = "undecided", kappa = Kappa::Declared, tau = None))]
+    #[pyo3(signature = (data, fields, spec = None, time = None, dt = None, resample = "hold", max_gap = 10.0, tail = "undecided", kappa = Kappa::Declared, tau = None, log = "<data>"))]
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
     fn monitor_arrow<'py>(
         &self,
@@ -420,7 +421,8 @@ impl Program {
         tail: &str,
         kappa: Kappa,
         tau: Option<Vec<f64>>,
-    ) -> PyResult<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i8>>)> {
+        log: &str,
+    ) -> PyResult<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i8>>, String)> {
         let reader = data.into_reader()?;
         let job = MonitorJob::new(self, spec, dt, time.is_some(), resample, max_gap, tail, &kappa, tau.as_deref());
         let out = py.detach(|| {
@@ -430,11 +432,11 @@ impl Program {
                     return Err(value_error(format!("{} fields for {} states", fields.len(), job.states.len())));
                 }
                 let fields = Fields { states: fields.clone(), time: time.clone() };
-                job.run(|sink| arrow_rows(reader, &fields, sink))
+                job.run(log, |sink| arrow_rows(reader, &fields, sink))
             })
         });
-        let (report, robustness, verdicts) = out.map_err(|f| failure_to_py(py, f))?;
-        Ok((report, PyArray1::from_vec(py, robustness), PyArray1::from_vec(py, verdicts)))
+        let (report, robustness, verdicts, row) = out.map_err(|f| failure_to_py(py, f))?;
+        Ok((report, PyArray1::from_vec(py, robustness), PyArray1::from_vec(py, verdicts), row))
     }
 
     /// The streaming monitor of a spec: push one sample per step.
@@ -598,8 +600,9 @@ impl<'p> MonitorJob<'p> {
         Ok(MonitorJob { program, spec, states: model.states.clone(), split, grid, tail: self::tail(tail)? })
     }
 
-    /// Monitor the rows `read` hands over: the report as JSON, and the signal.
-    fn run(&self, read: impl FnOnce(&mut dyn FnMut(Row) -> ControlFlow<()>) -> std::result::Result<Read, TraceError>) -> Result<(String, Vec<f64>, Vec<i8>)> {
+    /// Monitor the rows `read` hands over: the report as JSON, the signal, and
+    /// the log's row of a fleet report (named `log`) as JSON.
+    fn run(&self, log: &str, read: impl FnOnce(&mut dyn FnMut(Row) -> ControlFlow<()>) -> std::result::Result<Read, TraceError>) -> Result<(String, Vec<f64>, Vec<i8>, String)> {
         let session = Session::new(&self.program.program, self.spec, self.tail, self.split.as_ref());
         let mut robustness: Vec<f64> = Vec::new();
         let mut verdicts: Vec<i8> = Vec::new();
@@ -618,7 +621,8 @@ impl<'p> MonitorJob<'p> {
         // One entry per step of the grid (or row), undecided ones included.
         robustness.resize(report.samples.max(robustness.len()), f64::NAN);
         verdicts.resize(report.samples.max(verdicts.len()), -1);
-        Ok((stlc::emit::report::monitor_json(&report), robustness, verdicts))
+        let row = serde_json::to_string(&stlc::monitor::fleet::LogResult::monitored(log.to_string(), &report)).unwrap_or_default();
+        Ok((stlc::emit::report::monitor_json(&report), robustness, verdicts, row))
     }
 }
 
@@ -799,6 +803,21 @@ fn error_codes() -> Vec<(String, String, String)> {
     codes::ALL.iter().map(|c| (c.code.0.to_string(), c.rule.to_string(), c.summary.to_string())).collect()
 }
 
+/// An `StlError` for a problem the Python layer finds in data (`code` one of
+/// stlc's, e.g. "E0501"), rendered like every other.
+#[pyfunction]
+#[pyo3(signature = (code, message, help = None))]
+fn make_error(py: Python<'_>, code: &str, message: &str, help: Option<&str>) -> PyResult<Py<PyAny>> {
+    let Some(info) = codes::ALL.iter().find(|c| c.code.0 == code) else {
+        return Err(PyValueError::new_err(format!("{code:?} is not an stlc code")));
+    };
+    let mut d = Diagnostic::unlocated(info.code, message);
+    if let Some(h) = help {
+        d = d.help(h);
+    }
+    Ok(stl_error(py, &[d], None).into_value(py).into_any())
+}
+
 /// Whether this build has HiGHS.
 #[pyfunction]
 fn has_highs() -> bool {
@@ -812,6 +831,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Online>()?;
     m.add_function(wrap_pyfunction!(error_codes, m)?)?;
     m.add_function(wrap_pyfunction!(has_highs, m)?)?;
+    m.add_function(wrap_pyfunction!(make_error, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -36,6 +36,8 @@ __all__ = [
     "Synthesis",
     "load",
     "parse",
+    "from_stlpy",
+    "monitor_fleet",
     "has_highs",
     "error_codes",
     "__version__",
@@ -78,11 +80,7 @@ def error_codes() -> List[Tuple[str, str, str]]:
 
 
 def _io_error(message: str) -> StlError:
-    err = StlError(f"error[E0602]: {message}")
-    err.code, err.message, err.file, err.line, err.column, err.help = "E0602", message, None, None, None, None
-    err.rendered = str(err)
-    err.diagnostics = [{"code": "E0602", "message": message, "severity": "error"}]
-    return err
+    return _native.make_error("E0602", message)
 
 
 @dataclass(frozen=True)
@@ -222,6 +220,7 @@ class Spec:
         tail: str = "undecided",
         kappa: Kappa = None,
         tau: Optional[Sequence[float]] = None,
+        log: str = "<data>",
     ) -> "MonitorResult":
         """Monitor a recorded trace, as `stlc monitor` does.
 
@@ -239,7 +238,8 @@ class Spec:
 
         `tail`: steps whose windows reach past the end stay "undecided" (NaN) or
         are decided on cut windows ("truncate"). `kappa`/`tau` monitor the
-        complete split as well (per-segment verdicts)."""
+        complete split as well (per-segment verdicts). `log` names the trace in
+        `MonitorResult.fleet_row`."""
         _check_choice("resample", resample, ("hold", "linear"))
         _check_choice("tail", tail, ("undecided", "truncate"))
         if time is not None and not isinstance(time, str):
@@ -248,26 +248,29 @@ class Spec:
         max_gap = _number("max_gap", max_gap)
         states = self.model.states
         fields = _fields(states, map)
-        args = dict(spec=self.name, dt=dt, resample=resample, max_gap=max_gap, tail=tail, kappa=_kappa(kappa), tau=_numbers("tau", tau))
+        if not isinstance(log, str):
+            raise TypeError(f"log: expected str, got {type(log).__name__}")
+        args = dict(spec=self.name, dt=dt, resample=resample, max_gap=max_gap, tail=tail, kappa=_kappa(kappa), tau=_numbers("tau", tau), log=log)
         if isinstance(data, Mapping):
             columns = [_column(data, f, f"data[{f!r}]") for f in fields]
             clock = "seconds"
             times = None
             if time is not None:
                 times, clock = _time_column(data, time)
-            report, rob, verdicts = self._n.monitor_columns(columns, list(fields), time=times, clock=clock, **args)
+            out = self._n.monitor_columns(columns, list(fields), time=times, clock=clock, **args)
         elif hasattr(data, "__arrow_c_stream__") or hasattr(data, "__arrow_c_array__"):
-            report, rob, verdicts = self._n.monitor_arrow(data, list(fields), time=time, **args)
+            out = self._n.monitor_arrow(data, list(fields), time=time, **args)
         elif _is_pandas(data):
             # pandas without the Arrow PyCapsule interface (before 2.2).
             names = set(fields) | ({time} if time else set())
-            return self.monitor({c: data[c].to_numpy() for c in data.columns if c in names}, time, dt, map, resample, max_gap, tail, kappa, tau)
+            return self.monitor({c: data[c] for c in data.columns if c in names}, time, dt, map, resample, max_gap, tail, kappa, tau, log)
         else:
             raise TypeError(
                 "data: expected a dict of arrays, a pandas or Polars DataFrame, or a pyarrow "
                 f"Table, RecordBatch or RecordBatchReader; got {type(data).__name__}"
             )
-        return MonitorResult(json.loads(report), rob, verdicts)
+        report, rob, verdicts, row = out
+        return MonitorResult(json.loads(report), rob, verdicts, json.loads(row))
 
     def online(self, kappa: Kappa = None, tau: Optional[Sequence[float]] = None) -> "OnlineMonitor":
         """The streaming monitor: `update(x=…, y=…)` one sample per step; each
@@ -354,8 +357,10 @@ class MonitorResult:
     """What `Spec.monitor` found: the report `stlc monitor --format json` prints
     (`report`), and the signal step by step."""
 
-    def __init__(self, report: Dict[str, Any], robustness: np.ndarray, verdicts: np.ndarray):
+    def __init__(self, report: Dict[str, Any], robustness: np.ndarray, verdicts: np.ndarray, fleet_row: Dict[str, Any]):
         self.report = report
+        #: This trace's row of a fleet report (`stlc monitor --fleet --format json`'s `logs`).
+        self.fleet_row = fleet_row
         #: Robustness at every step (NaN where undecided).
         self.robustness: np.ndarray = robustness
         #: Verdict at every step: 1 satisfied, 0 violated, -1 undecided.
@@ -453,6 +458,105 @@ class Synthesis:
         return f"<stlc.Synthesis {self.outcome}, robustness {self.robustness}, {len(self.problems)} MILP(s)>"
 
 
+def from_stlpy(
+    formula: Any,
+    system: Any,
+    x0: Sequence[float],
+    u_bounds: Tuple[Any, Any],
+    state_bounds: Optional[Tuple[Sequence[float], Sequence[float]]] = None,
+    states: Optional[Sequence[str]] = None,
+    inputs: Optional[Sequence[str]] = None,
+    name: str = "stlpy",
+) -> Spec:
+    """An stlpy formula (`LinearPredicate`s under `&`, `|`, `always`,
+    `eventually`, `until`) over an stlpy `LinearSystem`, as an stlc spec.
+
+    `x0` is the initial state; `u_bounds` the inputs' (lo, hi), numbers or one
+    per input (stlpy's `AddControlBounds`); `state_bounds` optional (lo, hi)
+    per state (`AddStateBounds`). States are named `states` (default x0, x1,
+    …), inputs `inputs` (u0, …). `Spec.program.source` is the `.stl` text.
+    stlpy's until excludes the switching step, stlc's includes it: the
+    translation writes `(a | b) U[0,T] b`, equal in the boolean semantics."""
+    from .stlpy import stl_text
+
+    text = stl_text(formula, system, x0, u_bounds, state_bounds, states, inputs, name=name)
+    return parse(text, name=f"<stlpy {name}>").spec(name)
+
+
+_FLEET_COLUMNS = ("log", "verdict", "robustness", "first_violation", "first_violation_time", "conjunct", "samples", "rows", "gap_from", "gap_to", "error")
+
+
+def fleet_rows(results: Iterable[Tuple[str, Union["MonitorResult", StlError]]]) -> Dict[str, list]:
+    """Fleet-report columns (those of `stlc monitor --format csv` on a fleet)
+    from (log, result or error) pairs."""
+    cols: Dict[str, list] = {c: [] for c in _FLEET_COLUMNS}
+    for log, r in results:
+        if isinstance(r, MonitorResult):
+            row = dict(r.fleet_row)
+        else:
+            row = {"log": log, "status": "unreadable", "robustness": None, "conjunct": None, "first_violation": None,
+                   "first_violation_time": None, "samples": 0, "rows": 0, "gap": None, "error": f"{r.code}: {r.message}"}
+        gap = row.get("gap") or {}
+        values = dict(row, verdict=row["status"], gap_from=gap.get("from"), gap_to=gap.get("to"))
+        for c in _FLEET_COLUMNS:
+            cols[c].append(values.get(c))
+    return cols
+
+
+def monitor_fleet(
+    data: Any,
+    spec: Union[Spec, str, "os.PathLike[str]"],
+    by: str = "log",
+    time: Optional[str] = None,
+    dt: Optional[float] = None,
+    map: Union[None, str, Mapping[str, str]] = None,
+    resample: str = "hold",
+    max_gap: float = 10.0,
+    tail: str = "undecided",
+) -> Any:
+    """Monitor every log of a fleet held in one table: the rows of each value
+    of column `by`, in their order, are one log. Returns one row per log, the
+    columns of `stlc monitor`'s fleet report (log, verdict, robustness,
+    first_violation, first_violation_time, conjunct, samples, rows, gap_from,
+    gap_to, error), as a pyarrow Table (a Polars DataFrame for Polars input),
+    logs sorted by name. A log that cannot be read is a row with its error,
+    not an exception. `spec` is a `Spec` or the path of a `.stl` file with one
+    spec."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    if not isinstance(spec, Spec):
+        spec = load(spec).spec()
+    is_polars = type(data).__module__.startswith("polars")
+    table = data.to_arrow() if is_polars else (data if isinstance(data, pa.Table) else pa.table(data))
+    if by not in table.column_names:
+        raise _missing_column(by, {c: None for c in table.column_names})
+    keys = table.column(by)
+    if keys.null_count:
+        raise _trace_error(f"column `{by}`: null (every row needs its log)")
+    names = np.asarray(pc.cast(keys, pa.string()).to_numpy(zero_copy_only=False), dtype=object)
+    logs, inverse = np.unique(names, return_inverse=True)
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.concatenate([[0], np.cumsum(np.bincount(inverse, minlength=len(logs)))])
+    rest = table.drop_columns([by])
+    results = []
+    for i, log in enumerate(logs):
+        part = rest.take(pa.array(order[bounds[i]:bounds[i + 1]]))
+        try:
+            results.append((str(log), spec.monitor(part, time=time, dt=dt, map=map, resample=resample, max_gap=max_gap, tail=tail, log=str(log))))
+        except StlError as e:
+            results.append((str(log), e))
+    cols = fleet_rows(results)
+    types = {"log": pa.string(), "verdict": pa.string(), "robustness": pa.float64(), "first_violation": pa.int64(), "first_violation_time": pa.float64(),
+             "conjunct": pa.string(), "samples": pa.int64(), "rows": pa.int64(), "gap_from": pa.float64(), "gap_to": pa.float64(), "error": pa.string()}
+    out = pa.table({c: pa.array(cols[c], type=types[c]) for c in _FLEET_COLUMNS})
+    if is_polars:
+        import polars as pl
+
+        return pl.from_arrow(out)
+    return out
+
+
 # ---------------------------------------------------------------- argument checks
 
 
@@ -538,6 +642,9 @@ def _time_column(data: Mapping[str, Any], name: str) -> Tuple[np.ndarray, str]:
     if name not in data:
         raise _missing_column(name, data)
     raw = data[name]
+    if getattr(getattr(raw, "dt", None), "tz", None) is not None:
+        # A time-zone-aware pandas column: its instants, as UTC.
+        raw = raw.dt.tz_convert("UTC").dt.tz_localize(None)
     if hasattr(raw, "to_numpy") and not isinstance(raw, np.ndarray):
         raw = raw.to_numpy()
     a = np.asarray(raw)
@@ -550,18 +657,12 @@ def _time_column(data: Mapping[str, Any], name: str) -> Tuple[np.ndarray, str]:
     return _column(data, name, f"data[{name!r}]"), "seconds"
 
 
-def _trace_error(message: str) -> StlError:
-    err = StlError(f"error[E0501]: {message}")
-    err.code, err.message, err.file, err.line, err.column, err.help = "E0501", message, None, None, None, None
-    err.rendered = str(err)
-    err.diagnostics = [{"code": "E0501", "message": message, "severity": "error"}]
-    return err
+def _trace_error(message: str, help: Optional[str] = None) -> StlError:
+    return _native.make_error("E0501", message, help)
 
 
 def _missing_column(name: str, data: Mapping[str, Any]) -> StlError:
-    err = _trace_error(f"no column `{name}` in the data")
-    err.help = f"its columns are: {', '.join(map(str, data.keys()))}"
-    return err
+    return _trace_error(f"no column `{name}` in the data", f"its columns are: {', '.join(map(str, data.keys()))}")
 
 
 def _is_pandas(data: Any) -> bool:
