@@ -408,6 +408,7 @@ class MonitorResult:
         return t["t0"] + np.arange(len(self.robustness)) * t["dt"]
 
     def time_of(self, step: int) -> Optional[float]:
+        """The log time of `step`, for a trace with a time column."""
         t = self.report.get("time")
         return None if t is None else t["t0"] + step * t["dt"]
 
@@ -435,6 +436,7 @@ class Synthesis:
 
     @property
     def satisfied(self) -> bool:
+        """The run found a trajectory that satisfies the spec exactly."""
         return self.outcome == "satisfied"
 
     @property
@@ -486,7 +488,7 @@ def from_stlpy(
 _FLEET_COLUMNS = ("log", "verdict", "robustness", "first_violation", "first_violation_time", "conjunct", "samples", "rows", "gap_from", "gap_to", "error")
 
 
-def fleet_rows(results: Iterable[Tuple[str, Union["MonitorResult", StlError]]]) -> Dict[str, list]:
+def _fleet_rows(results: Iterable[Tuple[str, Union["MonitorResult", StlError]]]) -> Dict[str, list]:
     """Fleet-report columns (those of `stlc monitor --format csv` on a fleet)
     from (log, result or error) pairs."""
     cols: Dict[str, list] = {c: [] for c in _FLEET_COLUMNS}
@@ -546,7 +548,7 @@ def monitor_fleet(
             results.append((str(log), spec.monitor(part, time=time, dt=dt, map=map, resample=resample, max_gap=max_gap, tail=tail, log=str(log))))
         except StlError as e:
             results.append((str(log), e))
-    cols = fleet_rows(results)
+    cols = _fleet_rows(results)
     types = {"log": pa.string(), "verdict": pa.string(), "robustness": pa.float64(), "first_violation": pa.int64(), "first_violation_time": pa.float64(),
              "conjunct": pa.string(), "samples": pa.int64(), "rows": pa.int64(), "gap_from": pa.float64(), "gap_to": pa.float64(), "error": pa.string()}
     out = pa.table({c: pa.array(cols[c], type=types[c]) for c in _FLEET_COLUMNS})

@@ -6,6 +6,7 @@ skipped there)."""
 import json
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -378,3 +379,9 @@ def test_monitor_fleet_matches_the_command_line():
         assert row["first_violation"] == expected["first_violation"]
         assert row["samples"] == expected["samples"]
         assert row["rows"] == expected["rows"]
+
+
+def test_the_api_reference_is_current():
+    tool = os.path.join(ROOT, "python", "tools", "api_doc.py")
+    out = subprocess.run([sys.executable, tool, "--check"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
