@@ -1,0 +1,115 @@
+"""stlc.rtamt against RTAMT 0.4.10 itself: generated formulas in RTAMT's
+syntax, generated traces, equal robustness within 1e-9."""
+
+import math
+import random
+import warnings
+
+import pytest
+
+from stlc import rtamt as drop_in
+
+rtamt = pytest.importorskip("rtamt")
+
+
+def formula(rng, depth):
+    """A random formula in RTAMT's syntax over a and b."""
+    if depth == 0 or rng.random() < 0.25:
+        c = rng.choice([-1, 0, 0.5, 1, 2])
+        return rng.choice([f"(a >= {c})", f"(b <= {c})", f"(a - b >= {c})", f"(a + 2*b > {c})", f"(b < {c})"])
+    i = (rng.randint(0, 2), rng.randint(0, 3))
+    interval = f"[{i[0]}:{i[0] + i[1]}]"
+    op = rng.choice(["not", "and", "or", "implies", "always", "eventually", "until", "next", "G", "F", "&", "|", "->", "!"])
+    sub = lambda: formula(rng, depth - 1)  # noqa: E731
+    if op in ("not", "!"):
+        return f"{op}({sub()})"
+    if op in ("always", "eventually", "G", "F"):
+        return f"{op}{interval}({sub()})"
+    if op == "next":
+        return f"next({sub()})"
+    if op == "until":
+        return f"(({sub()}) until{interval} ({sub()}))"
+    return f"(({sub()}) {op} ({sub()}))"
+
+
+def spec_of(module, text):
+    s = module.StlDiscreteTimeSpecification()
+    s.declare_var("a", "float")
+    s.declare_var("b", "float")
+    s.spec = text
+    s.parse()
+    return s
+
+
+def test_offline_robustness_equals_rtamts():
+    rng = random.Random(11)
+    warnings.filterwarnings("ignore")
+    checked = 0
+    for _ in range(120):
+        text = formula(rng, 3)
+        n = rng.randint(1, 14)
+        data = {"time": list(range(n)), "a": [rng.choice([-2, -1, 0, 0.5, 1, 1.5, 3]) + rng.random() * 0.1 for _ in range(n)], "b": [rng.uniform(-3, 3) for _ in range(n)]}
+        try:
+            expected = spec_of(rtamt, text).evaluate(data)
+        except Exception:
+            continue  # RTAMT's own parser rejects some arithmetic; nothing to compare
+        got = spec_of(drop_in, text).evaluate(data)
+        assert [t for t, _ in got] == [t for t, _ in expected]
+        for (t, x), (_, y) in zip(expected, got):
+            assert x == y or abs(x - y) <= 1e-9, (text, t, x, y)
+        checked += 1
+    assert checked > 80
+
+
+def test_online_update_equals_rtamts_once_a_step_is_decided():
+    rng = random.Random(5)
+    for text in ["always[0:3](a >= 1)", "eventually[1:4](b <= 0.5)", "(a >= 0) until[0:3] (b >= 1)", "(a >= 0) until[2:4] (b >= 1)", "always[0:2](a - b >= 0.5)"]:
+        ours, theirs = spec_of(drop_in, text), spec_of(rtamt, text)
+        ours.pastify()
+        theirs.pastify()
+        horizon = None
+        for t in range(25):
+            a, b = rng.uniform(-3, 3), rng.uniform(-3, 3)
+            x = theirs.update(t, [("a", a), ("b", b)])
+            y = ours.update(t, [("a", a), ("b", b)])
+            if math.isnan(y):
+                assert horizon is None, "undecided only before the first decided step"
+                continue
+            horizon = t if horizon is None else horizon
+            assert x == y or abs(x - y) <= 1e-9, (text, t, x, y)
+        assert horizon is not None
+
+
+@pytest.mark.parametrize(
+    "text, construct",
+    [
+        ("historically[0:2](a >= 1)", "historically"),
+        ("once[0:2](a >= 1)", "once"),
+        ("(a >= 1) since[0:2] (b >= 1)", "since"),
+        ("always(a >= 1)", "unbounded `always`"),
+        ("eventually(a >= 1)", "unbounded `eventually`"),
+        ("(a >= 1) until (b >= 1)", "unbounded `until`"),
+        ("(a >= 1) iff (b >= 1)", "iff"),
+        ("(a >= 1) xor (b >= 1)", "xor"),
+        ("a == 1", "=="),
+        ("abs(a) >= 1", "abs"),
+        ("rise(a >= 1)", "rise"),
+        ("a * b >= 1", "no stlc translation"),
+    ],
+)
+def test_what_stlc_does_not_cover_is_named(text, construct):
+    with pytest.raises(drop_in.RTAMTException) as info:
+        spec_of(drop_in, text)
+    assert construct in str(info.value)
+
+
+def test_undeclared_variables_and_missing_data():
+    s = drop_in.StlDiscreteTimeSpecification()
+    s.declare_var("a", "float")
+    s.spec = "always[0:1](c >= 1)"
+    with pytest.raises(drop_in.RTAMTException, match="`c` is not declared"):
+        s.parse()
+    s.spec = "always[0:1](a >= 1)"
+    s.parse()
+    with pytest.raises(drop_in.RTAMTException, match="no variable `a`"):
+        s.evaluate({"time": [0, 1]})
