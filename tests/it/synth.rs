@@ -118,25 +118,38 @@ fn case_study_modular_effort() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("segment 3 of 3"), "progress on stderr");
 }
 
-/// The literal Algorithm 1 paints itself into a corner on the case study when
-/// effort does not steer it (algorithms.md); the default modular mode does not.
+/// The literal Algorithm 1 commits to a segment's end state without looking
+/// ahead; backtracking does not. The mission is built so that every solver
+/// paints greedy into the same corner: the least effort that meets the target
+/// of segment 1 (Σ|u| = 1, the weight of ρ 0) ends it at x = 1, from where
+/// x ≥ 4 at step 4 is out of reach. Segments 1 and 2 solved together end
+/// segment 1 at x = 3 instead. (On the case study greedy gets stuck or not
+/// depending on which feasible point the solver returns, algorithms.md.)
 #[test]
 fn greedy_algorithm1_fails_where_backtracking_succeeds() {
-    let src = std::fs::read_to_string(root().join("specs/robot_monitoring.stl")).unwrap();
-    let p = load(&src);
+    let src = "model m { state x; input u in [-1, 1]; x' = x + u; init x = 0; }\n\
+               spec corner for m = F[0,3] x >= 1 & G[4,4] x >= 4 & G[0,6] x <= 10;\n\
+               split corner at 0, 3, 6;";
+    let p = load(src);
     let spec = &p.specs[0];
-    let mut opts = options(Objective::Feasibility);
-    opts.time_limit = 4.0;
+    let opts = options(Objective::Effort { weight: 0.0 });
     let greedy = synthesise(&p, spec, Mode::Algorithm1, &opts);
-    // Where it gets stuck depends on which feasible point the solver returns
-    // (segment 2 with microlp, 3 with HiGHS); that it gets stuck does not.
     assert_eq!(greedy.outcome, Outcome::Infeasible, "{}", greedy.message);
-    assert!(greedy.failed_segment.unwrap() >= 2);
+    assert_eq!(greedy.failed_segment, Some(2));
     assert!(greedy.trajectory.is_none());
     let robust = synthesise(&p, spec, Mode::Modular, &opts);
     assert_eq!(robust.outcome, Outcome::Satisfied, "{}", robust.message);
-    assert!(recheck(&p, robust.trajectory.as_ref().unwrap()) >= -1e-6);
+    let traj = robust.trajectory.as_ref().unwrap();
+    assert!(recheck(&p, traj) >= -1e-6);
+    assert!(traj.states[4][0] >= 4.0 - 1e-9);
     assert!(robust.problems.iter().any(|p| p.label.starts_with("segments ")), "it backtracked");
+    // And the case study still synthesises by backtracking where greedy may not.
+    let case = load(&std::fs::read_to_string(root().join("specs/robot_monitoring.stl")).unwrap());
+    let mut feasibility = options(Objective::Feasibility);
+    feasibility.time_limit = 4.0;
+    let modular = synthesise(&case, &case.specs[0], Mode::Modular, &feasibility);
+    assert_eq!(modular.outcome, Outcome::Satisfied, "{}", modular.message);
+    assert!(recheck(&case, modular.trajectory.as_ref().unwrap()) >= -1e-6);
 }
 
 #[test]
