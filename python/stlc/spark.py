@@ -82,17 +82,27 @@ def monitor(
 ) -> Callable[[Any], Any]:
     """The function for `groupBy(by).applyInArrow(fn, SCHEMA)`: a pyarrow Table
     of one log (the `by` column included) to its fleet-report row."""
-    return _Monitor(spec, by, dict(time=time, dt=dt, map=map, resample=resample, max_gap=max_gap, tail=tail))
+    import pyarrow as pa
+
+    inner = _Monitor(spec, by, dict(time=time, dt=dt, map=map, resample=resample, max_gap=max_gap, tail=tail))
+
+    # A function with type hints: Spark 4 reads them to tell the Table API
+    # from the batch-iterator one.
+    def fn(table: pa.Table) -> pa.Table:
+        return inner(table)
+
+    return fn
 
 
 def monitor_pandas(spec: Any, by: str = "log", **options: Any) -> Callable[[Any], Any]:
     """The same for `groupBy(by).applyInPandas(fn, SCHEMA)` (Spark before 4.0):
     a pandas DataFrame of one log to a one-row DataFrame."""
+    import pandas as pd
+    import pyarrow as pa
+
     inner = monitor(spec, by=by, **options)
 
-    def fn(frame: Any) -> Any:
-        import pyarrow as pa
-
+    def fn(frame: pd.DataFrame) -> pd.DataFrame:
         return inner(pa.Table.from_pandas(frame, preserve_index=False)).to_pandas()
 
     return fn

@@ -47,6 +47,21 @@ def reference():
                 lines += entry(f"{name}.{member}", value, 4)
         else:
             lines += entry(name, obj, 3)
+    import stlc.rtamt
+    import stlc.spark
+
+    for module in (stlc.rtamt, stlc.spark):
+        lines.append(f"### `{module.__name__}`\n")
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if isinstance(obj, str):
+                lines.append(f"#### `{module.__name__}.{name}`\n\n`{obj}`\n")
+                continue
+            lines += entry(f"{module.__name__}.{name}", obj, 4)
+            if inspect.isclass(obj):
+                for member, value in vars(obj).items():
+                    if not member.startswith("_") and callable(value):
+                        lines += entry(f"{name}.{member}", value, 5)
     return "\n".join(lines).rstrip() + "\n"
 
 
