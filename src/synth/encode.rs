@@ -639,6 +639,21 @@ pub fn simulate(plant: &Plant<'_>, x0: &[f64], inputs: &[Vec<f64>]) -> Vec<Vec<f
     xs
 }
 
+/// [`simulate`], with every state component put on the 1e-9 grid where it is
+/// within 1e-12 of it ([`to_grid`]) before the next step is computed from it:
+/// the simulation's own round-off removed. The dynamics then hold to 1e-12 per
+/// step; a state the dynamics pin to a bound written in the spec (4, 14.1) is
+/// that bound exactly, where floating-point sums of the inputs miss it by ulps.
+pub fn simulate_on_grid(plant: &Plant<'_>, x0: &[f64], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let mut xs = Vec::with_capacity(inputs.len() + 1);
+    xs.push(x0.to_vec());
+    for u in snapped_inputs(plant, inputs) {
+        let next: Vec<f64> = plant.next(&xs[xs.len() - 1], &u).into_iter().map(to_grid).collect();
+        xs.push(next);
+    }
+    xs
+}
+
 /// An upper bound on the constraint entries the encoding of `f` at one step adds,
 /// computed from the formula alone (no memoisation assumed, windows not clipped),
 /// saturating: what [`check_limits`] compares with the limit before building.

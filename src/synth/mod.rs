@@ -274,20 +274,34 @@ impl Run<'_> {
         };
         match (status, values) {
             (Status::Optimal | Status::Feasible, Some(v)) => {
+                let exact = |states: &[Vec<f64>]| exact_margin(self.plant.model, formulas, t0, states);
+                // The trajectory of the solver's inputs, simulated as it is, else
+                // with each state put back on the 1e-9 grid where the simulation's
+                // own round-off took it off (a state the dynamics pin to a bound of
+                // 4 arrives as 3.9999999999999876 from inputs like 0.4930562361):
+                // whichever meets the formulas better, `(states, inputs, margin)`.
                 let trajectory = |v: &[f64]| {
                     let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
-                    (encode::simulate(self.plant, x0, &raw), encode::snapped_inputs(self.plant, &raw))
+                    let inputs = encode::snapped_inputs(self.plant, &raw);
+                    let states = encode::simulate(self.plant, x0, &raw);
+                    let missed = exact(&states);
+                    if missed >= 0.0 {
+                        return (states, inputs, missed);
+                    }
+                    let gridded = encode::simulate_on_grid(self.plant, x0, &raw);
+                    match exact(&gridded) {
+                        m if m > missed => (gridded, inputs, m),
+                        _ => (states, inputs, missed),
+                    }
                 };
-                let (mut states, mut inputs) = trajectory(&v);
-                // The solver's answer as it is, unless its simulated trajectory misses
-                // the formulas by round-off: then the same choices with margins.
-                let exact = |states: &[Vec<f64>]| exact_margin(self.plant.model, formulas, t0, states);
-                let missed = exact(&states);
+                // The solver's answer as it is, unless its trajectory misses the
+                // formulas by round-off: then the same choices with margins.
+                let (mut states, mut inputs, missed) = trajectory(&v);
                 if missed < 0.0 {
                     let began = std::time::Instant::now();
                     if let Some(polished) = polish(&enc, &v, self.options.backend, self.options.time_limit) {
-                        let (s, u) = trajectory(&polished);
-                        if exact(&s) > missed {
+                        let (s, u, m) = trajectory(&polished);
+                        if m > missed {
                             (states, inputs) = (s, u);
                         }
                     }
