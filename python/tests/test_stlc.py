@@ -344,16 +344,38 @@ def test_monolithic_synthesis_and_infeasible_specs():
 # ---------------------------------------------------------------- stlpy and fleets
 
 
-def test_from_stlpy_reach_avoid_is_satisfied_by_stlpys_robustness():
+STLPY_SCENARIOS = [
+    ("ReachAvoid", lambda b: b.ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), 10), [1.0, 2.0, 0, 0], ["monolithic", "modular"]),
+    ("EitherOr", lambda b: b.EitherOr((7, 8, 8, 9), (1, 2, 6, 7), (7, 8, 4.5, 5.5), (3, 5, 4, 6), 20, 5), [2.0, 2.0, 0, 0], ["monolithic"]),
+    ("NarrowPassage", lambda b: b.NarrowPassage(25), [3.0, 3.6, 0, 0], ["monolithic", "modular"]),
+]
+
+
+@pytest.mark.parametrize("name, build, x0, modes", STLPY_SCENARIOS, ids=[s[0] for s in STLPY_SCENARIOS])
+def test_stlpy_benchmarks_through_from_stlpy_satisfy_stlpys_robustness(name, build, x0, modes):
     benchmarks = pytest.importorskip("stlpy.benchmarks")
-    scenario = benchmarks.ReachAvoid((7, 8, 8, 9), (3, 5, 4, 6), 10)
+    scenario = build(benchmarks)
     formula, system = scenario.GetSpecification(), scenario.GetSystem()
-    spec = stlc.from_stlpy(formula, system, [1.0, 2.0, 0, 0], (-0.5, 0.5), states=["px", "py", "vx", "vy"])
-    run = spec.synthesize(mode="monolithic", objective="feasibility", time_limit=30)
-    assert run.satisfied, run.message
-    u = np.vstack([run.inputs, np.zeros((1, run.inputs.shape[1]))])
-    y = system.C @ run.states.T + system.D @ u.T
-    assert formula.robustness(y, 0)[0] >= 0
+    spec = stlc.from_stlpy(formula, system, x0, (-0.5, 0.5), states=["px", "py", "vx", "vy"], name=name.lower())
+    assert spec.name == name.lower() and "model plant" in spec.program.source
+    for mode in modes:
+        run = spec.synthesize(mode=mode, objective="feasibility", solver="microlp", time_limit=30)
+        assert run.satisfied, (mode, run.message)
+        u = np.vstack([run.inputs, np.zeros((1, run.inputs.shape[1]))])
+        y = system.C @ run.states.T + system.D @ u.T
+        assert formula.robustness(y, 0)[0] >= 0, mode
+        assert spec.monitor(run.trajectory()).satisfied
+
+
+def test_from_stlpy_refuses_predicates_on_inputs():
+    pytest.importorskip("stlpy")
+    from stlpy.STL import LinearPredicate
+    from stlpy.systems import LinearSystem
+
+    system = LinearSystem(np.eye(1), np.eye(1), np.array([[1.0], [0.0]]), np.array([[0.0], [1.0]]))
+    on_input = LinearPredicate(np.array([0.0, 1.0]), 0.2).always(0, 3)
+    with pytest.raises(ValueError, match="inputs"):
+        stlc.from_stlpy(on_input, system, [0.0], (-1, 1))
 
 
 def test_monitor_fleet_matches_the_command_line():
@@ -385,3 +407,26 @@ def test_the_api_reference_is_current():
     tool = os.path.join(ROOT, "python", "tools", "api_doc.py")
     out = subprocess.run([sys.executable, tool, "--check"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
+
+
+def test_ctrl_c_interrupts_a_synthesis():
+    """SIGINT during a long solve raises KeyboardInterrupt at once (the GIL is
+    released and the waiting thread checks for signals)."""
+    import signal
+    import time as clock
+
+    script = (
+        "import stlc\n"
+        f"spec = stlc.load({os.path.join(ROOT, 'specs', 'warehouse_patrol.stl')!r}).spec()\n"
+        "print('solving', flush=True)\n"
+        "spec.synthesize(mode='monolithic', solver='microlp', objective='robustness', time_limit=60)\n"
+        "print('finished', flush=True)\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "solving"
+    clock.sleep(1.0)
+    sent = clock.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    assert clock.monotonic() - sent < 5.0
+    assert "KeyboardInterrupt" in err and "finished" not in out
