@@ -31,7 +31,8 @@ reported. The table gives whole-process seconds, the
 solver's seconds as each tool reports them, binaries (stlc: of its largest
 MILP), the MILPs stlc solved, and the ratio stlc/stlpy of whole-process
 times, with the geometric mean. Exit status 1 when some stlc run did not end
-satisfied.
+satisfied (a scenario both prove infeasible, as some seeds of the random ones
+are, is not a failure).
 
 stlpy's `until` (`a.until(b, t1, t2)`) asks for a on [t1, t') and b at t'; stlc's
 `a U[t1,t2] b` asks for a on [t, t'] — the switching step included. With t1 = 0
@@ -243,7 +244,9 @@ def main():
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)
-    bad = [r for r in rows if r["stlc_outcome"] != "satisfied"]
+    # A scenario both encodings prove infeasible (some seeds of the random ones)
+    # is an agreement, not a failure.
+    bad = [r for r in rows if r["stlc_outcome"] != "satisfied" and not (r["stlc_outcome"] == "infeasible" and r["stlpy_status"] == "infeasible")]
     return 1 if bad else 0
 
 

@@ -154,6 +154,9 @@ impl Program {
     }
 }
 
+/// An artifact of `stlc compile`: (path in the build directory, kind, text).
+type Artifact = (String, String, String);
+
 /// Split points as Python gives them.
 enum Kappa {
     Declared,
@@ -326,7 +329,7 @@ impl Program {
     /// Every artifact `stlc compile` builds, as `(path, kind, text)`; the
     /// caller writes them (the manifest last).
     #[pyo3(signature = (spec = None, objective = "effort", weight = 1.0, kappa = Kappa::Declared, tau = None))]
-    fn artifacts(&self, py: Python<'_>, spec: Option<&str>, objective: &str, weight: f64, kappa: Kappa, tau: Option<Vec<f64>>) -> PyResult<(Vec<(String, String, String)>, Vec<String>)> {
+    fn artifacts(&self, py: Python<'_>, spec: Option<&str>, objective: &str, weight: f64, kappa: Kappa, tau: Option<Vec<f64>>) -> PyResult<(Vec<Artifact>, Vec<String>)> {
         use stlc::emit::build::{self, SpecBuild, SplitSource};
         guarded(py, || {
             let objective = self::objective(objective, weight)?;

@@ -444,3 +444,27 @@ fn state_bounds_are_checked_and_formatted() {
     let formatted = std::fs::read_to_string(&file).unwrap();
     assert!(formatted.contains("state x in [0, 10], y;"), "{formatted}");
 }
+
+/// Floating-point sums of the inputs miss a state the dynamics pin to a bound
+/// (0.1 + 0.1 + 0.1 is 0.30000000000000004); simulated on the grid, the same
+/// inputs give the bound exactly, and synthesis reports the pinned mission
+/// satisfied in one MILP whichever inputs the solver picks.
+#[test]
+fn a_state_pinned_by_sums_of_inputs_lands_on_its_bound() {
+    let p = load("model m { state x; input u in [-1, 1]; x' = x + u; init x = 0; }\nspec s for m = G[3,3] (x >= 0.3 & x <= 0.3) & G[1,2] x >= 0.05;");
+    let plant = p.models[0].plant().unwrap();
+    let inputs = vec![vec![0.1]; 3];
+    let plain = stlc::synth::encode::simulate(&plant, &[0.0], &inputs);
+    let gridded = stlc::synth::encode::simulate_on_grid(&plant, &[0.0], &inputs);
+    assert_ne!(plain[3][0], 0.3, "the sum of three 0.1s is not 0.3 in floating point");
+    assert_eq!(gridded[3][0], 0.3);
+    assert!(gridded.iter().zip(&plain).all(|(g, s)| (g[0] - s[0]).abs() <= 1e-12));
+    for objective in [Objective::Feasibility, Objective::Effort { weight: 1.0 }, Objective::Robustness] {
+        let r = synthesise(&p, &p.specs[0], Mode::Monolithic, &options(objective));
+        assert_eq!(r.outcome, Outcome::Satisfied, "{objective:?}: {}", r.message);
+        assert_eq!(r.problems.len(), 1, "{objective:?}: no second solve");
+        let traj = r.trajectory.as_ref().unwrap();
+        assert_eq!(traj.states[3][0], 0.3);
+        assert!(recheck(&p, traj) >= 0.0);
+    }
+}
