@@ -382,11 +382,23 @@ pub fn encode(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: usize, x0
     encode_from_box(plant, formulas, t0, t1, &start, objective, margin)
 }
 
+/// [`encode`] with `soft` formulas besides the hard ones: each holds where its
+/// own binary is 1, and the objective first maximises how many hold (each is
+/// worth more than the whole range of the objective), then minimises the
+/// objective. A segment with several open targets meets as many as it can
+/// instead of all or none.
+// encode's arguments, plus the soft formulas.
+#[allow(clippy::too_many_arguments)]
+pub fn encode_soft(plant: &Plant<'_>, formulas: &[&Formula], soft: &[&Formula], t0: usize, t1: usize, x0: &[f64], objective: Objective, margin: f64) -> Encoding {
+    let start: Vec<(f64, f64)> = x0.iter().map(|v| (*v, *v)).collect();
+    build(plant, formulas, soft, t0, t1, &start, objective, margin, None)
+}
+
 /// [`encode`] with the state at t0 free within a box (bounds per state) instead
 /// of fixed: "does some start in the box lead to a solution". `compile` writes
 /// later segments' MILPs this way, from the states reachable at their start.
 pub fn encode_from_box(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: usize, start: &[(f64, f64)], objective: Objective, margin: f64) -> Encoding {
-    build(plant, formulas, t0, t1, start, objective, margin, None)
+    build(plant, formulas, &[], t0, t1, start, objective, margin, None)
 }
 
 /// [`encode`], with [`Encoding::start`] set from `inputs` (u_{t0} … u_{t1−1}) when
@@ -397,7 +409,7 @@ pub fn encode_from_box(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: 
 #[allow(clippy::too_many_arguments)]
 pub fn encode_with_start(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], objective: Objective, margin: f64, inputs: &[Vec<f64>]) -> Encoding {
     let start: Vec<(f64, f64)> = x0.iter().map(|v| (*v, *v)).collect();
-    build(plant, formulas, t0, t1, &start, objective, margin, Some((x0, inputs)))
+    build(plant, formulas, &[], t0, t1, &start, objective, margin, Some((x0, inputs)))
 }
 
 // encode_from_box's arguments and the optional start.
@@ -405,6 +417,7 @@ pub fn encode_with_start(plant: &Plant<'_>, formulas: &[&Formula], t0: usize, t1
 fn build(
     plant: &Plant<'_>,
     formulas: &[&Formula],
+    soft: &[&Formula],
     t0: usize,
     t1: usize,
     start: &[(f64, f64)],
@@ -438,7 +451,7 @@ fn build(
     let u: Vec<Vec<usize>> = (t0..t1).map(|t| sys.inputs.iter().map(|inp| m.var(format!("u_{}_{t}", inp.name), inp.lo, inp.hi)).collect()).collect();
     let union: Vec<(f64, f64)> = (0..n).map(|i| boxes.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| (lo.min(b[i].0), hi.max(b[i].1)))).collect();
     let mut rho_max: f64 = 0.0;
-    for f in formulas {
+    for f in formulas.iter().chain(soft) {
         rho_bound(f, true, &union, &mut rho_max);
     }
     let rho_hi = if objective == Objective::Feasibility { 0.0 } else { rho_max };
@@ -475,6 +488,15 @@ fn build(
     for f in formulas {
         b.enc(f, 0, true, Lit::True);
     }
+    let held: Vec<usize> = soft
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let z = b.m.binary(format!("soft_{i}"));
+            b.enc(f, 0, true, Lit::Var(z));
+            z
+        })
+        .collect();
     let mut start = warm.and_then(|(x0, inputs)| b.start(plant, formulas, x0, inputs, rho_hi, &u));
     let (mut m, keeps) = (b.m, b.keeps);
     match objective {
@@ -496,6 +518,18 @@ fn build(
         }
         Objective::Robustness => m.objective.push((rho, -1.0)),
         Objective::Feasibility => {}
+    }
+    if !held.is_empty() {
+        // Worth more than the objective's whole range: |Σ|u| − w ρ| and ρ are
+        // bounded by the input bounds and rho_hi.
+        let effort: f64 = sys.inputs.iter().map(|i| i.lo.abs().max(i.hi.abs())).sum::<f64>() * (t1 - t0) as f64;
+        let range = match objective {
+            Objective::Effort { weight } => effort + weight.abs() * rho_hi,
+            Objective::Robustness => rho_hi,
+            Objective::Feasibility => 0.0,
+        };
+        let worth = 2.0 * range + 1.0;
+        m.objective.extend(held.iter().map(|z| (*z, -worth)));
     }
     Encoding { model: m, u, start, keeps }
 }

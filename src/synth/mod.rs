@@ -7,8 +7,10 @@
 //!   by its time limit returns at least the modular objective.
 //! - [`Mode::Algorithm1`]: the paper's Algorithm 1 over the complete split, literally:
 //!   segment by segment from the previous end state, each segment's target piece
-//!   attempted until a target is met, the segment alone as fallback. Greedy: it can
-//!   end a segment where the next one is infeasible.
+//!   attempted until a target is met, the segment alone as fallback. With several
+//!   targets open, one MILP meets as many as the segment can (each piece behind a
+//!   binary of its own, their count maximised first); the last segment must meet
+//!   all. Greedy: it can end a segment where the next one is infeasible.
 //! - [`Mode::Modular`] (default): Algorithm 1 with backtracking. When segment z has
 //!   no solution from where segment z−1 ended, segment z−1 is solved again together
 //!   with segment z from its own start (once per segment) and only its part is kept,
@@ -227,13 +229,14 @@ impl Run<'_> {
     /// start the solver when their trajectory satisfies the formulas.
     // The problem, its label, its start and how hard to search.
     #[allow(clippy::too_many_arguments)]
-    fn attempt(&mut self, formulas: &[&Formula], t0: usize, t1: usize, x0: &[f64], label: String, warm: Option<&[Vec<f64>]>, search: Search) -> Attempt {
+    fn attempt(&mut self, formulas: &[&Formula], soft: &[&Formula], t0: usize, t1: usize, x0: &[f64], label: String, warm: Option<&[Vec<f64>]>, search: Search) -> Attempt {
         if self.options.interrupt.as_ref().is_some_and(|i| i.load(std::sync::atomic::Ordering::Relaxed)) {
             return Attempt::Error("interrupted".into());
         }
         let enc = match warm {
             Some(inputs) => encode::encode_with_start(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin, inputs),
-            None => encode::encode(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin),
+            None if soft.is_empty() => encode::encode(self.plant, formulas, t0, t1, x0, self.options.objective, self.margin),
+            None => encode::encode_soft(self.plant, formulas, soft, t0, t1, x0, self.options.objective, self.margin),
         };
         let started_from = enc.start.as_ref().map(|start| enc.model.objective_value(start) + 0.0);
         let size: Size = enc.model.size();
@@ -274,7 +277,16 @@ impl Run<'_> {
         };
         match (status, values) {
             (Status::Optimal | Status::Feasible, Some(v)) => {
-                let exact = |states: &[Vec<f64>]| exact_margin(self.plant.model, formulas, t0, states);
+                // The soft formulas the answer meets as far as the solver can
+                // tell are held to the same exact standard as the hard ones.
+                let met: Vec<&Formula> = {
+                    let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
+                    let states = encode::simulate(self.plant, x0, &raw);
+                    let mut trace = vec![states[0].clone(); t0];
+                    trace.extend(states);
+                    formulas.iter().copied().chain(soft.iter().copied().filter(|f| semantics::robustness(f, &trace, 0) >= -SOLVER_TOLERANCE)).collect()
+                };
+                let exact = |states: &[Vec<f64>]| exact_margin(self.plant.model, &met, t0, states);
                 // The trajectory of the solver's inputs, simulated as it is, else
                 // with each state put back on the 1e-9 grid where the simulation's
                 // own round-off took it off (a state the dynamics pin to a bound of
@@ -725,7 +737,7 @@ fn monolithic(run: &mut Run<'_>, warm: Option<&[Vec<f64>]>) -> Synthesis {
     let (spec, sys) = (run.spec, run.plant.model);
     let x0 = run.plant.init.to_vec();
     (run.progress)(Progress { segment: 1, segments: 1, label: "monolithic".into() });
-    match run.attempt(&[&spec.formula], 0, spec.length as usize, &x0, "monolithic".into(), warm, Search::Full) {
+    match run.attempt(&[&spec.formula], &[], 0, spec.length as usize, &x0, "monolithic".into(), warm, Search::Full) {
         Attempt::Solved { states, inputs } => success(run, Trajectory { segment: vec![0; states.len()], states, inputs }),
         Attempt::Infeasible => failure(
             run,
@@ -749,7 +761,7 @@ enum Step {
 }
 
 /// Solve segment `z` from `x0` (with the next segment too when `joint`), trying the
-/// open targets' pieces first. The returned states and inputs may run past the
+/// open targets' pieces first (as many of them as it can, when several are open). The returned states and inputs may run past the
 /// segment (joint solves); the caller keeps the segment's own steps.
 fn step(run: &mut Run<'_>, split: &CompleteSplit, z: usize, x0: &[f64], met: &[Option<usize>], joint: bool) -> Step {
     let segments = split.segments.len();
@@ -758,30 +770,41 @@ fn step(run: &mut Run<'_>, split: &CompleteSplit, z: usize, x0: &[f64], met: &[O
     };
     let here = split.segment_formula(z);
     let t0 = split.segments[z].start as usize;
-    let mut attempts: Vec<(Vec<Formula>, usize, String)> = Vec::new();
+    // (hard formulas, soft ones, end, label)
+    let mut attempts: Vec<(Vec<Formula>, Vec<Formula>, usize, String)> = Vec::new();
     if joint && z + 1 < segments {
         let next = split.segment_formula(z + 1);
         let t2 = split.segments[z + 1].end as usize;
         if !open(z).is_empty() {
-            attempts.push(([vec![here.clone(), next.clone()], open(z)].concat(), t2, format!("segments {}+{} with target", z + 1, z + 2)));
+            attempts.push(([vec![here.clone(), next.clone()], open(z)].concat(), Vec::new(), t2, format!("segments {}+{} with target", z + 1, z + 2)));
         }
         // When the next segment is the last one, it is the last chance for open targets.
         let last_chance = if z + 2 == segments { open(z + 1) } else { Vec::new() };
-        attempts.push(([vec![here, next], last_chance].concat(), t2, format!("segments {}+{}", z + 1, z + 2)));
+        attempts.push(([vec![here, next], last_chance].concat(), Vec::new(), t2, format!("segments {}+{}", z + 1, z + 2)));
     } else {
         let t1 = split.segments[z].end as usize;
-        if !open(z).is_empty() {
-            attempts.push(([vec![here.clone()], open(z)].concat(), t1, format!("segment {} with target", z + 1)));
+        let targets = open(z);
+        if targets.len() > 1 && z + 1 < segments {
+            // Several open targets: as many as the segment can meet, in one MILP
+            // (all or none would leave every target to a later, coarser split).
+            // The last segment is their last chance: there all must be met.
+            attempts.push((vec![here.clone()], targets, t1, format!("segment {} with targets", z + 1)));
+        } else if !targets.is_empty() {
+            attempts.push(([vec![here.clone()], targets].concat(), Vec::new(), t1, format!("segment {} with target", z + 1)));
         }
-        attempts.push((vec![here], t1, format!("segment {}", z + 1)));
+        attempts.push((vec![here], Vec::new(), t1, format!("segment {}", z + 1)));
     }
     let mut timed_out = false;
-    for (formulas, end, label) in attempts {
+    for (formulas, soft, end, label) in attempts {
         (run.progress)(Progress { segment: z + 1, segments, label: label.clone() });
         let refs: Vec<&Formula> = formulas.iter().collect();
+        let soft_refs: Vec<&Formula> = soft.iter().collect();
+        let any_soft = !soft.is_empty();
         // Segments are small MILPs (two segments at most).
-        match run.attempt(&refs, t0, end, x0, label, None, Search::Light) {
+        match run.attempt(&refs, &soft_refs, t0, end, x0, label, None, Search::Light) {
             Attempt::Solved { states, inputs } => return Step::Solved(states, inputs),
+            // With soft targets, infeasible means the segment alone is.
+            Attempt::Infeasible if any_soft => return Step::Failed { timed_out },
             Attempt::Infeasible => {}
             Attempt::Timeout => timed_out = true,
             Attempt::Error(e) => return Step::Error(e),

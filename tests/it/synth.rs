@@ -468,3 +468,21 @@ fn a_state_pinned_by_sums_of_inputs_lands_on_its_bound() {
         assert!(recheck(&p, traj) >= 0.0);
     }
 }
+
+/// Two targets open in a segment that can meet only one: the segment meets as
+/// many as it can (one MILP), where all-or-none met neither and left both to
+/// later segments (here: too late for the second).
+#[test]
+fn a_segment_meets_as_many_open_targets_as_it_can() {
+    let p = load("model m { state x; input u in [-1, 1]; x' = x + u; init x = 0; }\nspec two for m = F[0,9] x >= 3 & F[0,9] x >= 6 & G[0,9] x <= 6;\nsplit two at 0, 3, 6, 9;");
+    let spec = &p.specs[0];
+    for objective in [Objective::Feasibility, Objective::Effort { weight: 1.0 }] {
+        let r = synthesise(&p, spec, Mode::Algorithm1, &options(objective));
+        assert_eq!(r.outcome, Outcome::Satisfied, "{objective:?}: {}", r.message);
+        assert_eq!(r.problems[0].label, "segment 1 with targets");
+        assert!(r.problems.len() <= 3, "{objective:?}: one MILP per segment, not {}", r.problems.len());
+        let traj = r.trajectory.as_ref().unwrap();
+        assert!(traj.states[..=3].iter().any(|x| x[0] >= 3.0), "segment 1 met the first target");
+        assert!(recheck(&p, traj) >= 0.0);
+    }
+}
