@@ -84,25 +84,16 @@ fn stl_error(py: Python<'_>, diags: &[Diagnostic], source: Option<&(String, Stri
         value.setattr("diagnostics", list)?;
         Ok(())
     };
-    match (diags.is_empty(), fill()) {
-        (false, Ok(())) => err,
-        (_, Err(e)) => e,
-        (true, _) => err,
+    if diags.is_empty() {
+        return err;
     }
+    // A failure to fill in the fields (json missing) is the error to show.
+    fill().map_or_else(|e| e, |()| err)
 }
 
 /// Run `f`, turning stlc's diagnostics into `StlError` and a panic into E0604.
 fn guarded<T>(py: Python<'_>, f: impl FnOnce() -> Result<T>) -> PyResult<T> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(Ok(v)) => Ok(v),
-        Ok(Err(Failure::Py(e))) => Err(e),
-        Ok(Err(Failure::Stl(diags, source))) => Err(stl_error(py, &diags, source.as_ref())),
-        Err(panic) => {
-            let what = panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_default();
-            let d = Diagnostic::unlocated(codes::INTERNAL, format!("internal error in stlc: {what}")).help("please report it with the input");
-            Err(stl_error(py, &[d], None))
-        }
-    }
+    guarded_detached(f).map_err(|failure| failure_to_py(py, failure))
 }
 
 fn value_error(message: impl Into<String>) -> Failure {
@@ -556,13 +547,10 @@ impl Program {
 
 /// [`guarded`] without the GIL: the failure is turned into a Python error after.
 fn guarded_detached<T>(f: impl FnOnce() -> Result<T>) -> std::result::Result<T, Failure> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(panic) => {
-            let what = panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_default();
-            Err(Diagnostic::unlocated(codes::INTERNAL, format!("internal error in stlc: {what}")).help("please report it with the input").into())
-        }
-    }
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|panic| {
+        let what = panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_default();
+        Err(Diagnostic::unlocated(codes::INTERNAL, format!("internal error in stlc: {what}")).help("please report it with the input").into())
+    })
 }
 
 fn failure_to_py(py: Python<'_>, f: Failure) -> PyErr {
