@@ -45,6 +45,8 @@ pub enum TraceFormat {
     Parquet,
     /// Arrow IPC, file or stream format.
     Arrow,
+    /// MCAP (ROS 2 bags).
+    Mcap,
 }
 
 impl TraceFormat {
@@ -54,8 +56,17 @@ impl TraceFormat {
             TraceFormat::Jsonl => Format::Jsonl,
             TraceFormat::Parquet => Format::Parquet,
             TraceFormat::Arrow => Format::Arrow,
+            TraceFormat::Mcap => Format::Mcap,
         }
     }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
+pub enum TimeSourceArg {
+    /// When the recorder logged the message.
+    Log,
+    /// The message's own `header.stamp`.
+    Header,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
@@ -87,6 +98,10 @@ pub struct MonitorArgs {
     /// put on the grid t_k = t_0 + k·dt. Without it, row k is step k.
     #[arg(long, value_name = "COLUMN")]
     pub time: Option<String>,
+    /// A bag's message times: the recorder's log time, or each message's
+    /// `header.stamp`.
+    #[arg(long, value_enum, default_value_t = TimeSourceArg::Log)]
+    pub time_source: TimeSourceArg,
     /// The spec's step in seconds, for --time (default: the model's `step`).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub dt: Option<f64>,
@@ -132,6 +147,10 @@ struct Job<'a> {
     format: Option<Format>,
     /// Parse on a thread of its own (one log: the cores are not taken by other logs).
     read_ahead: bool,
+    /// Which time a bag's messages are at.
+    time_source: stlc::monitor::bag::TimeSource,
+    /// The grid a bag is put on (without --time: its messages have times).
+    bag_grid: Option<Grid>,
 }
 
 impl Job<'_> {
@@ -146,6 +165,14 @@ impl Job<'_> {
                 let jsonl = format == Format::Jsonl;
                 let input: Box<dyn std::io::Read + Send> = if path == "-" { Box::new(std::io::stdin()) } else { Box::new(std::fs::File::open(path).map_err(unreadable)?) };
                 monitor_read(session, self.grid, self.read_ahead, move |sink| source::read_text(input, jsonl, fields, sink), on_step)
+            }
+            Format::Mcap => {
+                let file = std::fs::File::open(path).map_err(unreadable)?;
+                let Some(grid) = self.grid.or(self.bag_grid) else {
+                    return Err(Diagnostic::unlocated(codes::USAGE, "a bag's messages are put on the spec's time grid: it needs the step in seconds").help("give --dt 0.1, or declare the model's `step 0.1;`").into());
+                };
+                let time = self.time_source;
+                monitor_read(session, Some(grid), self.read_ahead, move |sink| stlc::monitor::bag::read_mcap(std::io::BufReader::new(file), fields, time, sink), on_step)
             }
             Format::Parquet | Format::Arrow => {
                 if path == "-" {
@@ -206,13 +233,17 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
     let usage = |d: Diagnostic| ctx.fail(&[d], None);
     // The flag wins over the model's `step`.
     let dt = a.dt.or(program.model_of(spec).step);
+    // A bag's messages carry their times: a bag is on the grid without --time.
+    let method = if a.resample == ResampleArg::Linear { Method::Linear } else { Method::Hold };
+    let bags = a.trace_format == Some(TraceFormat::Mcap) || a.logs.iter().any(|l| Format::of_path(l) == Some(Format::Mcap));
+    let bag_grid = dt.map(|dt| Grid::new(dt, method, a.max_gap)).transpose().map_err(usage)?;
     let grid = match (&a.time, dt) {
         (Some(_), Some(dt)) => Some(Grid::new(dt, if a.resample == ResampleArg::Linear { Method::Linear } else { Method::Hold }, a.max_gap).map_err(usage)?),
         (Some(t), None) => {
             let help = format!("e.g. --time {t} --dt 0.1, or declare it in model `{}`: `step 0.1;`", program.model_of(spec).name);
             return Err(usage(Diagnostic::unlocated(codes::USAGE, format!("--time {t} needs the spec's step in seconds: --dt")).help(help)));
         }
-        (None, _) if a.dt.is_some() => return Err(usage(Diagnostic::unlocated(codes::USAGE, "--dt needs --time: without a time column, row k is step k").help("name the log's time column with --time COLUMN"))),
+        (None, _) if a.dt.is_some() && !bags => return Err(usage(Diagnostic::unlocated(codes::USAGE, "--dt needs --time: without a time column, row k is step k").help("name the log's time column with --time COLUMN"))),
         (None, _) => None,
     };
     // One file (even a missing one: its error is the report) gets the full
@@ -230,6 +261,11 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         grid,
         format: a.trace_format.map(TraceFormat::format),
         read_ahead: single && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1),
+        time_source: match a.time_source {
+            TimeSourceArg::Log => stlc::monitor::bag::TimeSource::Log,
+            TimeSourceArg::Header => stlc::monitor::bag::TimeSource::Header,
+        },
+        bag_grid,
     };
     if single {
         return one_log(ctx, a, &job, &a.logs[0]);
@@ -398,7 +434,8 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
     let mut lines = report::SignalWriter::new(layout);
     // A reader that stops early (`| head`) ends the output, not the run.
     let result = if a.signal {
-        lines.begin(job.grid.is_some());
+        let bag = job.format.or_else(|| Format::of_path(path)) == Some(Format::Mcap);
+        lines.begin(job.grid.is_some() || bag);
         let (result, back) = write_behind(lines, out, |steps| job.run(path, steps));
         (lines, out) = back;
         result

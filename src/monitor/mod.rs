@@ -16,6 +16,7 @@
 //! Boolean verdicts come from the same computation on ±1 values (a predicate is +1
 //! where η ≥ 0), since every operator is a composition of min and max.
 
+pub mod bag;
 pub mod columnar;
 pub mod csv;
 pub mod fleet;

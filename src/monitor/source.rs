@@ -20,6 +20,8 @@ pub enum Format {
     Parquet,
     /// Arrow IPC, file (`.arrow`, Feather v2) or stream (`.arrows`) format.
     Arrow,
+    /// An MCAP file of ROS 2 messages (a rosbag2 recording), read by topic.
+    Mcap,
 }
 
 impl Format {
@@ -31,6 +33,7 @@ impl Format {
             "jsonl" | "ndjson" => Format::Jsonl,
             "parquet" | "pq" => Format::Parquet,
             "arrow" | "arrows" | "ipc" | "feather" => Format::Arrow,
+            "mcap" => Format::Mcap,
             _ => return None,
         })
     }

@@ -8,6 +8,7 @@
 //! - `props`: property tests on generated formulas.
 
 mod autosplit;
+mod bags;
 mod cli;
 mod codegen;
 mod common;

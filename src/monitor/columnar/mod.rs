@@ -19,7 +19,7 @@ use std::ops::ControlFlow;
 use super::source::{unlocated, Clock, Read as LogRead, Row, TraceError};
 
 mod arrow;
-mod codec;
+pub(crate) mod codec;
 mod parquet;
 mod thrift;
 
