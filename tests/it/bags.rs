@@ -26,7 +26,7 @@ fn a_bag_reads_the_samples_an_independent_decoder_reads() {
         v
     };
     let csv_report = report(&stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd.csv", "--time", "time", "--format", "json"]));
-    for bag in ["tests/data/bags/odom_cmd.mcap", "tests/data/bags/odom_cmd_lz4.mcap"] {
+    for bag in ["tests/data/bags/odom_cmd.mcap", "tests/data/bags/odom_cmd_lz4.mcap", "tests/data/bags/odom_cmd_be.mcap"] {
         let out = monitor_bag(bag, &["--signal", "--format", "csv"]);
         assert_eq!(code(&out), 0, "{bag}: {}", text(&out.stderr));
         assert_eq!(text(&out.stdout), text(&csv.stdout), "{bag}: the signal byte for byte");

@@ -10,6 +10,8 @@
   stamps 3 ms behind the log times.
 - `odom_cmd_lz4.mcap`: the same messages through mcap-ros2-support's own
   serialiser, lz4 chunks.
+- `odom_cmd_be.mcap`: rosbags' serialiser again, big-endian CDR, uncompressed
+  chunks.
 - `odom_cmd.csv`: the same samples as the monitor should see them (every
   message's values by log time in seconds, held per topic), from rosbags'
   deserialiser reading odom_cmd.mcap back: the independent decode the tests
@@ -80,13 +82,13 @@ def rosbags_messages(typestore):
             yield t, topic, "geometry_msgs/msg/Twist", Twist(linear=Vector3(x=f["v"], y=0.0, z=0.0), angular=Vector3(x=0.0, y=0.0, z=f["w"]))
 
 
-def write_rosbags_serialised(path):
+def write_rosbags_serialised(path, little_endian=True, compression="zstd"):
     from mcap.writer import CompressionType, Writer
     from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS2_HUMBLE)
     with open(path, "wb") as f:
-        w = Writer(f, chunk_size=4096, compression=CompressionType.ZSTD)
+        w = Writer(f, chunk_size=4096, compression=CompressionType.ZSTD if compression == "zstd" else CompressionType.NONE)
         w.start(profile="ros2", library="stlc tests/data/bags/make_bags.py")
         schemas = {"nav_msgs/msg/Odometry": w.register_schema("nav_msgs/msg/Odometry", "ros2msg", ODOMETRY.encode()),
                    "geometry_msgs/msg/Twist": w.register_schema("geometry_msgs/msg/Twist", "ros2msg", TWIST.encode())}
@@ -94,7 +96,7 @@ def write_rosbags_serialised(path):
         for t, topic, typename, msg in rosbags_messages(ts):
             if topic not in channels:
                 channels[topic] = w.register_channel(topic, "cdr", schemas[typename])
-            w.add_message(channels[topic], log_time=t, data=ts.serialize_cdr(msg, typename), publish_time=t)
+            w.add_message(channels[topic], log_time=t, data=ts.serialize_cdr(msg, typename, little_endian=little_endian), publish_time=t)
         w.finish()
 
 
@@ -149,4 +151,5 @@ def write_expected_csv(bag, path):
 if __name__ == "__main__":
     write_rosbags_serialised(os.path.join(HERE, "odom_cmd.mcap"))
     write_mcap_ros2(os.path.join(HERE, "odom_cmd_lz4.mcap"))
+    write_rosbags_serialised(os.path.join(HERE, "odom_cmd_be.mcap"), little_endian=False, compression="none")
     write_expected_csv(os.path.join(HERE, "odom_cmd.mcap"), os.path.join(HERE, "odom_cmd.csv"))
