@@ -9,7 +9,7 @@ Each group is one log. Spark hands a group's rows over in no particular order:
 with `time=` they are sorted by it (and put on the step grid); without, row k
 of the group is step k, so use `time=` for anything but a one-partition test. The function carries the spec's source text, not a
 compiled object: each executor parses it once per process. Every executor
-needs this package installed. The rows returned are those of
+needs this package installed, in the Python `PYSPARK_PYTHON` names. The rows returned are those of
 `stlc.monitor_fleet` (the command line's fleet report), one per log.
 """
 

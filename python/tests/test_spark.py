@@ -93,6 +93,9 @@ def test_fleet_on_a_two_worker_cluster_equals_the_command_line(cluster):
     cli = os.environ.get("STLC_BIN")
     if not cli:
         pytest.fail("STLC_BIN must name the stlc binary to compare with")
+    # The executors' Python: this one, which has stlc (Spark takes the
+    # variable, and `python3` from the PATH without it).
+    os.environ["PYSPARK_PYTHON"] = sys.executable
     spark = (
         SparkSession.builder.master(cluster).appName("stlc-fleet")
         .config("spark.executor.memory", "768m").config("spark.pyspark.python", sys.executable)
