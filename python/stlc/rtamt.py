@@ -44,7 +44,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import StlError, _native, parse
+from . import Spec, StlError, parse
 
 __all__ = ["StlDiscreteTimeSpecification", "StlDiscreteTimeOfflineSpecification", "RTAMTException"]
 
@@ -345,7 +345,7 @@ class StlDiscreteTimeSpecification:
         self._consts: Dict[str, float] = {}
         self._period = 1.0
         self._formula = None
-        self._stl: Optional["stlc.Spec"] = None  # noqa: F821
+        self._stl: Optional[Spec] = None
         self._online = None
         self._seen = 0
 
