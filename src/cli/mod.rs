@@ -7,6 +7,7 @@ mod check;
 mod compile;
 mod context;
 mod fmt;
+mod inspect;
 mod io;
 mod lint;
 mod lsp;
@@ -84,6 +85,14 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// Monitor a recorded trace: robustness and verdict, per conjunct and per segment.
     Monitor(monitor::MonitorArgs),
+    /// List what a ROS 2 bag (MCAP) holds: topics, types, counts, rates, time
+    /// spans and every numeric field path, for `monitor --map`.
+    Inspect {
+        /// The bag (`.mcap`).
+        log: String,
+        #[arg(long, value_enum, default_value_t = inspect::InspectFormat::Text)]
+        format: inspect::InspectFormat,
+    },
     /// Build every artifact of every spec (split, MILPs, monitors, manifest) into
     /// build/<file stem>/, or one artifact with --emit.
     Compile(compile::CompileArgs),
@@ -130,6 +139,7 @@ pub fn run() -> u8 {
         Command::Synth(args) => context::exit(synth::run(&ctx, &args)),
         Command::Compile(args) => context::exit(compile::run(&ctx, &args)),
         Command::Monitor(args) => context::exit(monitor::run(&ctx, &args)),
+        Command::Inspect { log, format } => context::exit(inspect::run(&ctx, &log, format)),
     }
 }
 

@@ -3,6 +3,7 @@
 pub mod axis;
 pub mod build;
 pub mod fleet;
+pub mod inspect;
 pub mod monitor_code;
 pub mod plot;
 pub mod report;

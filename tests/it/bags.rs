@@ -89,3 +89,24 @@ fn truncated_and_corrupt_bags_are_errors_not_panics() {
         assert!(err.contains("E0501") && !err.contains("panicked"), "{name}: {err}");
     }
 }
+
+#[test]
+fn inspect_lists_topics_counts_rates_and_field_paths() {
+    let o = stlc(&["inspect", "tests/data/bags/odom_cmd_lz4.mcap", "--format", "json"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let topics = v["topics"].as_array().unwrap();
+    let odom = topics.iter().find(|t| t["topic"] == "/odom").unwrap();
+    let cmd = topics.iter().find(|t| t["topic"] == "/cmd_vel").unwrap();
+    // make_bags.py writes 200 odometry messages at 50 Hz and 40 commands at 10 Hz.
+    assert_eq!((odom["messages"].as_u64(), cmd["messages"].as_u64()), (Some(200), Some(40)));
+    assert!((odom["rate"].as_f64().unwrap() - 50.0).abs() < 1e-6 && (cmd["rate"].as_f64().unwrap() - 10.0).abs() < 1e-6);
+    assert_eq!(odom["message_type"], "nav_msgs/msg/Odometry");
+    let fields: Vec<&str> = odom["fields"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+    assert!(fields.contains(&"pose.pose.position.x") && fields.contains(&"pose.covariance[i]") && !fields.iter().any(|f| f.contains("frame_id")));
+    // The text listing writes them as --map paths.
+    let text_listing = text(&stlc(&["inspect", "tests/data/bags/odom_cmd_lz4.mcap"]).stdout);
+    assert!(text_listing.contains("/odom.pose.pose.position.x") && text_listing.contains("/cmd_vel.angular.z"), "{text_listing}");
+    let o = stlc(&["inspect", "tests/data/bags/odom_cmd.csv"]);
+    assert_eq!(code(&o), 2);
+}

@@ -161,6 +161,78 @@ pub fn read_mcap(input: impl Read, fields: &Fields, time: TimeSource, sink: &mut
     Ok(LogRead { rows, clock: Clock::Timestamp })
 }
 
+/// One topic of a bag, as `stlc inspect` lists it.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TopicInfo {
+    /// The topic's name.
+    pub topic: String,
+    /// The message type its schema names (`nav_msgs/msg/Odometry`).
+    pub message_type: String,
+    /// The message encoding (`cdr`) and the schema's (`ros2msg`).
+    pub encoding: String,
+    /// The schema's encoding.
+    pub schema_encoding: String,
+    /// Messages of the topic.
+    pub messages: usize,
+    /// Log time of the first and the last message, in seconds.
+    pub first: Option<f64>,
+    /// See `first`.
+    pub last: Option<f64>,
+    /// Messages per second over that span.
+    pub rate: Option<f64>,
+    /// Every numeric field path, ready for `--map` (`[i]`: any element).
+    pub fields: Vec<String>,
+    /// Why the fields are not listed, when they are not (a schema stlc does not read).
+    pub note: Option<String>,
+}
+
+/// Every topic of an MCAP bag, with its message count, time span and numeric
+/// fields, in the order the bag declares them.
+pub fn inspect(input: impl Read) -> Result<Vec<TopicInfo>, TraceError> {
+    let mut schemas: HashMap<u16, (String, String, Vec<u8>)> = HashMap::new();
+    let mut topics: Vec<TopicInfo> = Vec::new();
+    let mut by_channel: HashMap<u16, usize> = HashMap::new();
+    mcap::read(input, &mut |record, _| {
+        match record {
+            mcap::Record::Schema { id, name, encoding, data } => {
+                schemas.insert(id, (name.to_string(), encoding.to_string(), data.to_vec()));
+            }
+            mcap::Record::Channel { id, schema_id, topic, encoding } => {
+                if by_channel.contains_key(&id) {
+                    return Ok(ControlFlow::Continue(()));
+                }
+                let (name, schema_encoding, data) = schemas.get(&schema_id).cloned().unwrap_or_default();
+                let (fields, note) = match (schema_encoding.as_str(), std::str::from_utf8(&data)) {
+                    ("ros2msg", Ok(text)) => match ros2msg::parse(&name, text) {
+                        Ok(schema) => (schema.numeric_paths(), None),
+                        Err(e) => (Vec::new(), Some(format!("its schema does not parse: {e}"))),
+                    },
+                    ("", _) => (Vec::new(), Some("no schema".to_string())),
+                    (other, _) => (Vec::new(), Some(format!("schema encoding `{other}` is not read"))),
+                };
+                by_channel.insert(id, topics.len());
+                topics.push(TopicInfo { topic: topic.to_string(), message_type: name, encoding: encoding.to_string(), schema_encoding, messages: 0, first: None, last: None, rate: None, fields, note });
+            }
+            mcap::Record::Message { channel_id, log_time, .. } => {
+                if let Some(t) = by_channel.get(&channel_id).map(|i| &mut topics[*i]) {
+                    let s = seconds(log_time);
+                    t.messages += 1;
+                    t.first = Some(t.first.map_or(s, |f| f.min(s)));
+                    t.last = Some(t.last.map_or(s, |l| l.max(s)));
+                }
+            }
+        }
+        Ok(ControlFlow::Continue(()))
+    })
+    .map_err(|e| TraceError::from(Diagnostic::unlocated(codes::BAD_TRACE, e)))?;
+    for t in &mut topics {
+        if let (Some(a), Some(b)) = (t.first, t.last) {
+            t.rate = (t.messages > 1 && b > a).then(|| (t.messages - 1) as f64 / (b - a));
+        }
+    }
+    Ok(topics)
+}
+
 /// Nanoseconds since the epoch as seconds, correctly rounded (as the decimal
 /// `s.nnnnnnnnn` would parse): the product of the rounded integer and 1e-9
 /// would round twice.

@@ -1,0 +1,29 @@
+//! `stlc inspect`'s listing of a bag: each topic with its type, encoding,
+//! message count, rate, time span and numeric field paths.
+
+use crate::monitor::bag::TopicInfo;
+
+/// The listing as text: a line per topic, then its fields as `--map` paths.
+pub fn text(name: &str, topics: &[TopicInfo]) -> String {
+    let mut out = format!("{name}: {} topic{}\n", topics.len(), if topics.len() == 1 { "" } else { "s" });
+    for t in topics {
+        let rate = t.rate.map_or(String::new(), |r| format!(", {r:.3} Hz"));
+        let span = match (t.first, t.last) {
+            (Some(a), Some(b)) => format!(", {:.3} s from {a}", b - a),
+            _ => String::new(),
+        };
+        out.push_str(&format!("\n{}  {} ({}, {}): {} message{}{rate}{span}\n", t.topic, t.message_type, t.encoding, t.schema_encoding, t.messages, if t.messages == 1 { "" } else { "s" }));
+        if let Some(note) = &t.note {
+            out.push_str(&format!("  fields not listed: {note}\n"));
+        }
+        for f in &t.fields {
+            out.push_str(&format!("  {}.{f}\n", t.topic));
+        }
+    }
+    out
+}
+
+/// The listing as JSON.
+pub fn json(name: &str, topics: &[TopicInfo]) -> String {
+    serde_json::to_string_pretty(&serde_json::json!({ "log": name, "topics": topics })).unwrap_or_default() + "\n"
+}
