@@ -45,6 +45,7 @@ refuses nonlinear dynamics with E0201.
 
 import argparse
 import csv
+import functools
 import json
 import math
 import os
@@ -79,9 +80,10 @@ def scenarios(seed_multitarget=0, seed_stones=1, stones=15, groups=5):
 
 # ---------------------------------------------------------------- translation
 
+@functools.lru_cache(maxsize=None)
 def _translation():
     """The Python package's stlpy translation (python/stlc/stlpy.py), loaded by
-    path: it needs neither the package's native module nor its installation."""
+    path once: it needs neither the package's native module nor its installation."""
     import importlib.util
 
     path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python", "stlc", "stlpy.py")

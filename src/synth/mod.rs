@@ -279,9 +279,11 @@ impl Run<'_> {
             (Status::Optimal | Status::Feasible, Some(v)) => {
                 // The soft formulas the answer meets as far as the solver can
                 // tell are held to the same exact standard as the hard ones.
-                let met: Vec<&Formula> = {
-                    let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
-                    let states = encode::simulate(self.plant, x0, &raw);
+                let raw_inputs = |v: &[f64]| -> Vec<Vec<f64>> { enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect() };
+                let met: Vec<&Formula> = if soft.is_empty() {
+                    formulas.to_vec()
+                } else {
+                    let states = encode::simulate(self.plant, x0, &raw_inputs(&v));
                     let mut trace = vec![states[0].clone(); t0];
                     trace.extend(states);
                     formulas.iter().copied().chain(soft.iter().copied().filter(|f| semantics::robustness(f, &trace, 0) >= -SOLVER_TOLERANCE)).collect()
@@ -293,7 +295,7 @@ impl Run<'_> {
                 // 4 arrives as 3.9999999999999876 from inputs like 0.4930562361):
                 // whichever meets the formulas better, `(states, inputs, margin)`.
                 let trajectory = |v: &[f64]| {
-                    let raw: Vec<Vec<f64>> = enc.u.iter().map(|row| row.iter().map(|i| v[*i]).collect()).collect();
+                    let raw = raw_inputs(v);
                     let inputs = encode::snapped_inputs(self.plant, &raw);
                     let states = encode::simulate(self.plant, x0, &raw);
                     let missed = exact(&states);
