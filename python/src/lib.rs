@@ -644,10 +644,10 @@ fn columns_rows(columns: &[&[f64]], names: &[String], time: Option<&[f64]>, cloc
             return Err(Diagnostic::unlocated(codes::BAD_TIME, format!("row {}: time {t} is not a finite number", k + 1)).into());
         }
         if sink(Row { index: k, time, values: &values, more: k + 1 < rows }).is_break() {
-            return Ok(Read { rows: k + 1, clock });
+            return Ok(Read { rows: k + 1, clock, streams: None });
         }
     }
-    Ok(Read { rows, clock })
+    Ok(Read { rows, clock, streams: None })
 }
 
 /// NaN (a missing value in numpy and pandas) or an infinity in a state.
@@ -732,12 +732,12 @@ fn arrow_rows(reader: Box<dyn arrow_array::RecordBatchReader + Send>, fields: &F
             }
             let t = time.as_ref().map(|t| t[k]);
             if sink(Row { index: rows + k, time: t, values: &values, more: k + 1 < n }).is_break() {
-                return Ok(Read { rows: rows + k + 1, clock });
+                return Ok(Read { rows: rows + k + 1, clock, streams: None });
             }
         }
         rows += n;
     }
-    Ok(Read { rows, clock })
+    Ok(Read { rows, clock, streams: None })
 }
 
 /// The streaming monitor (`Spec.online()`): one sample per step.

@@ -14,11 +14,13 @@ pub enum InspectFormat {
 
 pub fn run(ctx: &Context, path: &str, format: InspectFormat) -> Exit {
     let fail = |d: Diagnostic| ctx.fail(&[d], None);
-    if Format::of_path(path) != Some(Format::Mcap) {
-        return Err(fail(Diagnostic::unlocated(codes::USAGE, format!("`{path}`: stlc inspect reads MCAP bags (.mcap)")).help("CSV, JSON Lines, Parquet and Arrow logs name their columns themselves")));
+    if Format::of_path(path) != Some(Format::Bag) && !io::is_rosbag2_dir(path) {
+        return Err(fail(
+            Diagnostic::unlocated(codes::USAGE, format!("`{path}`: stlc inspect reads ROS 2 bags (.mcap, .db3, rosbag2 directories)")).help("CSV, JSON Lines, Parquet and Arrow logs name their columns themselves"),
+        ));
     }
-    let file = std::fs::File::open(path).map_err(|e| fail(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}"))))?;
-    let topics = stlc::monitor::bag::inspect(std::io::BufReader::new(file)).map_err(|e| fail(e.diagnostic))?;
+    let files = io::bag_files(path).map_err(fail)?;
+    let topics = stlc::monitor::bag::inspect(&files, &mut io::open_bag_file).map_err(|e| fail(e.diagnostic))?;
     let name = io::report_path(path);
     let text = match format {
         InspectFormat::Text => stlc::emit::inspect::text(&name, &topics),

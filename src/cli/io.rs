@@ -18,11 +18,7 @@ fn io_error(what: &str, path: &str, e: &std::io::Error) -> Diagnostic {
 pub fn read_input(path: &str) -> Result<Vec<u8>, Diagnostic> {
     let limit = MAX_SOURCE_BYTES as u64 + 1;
     let mut buf = Vec::new();
-    let result = if path == "-" {
-        std::io::stdin().take(limit).read_to_end(&mut buf)
-    } else {
-        std::fs::File::open(path).and_then(|f| f.take(limit).read_to_end(&mut buf))
-    };
+    let result = if path == "-" { std::io::stdin().take(limit).read_to_end(&mut buf) } else { std::fs::File::open(path).and_then(|f| f.take(limit).read_to_end(&mut buf)) };
     result.map(|_| buf).map_err(|e| io_error("read", path, &e))
 }
 
@@ -32,7 +28,9 @@ pub fn report_path(path: &str) -> String {
     if path == "-" {
         return "<stdin>".to_string();
     }
-    let Ok(cwd) = std::env::current_dir() else { return path.to_string() };
+    let Ok(cwd) = std::env::current_dir() else {
+        return path.to_string();
+    };
     let abs: PathBuf = if Path::new(path).is_absolute() { PathBuf::from(path) } else { cwd.join(path) };
     let abs = abs.canonicalize().unwrap_or(abs);
     let root = cwd.ancestors().find(|d| d.join(".git").exists()).map(Path::to_path_buf).unwrap_or(cwd);
@@ -208,4 +206,51 @@ pub fn load(ctx: &Context, path: &str) -> Result<Loaded, u8> {
         (Some(checked), Some(file)) => Ok(Loaded { name, bytes, source, file, program: checked.program }),
         _ => Err(ctx.fail(&[Diagnostic::unlocated(codes::INTERNAL, "a file without errors has no checked program")], None)),
     }
+}
+
+/// Whether `path` is a rosbag2 directory (it has a `metadata.yaml`): one bag,
+/// not a fleet.
+pub fn is_rosbag2_dir(path: &str) -> bool {
+    Path::new(path).join("metadata.yaml").is_file()
+}
+
+/// The files of the bag at `path`: a rosbag2 directory's, in its metadata's
+/// order, or the one file (MCAP or `.db3`, by extension or by its magic).
+pub fn bag_files(path: &str) -> Result<Vec<stlc::monitor::bag::BagFile>, Diagnostic> {
+    use stlc::monitor::bag::{rosbag2_files, BagFile, Storage};
+    if Path::new(path).is_dir() {
+        let meta = Path::new(path).join("metadata.yaml");
+        let text = std::fs::read_to_string(&meta).map_err(|e| io_error("read", &meta.to_string_lossy(), &e))?;
+        let files = rosbag2_files(path, &text).map_err(|e| Diagnostic::unlocated(codes::BAD_TRACE, format!("`{path}`: {e}")))?;
+        for f in &files {
+            unflushed_wal(&f.path)?;
+        }
+        return Ok(files);
+    }
+    let storage = match Storage::of_path(path) {
+        Some(s) => s,
+        None => {
+            let mut head = [0u8; 16];
+            let n = std::fs::File::open(path).and_then(|mut f| f.read(&mut head)).map_err(|e| io_error("read", path, &e))?;
+            Storage::sniff(&head[..n]).ok_or_else(|| Diagnostic::unlocated(codes::BAD_TRACE, format!("`{path}` is neither an MCAP file nor a rosbag2 .db3")))?
+        }
+    };
+    unflushed_wal(path)?;
+    Ok(vec![BagFile { path: path.to_string(), storage }])
+}
+
+/// A `.db3` whose write-ahead log still holds messages was not closed by its
+/// recorder: the database file alone would silently miss them.
+fn unflushed_wal(path: &str) -> Result<(), Diagnostic> {
+    let wal = format!("{path}-wal");
+    match std::fs::metadata(&wal) {
+        Ok(m) if m.len() > 0 => Err(Diagnostic::unlocated(codes::BAD_TRACE, format!("`{path}` was not closed: its write-ahead log `{wal}` holds messages the database file does not have yet"))
+            .help(format!("let SQLite fold them in first: sqlite3 {path} 'PRAGMA wal_checkpoint(TRUNCATE);'"))),
+        _ => Ok(()),
+    }
+}
+
+/// Open a bag's file for the reader.
+pub fn open_bag_file(file: &stlc::monitor::bag::BagFile) -> std::io::Result<Box<dyn stlc::monitor::bag::Input>> {
+    Ok(Box::new(std::fs::File::open(&file.path)?))
 }

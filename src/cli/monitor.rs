@@ -45,8 +45,10 @@ pub enum TraceFormat {
     Parquet,
     /// Arrow IPC, file or stream format.
     Arrow,
-    /// MCAP (ROS 2 bags).
+    /// MCAP (ROS 2 bags, Foxglove recordings).
     Mcap,
+    /// rosbag2's SQLite storage.
+    Db3,
 }
 
 impl TraceFormat {
@@ -56,7 +58,7 @@ impl TraceFormat {
             TraceFormat::Jsonl => Format::Jsonl,
             TraceFormat::Parquet => Format::Parquet,
             TraceFormat::Arrow => Format::Arrow,
-            TraceFormat::Mcap => Format::Mcap,
+            TraceFormat::Mcap | TraceFormat::Db3 => Format::Bag,
         }
     }
 }
@@ -157,7 +159,7 @@ impl Job<'_> {
     /// Monitor the log at `path`; `on_step` sees every decided step.
     fn run(&self, path: &str, on_step: &mut dyn Steps) -> Result<Monitored, TraceError> {
         let session = Session::new(self.program, self.spec, self.tail, self.split);
-        let format = self.format.or_else(|| Format::of_path(path)).unwrap_or(Format::Csv);
+        let format = log_format(self.format, path);
         let unreadable = |e: std::io::Error| TraceError::from(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}")));
         let fields = &self.fields;
         match format {
@@ -166,13 +168,15 @@ impl Job<'_> {
                 let input: Box<dyn std::io::Read + Send> = if path == "-" { Box::new(std::io::stdin()) } else { Box::new(std::fs::File::open(path).map_err(unreadable)?) };
                 monitor_read(session, self.grid, self.read_ahead, move |sink| source::read_text(input, jsonl, fields, sink), on_step)
             }
-            Format::Mcap => {
-                let file = std::fs::File::open(path).map_err(unreadable)?;
+            Format::Bag => {
                 let Some(grid) = self.grid.or(self.bag_grid) else {
                     return Err(Diagnostic::unlocated(codes::USAGE, "a bag's messages are put on the spec's time grid: it needs the step in seconds").help("give --dt 0.1, or declare the model's `step 0.1;`").into());
                 };
-                let time = self.time_source;
-                monitor_read(session, Some(grid), self.read_ahead, move |sink| stlc::monitor::bag::read_mcap(std::io::BufReader::new(file), fields, time, sink), on_step)
+                let files = io::bag_files(path)?;
+                let options = stlc::monitor::bag::BagOptions { time: self.time_source, grid };
+                // The bag's topics are put on the grid by the reader; rows come a step apart.
+                let rows = Grid { method: Method::Hold, max_gap: stlc::monitor::resample::MAX_GAP_LIMIT, ..grid };
+                monitor_read(session, Some(rows), self.read_ahead, move |sink| stlc::monitor::bag::read_bag(&files, &mut io::open_bag_file, fields, options, sink), on_step)
             }
             Format::Parquet | Format::Arrow => {
                 if path == "-" {
@@ -235,7 +239,8 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
     let dt = a.dt.or(program.model_of(spec).step);
     // A bag's messages carry their times: a bag is on the grid without --time.
     let method = if a.resample == ResampleArg::Linear { Method::Linear } else { Method::Hold };
-    let bags = a.trace_format == Some(TraceFormat::Mcap) || a.logs.iter().any(|l| Format::of_path(l) == Some(Format::Mcap));
+    // (A directory or glob may hold bags: its logs say for themselves.)
+    let bags = a.trace_format.is_some_and(|f| f.format() == Format::Bag) || a.logs.iter().any(|l| log_format(None, l) == Format::Bag || std::path::Path::new(l).is_dir() || is_glob(l));
     let bag_grid = dt.map(|dt| Grid::new(dt, method, a.max_gap)).transpose().map_err(usage)?;
     let grid = match (&a.time, dt) {
         (Some(_), Some(dt)) => Some(Grid::new(dt, if a.resample == ResampleArg::Linear { Method::Linear } else { Method::Hold }, a.max_gap).map_err(usage)?),
@@ -248,7 +253,7 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
     };
     // One file (even a missing one: its error is the report) gets the full
     // report; a directory or a glob is a fleet even when it holds one log.
-    let single = a.logs.len() == 1 && !a.fleet && !std::path::Path::new(&a.logs[0]).is_dir() && !is_glob(&a.logs[0]);
+    let single = a.logs.len() == 1 && !a.fleet && (!std::path::Path::new(&a.logs[0]).is_dir() || io::is_rosbag2_dir(&a.logs[0])) && !is_glob(&a.logs[0]);
     let job = Job {
         program,
         spec,
@@ -324,7 +329,8 @@ fn expand(args: &[String]) -> Result<Vec<String>, Diagnostic> {
             walk(path, &mut logs);
             if logs.len() == before {
                 // An empty fleet would otherwise pass as satisfied.
-                return Err(Diagnostic::unlocated(codes::IO, format!("`{arg}` holds no logs")).help("logs are found by extension: .csv, .jsonl, .ndjson, .parquet, .pq, .arrow, .arrows, .ipc, .feather"));
+                return Err(Diagnostic::unlocated(codes::IO, format!("`{arg}` holds no logs"))
+                    .help("logs are found by extension: .csv, .jsonl, .ndjson, .parquet, .pq, .arrow, .arrows, .ipc, .feather, .mcap, .db3, and rosbag2 directories (with a metadata.yaml)"));
             }
             logs[before..].sort();
         } else if is_glob(arg) {
@@ -403,7 +409,13 @@ fn write_behind<W: Write + Send, T>(mut lines: report::SignalWriter, mut out: W,
     })
 }
 
-/// Files under `dir` whose extension names a log format.
+/// The format of the log at `path`: the flag's, the extension's, a rosbag2
+/// directory's, else CSV.
+fn log_format(flag: Option<Format>, path: &str) -> Format {
+    flag.or_else(|| Format::of_path(path)).unwrap_or_else(|| if io::is_rosbag2_dir(path) { Format::Bag } else { Format::Csv })
+}
+
+/// Files under `dir` whose extension names a log format (and rosbag2 directories).
 fn walk(dir: &std::path::Path, logs: &mut Vec<String>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
@@ -413,7 +425,10 @@ fn walk(dir: &std::path::Path, logs: &mut Vec<String>) {
         let Ok(kind) = entry.file_type() else {
             continue;
         };
-        if kind.is_dir() {
+        if kind.is_dir() && path.join("metadata.yaml").is_file() {
+            // A rosbag2 directory is one log, however many files it has.
+            logs.push(path.to_string_lossy().into_owned());
+        } else if kind.is_dir() {
             walk(&path, logs);
         } else if let Some(p) = path.to_str().filter(|p| Format::of_path(p).is_some()) {
             logs.push(p.to_string());
@@ -434,7 +449,7 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
     let mut lines = report::SignalWriter::new(layout);
     // A reader that stops early (`| head`) ends the output, not the run.
     let result = if a.signal {
-        let bag = job.format.or_else(|| Format::of_path(path)) == Some(Format::Mcap);
+        let bag = log_format(job.format, path) == Format::Bag;
         lines.begin(job.grid.is_some() || bag);
         let (result, back) = write_behind(lines, out, |steps| job.run(path, steps));
         (lines, out) = back;

@@ -47,8 +47,9 @@ pub fn fleet_text(f: &FleetReport) -> String {
             Some(e) => e.clone(),
             None => violation(r),
         };
-        if let Some(g) = r.gap {
-            let _ = write!(last, "{}gap of {:.1} steps after t = {}: monitored up to there", if last.is_empty() { "" } else { "; " }, g.steps, log_time(g.from, r.clock.unwrap_or_default()));
+        if let Some(g) = &r.gap {
+            let topic = g.topic.as_ref().map_or(String::new(), |t| format!(" in {t}"));
+            let _ = write!(last, "{}gap of {:.1} steps{topic} after t = {}: monitored up to there", if last.is_empty() { "" } else { "; " }, g.steps, log_time(g.from, r.clock.unwrap_or_default()));
         }
         let _ = writeln!(out, "  {:<width$}  {:<10}  {:>rwidth$}  {:>7}  {}", r.log, status_word(r.status), robustness, r.samples, last);
     }
@@ -78,8 +79,8 @@ pub fn fleet_csv(f: &FleetReport) -> String {
             field(r.conjunct.as_deref().unwrap_or_default()),
             r.samples.to_string(),
             r.rows.to_string(),
-            opt(r.gap.map(|g| g.from.to_string())),
-            opt(r.gap.map(|g| g.to.to_string())),
+            opt(r.gap.as_ref().map(|g| g.from.to_string())),
+            opt(r.gap.as_ref().map(|g| g.to.to_string())),
             field(r.error.as_deref().unwrap_or_default()),
         ];
         out.push_str(&row.join(","));

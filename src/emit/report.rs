@@ -59,10 +59,7 @@ pub fn synth_text(spec: &str, result: &Synthesis, wall_seconds: f64) -> String {
 
 /// `stlc synth --stats`: the run as JSON.
 pub fn synth_stats(spec: &str, objective: Objective, plan: Option<&crate::check::SplitPlan>, coarsenings: &[crate::synth::Coarsening], result: &Synthesis, wall_seconds: f64) -> String {
-    let tried: Vec<_> = coarsenings
-        .iter()
-        .map(|c| json!({"kappa": c.plan.points(), "tau": c.plan.tau(), "status": c.outcome, "message": c.message, "merged": [c.merged.0, c.merged.1]}))
-        .collect();
+    let tried: Vec<_> = coarsenings.iter().map(|c| json!({"kappa": c.plan.points(), "tau": c.plan.tau(), "status": c.outcome, "message": c.message, "merged": [c.merged.0, c.merged.1]})).collect();
     let stats = json!({
         "spec": spec,
         "mode": mode_name(result.mode),
@@ -169,9 +166,28 @@ pub fn monitor_text(r: &Report, trace_name: &str) -> String {
             crate::monitor::resample::Method::Linear => "linear",
         };
         let _ = writeln!(out, "  {} rows on a grid of {} s from t = {} ({method})", a.rows, a.dt, log_time(a.t0, a.clock));
-        if let Some(g) = a.gap {
+        if let Some(s) = &a.streams {
+            // A bag: its grid starts at the first message of any mapped topic.
+            if s.skipped > 0 {
+                let _ = writeln!(
+                    out,
+                    "  monitored from t = {}: the first step at which every mapped topic has had a message ({} grid steps after the first message, at t = {})",
+                    log_time(a.t0, a.clock),
+                    s.skipped,
+                    log_time(s.first_message, a.clock)
+                );
+            }
+        }
+        if let Some(g) = &a.gap {
             let (from, to) = (log_time(g.from, a.clock), log_time(g.to, a.clock));
-            let _ = writeln!(out, "  gap of {:.1} steps between t = {from} and t = {to} (after row {}): monitored up to t = {from}, later steps undecided", g.steps, g.after_row + 1);
+            match &g.topic {
+                Some(topic) => {
+                    let _ = writeln!(out, "  gap of {:.1} steps in topic {topic} between t = {from} and t = {to} (after its message {}): monitored up to t = {from}, later steps undecided", g.steps, g.after_row);
+                }
+                None => {
+                    let _ = writeln!(out, "  gap of {:.1} steps between t = {from} and t = {to} (after row {}): monitored up to t = {from}, later steps undecided", g.steps, g.after_row + 1);
+                }
+            }
         }
     }
     let _ = writeln!(out, "  at step 0: {} (robustness {})", word(r.verdict), number(r.robustness));
@@ -460,7 +476,13 @@ pub fn autosplit_text(spec: &str, length: u32, auto: &crate::synth::autosplit::A
     use crate::synth::autosplit::{describe, Cost};
     let mut out = String::new();
     let size = |c: Cost| format!("{} binaries, {} rows", c.binaries, c.rows);
-    let count = |n: usize| if n == 1 { "1 segment".to_string() } else { format!("{n} segments") };
+    let count = |n: usize| {
+        if n == 1 {
+            "1 segment".to_string()
+        } else {
+            format!("{n} segments")
+        }
+    };
     let _ = writeln!(out, "automatic split of `{spec}` (L = {length}): {} segments priced", auto.segments_priced);
     let _ = writeln!(out, "rule: fewest binaries in the largest segment's MILP, then fewest segments, then fewest rows in the largest");
     let _ = writeln!(out, "chosen: {}  ({}, largest {})", describe(&auto.plan), count(auto.segments.len()), size(auto.largest()));

@@ -74,7 +74,7 @@ impl LogResult {
             clock: r.time.as_ref().map(|a| a.clock),
             samples: r.samples,
             rows: r.time.as_ref().map_or(r.samples, |a| a.rows),
-            gap: r.time.as_ref().and_then(|a| a.gap),
+            gap: r.time.as_ref().and_then(|a| a.gap.clone()),
             error: None,
         }
     }

@@ -59,9 +59,10 @@ impl Grid {
 }
 
 /// A gap the grid did not bridge.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Gap {
-    /// The 0-based row of the last sample before the gap.
+    /// The 0-based row of the last sample before the gap (in a bag: the
+    /// topic's message index).
     pub after_row: usize,
     /// Its time (s).
     pub from: f64,
@@ -69,6 +70,9 @@ pub struct Gap {
     pub to: f64,
     /// The gap's length in steps.
     pub steps: f64,
+    /// The topic it is in, for a bag (each topic is its own stream).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub topic: Option<String>,
 }
 
 /// How a log was put on the grid.
@@ -86,6 +90,21 @@ pub struct Alignment {
     pub gap: Option<Gap>,
     /// What the times count: seconds, or seconds since the Unix epoch.
     pub clock: Clock,
+    /// For a bag: where its grid began and from which step on every mapped
+    /// topic had a message (steps before are not monitored; the report's step
+    /// 0 is the first monitored one, at `t0`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub streams: Option<StreamsStart>,
+}
+
+/// Where a bag's grid began: the first message of any mapped topic, and the
+/// grid steps from there before every mapped topic had a message.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StreamsStart {
+    /// The first message of any mapped topic (grid step 0 of the bag).
+    pub first_message: f64,
+    /// Grid steps before every mapped topic had one (not monitored).
+    pub skipped: usize,
 }
 
 impl Alignment {
@@ -139,7 +158,7 @@ impl Aligner {
         }
         let steps = (t - self.prev_time) / self.grid.dt;
         if steps > self.grid.max_gap + 1e-6 {
-            self.gap = Some(Gap { after_row: self.prev_row, from: self.prev_time, to: t, steps });
+            self.gap = Some(Gap { after_row: self.prev_row, from: self.prev_time, to: t, steps, topic: None });
             return Ok(ControlFlow::Break(()));
         }
         // Grid points before t take their value from the previous sample
@@ -180,6 +199,6 @@ impl Aligner {
             emit(self.next_step, t0 + self.offset_of(self.next_step), &self.prev);
             self.next_step += 1;
         }
-        Some(Alignment { t0, dt: self.grid.dt, method: self.grid.method, rows: self.rows, gap: self.gap, clock: Clock::Seconds })
+        Some(Alignment { t0, dt: self.grid.dt, method: self.grid.method, rows: self.rows, gap: self.gap, clock: Clock::Seconds, streams: None })
     }
 }

@@ -5,6 +5,7 @@
 
 use std::ops::ControlFlow;
 
+use super::resample::{Gap, Method, StreamsStart};
 use super::{csv, jsonl};
 use crate::diagnostics::{codes, Diagnostic};
 use crate::span::Span;
@@ -20,8 +21,8 @@ pub enum Format {
     Parquet,
     /// Arrow IPC, file (`.arrow`, Feather v2) or stream (`.arrows`) format.
     Arrow,
-    /// An MCAP file of ROS 2 messages (a rosbag2 recording), read by topic.
-    Mcap,
+    /// A ROS 2 bag (an MCAP file, a `.db3`, or a rosbag2 directory), read by topic.
+    Bag,
 }
 
 impl Format {
@@ -33,7 +34,7 @@ impl Format {
             "jsonl" | "ndjson" => Format::Jsonl,
             "parquet" | "pq" => Format::Parquet,
             "arrow" | "arrows" | "ipc" | "feather" => Format::Arrow,
-            "mcap" => Format::Mcap,
+            "mcap" | "db3" => Format::Bag,
             _ => return None,
         })
     }
@@ -97,12 +98,25 @@ pub enum Clock {
 }
 
 /// A log read to its end (or to where the sink stopped).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Read {
     /// Rows read.
     pub rows: usize,
     /// What its time column counts.
     pub clock: Clock,
+    /// A reader that put its rows on the grid itself (a bag, topic by topic).
+    pub streams: Option<Aligned>,
+}
+
+/// How a reader that aligns its rows itself did it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Aligned {
+    /// Hold or linear.
+    pub method: Method,
+    /// Where its grid began (`None`: it never did).
+    pub start: Option<StreamsStart>,
+    /// The gap that ended the monitored part, if one did.
+    pub gap: Option<Gap>,
 }
 
 /// A log that cannot be read, with the line it is on (1-based number, byte
@@ -291,7 +305,7 @@ impl<'f> Lines<'f> {
     }
 
     fn read(&self) -> Read {
-        Read { rows: self.rows, clock: Clock::Seconds }
+        Read { rows: self.rows, clock: Clock::Seconds, streams: None }
     }
 
     /// The log ended at byte `end`.

@@ -1,8 +1,10 @@
-//! ROS 2 bags (MCAP) through `stlc monitor`: the bags of tests/data/bags/,
-//! written by rosbags' and mcap-ros2-support's serialisers
-//! (tests/data/bags/make_bags.py), against the same samples decoded by rosbags
-//! and written as CSV: equal reports and signals byte for byte. Corrupt and
-//! truncated bags, unknown topics and fields are errors that say where.
+//! ROS 2 bags through `stlc monitor`: the bags of tests/data/bags/ (MCAP
+//! written by rosbags' and mcap-ros2-support's serialisers, rosbag2
+//! directories of .db3 and split MCAP files, protobuf and JSON channels;
+//! tests/data/bags/make_bags.py), against the same samples decoded by rosbags
+//! and put on the grid topic by topic in Python, written as CSV: equal reports
+//! and signals byte for byte. Corrupt and truncated bags, unknown topics and
+//! fields, old .db3 files are errors that say where.
 
 use super::common::{code, scratch, stlc, text};
 
@@ -23,15 +25,137 @@ fn a_bag_reads_the_samples_an_independent_decoder_reads() {
         let mut v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         // A bag's times are timestamps; the CSV's column is plain seconds.
         v["time"]["clock"] = serde_json::Value::Null;
+        // Where a bag's grid began (the CSV's rows are already on it).
+        v["time"].as_object_mut().unwrap().remove("streams");
         v
     };
     let csv_report = report(&stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd.csv", "--time", "time", "--format", "json"]));
-    for bag in ["tests/data/bags/odom_cmd.mcap", "tests/data/bags/odom_cmd_lz4.mcap", "tests/data/bags/odom_cmd_be.mcap"] {
+    for bag in [
+        "tests/data/bags/odom_cmd.mcap",
+        "tests/data/bags/odom_cmd_lz4.mcap",
+        "tests/data/bags/odom_cmd_be.mcap",
+        "tests/data/bags/odom_cmd_db3",
+        "tests/data/bags/odom_cmd_db3/odom_cmd_db3.db3",
+        "tests/data/bags/odom_cmd_split",
+    ] {
         let out = monitor_bag(bag, &["--signal", "--format", "csv"]);
         assert_eq!(code(&out), 0, "{bag}: {}", text(&out.stderr));
         assert_eq!(text(&out.stdout), text(&csv.stdout), "{bag}: the signal byte for byte");
         assert_eq!(report(&monitor_bag(bag, &["--format", "json"])), csv_report, "{bag}");
     }
+    // The grid starts at the first /odom message; /cmd_vel's first is 5 ms
+    // later, so step 0 of the grid is not monitored.
+    let v: serde_json::Value = serde_json::from_slice(&monitor_bag("tests/data/bags/odom_cmd.mcap", &["--format", "json"]).stdout).unwrap();
+    assert_eq!(v["time"]["streams"], serde_json::json!({"first_message": 1_700_000_000.0, "skipped": 1}));
+    let report_text = text(&monitor_bag("tests/data/bags/odom_cmd.mcap", &[]).stdout);
+    assert!(report_text.contains("monitored from t = 2023-11-14T22:13:20.100Z: the first step at which every mapped topic has had a message (1 grid steps"), "{report_text}");
+}
+
+#[test]
+fn each_topic_is_interpolated_from_its_own_messages() {
+    // The CSV holds the per-topic linear values on the grid (computed in
+    // Python): its rows are on the grid already, held as they are.
+    let csv = stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd_linear.csv", "--time", "time", "--signal", "--format", "csv"]);
+    assert_eq!(code(&csv), 0, "{}", text(&csv.stderr));
+    let bag = monitor_bag("tests/data/bags/odom_cmd.mcap", &["--resample", "linear", "--signal", "--format", "csv"]);
+    assert_eq!(code(&bag), 0, "{}", text(&bag.stderr));
+    assert_eq!(text(&bag.stdout), text(&csv.stdout));
+    let held = monitor_bag("tests/data/bags/odom_cmd.mcap", &["--signal", "--format", "csv"]);
+    assert_ne!(text(&held.stdout), text(&bag.stdout), "the commands change between messages: linear differs from hold");
+    let v: serde_json::Value = serde_json::from_slice(&monitor_bag("tests/data/bags/odom_cmd.mcap", &["--resample", "linear", "--format", "json"]).stdout).unwrap();
+    assert_eq!(v["time"]["method"], "linear");
+}
+
+#[test]
+fn protobuf_and_json_channels_read_like_cdr() {
+    // foxglove.mcap carries the samples of odom_cmd.mcap: /odom as protobuf,
+    // /cmd_vel as JSON.
+    let csv = stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd.csv", "--time", "time", "--signal", "--format", "csv"]);
+    let map = "x=/odom.position.x,y=/odom.position.y,v=/cmd_vel.linear.x";
+    let out = stlc(&["monitor", SPEC, "tests/data/bags/foxglove.mcap", "--map", map, "--signal", "--format", "csv"]);
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+    assert_eq!(text(&out.stdout), text(&csv.stdout));
+    // Repeated fields, sint32 and a Timestamp read as seconds.
+    let out = stlc(&["monitor", SPEC, "tests/data/bags/foxglove.mcap", "--map", "x=/odom.covariance[-1],y=/odom.mode,v=/cmd_vel.angular.z", "--format", "json"]);
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+    let out = stlc(&["monitor", SPEC, "tests/data/bags/foxglove.mcap", "--map", "x=/odom.position.x,y=/odom.timestamp,v=/cmd_vel.linear.x", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["verdict"], "violated", "y is the stamp, 1.7e9 s, not <= 3.1: {v}");
+    // The worst step of the window is the last, t0 + 3.1 s: its stamp is 3 ms earlier.
+    assert!((v["robustness"].as_f64().unwrap() - (3.1 - 1_700_000_003.097)).abs() < 1e-3, "{v}");
+    let err = text(&stlc(&["monitor", SPEC, "tests/data/bags/foxglove.mcap", "--map", "x=/odom.pose.x,y=/odom.position.y,v=/cmd_vel.linear.x"]).stderr);
+    assert!(err.contains("has no field `pose`") && err.contains("timestamp, position, velocity, covariance, mode"), "{err}");
+    let err = text(&stlc(&["monitor", SPEC, "tests/data/bags/foxglove.mcap", "--map", "x=/odom.position.x,y=/odom.position.y,v=/cmd_vel.speed"]).stderr);
+    assert!(err.contains("E0501") && err.contains("no field `speed`") && err.contains("angular, linear"), "{err}");
+}
+
+#[test]
+fn a_db3_row_longer_than_a_page_is_read_from_its_overflow_pages() {
+    // /scan's 2000 ranges (8 KB) span three 4 KiB pages.
+    let csv = stlc(&["monitor", SPEC, "tests/data/bags/scan.csv", "--time", "time", "--signal", "--format", "csv"]);
+    assert_eq!(code(&csv), 0, "{}", text(&csv.stderr));
+    let out = stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd_db3", "--map", "x=/odom.pose.pose.position.x,y=/odom.pose.pose.position.y,v=/scan.ranges[-1]", "--signal", "--format", "csv"]);
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+    assert_eq!(text(&out.stdout), text(&csv.stdout));
+}
+
+#[test]
+fn a_db3_without_message_definitions_says_so() {
+    let o = monitor_bag("tests/data/bags/old_schema3.db3", &[]);
+    assert_eq!(code(&o), 2);
+    let err = text(&o.stderr);
+    assert!(err.contains("E0501") && err.contains("schema version 3") && err.contains("no message definitions") && err.contains("/odom"), "{err}");
+    // A .db3 whose write-ahead log was never folded in.
+    let dir = scratch("wal");
+    let db = dir.join("run.db3");
+    std::fs::copy(super::common::root().join("tests/data/bags/odom_cmd_db3/odom_cmd_db3.db3"), &db).unwrap();
+    std::fs::write(dir.join("run.db3-wal"), b"frames").unwrap();
+    let err = text(&monitor_bag(db.to_str().unwrap(), &[]).stderr);
+    assert!(err.contains("was not closed") && err.contains("wal_checkpoint"), "{err}");
+}
+
+#[test]
+fn a_gap_in_one_topic_is_reported_with_the_topic() {
+    // odom_cmd_gap.mcap: the commands pause from t0 + 1.005 s to t0 + 2.505 s
+    // (15 steps, more than --max-gap 10); odometry goes on.
+    let o = monitor_bag("tests/data/bags/odom_cmd_gap.mcap", &["--format", "json"]);
+    assert_eq!(code(&o), 1, "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let gap = &v["time"]["gap"];
+    assert_eq!((gap["topic"].as_str(), gap["from"].as_f64(), gap["to"].as_f64()), (Some("/cmd_vel"), Some(1_700_000_001.005), Some(1_700_000_002.505)), "{v}");
+    // Monitored up to the last command before the gap: steps 0.1 … 1.0 s.
+    assert_eq!(v["samples"], 10, "{v}");
+    assert_eq!(v["verdict"], "undecided");
+    let o = monitor_bag("tests/data/bags/odom_cmd_gap.mcap", &[]);
+    assert!(text(&o.stdout).contains("steps in topic /cmd_vel between"), "{}", text(&o.stdout));
+    // A gap before every topic has had a message: no samples, and still the gap.
+    let o = monitor_bag("tests/data/bags/odom_cmd.mcap", &["--max-gap", "0.5", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((v["samples"].as_u64(), v["time"]["gap"]["topic"].as_str()), (Some(0), Some("/cmd_vel")), "{v}");
+}
+
+#[test]
+fn bags_in_a_fleet() {
+    let dir = scratch("bag-fleet");
+    for f in ["odom_cmd.mcap", "odom_cmd_lz4.mcap", "old_schema3.db3"] {
+        std::fs::copy(super::common::root().join("tests/data/bags").join(f), dir.join(f)).unwrap();
+    }
+    // A rosbag2 directory is one log, not two files.
+    let split = dir.join("run_split");
+    std::fs::create_dir_all(&split).unwrap();
+    for f in ["metadata.yaml", "odom_cmd_split_0.mcap", "odom_cmd_split_1.mcap"] {
+        std::fs::copy(super::common::root().join("tests/data/bags/odom_cmd_split").join(f), split.join(f)).unwrap();
+    }
+    let o = stlc(&["monitor", SPEC, dir.to_str().unwrap(), "--map", MAP, "--jobs", "2", "--format", "json"]);
+    assert_eq!(code(&o), 2, "an unreadable log: {}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let logs = v["logs"].as_array().unwrap();
+    assert_eq!(logs.len(), 4, "{v}");
+    let verdict = |name: &str| logs.iter().find(|l| l["log"].as_str().unwrap().ends_with(name)).map(|l| l["status"].clone()).unwrap();
+    assert_eq!(verdict("odom_cmd.mcap"), "satisfied");
+    assert_eq!(verdict("odom_cmd_lz4.mcap"), "satisfied");
+    assert_eq!(verdict("run_split"), "satisfied");
+    assert_eq!(verdict("old_schema3.db3"), "unreadable");
 }
 
 #[test]
@@ -109,4 +233,26 @@ fn inspect_lists_topics_counts_rates_and_field_paths() {
     assert!(text_listing.contains("/odom.pose.pose.position.x") && text_listing.contains("/cmd_vel.angular.z"), "{text_listing}");
     let o = stlc(&["inspect", "tests/data/bags/odom_cmd.csv"]);
     assert_eq!(code(&o), 2);
+    // A rosbag2 directory of .db3, a split one, protobuf and JSON channels.
+    let topics = |bag: &str| {
+        let o = stlc(&["inspect", bag, "--format", "json"]);
+        assert_eq!(code(&o), 0, "{bag}: {}", text(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["topics"].as_array().unwrap().clone()
+    };
+    let db3 = topics("tests/data/bags/odom_cmd_db3");
+    let scan = db3.iter().find(|t| t["topic"] == "/scan").unwrap();
+    assert_eq!((scan["messages"].as_u64(), scan["message_type"].as_str()), (Some(20), Some("sensor_msgs/msg/LaserScan")));
+    assert!(scan["fields"].as_array().unwrap().iter().any(|f| f == "ranges[i]"));
+    let split = topics("tests/data/bags/odom_cmd_split");
+    assert_eq!(split.len(), 2, "one entry per topic across the files");
+    assert_eq!(split.iter().find(|t| t["topic"] == "/odom").unwrap()["messages"].as_u64(), Some(200));
+    let fox = topics("tests/data/bags/foxglove.mcap");
+    let odom = fox.iter().find(|t| t["topic"] == "/odom").unwrap();
+    assert_eq!((odom["encoding"].as_str(), odom["schema_encoding"].as_str()), (Some("protobuf"), Some("protobuf")));
+    let fields: Vec<&str> = odom["fields"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+    assert_eq!(fields, ["timestamp", "position.x", "position.y", "position.z", "velocity.x", "velocity.y", "velocity.z", "covariance[i]", "mode"]);
+    let cmd = fox.iter().find(|t| t["topic"] == "/cmd_vel").unwrap();
+    assert_eq!(cmd["fields"].as_array().unwrap().len(), 6, "{cmd}");
+    let old = topics("tests/data/bags/old_schema3.db3");
+    assert!(old[0]["note"].as_str().unwrap().contains("schema version 3"), "{old:?}");
 }

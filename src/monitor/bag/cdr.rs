@@ -4,7 +4,9 @@
 //! the header), strings and sequences with a u32 length first. Only the fields
 //! a plan names are decoded; the rest are skipped by their sizes.
 
-use super::ros2msg::{Count, Field, Primitive, Schema, Type};
+use std::collections::HashMap;
+
+use super::ros2msg::{Count, Primitive, Schema, Type};
 
 /// One step of a field path: a field of a message, or an element of an array
 /// (negative from the end: `[-1]` is the last).
@@ -14,11 +16,58 @@ pub enum Step {
     Element(i64),
 }
 
-/// The fields to decode from one message type: each path, resolved against the
-/// schema, and the slot its value goes to.
+/// The fields to decode from one message type, compiled from the schema and
+/// the resolved paths: per message type a list of field operations (read into
+/// slots, or skip by size), so that decoding a message allocates nothing.
 #[derive(Debug, Clone)]
 pub struct Plan {
-    paths: Vec<(Vec<Step>, usize)>,
+    nodes: Vec<Node>,
+    root: usize,
+}
+
+/// One message type, as decoded under some wanted paths (or none: skipped).
+#[derive(Debug, Clone, Default)]
+struct Node {
+    fields: Vec<FieldOp>,
+}
+
+#[derive(Debug, Clone)]
+struct FieldOp {
+    count: Count,
+    kind: Kind,
+    take: Take,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    Prim(Primitive),
+    Str {
+        wide: bool,
+    },
+    /// A nested message; the node that skips it.
+    Msg {
+        skip: usize,
+    },
+}
+
+/// What of a field is wanted.
+#[derive(Debug, Clone)]
+enum Take {
+    Nothing,
+    /// The field itself (not an array).
+    Whole(Target),
+    /// Elements of an array, by index (negative from the end).
+    Elements(Vec<(i64, Target)>),
+}
+
+/// Where a wanted value goes: `slots` take a primitive (or a Time/Duration
+/// as seconds), `node` decodes the wanted fields of a nested message.
+#[derive(Debug, Clone, Default)]
+struct Target {
+    slots: Vec<usize>,
+    node: Option<usize>,
+    /// Every slot at or under it (NaN when the element is not in the message).
+    all: Vec<usize>,
 }
 
 /// A field path as written after the topic: `pose.pose.position.x`,
@@ -69,13 +118,83 @@ pub fn resolve(schema: &Schema, path: &str) -> Result<Vec<Step>, String> {
 }
 
 impl Plan {
-    /// Paths and the slots their values go to.
-    pub fn new(paths: Vec<(Vec<Step>, usize)>) -> Plan {
-        Plan { paths }
+    /// The plan that decodes `paths` (each resolved against `schema`, with
+    /// the slot its value goes to) from messages of the schema's main type.
+    pub fn new(schema: &Schema, paths: Vec<(Vec<Step>, usize)>) -> Result<Plan, String> {
+        let mut plan = Plan { nodes: Vec::new(), root: 0 };
+        let mut skips = HashMap::new();
+        let wanted: Vec<(&[Step], usize)> = paths.iter().map(|(p, s)| (p.as_slice(), *s)).collect();
+        plan.root = plan.compile(schema, &schema.root, &wanted, &mut skips, 0)?;
+        Ok(plan)
     }
 
-    /// Decode a message of the schema's main type into `out` (one slot per path).
-    pub fn decode(&self, schema: &Schema, data: &[u8], out: &mut [f64]) -> Result<(), String> {
+    fn compile(&mut self, schema: &Schema, ty: &str, wanted: &[(&[Step], usize)], skips: &mut HashMap<String, usize>, depth: usize) -> Result<usize, String> {
+        if depth > MAX_DEPTH {
+            return Err(format!("messages nested more than {MAX_DEPTH} deep"));
+        }
+        if wanted.is_empty() {
+            if let Some(id) = skips.get(ty) {
+                return Ok(*id);
+            }
+        }
+        let fields = schema.fields(ty).ok_or_else(|| format!("no type `{ty}` in the schema"))?;
+        let id = self.nodes.len();
+        self.nodes.push(Node::default());
+        if wanted.is_empty() {
+            // Before its fields: a type that contains itself refers to this node.
+            skips.insert(ty.to_string(), id);
+        }
+        let mut ops = Vec::with_capacity(fields.len());
+        for (i, field) in fields.iter().enumerate() {
+            let here: Vec<(&[Step], usize)> = wanted.iter().filter(|(p, _)| p.first() == Some(&Step::Field(i))).map(|(p, s)| (&p[1..], *s)).collect();
+            let kind = match &field.ty {
+                Type::Primitive(p) => Kind::Prim(*p),
+                Type::String { wide } => Kind::Str { wide: *wide },
+                Type::Message(m) => Kind::Msg { skip: self.compile(schema, m, &[], skips, depth + 1)? },
+            };
+            let inner = match &field.ty {
+                Type::Message(m) => Some(m.as_str()),
+                _ => None,
+            };
+            let take = if here.is_empty() {
+                Take::Nothing
+            } else if field.count == Count::One {
+                Take::Whole(self.target(schema, inner, &here, skips, depth)?)
+            } else {
+                let mut indices: Vec<i64> = here
+                    .iter()
+                    .filter_map(|(p, _)| match p.first() {
+                        Some(Step::Element(k)) => Some(*k),
+                        _ => None,
+                    })
+                    .collect();
+                indices.sort_unstable();
+                indices.dedup();
+                let mut elements = Vec::new();
+                for k in indices {
+                    let at_k: Vec<(&[Step], usize)> = here.iter().filter(|(p, _)| p.first() == Some(&Step::Element(k))).map(|(p, s)| (&p[1..], *s)).collect();
+                    elements.push((k, self.target(schema, inner, &at_k, skips, depth)?));
+                }
+                Take::Elements(elements)
+            };
+            ops.push(FieldOp { count: field.count, kind, take });
+        }
+        self.nodes[id].fields = ops;
+        Ok(id)
+    }
+
+    fn target(&mut self, schema: &Schema, inner: Option<&str>, wanted: &[(&[Step], usize)], skips: &mut HashMap<String, usize>, depth: usize) -> Result<Target, String> {
+        let (ends, deeper): (Vec<_>, Vec<_>) = wanted.iter().partition(|(p, _)| p.is_empty());
+        let node = match (inner, deeper.is_empty()) {
+            (Some(m), false) => Some(self.compile(schema, m, &deeper, skips, depth + 1)?),
+            _ => None,
+        };
+        Ok(Target { slots: ends.iter().map(|(_, s)| *s).collect(), node, all: wanted.iter().map(|(_, s)| *s).collect() })
+    }
+
+    /// Decode a message of the schema's main type into `out` (one slot per
+    /// path; NaN where an array is too short for the element named).
+    pub fn decode(&self, data: &[u8], out: &mut [f64]) -> Result<(), String> {
         if data.len() < 4 {
             return Err(format!("{} bytes: shorter than the CDR header", data.len()));
         }
@@ -85,8 +204,7 @@ impl Plan {
             (a, b) => return Err(format!("encapsulation {a:#04x} {b:#04x} is not plain CDR (little- or big-endian XCDR1)")),
         };
         let mut r = Reader { data: &data[4..], at: 0, little };
-        let wanted: Vec<(&[Step], usize)> = self.paths.iter().map(|(p, s)| (p.as_slice(), *s)).collect();
-        r.message(schema, &schema.root, &wanted, out, 0)
+        r.message(self, self.root, out, 0)
     }
 }
 
@@ -108,7 +226,11 @@ impl Reader<'_> {
     }
 
     fn take(&mut self, n: usize) -> Result<&[u8], String> {
-        let end = self.at.checked_add(n).filter(|e| *e <= self.data.len()).ok_or_else(|| format!("the message ends at byte {} where its schema needs {} more", self.data.len() + 4, (self.at + n).saturating_sub(self.data.len())))?;
+        let end = self
+            .at
+            .checked_add(n)
+            .filter(|e| *e <= self.data.len())
+            .ok_or_else(|| format!("the message ends at byte {} where its schema needs {} more", self.data.len() + 4, (self.at + n).saturating_sub(self.data.len())))?;
         let s = &self.data[self.at..end];
         self.at = end;
         Ok(s)
@@ -156,84 +278,105 @@ impl Reader<'_> {
         self.take(bytes).map(|_| ())
     }
 
-    /// Decode the fields of message type `ty` that `wanted` names (paths
-    /// relative to it) into their slots, skipping the rest.
-    fn message(&mut self, schema: &Schema, ty: &str, wanted: &[(&[Step], usize)], out: &mut [f64], depth: usize) -> Result<(), String> {
+    fn message(&mut self, plan: &Plan, id: usize, out: &mut [f64], depth: usize) -> Result<(), String> {
         if depth > MAX_DEPTH {
             return Err(format!("messages nested more than {MAX_DEPTH} deep"));
         }
-        let fields = schema.fields(ty).ok_or_else(|| format!("no type `{ty}` in the schema"))?;
-        for (i, field) in fields.iter().enumerate() {
-            let here: Vec<(&[Step], usize)> = wanted.iter().filter(|(p, _)| p.first() == Some(&Step::Field(i))).map(|(p, s)| (&p[1..], *s)).collect();
-            match field.count {
-                Count::One => self.one(schema, field, &here, out, depth)?,
-                Count::Fixed(n) => self.array(schema, field, n, &here, out, depth)?,
+        for op in &plan.nodes[id].fields {
+            let n = match op.count {
+                Count::One => {
+                    let target = match &op.take {
+                        Take::Whole(t) => Some(t),
+                        _ => None,
+                    };
+                    self.one(plan, op.kind, target, out, depth)?;
+                    continue;
+                }
+                Count::Fixed(n) => n,
                 Count::Sequence => {
                     let n = self.u32()? as usize;
                     // Each element takes at least one byte: a count beyond the
                     // message is corrupt, not a loop to run.
                     if n > self.data.len() {
-                        return Err(format!("sequence `{}` claims {n} elements in a {}-byte message", field.name, self.data.len() + 4));
+                        return Err(format!("a sequence claims {n} elements in a {}-byte message", self.data.len() + 4));
                     }
-                    self.array(schema, field, n, &here, out, depth)?
+                    n
                 }
-            }
+            };
+            self.array(plan, op, n, out, depth)?;
         }
         Ok(())
     }
 
-    fn one(&mut self, schema: &Schema, field: &Field, wanted: &[(&[Step], usize)], out: &mut [f64], depth: usize) -> Result<(), String> {
-        match &field.ty {
-            Type::Primitive(p) => {
-                let v = self.primitive(*p)?;
-                for (_, slot) in wanted {
+    fn one(&mut self, plan: &Plan, kind: Kind, target: Option<&Target>, out: &mut [f64], depth: usize) -> Result<(), String> {
+        match (kind, target) {
+            (Kind::Prim(p), None) => {
+                self.align(p.size());
+                self.take(p.size()).map(|_| ())
+            }
+            (Kind::Prim(p), Some(t)) => {
+                let v = self.primitive(p)?;
+                for slot in &t.slots {
                     out[*slot] = v;
                 }
+                Ok(())
             }
-            Type::String { wide } => self.skip_string(*wide)?,
-            Type::Message(m) => {
-                // A path that ends here reads a Time or Duration as seconds.
-                let (ends, deeper): (Vec<_>, Vec<_>) = wanted.iter().partition(|(p, _)| p.is_empty());
-                if ends.is_empty() {
-                    self.message(schema, m, &deeper, out, depth + 1)?;
-                } else {
+            (Kind::Str { wide }, _) => self.skip_string(wide),
+            (Kind::Msg { skip }, None) => self.message(plan, skip, out, depth + 1),
+            (Kind::Msg { skip }, Some(t)) => {
+                if !t.slots.is_empty() {
+                    // A path that ends here reads a Time or Duration as seconds.
+                    let mark = self.at;
                     let sec = self.primitive(Primitive::I32)?;
                     let nanosec = self.primitive(Primitive::U32)?;
-                    for (_, slot) in ends {
-                        out[slot] = sec + nanosec * 1e-9;
+                    for slot in &t.slots {
+                        out[*slot] = sec + nanosec * 1e-9;
                     }
+                    self.at = mark;
                 }
+                self.message(plan, t.node.unwrap_or(skip), out, depth + 1)
             }
         }
-        Ok(())
     }
 
-    fn array(&mut self, schema: &Schema, field: &Field, n: usize, wanted: &[(&[Step], usize)], out: &mut [f64], depth: usize) -> Result<(), String> {
-        // Skipped primitive arrays in one step.
-        if let (Type::Primitive(p), true) = (&field.ty, wanted.is_empty()) {
-            let size = p.size();
-            self.align(size);
-            return self.take(n.checked_mul(size).ok_or("array size overflows")?).map(|_| ());
-        }
-        for e in 0..n {
-            let at_e: Vec<(&[Step], usize)> = wanted
-                .iter()
-                .filter(|(p, _)| match p.first() {
-                    Some(Step::Element(k)) => (if *k < 0 { n as i64 + k } else { *k }) == e as i64,
-                    _ => false,
-                })
-                .map(|(p, s)| (&p[1..], *s))
-                .collect();
-            self.one(schema, field, &at_e, out, depth)?;
-        }
-        // An index past the end: the value is missing in this message.
-        for (p, slot) in wanted {
-            if let Some(Step::Element(k)) = p.first() {
-                let k = if *k < 0 { n as i64 + k } else { *k };
-                if k < 0 || k >= n as i64 {
+    fn array(&mut self, plan: &Plan, op: &FieldOp, n: usize, out: &mut [f64], depth: usize) -> Result<(), String> {
+        let elements = match &op.take {
+            Take::Elements(e) => e.as_slice(),
+            _ => &[],
+        };
+        let index = |k: i64| if k < 0 { n as i64 + k } else { k };
+        for (k, t) in elements {
+            if !(0..n as i64).contains(&index(*k)) {
+                // An index past the end: the value is missing in this message.
+                for slot in &t.all {
                     out[*slot] = f64::NAN;
                 }
             }
+        }
+        if let Kind::Prim(p) = op.kind {
+            // Primitive arrays: the wanted elements read in place, the rest skipped in one step.
+            let size = p.size();
+            self.align(size);
+            let base = self.at;
+            let bytes = n.checked_mul(size).ok_or("array size overflows")?;
+            self.take(bytes)?;
+            let end = self.at;
+            for (k, t) in elements {
+                let e = index(*k);
+                if (0..n as i64).contains(&e) {
+                    self.at = base + e as usize * size;
+                    let v = self.primitive(p)?;
+                    for slot in &t.slots {
+                        out[*slot] = v;
+                    }
+                }
+            }
+            self.at = end;
+            return Ok(());
+        }
+        for e in 0..n {
+            let t = elements.iter().find(|(k, _)| index(*k) == e as i64).map(|(_, t)| t);
+            self.one(plan, op.kind, t, out, depth)?;
         }
         Ok(())
     }

@@ -7,27 +7,11 @@
 use std::io::Read;
 use std::ops::ControlFlow;
 
+use super::{At, OnRecord, Record};
 use crate::monitor::columnar::codec::{self, Codec};
 use crate::monitor::columnar::MAX_PAGE;
 
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
-
-/// What an MCAP file holds that the monitor reads.
-#[derive(Debug)]
-pub enum Record<'a> {
-    Schema { id: u16, name: &'a str, encoding: &'a str, data: &'a [u8] },
-    Channel { id: u16, schema_id: u16, topic: &'a str, encoding: &'a str },
-    Message { channel_id: u16, log_time: u64, data: &'a [u8] },
-}
-
-/// Where a record was: the chunk it is in (0-based), if any.
-#[derive(Debug, Clone, Copy)]
-pub struct At {
-    pub chunk: Option<usize>,
-}
-
-/// Who is handed each record (and may stop the read).
-pub type OnRecord<'f> = dyn FnMut(Record<'_>, At) -> Result<ControlFlow<()>, String> + 'f;
 
 /// Read every record of `input`, handing schemas, channels and messages to
 /// `on_record` (which may stop the read).
@@ -60,7 +44,7 @@ pub fn read(mut input: impl Read, on_record: &mut OnRecord<'_>) -> Result<(), St
         if body.len() as u64 != length {
             return Err(format!("truncated: the record at byte {offset} (opcode {opcode:#04x}) needs {length} bytes, the file has {}", body.len()));
         }
-        let at = At { chunk: None };
+        let at = At { file: 0, chunk: None };
         match opcode {
             0x02 => return Ok(()), // Footer
             0x06 => {
@@ -122,7 +106,7 @@ fn chunk(body: &[u8], index: usize, offset: u64, on_record: &mut OnRecord<'_>) -
         let opcode = c.u8().map_err(|e| bad(&e))?;
         let len = c.u64().map_err(|e| bad(&e))?;
         let body = c.bytes(len).map_err(|e| bad(&format!("a record is cut short: {e}")))?;
-        if record(opcode, body, At { chunk: Some(index) }, on_record).map_err(|e| bad(&e))?.is_break() {
+        if record(opcode, body, At { file: 0, chunk: Some(index) }, on_record).map_err(|e| bad(&e))?.is_break() {
             return Ok(ControlFlow::Break(()));
         }
     }
@@ -133,15 +117,15 @@ fn record(opcode: u8, body: &[u8], at: At, on_record: &mut OnRecord<'_>) -> Resu
     let mut c = Cursor { b: body, at: 0 };
     let r = match opcode {
         0x03 => {
-            let id = c.u16()?;
+            let id = u64::from(c.u16()?);
             let name = c.string()?;
             let encoding = c.string()?;
             let n = c.u32()? as u64;
             Record::Schema { id, name, encoding, data: c.bytes(n)? }
         }
-        0x04 => Record::Channel { id: c.u16()?, schema_id: c.u16()?, topic: c.string()?, encoding: c.string()? },
+        0x04 => Record::Channel { id: u64::from(c.u16()?), schema_id: u64::from(c.u16()?), topic: c.string()?, encoding: c.string()? },
         0x05 => {
-            let channel_id = c.u16()?;
+            let channel_id = u64::from(c.u16()?);
             let _sequence = c.u32()?;
             let log_time = c.u64()?;
             let _publish_time = c.u64()?;

@@ -196,7 +196,7 @@ impl<'s> Rows<'s> {
         if self.rows == 0 {
             return Err(unlocated("the log has no rows".into()));
         }
-        Ok(LogRead { rows: self.rows, clock })
+        Ok(LogRead { rows: self.rows, clock, streams: None })
     }
 }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The ROS 2 bags under tests/data/bags/, written without ROS:
 
-    pip install mcap==1.6.0 mcap-ros2-support rosbags==0.11.9
+    pip install mcap==1.6.0 mcap-ros2-support==0.6.0 mcap-protobuf-support==0.6.0 rosbags==0.11.9 pyyaml
     python3 tests/data/bags/make_bags.py
 
 - `odom_cmd.mcap`: /odom (nav_msgs/msg/Odometry, 50 Hz) and /cmd_vel
@@ -12,10 +12,25 @@
   serialiser, lz4 chunks.
 - `odom_cmd_be.mcap`: rosbags' serialiser again, big-endian CDR, uncompressed
   chunks.
-- `odom_cmd.csv`: the same samples as the monitor should see them (every
-  message's values by log time in seconds, held per topic), from rosbags'
+- `odom_cmd_gap.mcap`: odom_cmd.mcap without the commands between t0 + 1.005 s
+  and t0 + 2.505 s (a 15-step gap in one topic).
+- `odom_cmd_db3/`: a rosbag2 directory (metadata.yaml, SQLite storage,
+  schema version 4 with message definitions) of the same messages plus /scan
+  (sensor_msgs/msg/LaserScan, 2000 ranges: rows longer than a page, read
+  through SQLite's overflow pages), written by rosbags' Writer.
+- `odom_cmd_split/`: a rosbag2 directory of two MCAP files (the first and
+  second half of the messages), written by rosbags' Writer with zstd chunks
+  and joined under one metadata.yaml as rosbag2 splits a recording.
+- `old_schema3.db3`: the .db3 with its message definitions dropped and its
+  schema version set to 3, as bags before ROS 2 Iron are.
+- `foxglove.mcap`: /odom as protobuf messages (a FileDescriptorSet schema,
+  mcap-protobuf-support) and /cmd_vel as JSON (a jsonschema), same values.
+- `odom_cmd.csv`: the samples the monitor should see on its 0.1 s grid from
+  the first message, each topic held from its own messages, from rosbags'
   deserialiser reading odom_cmd.mcap back: the independent decode the tests
-  compare with.
+  compare with. `odom_cmd_linear.csv`: the same, each topic interpolated
+  linearly between its own messages. `scan.csv`: x, y and v =
+  /scan.ranges[-1], read back from odom_cmd_db3/.
 """
 
 import math
@@ -82,7 +97,7 @@ def rosbags_messages(typestore):
             yield t, topic, "geometry_msgs/msg/Twist", Twist(linear=Vector3(x=f["v"], y=0.0, z=0.0), angular=Vector3(x=0.0, y=0.0, z=f["w"]))
 
 
-def write_rosbags_serialised(path, little_endian=True, compression="zstd"):
+def write_rosbags_serialised(path, little_endian=True, compression="zstd", keep=lambda t, topic: True):
     from mcap.writer import CompressionType, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -94,6 +109,8 @@ def write_rosbags_serialised(path, little_endian=True, compression="zstd"):
                    "geometry_msgs/msg/Twist": w.register_schema("geometry_msgs/msg/Twist", "ros2msg", TWIST.encode())}
         channels = {}
         for t, topic, typename, msg in rosbags_messages(ts):
+            if not keep(t, topic):
+                continue
             if topic not in channels:
                 channels[topic] = w.register_channel(topic, "cdr", schemas[typename])
             w.add_message(channels[topic], log_time=t, data=ts.serialize_cdr(msg, typename, little_endian=little_endian), publish_time=t)
@@ -120,36 +137,227 @@ def write_mcap_ros2(path):
         w.finish()
 
 
-def write_expected_csv(bag, path):
-    """Every message's values as rosbags decodes them back from `bag`, held per
-    topic: one row per message once both topics have one."""
-    from mcap.reader import make_reader
+DT = 0.1  # drive.stl's step
+
+
+def seconds(ns):
+    """The exact decimal of the nanoseconds, parsed (ns / 1e9 would round twice)."""
+    return float(f"{ns // 10**9}.{ns % 10**9:09d}")
+
+
+def on_grid(streams, dt, linear=False):
+    """Each topic on the grid t_k = t0 + k*dt from the first message of any
+    topic, as docs/cli.md states it: a topic's message at t is its value from
+    the first step with k*dt >= (t - t0) - eps on (zero-order hold), or the
+    line from it to the topic's next message (linear); steps from the first at
+    which every topic has a message to the last every topic reaches.
+    `streams`: topic -> [(t seconds, values)] in time order."""
+    t0 = min(m[0][0] for m in streams.values())
+    eps = dt * 1e-6 + 4.0 * 2.220446049250313e-16 * abs(t0)
+    first = max(max(0, int(math.ceil((m[0][0] - t0 - eps) / dt))) for m in streams.values())
+    last = min(int(math.floor((m[-1][0] - t0 + eps) / dt)) for m in streams.values())
+    rows = []
+    for k in range(first, last + 1):
+        values = []
+        for m in streams.values():
+            # The last message that is not after step k.
+            j = [i for i, (t, _) in enumerate(m) if not (k * dt < t - t0 - eps)][-1]
+            (tj, p) = m[j]
+            if linear and j + 1 < len(m):
+                (tn, q) = m[j + 1]
+                w = ((k * dt + t0) - tj) / (tn - tj)
+                values.extend(a + w * (b - a) for a, b in zip(p, q))
+            else:
+                values.extend(p)
+        rows.append((t0 + k * dt, values))
+    return rows
+
+
+def write_expected_csv(bag, path, columns, pick, linear=False):
+    """The grid samples of `bag` as rosbags decodes it back: `pick(topic,
+    msg)` gives a topic's values (None for topics not mapped)."""
+    from pathlib import Path
+
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    streams = {}
+    with AnyReader([Path(bag)], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
+        for conn, t, raw in reader.messages():
+            values = pick(conn.topic, reader.deserialize(raw, conn.msgtype))
+            if values is not None:
+                streams.setdefault(conn.topic, []).append((seconds(t), values))
+    for m in streams.values():
+        m.sort(key=lambda e: e[0])
+    with open(path, "w") as f:
+        f.write("time," + ",".join(columns) + "\n")
+        for t, values in on_grid(streams, DT, linear):
+            f.write(repr(t) + "," + ",".join(repr(float(v)) for v in values) + "\n")
+
+
+def odom_cmd(topic, msg):
+    if topic == "/odom":
+        return [msg.pose.pose.position.x, msg.pose.pose.position.y, msg.twist.twist.linear.x, msg.pose.covariance[-1], msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9]
+    if topic == "/cmd_vel":
+        return [msg.linear.x, msg.angular.z]
+    return None
+
+
+def odom_scan(topic, msg):
+    if topic == "/odom":
+        return [msg.pose.pose.position.x, msg.pose.pose.position.y]
+    if topic == "/scan":
+        return [msg.ranges[-1]]
+    return None
+
+
+def scan_messages(typestore):
+    """/scan at 5 Hz: 2000 ranges (8 KB a message), the last one 0.5 + 0.01·k."""
+    Time = typestore.types["builtin_interfaces/msg/Time"]
+    Header = typestore.types["std_msgs/msg/Header"]
+    Scan = typestore.types["sensor_msgs/msg/LaserScan"]
+    for k in range(20):
+        t = T0 + 7_000_000 + k * 200_000_000
+        ranges = np.linspace(1.0, 2.0, 2000, dtype=np.float32)
+        ranges[-1] = 0.5 + 0.01 * k
+        yield t, "/scan", "sensor_msgs/msg/LaserScan", Scan(header=Header(stamp=Time(sec=t // 10**9, nanosec=t % 10**9), frame_id="laser"), angle_min=-1.5, angle_max=1.5, angle_increment=0.0015, time_increment=0.0, scan_time=0.2, range_min=0.1, range_max=30.0, ranges=ranges, intensities=np.zeros(0, dtype=np.float32))
+
+
+def write_rosbag2(path, messages, storage, compress=False):
+    """A rosbag2 directory by rosbags' Writer (`storage`: 'sqlite3' or 'mcap')."""
+    import shutil
+
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
     from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS2_HUMBLE)
-    last = {}
-    rows = []
-    with open(bag, "rb") as f:
-        for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
-            msg = ts.deserialize_cdr(message.data, schema.name)
-            if channel.topic == "/odom":
-                last["x"], last["y"], last["vx"] = msg.pose.pose.position.x, msg.pose.pose.position.y, msg.twist.twist.linear.x
-                last["cov"] = msg.pose.covariance[-1]
-                last["stamp"] = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    shutil.rmtree(path, ignore_errors=True)
+    plugin = StoragePlugin.SQLITE3 if storage == "sqlite3" else StoragePlugin.MCAP
+    w = Writer(path, version=9, storage_plugin=plugin)
+    if compress:
+        # MCAP's own zstd chunks (rosbag2's "storage" compression).
+        w.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    w.open()
+    conns = {}
+    for t, topic, typename, msg in messages:
+        if topic not in conns:
+            conns[topic] = w.add_connection(topic, typename, typestore=ts)
+        w.write(conns[topic], t, ts.serialize_cdr(msg, typename))
+    w.close()
+
+
+def write_split(path):
+    """Two MCAP files under one metadata.yaml, as rosbag2 splits a bag."""
+    import shutil
+
+    import yaml
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    messages = list(rosbags_messages(ts))
+    half = len(messages) // 2
+    parts = []
+    for i, chunk in enumerate([messages[:half], messages[half:]]):
+        part = f"{path}.part{i}"
+        write_rosbag2(part, chunk, "mcap", compress=True)
+        parts.append(part)
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
+    metas = []
+    for i, part in enumerate(parts):
+        name = f"odom_cmd_split_{i}.mcap"
+        shutil.move(os.path.join(part, os.path.basename(part) + ".mcap"), os.path.join(path, name))
+        with open(os.path.join(part, "metadata.yaml")) as f:
+            metas.append(yaml.safe_load(f))
+        shutil.rmtree(part)
+    info = metas[0]["rosbag2_bagfile_information"]
+    second = metas[1]["rosbag2_bagfile_information"]
+    info["relative_file_paths"] = [f"odom_cmd_split_{i}.mcap" for i in range(2)]
+    info["files"] = [dict(m["rosbag2_bagfile_information"]["files"][0], path=f"odom_cmd_split_{i}.mcap") for i, m in enumerate(metas)]
+    info["message_count"] += second["message_count"]
+    counts = {t["topic_metadata"]["name"]: t["message_count"] for t in second["topics_with_message_count"]}
+    for t in info["topics_with_message_count"]:
+        t["message_count"] += counts.get(t["topic_metadata"]["name"], 0)
+    info["duration"]["nanoseconds"] = second["starting_time"]["nanoseconds_since_epoch"] + second["duration"]["nanoseconds"] - info["starting_time"]["nanoseconds_since_epoch"]
+    with open(os.path.join(path, "metadata.yaml"), "w") as f:
+        yaml.safe_dump(metas[0], f, sort_keys=False)
+
+
+def write_old_db3(source, path):
+    """`source` as a .db3 of schema version 3: no message definitions."""
+    import shutil
+    import sqlite3
+
+    shutil.copy(source, path)
+    db = sqlite3.connect(path, isolation_level=None)
+    db.execute("DROP TABLE message_definitions")
+    db.execute("UPDATE schema SET schema_version = 3")
+    db.execute("VACUUM")
+    db.close()
+
+
+def write_foxglove(path):
+    """/odom as protobuf, /cmd_vel as JSON with a jsonschema: the samples of odom_cmd.mcap."""
+    import json
+
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory, timestamp_pb2
+    from mcap.writer import CompressionType
+    from mcap_protobuf.writer import Writer
+
+    F = descriptor_pb2.FieldDescriptorProto
+    fd = descriptor_pb2.FileDescriptorProto(name="stlc_test.proto", package="stlc.test", syntax="proto3", dependency=["google/protobuf/timestamp.proto"])
+    vec = fd.message_type.add(name="Vec3")
+    for i, n in enumerate("xyz"):
+        vec.field.add(name=n, number=i + 1, type=F.TYPE_DOUBLE, label=F.LABEL_OPTIONAL)
+    odom = fd.message_type.add(name="Odom")
+    odom.field.add(name="timestamp", number=1, type=F.TYPE_MESSAGE, type_name=".google.protobuf.Timestamp", label=F.LABEL_OPTIONAL)
+    odom.field.add(name="position", number=2, type=F.TYPE_MESSAGE, type_name=".stlc.test.Vec3", label=F.LABEL_OPTIONAL)
+    odom.field.add(name="velocity", number=3, type=F.TYPE_MESSAGE, type_name=".stlc.test.Vec3", label=F.LABEL_OPTIONAL)
+    odom.field.add(name="covariance", number=4, type=F.TYPE_DOUBLE, label=F.LABEL_REPEATED)
+    odom.field.add(name="mode", number=5, type=F.TYPE_SINT32, label=F.LABEL_OPTIONAL)
+    pool = descriptor_pool.DescriptorPool()
+    pool.AddSerializedFile(timestamp_pb2.DESCRIPTOR.serialized_pb)
+    pool.Add(fd)
+    Odom = message_factory.GetMessageClass(pool.FindMessageTypeByName("stlc.test.Odom"))
+    vector = {"type": "object", "properties": {a: {"type": "number"} for a in "xyz"}}
+    schema = {"type": "object", "properties": {"linear": vector, "angular": vector}}
+    with open(path, "wb") as f:
+        w = Writer(f, chunk_size=4096, compression=CompressionType.ZSTD)
+        raw = w._writer
+        sid = raw.register_schema("geometry_msgs/Twist", "jsonschema", json.dumps(schema).encode())
+        cid = raw.register_channel("/cmd_vel", "json", sid)
+        for t, topic, fields in samples():
+            if topic == "/odom":
+                m = Odom()
+                m.timestamp.seconds, m.timestamp.nanos = fields["stamp"] // 10**9, fields["stamp"] % 10**9
+                m.position.x, m.position.y = fields["x"], fields["y"]
+                m.velocity.x = fields["vx"]
+                m.covariance.extend(float(i) for i in range(36))
+                m.mode = -2
+                w.write_message(topic, m, log_time=t, publish_time=t)
             else:
-                last["v"], last["w"] = msg.linear.x, msg.angular.z
-            if len(last) == 7:
-                t = message.log_time
-                # The exact decimal of the nanoseconds (t / 1e9 would round twice).
-                rows.append((f"{t // 10**9}.{t % 10**9:09d}", last["x"], last["y"], last["vx"], last["v"], last["w"], last["cov"]))
-    with open(path, "w") as f:
-        f.write("time,x,y,vx,v,w,cov\n")
-        for r in rows:
-            f.write(r[0] + "," + ",".join(repr(float(v)) for v in r[1:]) + "\n")
+                msg = {"linear": {"x": fields["v"], "y": 0.0, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": fields["w"]}}
+                raw.add_message(cid, log_time=t, data=json.dumps(msg).encode(), publish_time=t)
+        w.finish()
 
 
 if __name__ == "__main__":
     write_rosbags_serialised(os.path.join(HERE, "odom_cmd.mcap"))
     write_mcap_ros2(os.path.join(HERE, "odom_cmd_lz4.mcap"))
     write_rosbags_serialised(os.path.join(HERE, "odom_cmd_be.mcap"), little_endian=False, compression="none")
-    write_expected_csv(os.path.join(HERE, "odom_cmd.mcap"), os.path.join(HERE, "odom_cmd.csv"))
+    # /cmd_vel pauses after t0 + 1.005 s until t0 + 2.505 s.
+    write_rosbags_serialised(os.path.join(HERE, "odom_cmd_gap.mcap"), keep=lambda t, topic: topic != "/cmd_vel" or not (T0 + 1_005_000_000 < t < T0 + 2_505_000_000))
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    db3 = os.path.join(HERE, "odom_cmd_db3")
+    write_rosbag2(db3, sorted(list(rosbags_messages(ts)) + list(scan_messages(ts)), key=lambda m: m[0]), "sqlite3")
+    write_split(os.path.join(HERE, "odom_cmd_split"))
+    write_old_db3(os.path.join(db3, "odom_cmd_db3.db3"), os.path.join(HERE, "old_schema3.db3"))
+    write_foxglove(os.path.join(HERE, "foxglove.mcap"))
+    mcap = os.path.join(HERE, "odom_cmd.mcap")
+    columns = ["x", "y", "vx", "cov", "stamp", "v", "w"]
+    write_expected_csv(mcap, os.path.join(HERE, "odom_cmd.csv"), columns, odom_cmd)
+    write_expected_csv(mcap, os.path.join(HERE, "odom_cmd_linear.csv"), columns, odom_cmd, linear=True)
+    write_expected_csv(db3, os.path.join(HERE, "scan.csv"), ["x", "y", "v"], odom_scan)

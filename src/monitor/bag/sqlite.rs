@@ -1,0 +1,402 @@
+//! A read-only reader of SQLite database files, enough for rosbag2's `.db3`
+//! bags: the schema table, and each table's rows in rowid order by a walk of
+//! its b-tree (interior and leaf table pages, overflow chains, the record
+//! format). Pages are read one at a time through `Read + Seek`, so memory is
+//! a page per b-tree level and the largest row, not the file; every page
+//! number, offset and length is checked, so a corrupt file is an error.
+//!
+//! What SQLite itself would add and a bag does not need is not here: indexes,
+//! WITHOUT ROWID tables, write-ahead logs (a bag closed by its recorder has
+//! none; the caller checks for a `-wal` file).
+
+use std::io::{Read, Seek, SeekFrom};
+use std::ops::ControlFlow;
+
+/// A value of a row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value<'a> {
+    Null,
+    Int(i64),
+    Real(f64),
+    Text(&'a [u8]),
+    Blob(&'a [u8]),
+}
+
+impl<'a> Value<'a> {
+    /// An integer, if it is one.
+    pub fn int(self) -> Option<i64> {
+        match self {
+            Value::Int(i) => Some(i),
+            _ => None,
+        }
+    }
+
+    /// Text (or a blob) as UTF-8, if it is.
+    pub fn text(self) -> Option<&'a str> {
+        match self {
+            Value::Text(t) | Value::Blob(t) => std::str::from_utf8(t).ok(),
+            _ => None,
+        }
+    }
+
+    /// The bytes of a blob (or text).
+    pub fn bytes(self) -> Option<&'a [u8]> {
+        match self {
+            Value::Text(t) | Value::Blob(t) => Some(t),
+            _ => None,
+        }
+    }
+}
+
+/// A table: its name, the root page of its b-tree, its columns in order, and
+/// which column (an `INTEGER PRIMARY KEY`) is the rowid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub name: String,
+    pub root: u32,
+    pub columns: Vec<String>,
+    pub rowid_column: Option<usize>,
+}
+
+impl Table {
+    /// The index of column `name`.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c.eq_ignore_ascii_case(name))
+    }
+}
+
+/// Who is handed each row of a scan (its rowid and values), and may stop it.
+pub type OnRow<'f> = dyn FnMut(i64, &[Value<'_>]) -> Result<ControlFlow<()>, String> + 'f;
+
+/// An open database file.
+pub struct Database<R> {
+    input: R,
+    page_size: usize,
+    usable: usize,
+    pages: u64,
+    /// A buffer per b-tree level, reused.
+    levels: Vec<Vec<u8>>,
+    overflow: Vec<u8>,
+    payload: Vec<u8>,
+}
+
+/// The deepest b-tree walked (SQLite's own trees are a handful of levels; a
+/// deeper one is a cycle in a corrupt file).
+const MAX_DEPTH: usize = 40;
+
+impl<R: Read + Seek> Database<R> {
+    /// Open a database: its header checked (magic, page size, UTF-8).
+    pub fn open(mut input: R) -> Result<Database<R>, String> {
+        let mut header = [0u8; 100];
+        input.seek(SeekFrom::Start(0)).map_err(|e| e.to_string())?;
+        input.read_exact(&mut header).map_err(|_| "not an SQLite database: shorter than its header".to_string())?;
+        if &header[..16] != b"SQLite format 3\0" {
+            return Err("not an SQLite database (no `SQLite format 3` magic)".into());
+        }
+        let page_size = match u16::from_be_bytes([header[16], header[17]]) {
+            1 => 65536,
+            n if n >= 512 && n.is_power_of_two() => n as usize,
+            n => return Err(format!("page size {n} is not one SQLite writes")),
+        };
+        let reserved = header[20] as usize;
+        if reserved >= page_size - 480 {
+            return Err(format!("{reserved} reserved bytes per page leave no room for cells"));
+        }
+        let encoding = u32::from_be_bytes([header[56], header[57], header[58], header[59]]);
+        if encoding > 1 {
+            return Err("the database's text is UTF-16: rosbag2 writes UTF-8".into());
+        }
+        let length = input.seek(SeekFrom::End(0)).map_err(|e| e.to_string())?;
+        Ok(Database { input, page_size, usable: page_size - reserved, pages: length / page_size as u64, levels: Vec::new(), overflow: Vec::new(), payload: Vec::new() })
+    }
+
+    fn read_page(input: &mut R, page_size: usize, pages: u64, number: u32, buf: &mut Vec<u8>) -> Result<(), String> {
+        if number == 0 || u64::from(number) > pages {
+            return Err(format!("page {number} is outside the file's {pages} pages"));
+        }
+        buf.resize(page_size, 0);
+        input.seek(SeekFrom::Start((u64::from(number) - 1) * page_size as u64)).map_err(|e| e.to_string())?;
+        input.read_exact(buf).map_err(|e| format!("page {number}: {e}"))
+    }
+
+    /// Every table of the schema, with its columns.
+    pub fn tables(&mut self) -> Result<Vec<Table>, String> {
+        let mut tables = Vec::new();
+        let _ = self.scan(1, &mut |_, row| {
+            // sqlite_schema: type, name, tbl_name, rootpage, sql.
+            if row.first().and_then(|v| v.text()) == Some("table") {
+                let name = row.get(1).and_then(|v| v.text()).unwrap_or("").to_string();
+                let root = row.get(3).and_then(|v| v.int()).unwrap_or(0);
+                let sql = row.get(4).and_then(|v| v.text()).unwrap_or("");
+                let (columns, rowid_column) = columns(sql);
+                tables.push(Table { name, root: u32::try_from(root).map_err(|_| format!("root page {root}"))?, columns, rowid_column });
+            }
+            Ok(ControlFlow::Continue(()))
+        })?;
+        Ok(tables)
+    }
+
+    /// Every row of the table whose b-tree starts at page `root`, in rowid
+    /// order: `on_row(rowid, values)` (may stop the scan).
+    pub fn scan(&mut self, root: u32, on_row: &mut OnRow<'_>) -> Result<ControlFlow<()>, String> {
+        // (page, next cell) per level: an explicit stack, one buffer per level.
+        let mut stack: Vec<(u32, usize)> = vec![(root, 0)];
+        let mut values: Vec<(u8, usize, usize)> = Vec::new();
+        while let Some((page, cell)) = stack.last().copied() {
+            let depth = stack.len() - 1;
+            if depth >= MAX_DEPTH {
+                return Err(format!("b-tree deeper than {MAX_DEPTH} levels at page {page}: the file is corrupt"));
+            }
+            if self.levels.len() <= depth {
+                self.levels.push(Vec::new());
+            }
+            if cell == 0 {
+                Self::read_page(&mut self.input, self.page_size, self.pages, page, &mut self.levels[depth])?;
+            }
+            // Taken out while its cells are read (overflow pages need `self`), then put back.
+            let buf = std::mem::take(&mut self.levels[depth]);
+            let flow = self.page_cells(page, &buf, cell, &mut stack, &mut values, on_row);
+            self.levels[depth] = buf;
+            if flow?.is_break() {
+                return Ok(ControlFlow::Break(()));
+            }
+        }
+        Ok(ControlFlow::Continue(()))
+    }
+
+    /// Go on with the walk at cell `cell` of `page` (its bytes `buf`).
+    fn page_cells(
+        &mut self,
+        page: u32,
+        buf: &[u8],
+        cell: usize,
+        stack: &mut Vec<(u32, usize)>,
+        values: &mut Vec<(u8, usize, usize)>,
+        on_row: &mut OnRow<'_>,
+    ) -> Result<ControlFlow<()>, String> {
+        let head = if page == 1 { 100 } else { 0 };
+        let bad = |what: &str| format!("page {page}: {what}: the file is corrupt");
+        let kind = *buf.get(head).ok_or_else(|| bad("no header"))?;
+        let cells = be16(buf, head + 3).ok_or_else(|| bad("no header"))?;
+        match kind {
+            0x05 => {
+                // Interior: each cell's left child, then the right-most child.
+                if cell > cells {
+                    stack.pop();
+                    return Ok(ControlFlow::Continue(()));
+                }
+                let child = if cell == cells {
+                    be32(buf, head + 8).ok_or_else(|| bad("no right-most pointer"))?
+                } else {
+                    let at = be16(buf, head + 12 + 2 * cell).ok_or_else(|| bad("cell pointer out of the page"))?;
+                    be32(buf, at).ok_or_else(|| bad("cell out of the page"))?
+                };
+                if let Some(top) = stack.last_mut() {
+                    top.1 += 1;
+                }
+                stack.push((child, 0));
+            }
+            0x0D => {
+                for i in 0..cells {
+                    let at = be16(buf, head + 8 + 2 * i).ok_or_else(|| bad("cell pointer out of the page"))?;
+                    let (size, n) = varint(buf, at).ok_or_else(|| bad("cell out of the page"))?;
+                    let (rowid, m) = varint(buf, at + n).ok_or_else(|| bad("cell out of the page"))?;
+                    let start = at + n + m;
+                    // A row is no larger than the file: a corrupt size is not an allocation.
+                    let size = usize::try_from(size).ok().filter(|s| (*s as u64) <= self.pages * self.page_size as u64).ok_or_else(|| bad("a row larger than the file"))?;
+                    let local = self.local_size(size);
+                    let body = buf.get(start..start + local).ok_or_else(|| bad("payload out of the page"))?;
+                    self.payload.clear();
+                    self.payload.extend_from_slice(body);
+                    if local < size {
+                        let first = be32(buf, start + local).ok_or_else(|| bad("overflow pointer out of the page"))?;
+                        self.read_overflow(first, size)?;
+                    }
+                    record(&self.payload, values).map_err(|e| format!("page {page}, row {rowid}: {e}"))?;
+                    // Rows of a bag's tables have a few columns: no allocation for them.
+                    let mut few = [Value::Null; 16];
+                    let many: Vec<Value<'_>>;
+                    let row: &[Value<'_>] = if values.len() <= few.len() {
+                        for (v, (t, a, b)) in few.iter_mut().zip(values.iter()) {
+                            *v = value(*t, &self.payload[*a..*b]);
+                        }
+                        &few[..values.len()]
+                    } else {
+                        many = values.iter().map(|(t, a, b)| value(*t, &self.payload[*a..*b])).collect();
+                        &many
+                    };
+                    if on_row(rowid as i64, row)?.is_break() {
+                        return Ok(ControlFlow::Break(()));
+                    }
+                }
+                stack.pop();
+            }
+            other => return Err(bad(&format!("page type {other:#04x} where a table's b-tree page was expected"))),
+        }
+        Ok(ControlFlow::Continue(()))
+    }
+
+    /// How much of a payload of `size` bytes is on a leaf table page.
+    fn local_size(&self, size: usize) -> usize {
+        let u = self.usable;
+        let x = u - 35;
+        if size <= x {
+            return size;
+        }
+        let m = (u - 12) * 32 / 255 - 23;
+        let k = m + (size - m) % (u - 4);
+        if k <= x {
+            k
+        } else {
+            m
+        }
+    }
+
+    /// Append the rest of a payload from its overflow chain.
+    fn read_overflow(&mut self, mut page: u32, size: usize) -> Result<(), String> {
+        while self.payload.len() < size {
+            if page == 0 {
+                return Err(format!("a row's overflow chain ends {} bytes short", size - self.payload.len()));
+            }
+            Self::read_page(&mut self.input, self.page_size, self.pages, page, &mut self.overflow)?;
+            let next = be32(&self.overflow, 0).unwrap_or(0);
+            let take = (size - self.payload.len()).min(self.usable - 4);
+            self.payload.extend_from_slice(&self.overflow[4..4 + take]);
+            page = next;
+        }
+        Ok(())
+    }
+}
+
+fn be16(b: &[u8], at: usize) -> Option<usize> {
+    Some(u16::from_be_bytes(b.get(at..at + 2)?.try_into().ok()?) as usize)
+}
+
+fn be32(b: &[u8], at: usize) -> Option<u32> {
+    Some(u32::from_be_bytes(b.get(at..at + 4)?.try_into().ok()?))
+}
+
+/// A varint (1 to 9 bytes, big-endian, 7 bits a byte, 8 in the ninth) and its length.
+fn varint(b: &[u8], at: usize) -> Option<(u64, usize)> {
+    let mut v = 0u64;
+    for i in 0..9 {
+        let byte = *b.get(at + i)?;
+        if i == 8 {
+            return Some(((v << 8) | u64::from(byte), 9));
+        }
+        v = (v << 7) | u64::from(byte & 0x7f);
+        if byte & 0x80 == 0 {
+            return Some((v, i + 1));
+        }
+    }
+    None
+}
+
+/// The values of a record: (serial type, start, end) in `payload`.
+fn record(payload: &[u8], out: &mut Vec<(u8, usize, usize)>) -> Result<(), String> {
+    out.clear();
+    let (header, n) = varint(payload, 0).ok_or("a record without a header")?;
+    let header = usize::try_from(header).ok().filter(|h| *h <= payload.len()).ok_or("a record header longer than the record")?;
+    let (mut at, mut data) = (n, header);
+    while at < header {
+        let (serial, m) = varint(payload, at).ok_or("a record header cut short")?;
+        at += m;
+        let (kind, len) = match serial {
+            0 | 8 | 9 => (serial as u8, 0),
+            1..=4 => (serial as u8, serial as usize),
+            5 => (5, 6),
+            6 | 7 => (serial as u8, 8),
+            10 | 11 => return Err(format!("serial type {serial} is reserved")),
+            n if n % 2 == 0 => (12, ((n - 12) / 2) as usize),
+            n => (13, ((n - 13) / 2) as usize),
+        };
+        let end = data.checked_add(len).filter(|e| *e <= payload.len()).ok_or("a value runs past the record")?;
+        out.push((kind, data, end));
+        data = end;
+    }
+    Ok(())
+}
+
+fn value(kind: u8, b: &[u8]) -> Value<'_> {
+    let int = |b: &[u8]| {
+        // Big-endian two's complement of 1 to 8 bytes.
+        let mut v = if b.first().is_some_and(|x| x & 0x80 != 0) { -1i64 } else { 0 };
+        for x in b {
+            v = (v << 8) | i64::from(*x);
+        }
+        v
+    };
+    match kind {
+        0 => Value::Null,
+        8 => Value::Int(0),
+        9 => Value::Int(1),
+        7 => Value::Real(f64::from_bits(u64::from_be_bytes(b.try_into().unwrap_or([0; 8])))),
+        12 => Value::Blob(b),
+        13 => Value::Text(b),
+        _ => Value::Int(int(b)),
+    }
+}
+
+/// The column names of a `CREATE TABLE` statement, and which one is an
+/// `INTEGER PRIMARY KEY` (stored as the rowid, NULL in the record).
+fn columns(sql: &str) -> (Vec<String>, Option<usize>) {
+    let (Some(open), Some(close)) = (sql.find('('), sql.rfind(')')) else {
+        return (Vec::new(), None);
+    };
+    let body = &sql[open + 1..close.max(open + 1)];
+    let mut defs = Vec::new();
+    let (mut depth, mut from) = (0usize, 0usize);
+    for (i, c) in body.char_indices() {
+        match c {
+            '(' => depth += 1,
+            ')' => depth = depth.saturating_sub(1),
+            ',' if depth == 0 => {
+                defs.push(&body[from..i]);
+                from = i + 1;
+            }
+            _ => {}
+        }
+    }
+    defs.push(&body[from..]);
+    let mut names = Vec::new();
+    let mut rowid = None;
+    for def in defs {
+        let def = def.trim();
+        let first = def.split(|c: char| c.is_whitespace() || c == '(').next().unwrap_or("");
+        if ["CONSTRAINT", "PRIMARY", "UNIQUE", "CHECK", "FOREIGN"].iter().any(|k| first.eq_ignore_ascii_case(k)) {
+            continue;
+        }
+        let name = first.trim_matches(|c| matches!(c, '"' | '`' | '[' | ']' | '\''));
+        let upper = def.to_ascii_uppercase();
+        let ty = upper.split_whitespace().nth(1).unwrap_or("");
+        if ty == "INTEGER" && upper.contains("PRIMARY KEY") {
+            rowid = Some(names.len());
+        }
+        names.push(name.to_string());
+    }
+    (names, rowid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn varints_and_columns() {
+        assert_eq!(varint(&[0x7f], 0), Some((127, 1)));
+        assert_eq!(varint(&[0x81, 0x00], 0), Some((128, 2)));
+        assert_eq!(varint(&[0xff; 9], 0), Some((u64::MAX, 9)));
+        assert_eq!(varint(&[0x81], 0), None);
+        let (cols, rowid) = columns("CREATE TABLE messages(id INTEGER PRIMARY KEY,topic_id INTEGER NOT NULL,timestamp INTEGER NOT NULL, data BLOB NOT NULL, UNIQUE(a, b))");
+        assert_eq!(cols, ["id", "topic_id", "timestamp", "data"]);
+        assert_eq!(rowid, Some(0));
+        assert_eq!(value(2, &[0xff, 0xfe]), Value::Int(-2));
+        assert_eq!(value(6, &[0, 0, 0, 0, 0, 0, 1, 0]), Value::Int(256));
+    }
+
+    #[test]
+    fn a_file_that_is_not_a_database_is_an_error() {
+        assert!(Database::open(std::io::Cursor::new(b"SQLite format 2\0".repeat(10))).err().unwrap().contains("magic"));
+        assert!(Database::open(std::io::Cursor::new(b"short")).is_err());
+    }
+}
