@@ -24,6 +24,7 @@ pub fn read(mut input: impl Read, on_record: &mut OnRecord<'_>) -> Result<(), St
     let mut offset = 8u64;
     let mut chunks = 0usize;
     let mut body = Vec::new();
+    let mut unpack = codec::Decompressor::default();
     loop {
         let mut head = [0u8; 9];
         match read_full(&mut input, &mut head) {
@@ -48,7 +49,7 @@ pub fn read(mut input: impl Read, on_record: &mut OnRecord<'_>) -> Result<(), St
         match opcode {
             0x02 => return Ok(()), // Footer
             0x06 => {
-                let flow = chunk(&body, chunks, offset, on_record)?;
+                let flow = chunk(&body, chunks, offset, &mut unpack, on_record)?;
                 chunks += 1;
                 if flow.is_break() {
                     return Ok(());
@@ -78,7 +79,7 @@ fn read_full(input: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
 }
 
 /// A chunk: its records, decompressed and CRC-checked.
-fn chunk(body: &[u8], index: usize, offset: u64, on_record: &mut OnRecord<'_>) -> Result<ControlFlow<()>, String> {
+fn chunk(body: &[u8], index: usize, offset: u64, unpack: &mut codec::Decompressor, on_record: &mut OnRecord<'_>) -> Result<ControlFlow<()>, String> {
     let bad = |what: &str| format!("chunk {index} (byte {offset}): {what}");
     let mut c = Cursor { b: body, at: 0 };
     let _start = c.u64().map_err(|e| bad(&e))?;
@@ -91,17 +92,18 @@ fn chunk(body: &[u8], index: usize, offset: u64, on_record: &mut OnRecord<'_>) -
     if size > MAX_PAGE as u64 {
         return Err(bad(&format!("{size} bytes uncompressed, more than the {MAX_PAGE} read")));
     }
-    let codec = match compression {
-        "" => Codec::None,
-        "zstd" => Codec::Zstd,
-        "lz4" => Codec::Lz4Frame,
+    let data = match compression {
+        // Uncompressed records are read where they are.
+        "" if records.len() as u64 == size => records,
+        "" => return Err(bad(&format!("{} bytes of uncompressed records where the chunk says {size}", records.len()))),
+        "zstd" => unpack.decompress(Codec::Zstd, records, size as usize).map_err(|e| bad(&format!("corrupt: {e}")))?,
+        "lz4" => unpack.decompress(Codec::Lz4Frame, records, size as usize).map_err(|e| bad(&format!("corrupt: {e}")))?,
         other => return Err(bad(&format!("compression `{other}` is not supported (zstd, lz4 or none)"))),
     };
-    let data = codec::decompress(codec, records, size as usize).map_err(|e| bad(&format!("corrupt: {e}")))?;
-    if crc != 0 && crc32(&data) != crc {
-        return Err(bad(&format!("CRC mismatch (computed {:#010x}, stored {crc:#010x}): the chunk is corrupt", crc32(&data))));
+    if crc != 0 && crc32(data) != crc {
+        return Err(bad(&format!("CRC mismatch (computed {:#010x}, stored {crc:#010x}): the chunk is corrupt", crc32(data))));
     }
-    let mut c = Cursor { b: &data, at: 0 };
+    let mut c = Cursor { b: data, at: 0 };
     while c.at < data.len() {
         let opcode = c.u8().map_err(|e| bad(&e))?;
         let len = c.u64().map_err(|e| bad(&e))?;
@@ -166,21 +168,11 @@ impl<'a> Cursor<'a> {
     }
 }
 
-/// CRC-32 (IEEE 802.3, zlib's), as MCAP checksums chunks.
+/// CRC-32 (IEEE 802.3, zlib's), as MCAP checksums chunks: `crc32fast`'s
+/// carry-less multiplication where the processor has it (a table-driven
+/// byte loop was half of a bag's read time).
 pub fn crc32(data: &[u8]) -> u32 {
-    static TABLE: std::sync::OnceLock<[u32; 256]> = std::sync::OnceLock::new();
-    let table = TABLE.get_or_init(|| {
-        let mut t = [0u32; 256];
-        for (i, e) in t.iter_mut().enumerate() {
-            let mut c = i as u32;
-            for _ in 0..8 {
-                c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
-            }
-            *e = c;
-        }
-        t
-    });
-    !data.iter().fold(!0u32, |c, b| table[((c ^ u32::from(*b)) & 0xFF) as usize] ^ (c >> 8))
+    crc32fast::hash(data)
 }
 
 #[cfg(test)]

@@ -65,6 +65,46 @@ pub fn decompress(codec: Codec, input: &[u8], size: usize) -> Result<Vec<u8>, St
     Ok(out)
 }
 
+/// Decompression into a buffer that is kept from call to call, and (for
+/// zstd) a decoder whose tables and window are kept too: a bag's reader
+/// decompresses hundreds of chunks, and fresh buffers for each were a quarter
+/// of its time in page faults.
+pub struct Decompressor {
+    zstd: ruzstd::decoding::FrameDecoder,
+    out: Vec<u8>,
+}
+
+impl Default for Decompressor {
+    fn default() -> Decompressor {
+        Decompressor { zstd: ruzstd::decoding::FrameDecoder::new(), out: Vec::new() }
+    }
+}
+
+impl Decompressor {
+    /// Decompress `input` into exactly `size` bytes, in the kept buffer.
+    pub fn decompress(&mut self, codec: Codec, input: &[u8], size: usize) -> Result<&[u8], String> {
+        match codec {
+            Codec::Zstd => {
+                self.out.clear();
+                self.out.resize(size, 0);
+                let n = self.zstd.decode_all(input, &mut self.out).map_err(|e| format!("zstd: {e}"))?;
+                if n != size {
+                    return Err(format!("{n} bytes decompressed where {size} were declared"));
+                }
+            }
+            Codec::Lz4Frame => {
+                self.out.clear();
+                lz4_flex::frame::FrameDecoder::new(input).take(size as u64 + 1).read_to_end(&mut self.out).map_err(|e| format!("LZ4: {e}"))?;
+                if self.out.len() != size {
+                    return Err(format!("{} bytes decompressed where {size} were declared", self.out.len()));
+                }
+            }
+            other => self.out = decompress(other, input, size)?,
+        }
+        Ok(&self.out)
+    }
+}
+
 /// Read at most `size + 1` bytes (one more tells an overlong stream).
 fn bounded(reader: impl Read, size: usize, what: &str) -> Result<Vec<u8>, String> {
     let mut out = Vec::with_capacity(size);
