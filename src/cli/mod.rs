@@ -88,7 +88,7 @@ pub enum Command {
     /// List what a ROS 2 bag (MCAP) holds: topics, types, counts, rates, time
     /// spans and every numeric field path, for `monitor --map`.
     Inspect {
-        /// The bag (`.mcap`).
+        /// The bag (`.mcap`, `.db3`, a rosbag2 directory) or any other log.
         log: String,
         #[arg(long, value_enum, default_value_t = inspect::InspectFormat::Text)]
         format: inspect::InspectFormat,

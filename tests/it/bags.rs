@@ -231,8 +231,8 @@ fn inspect_lists_topics_counts_rates_and_field_paths() {
     // The text listing writes them as --map paths.
     let text_listing = text(&stlc(&["inspect", "tests/data/bags/odom_cmd_lz4.mcap"]).stdout);
     assert!(text_listing.contains("/odom.pose.pose.position.x") && text_listing.contains("/cmd_vel.angular.z"), "{text_listing}");
-    let o = stlc(&["inspect", "tests/data/bags/odom_cmd.csv"]);
-    assert_eq!(code(&o), 2);
+    let o = stlc(&["inspect", "tests/data/bags/drive.stl"]);
+    assert_eq!(code(&o), 2, "not a log");
     // A rosbag2 directory of .db3, a split one, protobuf and JSON channels.
     let topics = |bag: &str| {
         let o = stlc(&["inspect", bag, "--format", "json"]);
@@ -255,4 +255,34 @@ fn inspect_lists_topics_counts_rates_and_field_paths() {
     assert_eq!(cmd["fields"].as_array().unwrap().len(), 6, "{cmd}");
     let old = topics("tests/data/bags/old_schema3.db3");
     assert!(old[0]["note"].as_str().unwrap().contains("schema version 3"), "{old:?}");
+}
+
+#[test]
+fn inspect_lists_the_columns_of_any_other_log() {
+    let json = |args: &[&str]| {
+        let o = stlc(args);
+        assert_eq!(code(&o), 0, "{args:?}: {}", text(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let v = json(&["inspect", "tests/data/bags/scan.csv", "--format", "json"]);
+    assert_eq!((v["format"].as_str(), v["rows"].as_u64()), (Some("csv"), Some(38)), "scan.csv: a header and 38 rows");
+    let names: Vec<&str> = v["columns"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["time", "x", "y", "v"]);
+    // Parquet: leaf paths with their types; a decimal and a float16 are numbers.
+    let v = json(&["inspect", "tests/data/logs/columnar/types-int-decimals.parquet", "--format", "json"]);
+    assert_eq!(v["rows"], 40);
+    let col = |v: &serde_json::Value, name: &str| v["columns"].as_array().unwrap().iter().find(|c| c["name"] == name).cloned().unwrap();
+    assert_eq!(col(&v, "d38")["numeric"], true);
+    assert_eq!(col(&v, "f16")["kind"], "FIXED_LEN_BYTE_ARRAY (FLOAT16)");
+    let v = json(&["inspect", "tests/data/logs/columnar/null-parent.arrow", "--format", "json"]);
+    assert_eq!((v["rows"].as_u64(), col(&v, "pose.x")["kind"].as_str()), (Some(3), Some("Float64")));
+    // JSON Lines: nested paths; a field that is text in one row is not numeric.
+    let dir = scratch("inspect-jsonl");
+    let log = dir.join("run.jsonl");
+    std::fs::write(&log, "{\"t\": 0, \"pose\": {\"x\": 1.5, \"frame\": \"map\"}, \"ok\": true}\n{\"t\": 1, \"pose\": {\"x\": 2, \"frame\": \"map\"}, \"ok\": \"yes\"}\n").unwrap();
+    let v = json(&["inspect", log.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(v["rows"], 2);
+    assert_eq!((col(&v, "pose.x")["numeric"].as_bool(), col(&v, "pose.frame")["numeric"].as_bool(), col(&v, "ok")["numeric"].as_bool()), (Some(true), Some(false), Some(false)));
+    let t = text(&stlc(&["inspect", log.to_str().unwrap()]).stdout);
+    assert!(t.contains("jsonl log, 2 rows") && t.contains("  pose.x  number") && t.contains("not numeric:"), "{t}");
 }

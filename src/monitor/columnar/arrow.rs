@@ -11,7 +11,7 @@ use std::ops::ControlFlow;
 
 use super::codec::{self, Codec};
 use super::{big_integer, check_finite, half_to_f64, not_a_number, null_at, Kind, Number, Rows, MAX_PAGE};
-use crate::monitor::source::{unlocated, Clock, Fields, Read as LogRead, Row, TraceError};
+use crate::monitor::source::{unlocated, Clock, ColumnInfo, Fields, LogInfo, Read as LogRead, Row, TraceError};
 
 fn bad(why: impl std::fmt::Display) -> TraceError {
     unlocated(format!("cannot read the Arrow log: {why}"))
@@ -321,6 +321,23 @@ struct Wanted {
     repr: Repr,
 }
 
+/// Every field path of a schema with its type, for `stlc inspect`.
+fn listing(fields: &[Field]) -> Vec<ColumnInfo> {
+    fn walk(fields: &[Field], prefix: &str, out: &mut Vec<ColumnInfo>) {
+        for f in fields {
+            let name = if prefix.is_empty() { f.name.clone() } else { format!("{prefix}.{}", f.name) };
+            if f.type_id == STRUCT && !f.dictionary {
+                walk(&f.children, &name, out);
+            } else {
+                out.push(ColumnInfo { name, kind: f.type_name.clone(), numeric: f.number.is_some() });
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(fields, "", &mut out);
+    out
+}
+
 /// The schema's fields in pre-order: the order of a record batch's nodes.
 fn preorder(fields: &[Field]) -> Vec<&Field> {
     fn walk<'f>(fields: &'f [Field], out: &mut Vec<&'f Field>) {
@@ -391,13 +408,26 @@ fn buffers_of(f: &Field) -> Buffers {
 
 /// Read an Arrow IPC log, file format (Feather v2) or stream format, whichever
 /// it is, handing each row to `sink` until it breaks.
-pub fn read_arrow<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+pub fn read_arrow<R: Read + Seek>(file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+    read(file, fields, sink).map(|(read, _)| read)
+}
+
+/// The columns (field paths, with their types) and rows of an Arrow IPC log:
+/// read through with no column decoded.
+pub fn arrow_columns<R: Read + Seek>(file: R) -> Result<LogInfo, TraceError> {
+    let none = Fields { states: Vec::new(), time: None };
+    let (read, columns) = read(file, &none, &mut |_| ControlFlow::Continue(()))?;
+    Ok(LogInfo { format: "arrow", rows: read.rows, columns })
+}
+
+fn read<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<(LogRead, Vec<ColumnInfo>), TraceError> {
     let len = file.seek(SeekFrom::End(0)).map_err(bad)?;
     let mut magic = [0u8; 6];
     let is_file = file.seek(SeekFrom::Start(0)).and_then(|_| file.read_exact(&mut magic)).is_ok() && &magic == b"ARROW1";
-    let mut log = Log { file, len, paths: fields, rows: Rows::new(sink), wanted: vec![], columns: vec![], layout: vec![] };
+    let mut log = Log { file, len, paths: fields, rows: Rows::new(sink), wanted: vec![], columns: vec![], layout: vec![], listing: vec![] };
     let clock = if is_file { log.file_format() } else { log.stream_format() }?;
-    log.rows.done(clock)
+    let listing = std::mem::take(&mut log.listing);
+    Ok((log.rows.done(clock)?, listing))
 }
 
 /// A message's flatbuffer and where its body starts.
@@ -417,6 +447,8 @@ struct Log<'s, 'f, R> {
     columns: Vec<Vec<f64>>,
     /// The buffers of each field, in pre-order.
     layout: Vec<Buffers>,
+    /// The schema's field paths, for `stlc inspect`.
+    listing: Vec<ColumnInfo>,
 }
 
 impl<R: Read + Seek> Log<'_, '_, R> {
@@ -522,6 +554,7 @@ impl<R: Read + Seek> Log<'_, '_, R> {
 
     /// Resolve the paths in the schema; what the time column counts.
     fn prepare(&mut self, fields: &[Field]) -> Result<Clock, TraceError> {
+        self.listing = listing(fields);
         let order = preorder(fields);
         for p in &self.paths.states {
             self.wanted.push(resolve(fields, &order, p, Kind::State)?);

@@ -23,8 +23,8 @@ pub(crate) mod codec;
 mod parquet;
 mod thrift;
 
-pub use arrow::read_arrow;
-pub use parquet::read_parquet;
+pub use arrow::{arrow_columns, read_arrow};
+pub use parquet::{parquet_columns, read_parquet};
 
 /// The largest page, buffer or metadata block decoded (uncompressed): larger
 /// ones are an error, not an allocation.

@@ -11,7 +11,7 @@ use std::ops::ControlFlow;
 use super::codec::{self, Codec};
 use super::thrift::{self, Thrift};
 use super::{big_integer, check_finite, half_to_f64, not_a_number, null_at, Kind, Number, Rows, MAX_PAGE};
-use crate::monitor::source::{unlocated, Clock, Fields, Read as LogRead, Row, TraceError};
+use crate::monitor::source::{unlocated, Clock, ColumnInfo, Fields, LogInfo, Read as LogRead, Row, TraceError};
 
 /// Rows decoded per column before they are handed on.
 const BATCH_ROWS: usize = 8192;
@@ -427,9 +427,8 @@ fn resolve(root: &Node, path: &str, kind: Kind, durations: &[(String, f64)]) -> 
     Ok(Wanted { path: path.to_string(), leaf, physical: e.physical.unwrap_or(Physical::Double), number, max_def })
 }
 
-/// Read a Parquet log, handing each row to `sink` until it breaks. Only the
-/// columns `fields` names are decoded.
-pub fn read_parquet<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+/// The file's metadata, its PAR1 magic at both ends and its footer checked.
+fn metadata<R: Read + Seek>(file: &mut R) -> Result<(u64, Metadata), TraceError> {
     let io = |e: std::io::Error| bad(e);
     let len = file.seek(SeekFrom::End(0)).map_err(io)?;
     if len < 12 {
@@ -452,6 +451,37 @@ pub fn read_parquet<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn
     let mut footer = vec![0u8; footer_len as usize];
     file.seek(SeekFrom::Start(len - 8 - footer_len)).and_then(|_| file.read_exact(&mut footer)).map_err(io)?;
     let meta = file_metadata(&footer).map_err(|e| bad(format!("the metadata does not parse: {e}")))?;
+    Ok((len, meta))
+}
+
+/// The columns (leaf paths, with their types) and rows of a Parquet log.
+pub fn parquet_columns<R: Read + Seek>(mut file: R) -> Result<LogInfo, TraceError> {
+    let (_, meta) = metadata(&mut file)?;
+    let durations = meta.arrow_schema.as_deref().map(super::arrow::durations_in_stored_schema).unwrap_or_default();
+    let rows = meta.groups.iter().map(|(n, _)| usize::try_from(*n).unwrap_or(0)).sum();
+    let (root, _) = tree(meta.schema).map_err(bad)?;
+    fn walk(node: &Node, prefix: &str, repeated: bool, durations: &[(String, f64)], out: &mut Vec<ColumnInfo>) {
+        for c in &node.children {
+            let name = if prefix.is_empty() { c.element.name.clone() } else { format!("{prefix}.{}", c.element.name) };
+            let repeated = repeated || c.element.repetition == 2;
+            if c.leaf.is_some() {
+                let duration = durations.iter().find(|(p, _)| *p == name).map(|d| d.1);
+                let numeric = !repeated && (reading(&c.element, duration, Kind::State).is_some() || reading(&c.element, duration, Kind::Time).is_some());
+                out.push(ColumnInfo { kind: if repeated { format!("list of {}", type_name(&c.element)) } else { type_name(&c.element) }, name, numeric });
+            } else {
+                walk(c, &name, repeated, durations, out);
+            }
+        }
+    }
+    let mut columns = Vec::new();
+    walk(&root, "", false, &durations, &mut columns);
+    Ok(LogInfo { format: "parquet", rows, columns })
+}
+
+/// Read a Parquet log, handing each row to `sink` until it breaks. Only the
+/// columns `fields` names are decoded.
+pub fn read_parquet<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+    let (len, meta) = metadata(&mut file)?;
     let durations = meta.arrow_schema.as_deref().map(super::arrow::durations_in_stored_schema).unwrap_or_default();
     let (root, leaves) = tree(meta.schema).map_err(bad)?;
     let states = fields.states.iter().map(|p| resolve(&root, p, Kind::State, &durations)).collect::<Result<Vec<_>, _>>()?;
