@@ -85,11 +85,12 @@ impl Decompressor {
     pub fn decompress(&mut self, codec: Codec, input: &[u8], size: usize) -> Result<&[u8], String> {
         match codec {
             Codec::Zstd => {
+                // Grown as the bytes come (a corrupt size claims memory it never fills).
                 self.out.clear();
-                self.out.resize(size, 0);
-                let n = self.zstd.decode_all(input, &mut self.out).map_err(|e| format!("zstd: {e}"))?;
-                if n != size {
-                    return Err(format!("{n} bytes decompressed where {size} were declared"));
+                let decoder = ruzstd::decoding::StreamingDecoder::new_with_decoder(input, &mut self.zstd).map_err(|e| format!("zstd: {e}"))?;
+                decoder.take(size as u64 + 1).read_to_end(&mut self.out).map_err(|e| format!("zstd: {e}"))?;
+                if self.out.len() != size {
+                    return Err(format!("{} bytes decompressed where {size} were declared", self.out.len()));
                 }
             }
             Codec::Lz4Frame => {
