@@ -335,7 +335,7 @@ fn expand(args: &[String]) -> Result<Vec<String>, Diagnostic> {
             logs[before..].sort();
         } else if is_glob(arg) {
             let pattern = glob::glob(arg).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("`{arg}` is not a glob: {e}")))?;
-            let mut found: Vec<String> = pattern.flatten().filter(|p| p.is_file()).map(|p| p.to_string_lossy().into_owned()).collect();
+            let mut found: Vec<String> = pattern.flatten().filter(|p| p.is_file() || p.join("metadata.yaml").is_file()).map(|p| p.to_string_lossy().into_owned()).collect();
             if found.is_empty() {
                 return Err(Diagnostic::unlocated(codes::IO, format!("`{arg}` matches no file")));
             }

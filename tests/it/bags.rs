@@ -83,6 +83,13 @@ fn protobuf_and_json_channels_read_like_cdr() {
     assert_eq!(v["verdict"], "violated", "y is the stamp, 1.7e9 s, not <= 3.1: {v}");
     // The worst step of the window is the last, t0 + 3.1 s: its stamp is 3 ms earlier.
     assert!((v["robustness"].as_f64().unwrap() - (3.1 - 1_700_000_003.097)).abs() < 1e-3, "{v}");
+    // --time-source header: the protobuf messages' `timestamp` (3 ms before
+    // their log times); the JSON commands have none and keep their log times.
+    let stamped = stlc(&["monitor", SPEC, "tests/data/bags/foxglove.mcap", "--map", map, "--time-source", "header", "--format", "json"]);
+    let cdr = monitor_bag("tests/data/bags/odom_cmd.mcap", &["--time-source", "header", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&stamped.stdout).unwrap();
+    assert_eq!(v["time"]["streams"]["first_message"].as_f64(), Some(1_699_999_999.997), "{v}");
+    assert_eq!(v["time"], serde_json::from_slice::<serde_json::Value>(&cdr.stdout).unwrap()["time"]);
     let err = text(&stlc(&["monitor", SPEC, "tests/data/bags/foxglove.mcap", "--map", "x=/odom.pose.x,y=/odom.position.y,v=/cmd_vel.linear.x"]).stderr);
     assert!(err.contains("has no field `pose`") && err.contains("timestamp, position, velocity, covariance, mode"), "{err}");
     let err = text(&stlc(&["monitor", SPEC, "tests/data/bags/foxglove.mcap", "--map", "x=/odom.position.x,y=/odom.position.y,v=/cmd_vel.speed"]).stderr);
@@ -156,6 +163,11 @@ fn bags_in_a_fleet() {
     assert_eq!(verdict("odom_cmd_lz4.mcap"), "satisfied");
     assert_eq!(verdict("run_split"), "satisfied");
     assert_eq!(verdict("old_schema3.db3"), "unreadable");
+    // A glob takes rosbag2 directories too.
+    let pattern = format!("{}/run_*", dir.to_str().unwrap());
+    let o = stlc(&["monitor", SPEC, &pattern, "--map", MAP, "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((code(&o), v["summary"]["satisfied"].as_u64()), (0, Some(1)), "{v}");
 }
 
 #[test]

@@ -344,9 +344,15 @@ pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options
                 let mut decoder = Decoder::new(topic, encoding, schema, &paths)?;
                 let mut stamped = false;
                 if options.time == TimeSource::Header {
-                    paths.push("header.stamp");
-                    if let Ok(d) = Decoder::new(topic, encoding, schema, &paths) {
-                        (decoder, stamped) = (d, true);
+                    // ROS messages stamp their header; Foxglove's schemas a top-level `timestamp`.
+                    let stamp = if encoding == "cdr" { &["header.stamp"][..] } else { &["header.stamp", "timestamp"][..] };
+                    for field in stamp {
+                        paths.push(field);
+                        if let Ok(d) = Decoder::new(topic, encoding, schema, &paths) {
+                            (decoder, stamped) = (d, true);
+                            break;
+                        }
+                        paths.pop();
                     }
                 }
                 channels.insert((at.file, id), Some(Channel { stream, decoder, stamped }));
@@ -373,7 +379,8 @@ pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options
                         return Ok(ControlFlow::Break(()));
                     }
                 }
-                let t = if ch.stamped { slots[n] } else { seconds(log_time) };
+                // (A JSON message without the stamp keeps its log time.)
+                let t = if ch.stamped && slots[n].is_finite() { slots[n] } else { seconds(log_time) };
                 return match streams.push(ch.stream, t, &slots[..n], &mut emit) {
                     Ok(true) => Ok(ControlFlow::Continue(())),
                     Ok(false) => Ok(ControlFlow::Break(())),
