@@ -2,7 +2,8 @@
 """The ROS 2 bags under tests/data/bags/, written without ROS:
 
     pip install mcap==1.6.0 mcap-ros2-support==0.6.0 mcap-protobuf-support==0.6.0 rosbags==0.11.9 pyyaml
-    python3 tests/data/bags/make_bags.py
+    python3 tests/data/bags/make_bags.py            # write them all
+    python3 tests/data/bags/make_bags.py --check    # the committed CSVs, decoded again
 
 - `odom_cmd.mcap`: /odom (nav_msgs/msg/Odometry, 50 Hz) and /cmd_vel
   (geometry_msgs/msg/Twist, 10 Hz) for 4 s, messages serialised by rosbags'
@@ -342,7 +343,36 @@ def write_foxglove(path):
         w.finish()
 
 
+def expected_csvs(out):
+    """The expected samples, decoded back from the committed bags by rosbags, into `out`."""
+    mcap = os.path.join(HERE, "odom_cmd.mcap")
+    db3 = os.path.join(HERE, "odom_cmd_db3")
+    columns = ["x", "y", "vx", "cov", "stamp", "v", "w"]
+    write_expected_csv(mcap, os.path.join(out, "odom_cmd.csv"), columns, odom_cmd)
+    write_expected_csv(mcap, os.path.join(out, "odom_cmd_linear.csv"), columns, odom_cmd, linear=True)
+    write_expected_csv(db3, os.path.join(out, "scan.csv"), ["x", "y", "v"], odom_scan)
+
+
+def check():
+    """Decode the committed bags again and compare with the committed CSVs (CI)."""
+    import filecmp
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as out:
+        expected_csvs(out)
+        bad = [f for f in ("odom_cmd.csv", "odom_cmd_linear.csv", "scan.csv") if not filecmp.cmp(os.path.join(out, f), os.path.join(HERE, f), shallow=False)]
+    if bad:
+        sys.exit(f"rosbags decodes the committed bags to other samples than {', '.join(bad)}: run make_bags.py")
+    print("the committed CSVs are rosbags' decode of the committed bags")
+
+
 if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:] == ["--check"]:
+        check()
+        sys.exit(0)
     write_rosbags_serialised(os.path.join(HERE, "odom_cmd.mcap"))
     write_mcap_ros2(os.path.join(HERE, "odom_cmd_lz4.mcap"))
     write_rosbags_serialised(os.path.join(HERE, "odom_cmd_be.mcap"), little_endian=False, compression="none")
@@ -356,8 +386,4 @@ if __name__ == "__main__":
     write_split(os.path.join(HERE, "odom_cmd_split"))
     write_old_db3(os.path.join(db3, "odom_cmd_db3.db3"), os.path.join(HERE, "old_schema3.db3"))
     write_foxglove(os.path.join(HERE, "foxglove.mcap"))
-    mcap = os.path.join(HERE, "odom_cmd.mcap")
-    columns = ["x", "y", "vx", "cov", "stamp", "v", "w"]
-    write_expected_csv(mcap, os.path.join(HERE, "odom_cmd.csv"), columns, odom_cmd)
-    write_expected_csv(mcap, os.path.join(HERE, "odom_cmd_linear.csv"), columns, odom_cmd, linear=True)
-    write_expected_csv(db3, os.path.join(HERE, "scan.csv"), ["x", "y", "v"], odom_scan)
+    expected_csvs(HERE)
