@@ -23,11 +23,17 @@ semantics:
   in robustness, not only in truth;
 - strict and non-strict comparisons have the same robustness (RTAMT's too).
 
-`update(t, [(name, value), …])` is RTAMT's online monitor after `pastify()`: it
-returns, at time t, the robustness at step t − L (L the formula's horizon), as
-RTAMT's past-time rewriting does. For the first L samples, where RTAMT reports
-values of windows cut at the start of the trace, it returns NaN: no step of the
-formula is decided yet.
+`update(t, [(name, value), …])` is RTAMT's online monitor after `pastify()`,
+value for value from the first sample on: the formula rewritten with
+past-time operators as RTAMT's pastifier rewrites it (each subformula delayed
+to the horizon of the formula around it; windows that reach before the first
+sample read ±inf, as RTAMT's buffers start), and evaluated as RTAMT's online
+operators evaluate it. Where the rewriting is not the offline robustness
+shifted by the horizon (a predicate under a delay is delayed twice by RTAMT's
+pastifier; two equal subformulas share one operator's state), `update` gives
+what RTAMT gives, not the offline value: it is a drop-in. Once a step is
+decided and these effects are absent, it is the robustness at step t − L (L
+the formula's horizon); `evaluate` is always the offline robustness.
 
 What RTAMT has and stlc does not is an error naming the construct
 (`RTAMTException`, an `stlc.StlError` as well): past-time operators
@@ -183,7 +189,7 @@ class _Parser:
             return ("always" if word in ("always", "G") else "eventually", a, b, self.prefix())
         if word in ("next", "X"):
             self.take()
-            return ("always", 1, 1, self.prefix())
+            return ("next", self.prefix())
         if word in _UNSUPPORTED_WORDS and self.peek()[0] == "id" and (self.peek(1)[1] in ("(", "[") or word in ("historically", "once", "prev", "rise", "fall")):
             raise _unsupported(_UNSUPPORTED_WORDS[word])
         if word == "(" and self._parenthesised_formula():
@@ -306,6 +312,8 @@ def _stl(f) -> str:
         return f"({_stl(f[1])} -> {_stl(f[2])})"
     if kind in ("always", "eventually"):
         return f"({'G' if kind == 'always' else 'F'}[{f[1]},{f[2]}] {_stl(f[3])})"
+    if kind == "next":
+        return f"(G[1,1] {_stl(f[1])})"
     if kind == "until":
         a, b, left, right = f[1], f[2], _stl(f[3]), _stl(f[4])
         # RTAMT: max over t' in [t+a, t+b] of min(right(t'), left on [t, t')).
@@ -326,6 +334,8 @@ def _horizon(f) -> int:
         return max(_horizon(g) for g in f[1:])
     if kind in ("always", "eventually"):
         return f[2] + _horizon(f[3])
+    if kind == "next":
+        return 1 + _horizon(f[1])
     if kind == "until":
         return f[2] + max(_horizon(f[3]), _horizon(f[4]))
     raise AssertionError(kind)
@@ -347,7 +357,6 @@ class StlDiscreteTimeSpecification:
         self._formula = None
         self._stl: Optional[Spec] = None
         self._online = None
-        self._seen = 0
 
     def declare_var(self, name: str, type: str = "float") -> None:
         """A variable of the specification (`float`, `real`, `int` or `long`)."""
@@ -408,31 +417,27 @@ class StlDiscreteTimeSpecification:
         return [[t, float(r)] for t, r in zip(times, result.robustness)]
 
     def pastify(self) -> None:
-        """RTAMT rewrites the formula with past-time operators for `update`; here
-        the streaming monitor does it: nothing to rewrite."""
+        """Rewrite the formula with past-time operators for `update`, as RTAMT does."""
         self._require()
+        self._online = _Pastified(self._formula)
 
     def reset(self) -> None:
         """Forget the samples `update` has seen."""
-        self._seen = 0
-        self._online = self._stl.online() if self._stl is not None else None
-        self._decided: Dict[int, float] = {}
+        self._online = _Pastified(self._formula) if self._formula is not None else None
 
     def update(self, time: Any, values: Sequence[Tuple[str, float]]) -> float:
-        """The next sample (`[('x', 1.0), …]`); returns the robustness RTAMT's
-        pastified monitor gives at this time: that of step t − L."""
+        """The next sample (`[('x', 1.0), …]`); returns what RTAMT's pastified
+        monitor returns for it, from the first sample on: windows reaching
+        before the first sample read ±inf, and RTAMT's rewriting is kept as it
+        is (a predicate under a delay is delayed twice, equal subformulas share
+        one operator). Where neither applies, after the first L samples, it is
+        the robustness at step t − L."""
         self._require()
         row = dict(values)
         missing = [v for v in self._states if v not in row]
         if missing:
             raise RTAMTException(f"update() is missing a value for {', '.join(missing)}")
-        for step in self._online.push([float(row[v]) for v in self._states]):
-            self._decided[step.step] = step.robustness
-        self._seen += 1
-        k = self._seen - 1 - _horizon(self._formula)
-        if k >= 0:
-            return self._decided.pop(k)
-        return math.nan
+        return self._online.update({v: float(row[v]) for v in self._states})
 
 
 class StlDiscreteTimeOfflineSpecification(StlDiscreteTimeSpecification):
@@ -451,3 +456,145 @@ def _variables(f) -> set:
 
     walk(f)
     return out
+
+
+# ---------------------------------------------------------------- RTAMT's online monitor
+#
+# RTAMT 0.4.10 monitors online by rewriting the formula with past-time
+# operators (rtamt/pastifier/stl/pastifier.py) and evaluating the result with
+# stateful operators (rtamt/semantics/stl/discrete_time/online/). The rules
+# below restate both, for the constructs the drop-in takes, so that `update`
+# returns RTAMT's values from the first sample on.
+
+
+def _binary(f):
+    """RTAMT's parse tree: `a and b and c` is `(a and b) and c`."""
+    if not isinstance(f, tuple):
+        return f
+    if f[0] in ("and", "or") and len(f) > 3:
+        return _binary((f[0], (f[0], *f[1:-1]), f[-1]))
+    return tuple(_binary(x) for x in f)
+
+
+def _rtamt_horizon(f) -> int:
+    """RTAMT's horizon of a (binary) formula: how far into the future it reads."""
+    kind = f[0]
+    if kind == "cmp":
+        return 0
+    if kind in ("not", "next"):
+        # (RTAMT counts no step for `next`.)
+        return _rtamt_horizon(f[1])
+    if kind in ("and", "or", "implies"):
+        return max(_rtamt_horizon(f[1]), _rtamt_horizon(f[2]))
+    if kind in ("always", "eventually"):
+        return _rtamt_horizon(f[3]) + f[2]
+    if kind == "until":
+        return max(_rtamt_horizon(f[3]), _rtamt_horizon(f[4])) + f[2]
+    raise AssertionError(kind)
+
+
+def _delay_term(e, h: int):
+    """A term visited with remaining horizon h: variables and arithmetic are
+    read h steps late (`once[h,h]`), constants are not."""
+    kind = e[0]
+    if kind == "num" or (kind == "neg" and e[1][0] == "num"):
+        # (RTAMT reads `-1` as one literal.)
+        return e
+    if kind == "var":
+        return ("once", h, h, e) if h > 0 else e
+    # Arithmetic: its operands at their own (zero) horizon, the result delayed.
+    inner = (kind, *(_delay_term(x, 0) for x in e[1:]))
+    return ("once", h, h, inner) if h > 0 else inner
+
+
+def _pastify(f, h: int):
+    """The past-time form of `f` read with remaining horizon `h` (negative
+    after a `next` at the top: then nothing is delayed)."""
+    kind = f[0]
+    if kind == "cmp":
+        # RTAMT visits the operands with the remaining horizon and delays the
+        # predicate by it as well.
+        pred = ("cmp", f[1], _delay_term(f[2], h), _delay_term(f[3], h))
+        return ("once", h, h, pred) if h > 0 else pred
+    if kind in ("not", "and", "or", "implies"):
+        own = _rtamt_horizon(f)
+        node = (kind, *(_pastify(g, own) for g in f[1:]))
+        return ("once", h - own, h - own, node) if h > own else node
+    if kind == "next":
+        # RTAMT reads `next φ` as φ one step less late.
+        return _pastify(f[1], h - 1)
+    if kind in ("always", "eventually"):
+        a, b = f[1], f[2]
+        node = _pastify(f[3], h - b)
+        if b - a > 0:
+            node = ("hist" if kind == "always" else "once", 0, b - a, node)
+        return node
+    if kind == "until":
+        a, b = f[1], f[2]
+        return ("prec", a, b, _pastify(f[3], h - b), _pastify(f[4], h - b))
+    raise AssertionError(kind)
+
+
+class _Pastified:
+    """The pastified formula with RTAMT's online operators. Operators are kept
+    per subformula, as RTAMT keeps them per node name: equal subformulas share
+    one (and RTAMT updates it once for each)."""
+
+    def __init__(self, formula):
+        f = _binary(formula)
+        self.tree = _pastify(f, _rtamt_horizon(f))
+        self.state: Dict[Any, Any] = {}
+
+    def update(self, sample: Dict[str, float]) -> float:
+        return self._eval(self.tree, sample)
+
+    def _buffer(self, node, size: int, fill: float):
+        import collections
+
+        if node not in self.state:
+            self.state[node] = collections.deque([fill] * size, maxlen=size)
+        return self.state[node]
+
+    def _eval(self, e, x: Dict[str, float]) -> float:
+        kind = e[0]
+        if kind == "num":
+            return e[1]
+        if kind == "var":
+            return x[e[1]]
+        if kind == "neg":
+            return -self._eval(e[1], x)
+        if kind in ("+", "-", "*", "/"):
+            left, right = self._eval(e[1], x), self._eval(e[2], x)
+            return left + right if kind == "+" else left - right if kind == "-" else left * right if kind == "*" else left / right
+        if kind == "cmp":
+            left, right = self._eval(e[2], x), self._eval(e[3], x)
+            return left - right if e[1] == ">=" else right - left
+        if kind == "not":
+            return -self._eval(e[1], x)
+        if kind in ("and", "or", "implies"):
+            left, right = self._eval(e[1], x), self._eval(e[2], x)
+            return min(left, right) if kind == "and" else max(left, right) if kind == "or" else max(-left, right)
+        if kind in ("once", "hist"):
+            a, b = e[1], e[2]
+            sample = self._eval(e[3], x)
+            buf = self._buffer(e, b + 1, -math.inf if kind == "once" else math.inf)
+            buf.append(sample)
+            out = -math.inf if kind == "once" else math.inf
+            for i in range(b - a + 1):
+                out = max(out, buf[i]) if kind == "once" else min(out, buf[i])
+            return out
+        if kind == "prec":
+            a, b = e[1], e[2]
+            left, right = self._eval(e[3], x), self._eval(e[4], x)
+            lefts = self._buffer(("prec-left", e), b + 1, math.inf)
+            rights = self._buffer(("prec-right", e), b + 1, -math.inf)
+            lefts.append(left)
+            rights.append(right)
+            out = -math.inf
+            for i in range(a, b + 1):
+                held = math.inf
+                for j in range(i):
+                    held = min(held, lefts[j])
+                out = max(out, min(held, rights[i]))
+            return out
+        raise AssertionError(kind)

@@ -1,7 +1,6 @@
 """stlc.rtamt against RTAMT 0.4.10 itself: generated formulas in RTAMT's
 syntax, generated traces, equal robustness within 1e-9."""
 
-import math
 import random
 import warnings
 
@@ -61,23 +60,43 @@ def test_offline_robustness_equals_rtamts():
     assert checked > 80
 
 
-def test_online_update_equals_rtamts_once_a_step_is_decided():
+def test_online_update_equals_rtamts_from_the_first_sample():
+    # RTAMT's pastified monitor value for value: windows before the first
+    # sample (±inf), a predicate under a delay delayed twice, equal
+    # subformulas sharing one operator, `next` as RTAMT reads it.
     rng = random.Random(5)
-    for text in ["always[0:3](a >= 1)", "eventually[1:4](b <= 0.5)", "(a >= 0) until[0:3] (b >= 1)", "(a >= 0) until[2:4] (b >= 1)", "always[0:2](a - b >= 0.5)"]:
-        ours, theirs = spec_of(drop_in, text), spec_of(rtamt, text)
+    texts = [
+        "always[0:3](a >= 1)",
+        "(a >= 0) until[2:4] (b >= 1)",
+        "(eventually[0:3](always[0:1](a >= b + 1))) implies (b <= 2)",
+        "(always[0:2](a >= 1)) and (always[0:2](a >= 1))",
+        "(a >= 1) and next(b >= 1)",
+    ]
+    texts += [formula(rng, 3) for _ in range(150)]
+    compared = 0
+    for text in texts:
+        try:
+            theirs = spec_of(rtamt, text)
+            theirs.pastify()
+        except Exception:
+            continue  # RTAMT's own parser rejects some arithmetic; nothing to compare
+        ours = spec_of(drop_in, text)
         ours.pastify()
-        theirs.pastify()
-        horizon = None
-        for t in range(25):
-            a, b = rng.uniform(-3, 3), rng.uniform(-3, 3)
+        for t in range(20):
+            a, b = rng.choice([-2, -1, 0, 0.5, 1, 1.5, 3]) + rng.random() * 0.1, rng.uniform(-3, 3)
             x = theirs.update(t, [("a", a), ("b", b)])
             y = ours.update(t, [("a", a), ("b", b)])
-            if math.isnan(y):
-                assert horizon is None, "undecided only before the first decided step"
-                continue
-            horizon = t if horizon is None else horizon
             assert x == y or abs(x - y) <= 1e-9, (text, t, x, y)
-        assert horizon is not None
+        compared += 1
+    assert compared > 120
+    # After a step is decided, a formula without those effects is the offline
+    # robustness shifted by its horizon.
+    ours = spec_of(drop_in, "always[0:3](a >= 1)")
+    ours.pastify()
+    a = [rng.uniform(-1, 3) for _ in range(12)]
+    online = [ours.update(t, [("a", v), ("b", 0.0)]) for t, v in enumerate(a)]
+    offline = [r for _, r in spec_of(drop_in, "always[0:3](a >= 1)").evaluate({"time": list(range(12)), "a": a, "b": [0.0] * 12})]
+    assert online[3:] == offline[: 12 - 3]
 
 
 @pytest.mark.parametrize(
