@@ -286,7 +286,7 @@ struct Channel {
 
 /// Read a bag (one file, or the files of a split one in order) as rows on
 /// the grid of the states `fields` maps (message paths): each topic a stream
-/// of its own ([`streams`]). `open` opens each file when its turn comes.
+/// of its own (see `streams.rs`). `open` opens each file when its turn comes.
 pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options: BagOptions, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
     let wanted: Vec<TopicPath> = fields
         .states
