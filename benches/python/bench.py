@@ -17,7 +17,14 @@ samples per second.
 Synthesis: the case study's modular synthesis (its declared split, microlp,
 the same solver in both) from Python (`Spec.synthesize`, in-process) and from the
 command line (`stlc synth --solver microlp`, whole process), median of
-`--repeat` runs each, and the ratio.
+`--repeat` runs each, and the ratio. Then stlpy's benchmark scenarios
+(ReachAvoid, EitherOr, NarrowPassage; stlpy 0.3.0, highspy) from Python:
+`stlc.from_stlpy(...).synthesize()` (modular where the formula is in the
+fragment; `--stlpy-solver`, default microlp, the wheel's own solver; `highs`
+with a wheel built with the `highs` feature) beside stlpy's own MICP encoding of the same problem solved by HiGHS
+(benches/stlpy/suite.py's port of GurobiMICPSolver), in the same process; each
+trajectory checked by stlpy's robustness. (benches/stlpy/suite.py compares the
+two on one solver, HiGHS, through the CLI.)
 """
 
 import argparse
@@ -63,6 +70,7 @@ def main():
     ap.add_argument("--rows", type=int, default=1_000_000)
     ap.add_argument("--rtamt-rows", type=int, default=10_000)
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--stlpy-solver", default="microlp", choices=["microlp", "highs"])
     args = ap.parse_args()
 
     import stlc
@@ -144,7 +152,45 @@ def main():
             assert out.returncode == 0, out.stderr
         line += f"; stlc synth (CLI, process) {statistics.median(cli):8.3f} s; Python / CLI {statistics.median(py) / statistics.median(cli):.2f}"
     print(line)
+    stlpy_scenarios(stlc, args.repeat, args.stlpy_solver)
     return 0
+
+
+def stlpy_scenarios(stlc, repeat, solver="microlp"):
+    """stlpy's scenarios through from_stlpy, beside stlpy's encoding on HiGHS."""
+    try:
+        import importlib.util
+
+        path = os.path.join(ROOT, "benches", "stlpy", "suite.py")
+        loader = importlib.util.spec_from_file_location("stlpy_suite", path)
+        suite = importlib.util.module_from_spec(loader)
+        loader.loader.exec_module(suite)
+        chosen = [s for s in suite.scenarios() if s[0] in ("ReachAvoid", "EitherOr", "NarrowPassage")]
+    except ImportError as e:
+        print(f"stlpy scenarios skipped ({e}): pip install stlpy==0.3.0 highspy==1.16.0")
+        return
+    print()
+    print(f"stlpy's scenarios from Python, median of {repeat} (whole call: build and solve)")
+    print(f"{'scenario':<16} {'mode':<11} {f'stlc ({solver}) s':>17} {'stlpy encoding (HiGHS) s':>25} {'ratio':>7}")
+    for name, scenario, x0, _, T in chosen:
+        spec = stlc.from_stlpy(scenario.GetSpecification(), scenario.GetSystem(), x0, (-suite.U_BOUND, suite.U_BOUND), states=suite.STATE_NAMES, inputs=suite.INPUT_NAMES, name=name.lower())
+        # Modular where the formula is in the fragment, else one MILP.
+        mode = "modular" if spec.check()["in_fragment"] else "monolithic"
+        ours, theirs = [], []
+        for _ in range(repeat):
+            began = time.perf_counter()
+            run = spec.synthesize(mode=mode, solver=solver)
+            ours.append(time.perf_counter() - began)
+            assert run.satisfied, (name, run.message)
+            began = time.perf_counter()
+            peer = suite.solve_peer(scenario, x0, None, T)
+            theirs.append(time.perf_counter() - began)
+            assert peer.get("robustness", -1.0) >= 0.0, (name, peer)
+        # The trajectory stlc found, by stlpy's robustness.
+        ys = scenario.GetSystem().C @ run.states.T + scenario.GetSystem().D @ np.vstack([run.inputs, np.zeros((1, run.inputs.shape[1]))]).T
+        assert float(scenario.GetSpecification().robustness(ys, 0)[0]) >= 0.0, name
+        a, b = statistics.median(ours), statistics.median(theirs)
+        print(f"{name:<16} {mode:<11} {a:17.3f} {b:25.3f} {a / b:7.2f}")
 
 
 if __name__ == "__main__":

@@ -108,11 +108,17 @@ def stl_file(name, scenario, x0, bounds, T):
 def peer(name, objective, with_bounds, time_limit, args):
     """Build and solve GurobiMICPSolver's encoding of scenario `name` on HiGHS;
     print one JSON line."""
+    found = [s for s in scenarios(args.seed_multitarget, args.seed_stones, args.stones, args.groups) if s[0] == name]
+    _, scenario, x0, bounds, T = found[0]
+    print(json.dumps(solve_peer(scenario, x0, bounds, T, objective, with_bounds, time_limit)))
+
+
+def solve_peer(scenario, x0, bounds, T, objective="feasibility", with_bounds=False, time_limit=60.0):
+    """stlpy's MICP encoding of `scenario` solved by HiGHS: status, solver
+    seconds, binaries, rows and (when solved) stlpy's robustness of the result."""
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     from stlpy_highs import Milp, add_stl
 
-    found = [s for s in scenarios(args.seed_multitarget, args.seed_stones, args.stones, args.groups) if s[0] == name]
-    _, scenario, x0, bounds, T = found[0]
     spec, system = scenario.GetSpecification(), scenario.GetSystem()
     n, m, p = system.n, system.m, system.p
     S = T + 1  # stlpy's solvers use T + 1 samples
@@ -147,7 +153,7 @@ def peer(name, objective, with_bounds, time_limit, args):
     if values is not None:
         ys = np.array([[values[c] for c in row] for row in y]).T
         out["robustness"] = float(spec.robustness(ys, 0)[0])
-    print(json.dumps(out))
+    return out
 
 
 # ---------------------------------------------------------------- driver
