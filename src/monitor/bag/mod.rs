@@ -1,13 +1,17 @@
-//! Robot recordings: ROS 2 bags in MCAP files, decoded from the schemas they
-//! carry (`ros2msg` definitions, CDR messages), with no ROS installation.
+//! Robot recordings: ROS 2 bags (MCAP files, rosbag2's `.db3`, rosbag2
+//! directories of either, split or not) and Foxglove's MCAP files, decoded
+//! from the schemas they carry, with no ROS installation.
+//!
+//! The layers, in reading order: storage (`mcap`: records and chunks;
+//! `sqlite` + `db3`: pages, b-trees and rosbag2's tables) hands schemas,
+//! channels and messages on as `Record`s; a decoder per channel (`cdr` with
+//! `ros2msg`, `protobuf`, `json`) reads the mapped fields; `streams` puts each
+//! topic on the spec's grid from its own messages.
 //!
 //! Each state is a Foxglove message path, `/odom.pose.pose.position.x`: the
 //! topic up to the first `.` (or quoted, `"/a.b".x`), then fields and array
-//! elements (`[0]`, `[-1]`). Every topic is its own stream at its own rate: a
-//! state holds the value of its topic's latest message, and from the first
-//! moment every mapped topic has had one, each message of a mapped topic is a
-//! row at its time (log time, or with [`TimeSource::Header`] the message's
-//! `header.stamp`), which the time grid then samples (zero-order hold).
+//! elements (`[0]`, `[-1]`). A message is at its log time, or with
+//! [`TimeSource::Header`] at its `header.stamp`.
 
 mod cdr;
 mod db3;
