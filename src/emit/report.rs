@@ -171,9 +171,10 @@ pub fn monitor_text(r: &Report, trace_name: &str) -> String {
             if s.skipped > 0 {
                 let _ = writeln!(
                     out,
-                    "  monitored from t = {}: the first step at which every mapped topic has had a message ({} grid steps after the first message, at t = {})",
+                    "  monitored from t = {}: the first step at which every mapped topic has had a message ({} grid step{} after the first message, at t = {})",
                     log_time(a.t0, a.clock),
                     s.skipped,
+                    if s.skipped == 1 { "" } else { "s" },
                     log_time(s.first_message, a.clock)
                 );
             }

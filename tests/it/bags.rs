@@ -48,7 +48,7 @@ fn a_bag_reads_the_samples_an_independent_decoder_reads() {
     let v: serde_json::Value = serde_json::from_slice(&monitor_bag("tests/data/bags/odom_cmd.mcap", &["--format", "json"]).stdout).unwrap();
     assert_eq!(v["time"]["streams"], serde_json::json!({"first_message": 1_700_000_000.0, "skipped": 1}));
     let report_text = text(&monitor_bag("tests/data/bags/odom_cmd.mcap", &[]).stdout);
-    assert!(report_text.contains("monitored from t = 2023-11-14T22:13:20.100Z: the first step at which every mapped topic has had a message (1 grid steps"), "{report_text}");
+    assert!(report_text.contains("monitored from t = 2023-11-14T22:13:20.100Z: the first step at which every mapped topic has had a message (1 grid step after"), "{report_text}");
 }
 
 #[test]
