@@ -18,7 +18,8 @@ Synthesis: the case study's modular synthesis (its declared split, microlp,
 the same solver in both) from Python (`Spec.synthesize`, in-process) and from the
 command line (`stlc synth --solver microlp`, whole process), median of
 `--repeat` runs each, and the ratio. Then stlpy's benchmark scenarios
-(ReachAvoid, EitherOr, NarrowPassage; stlpy 0.3.0, highspy) from Python:
+(ReachAvoid, EitherOr, and NarrowPassage with HiGHS; stlpy 0.3.0, highspy)
+from Python:
 `stlc.from_stlpy(...).synthesize()` (modular where the formula is in the
 fragment; `--stlpy-solver`, default microlp, the wheel's own solver; `highs`
 with a wheel built with the `highs` feature) beside stlpy's own MICP encoding of the same problem solved by HiGHS
@@ -165,7 +166,9 @@ def stlpy_scenarios(stlc, repeat, solver="microlp"):
         loader = importlib.util.spec_from_file_location("stlpy_suite", path)
         suite = importlib.util.module_from_spec(loader)
         loader.loader.exec_module(suite)
-        chosen = [s for s in suite.scenarios() if s[0] in ("ReachAvoid", "EitherOr", "NarrowPassage")]
+        # microlp takes minutes on NarrowPassage's 2 × 25-step passage: HiGHS only.
+        names = ("ReachAvoid", "EitherOr", "NarrowPassage") if solver == "highs" else ("ReachAvoid", "EitherOr")
+        chosen = [s for s in suite.scenarios() if s[0] in names]
     except ImportError as e:
         print(f"stlpy scenarios skipped ({e}): pip install stlpy==0.3.0 highspy==1.16.0")
         return
