@@ -299,8 +299,10 @@ class Spec:
         `split` in the file) the split is chosen automatically and made coarser
         where it fails.
 
-        The GIL is released while solving; Ctrl-C stops the run before its next
-        MILP. Every trajectory is checked against the original formula before it
+        The GIL is released while solving; Ctrl-C raises KeyboardInterrupt at
+        once and no further MILP starts (a MILP already in the solver ends, or
+        reaches `time_limit`, on its own thread, its result dropped: neither
+        solver takes an interrupt mid-solve). Every trajectory is checked against the original formula before it
         is reported satisfying."""
         _check_choice("mode", mode, ("modular", "algorithm1", "monolithic"))
         _check_choice("objective", objective, ("effort", "robustness", "feasibility"))
