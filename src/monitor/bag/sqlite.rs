@@ -142,6 +142,8 @@ impl<R: Read + Seek> Database<R> {
         // (page, next cell) per level: an explicit stack, one buffer per level.
         let mut stack: Vec<(u32, usize)> = vec![(root, 0)];
         let mut values: Vec<(u8, usize, usize)> = Vec::new();
+        // A tree visits each page once: more visits than pages is a cycle.
+        let mut visits = 0u64;
         while let Some((page, cell)) = stack.last().copied() {
             let depth = stack.len() - 1;
             if depth >= MAX_DEPTH {
@@ -151,6 +153,10 @@ impl<R: Read + Seek> Database<R> {
                 self.levels.push(Vec::new());
             }
             if cell == 0 {
+                visits += 1;
+                if visits > self.pages {
+                    return Err(format!("the b-tree at page {root} visits page {page} again: the file is corrupt"));
+                }
                 Self::read_page(&mut self.input, self.page_size, self.pages, page, &mut self.levels[depth])?;
             }
             // Taken out while its cells are read (overflow pages need `self`), then put back.
