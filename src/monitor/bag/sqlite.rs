@@ -400,6 +400,62 @@ mod tests {
         assert_eq!(value(6, &[0, 0, 0, 0, 0, 0, 1, 0]), Value::Int(256));
     }
 
+    /// A database of 512-byte pages: page 1 the schema (one table, root page 2),
+    /// then `pages` as given.
+    fn database(pages: &[Vec<u8>]) -> Vec<u8> {
+        let mut file = vec![0u8; 512];
+        file[..16].copy_from_slice(b"SQLite format 3\0");
+        file[16..18].copy_from_slice(&512u16.to_be_bytes());
+        file[18] = 1;
+        file[19] = 1;
+        file[21..24].copy_from_slice(&[64, 32, 32]);
+        file[56..60].copy_from_slice(&1u32.to_be_bytes());
+        // The schema's one row: ("table", "t", "t", 2, "CREATE TABLE t(a)").
+        let sql = b"CREATE TABLE t(a)";
+        let mut record = vec![6, 13 + 2 * 5, 13 + 2, 13 + 2, 1, 13 + 2 * sql.len() as u8];
+        record.extend_from_slice(b"table");
+        record.extend_from_slice(b"tt");
+        record.push(2);
+        record.extend_from_slice(sql);
+        let mut cell = vec![record.len() as u8, 1];
+        cell.extend_from_slice(&record);
+        let at = 512 - cell.len();
+        file[at..].copy_from_slice(&cell);
+        file[100] = 0x0D;
+        file[103..105].copy_from_slice(&1u16.to_be_bytes());
+        file[105..107].copy_from_slice(&(at as u16).to_be_bytes());
+        file[108..110].copy_from_slice(&(at as u16).to_be_bytes());
+        for p in pages {
+            let mut page = p.clone();
+            page.resize(512, 0);
+            file.extend_from_slice(&page);
+        }
+        file
+    }
+
+    #[test]
+    fn rows_in_rowid_order_and_a_tree_that_loops_is_an_error() {
+        // Page 2: a leaf with rows 7 and 9 (one integer column each).
+        let mut leaf = vec![0x0D, 0, 0, 0, 2, 0, 0, 0, 0, 0, 1, 0];
+        leaf.resize(256, 0);
+        leaf.extend_from_slice(&[3, 7, 2, 1, 42, 3, 9, 2, 1, 43]);
+        leaf[8..12].copy_from_slice(&[1, 0, 1, 5]);
+        let mut db = Database::open(std::io::Cursor::new(database(&[leaf]))).unwrap();
+        let tables = db.tables().unwrap();
+        assert_eq!(tables, [Table { name: "t".into(), root: 2, columns: vec!["a".into()], rowid_column: None }]);
+        let mut rows = Vec::new();
+        let _ = db.scan(2, &mut |rowid, row| {
+            rows.push((rowid, row[0].int()));
+            Ok(ControlFlow::Continue(()))
+        });
+        assert_eq!(rows, [(7, Some(42)), (9, Some(43))]);
+        // Page 2: an interior page whose right-most child is itself.
+        let interior = vec![0x05, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2];
+        let mut db = Database::open(std::io::Cursor::new(database(&[interior]))).unwrap();
+        let err = db.scan(2, &mut |_, _| Ok(ControlFlow::Continue(()))).unwrap_err();
+        assert!(err.contains("corrupt"), "{err}");
+    }
+
     #[test]
     fn a_file_that_is_not_a_database_is_an_error() {
         assert!(Database::open(std::io::Cursor::new(b"SQLite format 2\0".repeat(10))).err().unwrap().contains("magic"));
