@@ -140,10 +140,11 @@ class _Parser:
         return f
 
     def implies(self):
+        # Left-associative, as RTAMT parses `a -> b -> c`: `(a -> b) -> c`.
         left = self.disjunction()
-        if self.at("->", "implies"):
+        while self.at("->", "implies"):
             self.take()
-            return ("implies", left, self.implies())
+            left = ("implies", left, self.disjunction())
         if self.at("<->", "iff"):
             raise _unsupported("`iff`")
         if self.at("xor"):

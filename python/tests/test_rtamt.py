@@ -58,6 +58,10 @@ def test_offline_robustness_equals_rtamts():
             assert x == y or abs(x - y) <= 1e-9, (text, t, x, y)
         checked += 1
     assert checked > 80
+    # Chains parse as RTAMT parses them: `a -> b -> c` is `(a -> b) -> c`.
+    data = {"time": list(range(8)), "a": [rng.uniform(-2, 2) for _ in range(8)], "b": [rng.uniform(-2, 2) for _ in range(8)]}
+    for text in ["(a >= 1) -> (b >= 1) -> (eventually[0:2](a >= 0))", "(a >= 1) and (b >= 1) or (b <= 0)"]:
+        assert spec_of(drop_in, text).evaluate(data) == spec_of(rtamt, text).evaluate(data), text
 
 
 def test_online_update_equals_rtamts_from_the_first_sample():
@@ -71,6 +75,8 @@ def test_online_update_equals_rtamts_from_the_first_sample():
         "(eventually[0:3](always[0:1](a >= b + 1))) implies (b <= 2)",
         "(always[0:2](a >= 1)) and (always[0:2](a >= 1))",
         "(a >= 1) and next(b >= 1)",
+        "(a >= 1) -> (b >= 1) -> (eventually[0:2](a >= 0))",
+        "(a >= 1) and (b >= 1) and (eventually[0:2](a >= 0))",
     ]
     texts += [formula(rng, 3) for _ in range(150)]
     compared = 0
