@@ -13,7 +13,9 @@ chunks of 1 MiB. stlc monitors tests/data/bags/drive.stl on it (x, y from
 /odom, v from /cmd_vel; 0.1 s grid); rosbags reads every message and
 deserialises it (`Reader` + `deserialize_cdr`), touching the same three
 fields. Times are whole-process wall seconds (median of --runs), peak memory
-the maximum resident set size as /usr/bin/time reports it.
+the maximum resident set size as /usr/bin/time reports it. The same messages
+are then written by rosbags' Writer as a rosbag2 directory in SQLite storage
+and monitored too (the same report).
 """
 
 import argparse
@@ -76,6 +78,26 @@ def write_bag(path, messages):
     os.replace(tmp, path)
 
 
+def write_db3(path, bag):
+    """The same messages as a rosbag2 directory in SQLite storage, by rosbags' Writer."""
+    import shutil
+
+    from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    tmp = path + ".part"
+    shutil.rmtree(tmp, ignore_errors=True)
+    w = Writer(tmp, version=9, storage_plugin=StoragePlugin.SQLITE3)
+    w.open()
+    with Reader(bag) as r:
+        conns = {c.topic: w.add_connection(c.topic, c.msgtype, typestore=ts) for c in r.connections}
+        for c, t, raw in r.messages():
+            w.write(conns[c.topic], t, raw)
+    w.close()
+    os.replace(tmp, path)
+
+
 def timed(cmd):
     """Wall seconds and peak RSS (MiB) of one run of `cmd`."""
     start = time.perf_counter()
@@ -123,12 +145,22 @@ def main():
     wall = statistics.median(r[0] for r in runs)
     peak = max(r[1] for r in runs)
     verdict = runs[0][2].split('"verdict": "')[-1].split('"')[0]
+    # The same messages in rosbag2's SQLite storage (a directory with metadata.yaml).
+    db3 = os.path.join(a.dir, f"odom_cmd_{a.messages}_db3")
+    if not os.path.exists(db3):
+        write_db3(db3, bag)
+    db3_cmd = [a.stlc, "monitor", SPEC, db3, "--map", MAP, "--format", "json"]
+    timed(db3_cmd)
+    db3_runs = [timed(db3_cmd) for _ in range(a.runs)]
+    assert all(r[2] == runs[0][2] for r in db3_runs), "the .db3 gives the MCAP bag's report"
     rb = [timed([sys.executable, "-c", ROSBAGS, bag]) for _ in range(a.rosbags_runs)]
     rb_wall = statistics.median(r[0] for r in rb)
     assert int(rb[0][2].split()[0]) == a.messages, rb[0][2]
     print(f"bag: {a.messages} messages, {os.path.getsize(bag) / 2**20:.1f} MiB (zstd chunks of 1 MiB)")
     print(f"{'':28} {'wall s':>8} {'msg/s':>12} {'peak MiB':>9}")
     print(f"{'stlc monitor (verdict ' + verdict + ')':28} {wall:8.3f} {a.messages / wall:12,.0f} {peak:9.1f}")
+    db3_wall = statistics.median(r[0] for r in db3_runs)
+    print(f"{'stlc monitor, the same as .db3':28} {db3_wall:8.3f} {a.messages / db3_wall:12,.0f} {max(r[1] for r in db3_runs):9.1f}")
     print(f"{'rosbags decode alone':28} {rb_wall:8.3f} {a.messages / rb_wall:12,.0f} {max(r[1] for r in rb):9.1f}")
     print(f"stlc / rosbags time: {wall / rb_wall:.4f} ({rb_wall / wall:.0f}x faster)")
 
