@@ -21,6 +21,11 @@ fn fields(line: &str, offset: usize) -> Vec<(&str, Span)> {
     spans.into_iter().map(|sp| (&line[sp.start - offset..sp.end - offset], sp)).collect()
 }
 
+/// The cells of a CSV line, trimmed, as the reader splits them.
+pub fn cells(line: &str) -> Vec<&str> {
+    fields(line, 0).into_iter().map(|(cell, _)| cell).collect()
+}
+
 /// The spans of the fields of `line` (trimmed; `line` begins at byte `offset`)
 /// into `out`, cleared first: the streaming reader reuses one buffer for every
 /// row.

@@ -170,14 +170,14 @@ pub fn inspect_text(input: impl std::io::Read, jsonl: bool) -> Result<LogInfo, T
         let Some(header) = lines.next().transpose().map_err(io)? else {
             return Err(unlocated("the log is empty: no header row".into()));
         };
-        columns = header.split(',').map(|c| ColumnInfo { name: c.trim().to_string(), kind: String::new(), numeric: true }).collect();
+        columns = csv::cells(&header).into_iter().map(|c| ColumnInfo { name: c.to_string(), kind: String::new(), numeric: true }).collect();
         for line in lines {
             let line = line.map_err(io)?;
             if line.trim().is_empty() {
                 continue;
             }
-            for (c, v) in columns.iter_mut().zip(line.split(',')) {
-                c.numeric &= csv::decimal(v.trim()).is_ok();
+            for (c, v) in columns.iter_mut().zip(csv::cells(&line)) {
+                c.numeric &= csv::decimal(v).is_ok();
             }
             rows += 1;
         }

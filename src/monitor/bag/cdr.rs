@@ -77,17 +77,10 @@ pub fn resolve(schema: &Schema, path: &str) -> Result<Vec<Step>, String> {
     let mut ty = schema.root.clone();
     let mut steps = Vec::new();
     let mut element_pending = false;
-    for part in path.split('.') {
-        let (name, index) = match part.find('[') {
-            Some(i) => {
-                let inner = part[i + 1..].strip_suffix(']').ok_or_else(|| format!("`{part}`: expected `]`"))?;
-                let k: i64 = inner.trim().parse().map_err(|_| format!("`{part}`: `{inner}` is not an index"))?;
-                (&part[..i], Some(k))
-            }
-            None => (part, None),
-        };
+    for part in super::path_parts(path)? {
+        let (name, index) = (part.name.as_str(), part.index);
         if element_pending {
-            return Err(format!("`{path}`: an array needs an index (`[0]`, `[-1]`) before `.{part}`"));
+            return Err(format!("`{path}`: an array needs an index (`[0]`, `[-1]`) before `.{name}`"));
         }
         let fields = schema.fields(&ty).ok_or_else(|| format!("no type `{ty}` in the schema"))?;
         let Some(i) = fields.iter().position(|f| f.name == name) else {

@@ -44,7 +44,6 @@ struct Stream {
 /// Streams of several topics put on one grid.
 pub struct Streams {
     grid: Grid,
-    width: usize,
     streams: Vec<Stream>,
     t0: Option<f64>,
     eps: f64,
@@ -62,7 +61,7 @@ impl Streams {
     /// Streams for `topics[i]` = (topic, the row indices of its states), rows of `width` states.
     pub fn new(grid: Grid, width: usize, topics: Vec<(String, Vec<usize>)>) -> Streams {
         let streams = topics.into_iter().map(|(topic, states)| Stream { topic, states, prev: None, messages: 0, next: 0, first: None, queue: VecDeque::new(), queued_from: 0 }).collect();
-        Streams { grid, width, streams, t0: None, eps: 0.0, next: 0, end: None, first_step: None, gap: None, row: vec![0.0; width] }
+        Streams { grid, streams, t0: None, eps: 0.0, next: 0, end: None, first_step: None, gap: None, row: vec![0.0; width] }
     }
 
     fn time_of(&self, k: usize) -> f64 {
@@ -168,7 +167,7 @@ impl Streams {
             }
             self.next += 1;
             let t = self.time_of(k);
-            if !emit(k, t, &self.row[..self.width]) {
+            if !emit(k, t, &self.row) {
                 return false;
             }
         }

@@ -84,23 +84,16 @@ impl Decompressor {
     /// Decompress `input` into exactly `size` bytes, in the kept buffer.
     pub fn decompress(&mut self, codec: Codec, input: &[u8], size: usize) -> Result<&[u8], String> {
         match codec {
+            // Grown as the bytes come (a corrupt size claims memory it never fills).
             Codec::Zstd => {
-                // Grown as the bytes come (a corrupt size claims memory it never fills).
-                self.out.clear();
                 let decoder = ruzstd::decoding::StreamingDecoder::new_with_decoder(input, &mut self.zstd).map_err(|e| format!("zstd: {e}"))?;
-                decoder.take(size as u64 + 1).read_to_end(&mut self.out).map_err(|e| format!("zstd: {e}"))?;
-                if self.out.len() != size {
-                    return Err(format!("{} bytes decompressed where {size} were declared", self.out.len()));
-                }
+                fill(decoder, size, "zstd", &mut self.out)?;
             }
-            Codec::Lz4Frame => {
-                self.out.clear();
-                lz4_flex::frame::FrameDecoder::new(input).take(size as u64 + 1).read_to_end(&mut self.out).map_err(|e| format!("LZ4: {e}"))?;
-                if self.out.len() != size {
-                    return Err(format!("{} bytes decompressed where {size} were declared", self.out.len()));
-                }
-            }
+            Codec::Lz4Frame => fill(lz4_flex::frame::FrameDecoder::new(input), size, "LZ4", &mut self.out)?,
             other => self.out = decompress(other, input, size)?,
+        }
+        if self.out.len() != size {
+            return Err(format!("{} bytes decompressed where {size} were declared", self.out.len()));
         }
         Ok(&self.out)
     }
@@ -109,8 +102,15 @@ impl Decompressor {
 /// Read at most `size + 1` bytes (one more tells an overlong stream).
 fn bounded(reader: impl Read, size: usize, what: &str) -> Result<Vec<u8>, String> {
     let mut out = Vec::with_capacity(size);
-    reader.take(size as u64 + 1).read_to_end(&mut out).map_err(|e| format!("{what}: {e}"))?;
+    fill(reader, size, what, &mut out)?;
     Ok(out)
+}
+
+/// `out` (cleared, its capacity kept) filled from `reader`, at most `size + 1` bytes.
+fn fill(reader: impl Read, size: usize, what: &str, out: &mut Vec<u8>) -> Result<(), String> {
+    out.clear();
+    reader.take(size as u64 + 1).read_to_end(out).map_err(|e| format!("{what}: {e}"))?;
+    Ok(())
 }
 
 fn lz4_block(input: &[u8], size: usize) -> Result<Vec<u8>, String> {
