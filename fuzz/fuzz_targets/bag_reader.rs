@@ -15,10 +15,10 @@ fuzz_target!(|data: &[u8]| {
     let fields = Fields { states: vec!["/odom.pose.pose.position.x".into(), "/odom.pose.covariance[-1]".into(), "/cmd_vel.linear.x".into()], time: None };
     for storage in [Storage::Mcap, Storage::Sqlite] {
         for (time, method) in [(TimeSource::Log, Method::Hold), (TimeSource::Header, Method::Linear)] {
-            let files = [BagFile { path: "fuzz".into(), storage }];
-            let options = BagOptions { time, grid: Grid::new(0.1, method, 10.0).unwrap() };
-            let mut open = |_: &BagFile| Ok(Box::new(std::io::Cursor::new(data.to_vec())) as Box<dyn Input>);
-            let result = read_bag(&files, &mut open, &fields, options, &mut |row| {
+            let files = [BagFile::new("fuzz", storage)];
+            let options = BagOptions { time, grid: Grid::new(0.1, method, 10.0).unwrap(), definitions: Default::default() };
+            let mut open = |_: &str| Ok(Box::new(std::io::Cursor::new(data.to_vec())) as Box<dyn Input>);
+            let result = read_bag(&files, &mut open, &fields, &options, &mut |row| {
                 assert!(row.values.len() == 3 && row.values.iter().all(|v| v.is_finite()));
                 assert!(row.time.is_some());
                 std::ops::ControlFlow::Continue(())

@@ -35,6 +35,11 @@ impl Context {
         eprint!("{text}");
     }
 
+    /// Report a warning about a log (it does not change the exit code).
+    pub fn warn(&self, code: stlc::diagnostics::Code, message: &str) {
+        self.report(&[Diagnostic::unlocated(code, message)], None);
+    }
+
     /// Report diagnostics that stop the command; the exit code they mean.
     pub fn fail(&self, diags: &[Diagnostic], source: Option<&Source<'_>>) -> u8 {
         self.report(diags, source);

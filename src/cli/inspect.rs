@@ -12,11 +12,56 @@ pub enum InspectFormat {
     Json,
 }
 
-pub fn run(ctx: &Context, path: &str, f: InspectFormat) -> Exit {
+/// Where a bag's message definitions come from when it carries none.
+#[derive(clap::Args, Clone, Default)]
+pub struct DefinitionArgs {
+    /// A directory of `.msg` files (`<package>/msg/<Type>.msg`, searched
+    /// recursively) for message types a bag does not define (rosbag2 `.db3`
+    /// bags before ROS 2 Iron carry no definitions); repeatable.
+    #[arg(long, value_name = "DIR")]
+    pub msg_path: Vec<String>,
+    /// The ROS 2 distribution that recorded a bag without definitions, for
+    /// the standard packages' definitions (default: what the bag says, else
+    /// any distribution before Iron that defines the type alike).
+    #[arg(long, value_name = "NAME")]
+    pub ros_distro: Option<String>,
+}
+
+impl DefinitionArgs {
+    /// The definitions the flags give.
+    pub fn definitions(&self) -> Result<stlc::monitor::bag::Definitions, Diagnostic> {
+        let files = io::msg_definitions(&self.msg_path)?;
+        stlc::monitor::bag::Definitions::new(files, self.ros_distro.clone()).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("--ros-distro: {e}")))
+    }
+}
+
+#[derive(clap::Args)]
+pub struct InspectArgs {
+    /// The bag (`.mcap`, `.db3`, a rosbag2 directory) or any other log.
+    pub log: String,
+    #[arg(long, value_enum, default_value_t = InspectFormat::Text)]
+    pub format: InspectFormat,
+    /// Print these message paths of every message of their topics, as the bag
+    /// stores them and in the order read (CSV: topic, log time in ns, time,
+    /// then one column per path; empty for another topic's paths).
+    #[arg(long, value_name = "PATH,…")]
+    pub samples: Option<String>,
+    /// For --samples: each message's time is its log time or its `header.stamp`.
+    #[arg(long, value_enum, default_value_t = super::monitor::TimeSourceArg::Log)]
+    pub time_source: super::monitor::TimeSourceArg,
+    #[command(flatten)]
+    pub definitions: DefinitionArgs,
+}
+
+pub fn run(ctx: &Context, a: &InspectArgs) -> Exit {
+    let path = a.log.as_str();
     let fail = |d: Diagnostic| ctx.fail(&[d], None);
     let name = io::report_path(path);
     let format = if io::is_rosbag2_dir(path) { Some(Format::Bag) } else { Format::of_path(path) };
     let open = || std::fs::File::open(path).map_err(|e| fail(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}"))));
+    if a.samples.is_some() && format != Some(Format::Bag) {
+        return Err(fail(Diagnostic::unlocated(codes::USAGE, "--samples prints a bag's messages: give a bag (.mcap, .db3, a rosbag2 directory)")));
+    }
     let info = match format {
         Some(Format::Bag) => None,
         Some(Format::Csv) => Some(stlc::monitor::source::inspect_text(open()?, false)),
@@ -28,20 +73,64 @@ pub fn run(ctx: &Context, path: &str, f: InspectFormat) -> Exit {
     let text = match info {
         Some(info) => {
             let info = info.map_err(|e| fail(e.diagnostic))?;
-            match f {
+            match a.format {
                 InspectFormat::Text => stlc::emit::inspect::log_text(&name, &info),
                 InspectFormat::Json => stlc::emit::inspect::log_json(&name, &info),
             }
         }
         None => {
             let files = io::bag_files(path).map_err(fail)?;
-            let topics = stlc::monitor::bag::inspect(&files, &mut io::open_bag_file).map_err(|e| fail(e.diagnostic))?;
-            match f {
+            let definitions = a.definitions.definitions().map_err(fail)?;
+            if let Some(paths) = &a.samples {
+                return samples(ctx, &files, paths, a.time_source.into(), &definitions);
+            }
+            let (topics, cut) = stlc::monitor::bag::inspect(&files, &mut io::open_bag_file, &definitions).map_err(|e| fail(e.diagnostic))?;
+            if let Some(c) = &cut {
+                ctx.warn(codes::RECORDING_CUT, &format!("`{name}` ends at byte {}, inside {}: its recorder stopped without closing it; what it holds up to there is listed", c.byte, c.what));
+            }
+            match a.format {
                 InspectFormat::Text => stlc::emit::inspect::text(&name, &topics),
                 InspectFormat::Json => stlc::emit::inspect::json(&name, &topics),
             }
         }
     };
     io::print(&text).map_err(fail)?;
+    Ok(EXIT_OK)
+}
+
+/// `--samples`: every message of the paths' topics as CSV, streamed.
+fn samples(ctx: &Context, files: &[stlc::monitor::bag::BagFile], paths: &str, time: stlc::monitor::bag::TimeSource, definitions: &stlc::monitor::bag::Definitions) -> Exit {
+    use std::fmt::Write as _;
+    use std::io::Write as _;
+    let fail = |d: Diagnostic| ctx.fail(&[d], None);
+    let paths: Vec<String> = paths.split(',').map(|p| p.trim().to_string()).filter(|p| !p.is_empty()).collect();
+    // The columns of each topic's paths, in the order given.
+    let mut columns: Vec<(String, Vec<usize>)> = Vec::new();
+    for (i, p) in paths.iter().enumerate() {
+        let topic = stlc::monitor::bag::topic_path(p).map_err(|e| fail(Diagnostic::unlocated(codes::USAGE, e)))?.topic;
+        match columns.iter_mut().find(|(t, _)| *t == topic) {
+            Some((_, cs)) => cs.push(i),
+            None => columns.push((topic, vec![i])),
+        }
+    }
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    let mut line = format!("topic,log_time_ns,time,{}\n", paths.join(","));
+    let mut cells = vec![String::new(); paths.len()];
+    let mut broken = false;
+    let result = stlc::monitor::bag::samples(files, &mut io::open_bag_file, &paths, time, definitions, &mut |stream, t, ns, values| {
+        let (topic, cs) = &columns[stream];
+        cells.iter_mut().for_each(String::clear);
+        for (c, v) in cs.iter().zip(values) {
+            let _ = write!(cells[*c], "{v}");
+        }
+        let _ = writeln!(line, "{topic},{ns},{t},{}", cells.join(","));
+        if line.len() > 1 << 16 {
+            broken = out.write_all(line.as_bytes()).is_err();
+            line.clear();
+        }
+        Ok(if broken { std::ops::ControlFlow::Break(()) } else { std::ops::ControlFlow::Continue(()) })
+    });
+    result.map_err(|e| fail(e.diagnostic))?;
+    let _ = out.write_all(line.as_bytes()).and_then(|()| out.flush());
     Ok(EXIT_OK)
 }

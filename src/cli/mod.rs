@@ -87,12 +87,7 @@ pub enum Command {
     Monitor(monitor::MonitorArgs),
     /// List what a ROS 2 bag (MCAP) holds: topics, types, counts, rates, time
     /// spans and every numeric field path, for `monitor --map`.
-    Inspect {
-        /// The bag (`.mcap`, `.db3`, a rosbag2 directory) or any other log.
-        log: String,
-        #[arg(long, value_enum, default_value_t = inspect::InspectFormat::Text)]
-        format: inspect::InspectFormat,
-    },
+    Inspect(inspect::InspectArgs),
     /// Build every artifact of every spec (split, MILPs, monitors, manifest) into
     /// build/<file stem>/, or one artifact with --emit.
     Compile(compile::CompileArgs),
@@ -139,7 +134,7 @@ pub fn run() -> u8 {
         Command::Synth(args) => context::exit(synth::run(&ctx, &args)),
         Command::Compile(args) => context::exit(compile::run(&ctx, &args)),
         Command::Monitor(args) => context::exit(monitor::run(&ctx, &args)),
-        Command::Inspect { log, format } => context::exit(inspect::run(&ctx, &log, format)),
+        Command::Inspect(args) => context::exit(inspect::run(&ctx, &args)),
     }
 }
 

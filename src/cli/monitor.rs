@@ -71,6 +71,15 @@ pub enum TimeSourceArg {
     Header,
 }
 
+impl From<TimeSourceArg> for stlc::monitor::bag::TimeSource {
+    fn from(t: TimeSourceArg) -> Self {
+        match t {
+            TimeSourceArg::Log => stlc::monitor::bag::TimeSource::Log,
+            TimeSourceArg::Header => stlc::monitor::bag::TimeSource::Header,
+        }
+    }
+}
+
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
 pub enum ResampleArg {
     /// The last sample at or before each step (zero-order hold).
@@ -104,6 +113,8 @@ pub struct MonitorArgs {
     /// `header.stamp`.
     #[arg(long, value_enum, default_value_t = TimeSourceArg::Log)]
     pub time_source: TimeSourceArg,
+    #[command(flatten)]
+    pub definitions: super::inspect::DefinitionArgs,
     /// The spec's step in seconds, for --time (default: the model's `step`).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub dt: Option<f64>,
@@ -153,6 +164,8 @@ struct Job<'a> {
     time_source: stlc::monitor::bag::TimeSource,
     /// The grid a bag is put on (without --time: its messages have times).
     bag_grid: Option<Grid>,
+    /// Definitions of message types a bag does not carry.
+    definitions: stlc::monitor::bag::Definitions,
 }
 
 impl Job<'_> {
@@ -173,10 +186,10 @@ impl Job<'_> {
                     return Err(Diagnostic::unlocated(codes::USAGE, "a bag's messages are put on the spec's time grid: it needs the step in seconds").help("give --dt 0.1, or declare the model's `step 0.1;`").into());
                 };
                 let files = io::bag_files(path)?;
-                let options = stlc::monitor::bag::BagOptions { time: self.time_source, grid };
+                let options = stlc::monitor::bag::BagOptions { time: self.time_source, grid, definitions: self.definitions.clone() };
                 // The bag's topics are put on the grid by the reader; rows come a step apart.
                 let rows = Grid { method: Method::Hold, max_gap: stlc::monitor::resample::MAX_GAP_LIMIT, ..grid };
-                monitor_read(session, Some(rows), self.read_ahead, move |sink| stlc::monitor::bag::read_bag(&files, &mut io::open_bag_file, fields, options, sink), on_step)
+                monitor_read(session, Some(rows), self.read_ahead, move |sink| stlc::monitor::bag::read_bag(&files, &mut io::open_bag_file, fields, &options, sink), on_step)
             }
             Format::Parquet | Format::Arrow => {
                 if path == "-" {
@@ -266,11 +279,9 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         grid,
         format: a.trace_format.map(TraceFormat::format),
         read_ahead: single && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1),
-        time_source: match a.time_source {
-            TimeSourceArg::Log => stlc::monitor::bag::TimeSource::Log,
-            TimeSourceArg::Header => stlc::monitor::bag::TimeSource::Header,
-        },
+        time_source: a.time_source.into(),
         bag_grid,
+        definitions: a.definitions.definitions().map_err(usage)?,
     };
     if single {
         return one_log(ctx, a, &job, &a.logs[0]);

@@ -92,6 +92,8 @@ codes! {
     TRIVIALLY_FALSE = "W0004", "unsatisfiable-conjunct", "a conjunct that can never hold";
     NON_CANONICAL = "W0005", "non-canonical-spelling", "an alternative spelling where the canonical one reads the same everywhere";
     SPLIT_ON_GENERAL = "W0006", "split-outside-fragment", "a split declared for a spec outside the fragment";
+    // Log warnings.
+    RECORDING_CUT = "W0501", "recording-cut-short", "a recording that ends before its end (its recorder stopped without closing it): read up to its last complete record";
 }
 
 impl Code {

@@ -179,6 +179,10 @@ pub fn monitor_text(r: &Report, trace_name: &str) -> String {
                 );
             }
         }
+        if let Some(c) = &a.cut {
+            let last = c.last_message.map_or(String::new(), |t| format!(", after its message at t = {}", log_time(t, a.clock)));
+            let _ = writeln!(out, "  warning: the recording `{}` ends at byte {}{last}, inside {}: its recorder stopped without closing it; monitored up to there", c.file, c.byte, c.what);
+        }
         if let Some(g) = &a.gap {
             let (from, to) = (log_time(g.from, a.clock), log_time(g.to, a.clock));
             match &g.topic {

@@ -98,14 +98,14 @@ pub fn monitor_log(
     }
     // A reader that aligned its rows itself (a bag, topic by topic) says how.
     let alignment = aligner.finish(&mut |k, t, x| take(&mut session, &mut t0, dt, on_step, k, t, x)).map(|a| match read.streams.clone() {
-        Some(s) => Alignment { clock: read.clock, method: s.method, streams: s.start, gap: s.gap, ..a },
+        Some(s) => Alignment { clock: read.clock, method: s.method, streams: s.start, gap: s.gap, cut: s.cut, ..a },
         None => Alignment { clock: read.clock, ..a },
     });
     // No row on the grid, yet the reader knows where it began and why it ended.
     let alignment = alignment.or_else(|| {
         let s = read.streams?;
         let start = s.start?;
-        Some(Alignment { t0: start.first_message + start.skipped as f64 * dt, dt, method: s.method, rows: 0, gap: s.gap, clock: read.clock, streams: Some(start) })
+        Some(Alignment { t0: start.first_message + start.skipped as f64 * dt, dt, method: s.method, rows: 0, gap: s.gap, clock: read.clock, streams: Some(start), cut: s.cut })
     });
     session.flush(&mut |s| on_step.step(s, at(t0, dt, &s)));
     let tail = session.tail_steps();

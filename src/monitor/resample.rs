@@ -95,6 +95,9 @@ pub struct Alignment {
     /// 0 is the first monitored one, at `t0`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub streams: Option<StreamsStart>,
+    /// For a bag cut short by a crash: where its recording ends.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cut: Option<super::source::RecordingCut>,
 }
 
 /// Where a bag's grid began: the first message of any mapped topic, and the
@@ -199,6 +202,6 @@ impl Aligner {
             emit(self.next_step, t0 + self.offset_of(self.next_step), &self.prev);
             self.next_step += 1;
         }
-        Some(Alignment { t0, dt: self.grid.dt, method: self.grid.method, rows: self.rows, gap: self.gap, clock: Clock::Seconds, streams: None })
+        Some(Alignment { t0, dt: self.grid.dt, method: self.grid.method, rows: self.rows, gap: self.gap, clock: Clock::Seconds, streams: None, cut: None })
     }
 }

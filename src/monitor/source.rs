@@ -197,6 +197,22 @@ pub struct Aligned {
     pub start: Option<StreamsStart>,
     /// The gap that ended the monitored part, if one did.
     pub gap: Option<Gap>,
+    /// Where the recording was cut short (a recorder that crashed), if it was.
+    pub cut: Option<RecordingCut>,
+}
+
+/// A recording that ends before its end (a recorder stopped without closing
+/// the file): read up to its last complete record.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RecordingCut {
+    /// The file that ends early.
+    pub file: String,
+    /// Its length up to the last complete record.
+    pub byte: u64,
+    /// The log time of the last message read from it (s since the epoch).
+    pub last_message: Option<f64>,
+    /// What is cut off (a chunk, a record's header, the footer).
+    pub what: String,
 }
 
 /// A log that cannot be read, with the line it is on (1-based number, byte

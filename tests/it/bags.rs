@@ -106,19 +106,103 @@ fn a_db3_row_longer_than_a_page_is_read_from_its_overflow_pages() {
     assert_eq!(text(&out.stdout), text(&csv.stdout));
 }
 
+/// `stlc inspect BAG --samples PATHS`, its CSV rows without the header.
+fn samples(bag: &str, paths: &str, extra: &[&str]) -> (i32, Vec<String>, String) {
+    let mut args = vec!["inspect", bag, "--samples", paths];
+    args.extend_from_slice(extra);
+    let o = stlc(&args);
+    (code(&o), text(&o.stdout).lines().skip(1).map(str::to_string).collect(), text(&o.stderr))
+}
+
 #[test]
-fn a_db3_without_message_definitions_says_so() {
-    let o = monitor_bag("tests/data/bags/old_schema3.db3", &[]);
-    assert_eq!(code(&o), 2);
+fn messages_stored_out_of_time_order_are_read_in_time_order() {
+    // The same messages as odom_cmd.mcap: rows of a .db3 in topic blocks and
+    // shuffled, MCAP chunks in topic blocks (overlapping, going back in time),
+    // and a .db3 whose messages are all in its write-ahead log. rosbag2 reads
+    // a .db3 by timestamp and id, the MCAP readers by log time.
+    let csv = stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd.csv", "--time", "time", "--signal", "--format", "csv"]);
+    assert_eq!(code(&csv), 0, "{}", text(&csv.stderr));
+    for bag in ["tests/data/bags/odom_cmd_blocks", "tests/data/bags/odom_cmd_shuffled", "tests/data/bags/odom_cmd_unordered.mcap", "tests/data/bags/odom_cmd_wal"] {
+        let out = monitor_bag(bag, &["--signal", "--format", "csv"]);
+        assert_eq!(code(&out), 0, "{bag}: {}", text(&out.stderr));
+        assert_eq!(text(&out.stdout), text(&csv.stdout), "{bag}: the signal byte for byte");
+    }
+    let (_, in_order, _) = samples("tests/data/bags/odom_cmd.mcap", "/odom.pose.pose.position.x,/cmd_vel.linear.x", &[]);
+    for bag in ["tests/data/bags/odom_cmd_shuffled", "tests/data/bags/odom_cmd_unordered.mcap"] {
+        let (c, rows, err) = samples(bag, "/odom.pose.pose.position.x,/cmd_vel.linear.x", &[]);
+        assert_eq!(c, 0, "{err}");
+        assert_eq!(rows, in_order, "{bag}: every message, in log-time order");
+    }
+    // The write-ahead log is read, never written: no -shm appears, nothing changes.
+    let wal = super::common::root().join("tests/data/bags/odom_cmd_wal");
+    let before: Vec<_> = std::fs::read_dir(&wal).unwrap().map(|e| e.unwrap().path()).collect();
+    let (c, rows, _) = samples(wal.to_str().unwrap(), "/odom.pose.pose.position.x,/cmd_vel.linear.x", &[]);
+    assert_eq!((c, rows.len()), (0, in_order.len()));
+    assert_eq!(std::fs::read_dir(&wal).unwrap().count(), before.len());
+}
+
+#[test]
+fn a_db3_without_message_definitions_reads_with_the_standard_ones() {
+    // Schema version 3, no definitions: Odometry and Twist are alike in every
+    // distribution before Iron, so the embedded ones read it.
+    let csv = stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd.csv", "--time", "time", "--signal", "--format", "csv"]);
+    let o = monitor_bag("tests/data/bags/old_schema3.db3", &["--signal", "--format", "csv"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+    assert_eq!(text(&o.stdout), text(&csv.stdout));
+    // Humble's .db3 names its distribution; joint_state_publisher's empty
+    // velocity and effort (float64[] of length 0: no padding in Fast-CDR).
+    let paths = "/joint_states.position[0],/joint_states.position[1],/marker.pose.position.x";
+    let (c, rows, err) = samples("tests/data/bags/joints_humble", paths, &[]);
+    assert_eq!(c, 0, "{err}");
+    assert_eq!(rows.len(), 20);
+    assert_eq!(rows[2], "/joint_states,1700000000100000000,1700000000.1,0.1,-0.5,");
+    assert_eq!(rows[3], "/marker,1700000000101000000,1700000000.101,,,2");
+    // Foxy's names none, and Marker differs between distributions: the error
+    // says which and how to choose; naming Foxy reads it, naming Humble's
+    // layout misreads no message silently (the message is too short for it).
+    let (c, _, err) = samples("tests/data/bags/joints_foxy", paths, &[]);
+    assert_eq!(c, 2);
+    assert!(err.contains("`visualization_msgs/msg/Marker` is defined differently in dashing/eloquent, foxy/galactic and humble") && err.contains("--ros-distro"), "{err}");
+    let (c, foxy, err) = samples("tests/data/bags/joints_foxy", paths, &["--ros-distro", "foxy"]);
+    assert_eq!(c, 0, "{err}");
+    assert_eq!(foxy, rows);
+    let (c, _, err) = samples("tests/data/bags/joints_foxy", "/marker.pose.position.x", &["--ros-distro", "humble"]);
+    assert_eq!(c, 2, "{err}");
+    // JointState alone is the same everywhere: no distribution needed.
+    let (c, _, err) = samples("tests/data/bags/joints_foxy", "/joint_states.position[0]", &[]);
+    assert_eq!(c, 0, "{err}");
+    // A type outside the standard packages: named, and read from the user's .msg files.
+    let bag = "tests/data/bags/rosbag2/convert_a_sqlite3";
+    let (c, _, err) = samples(bag, "b_basictypes.int32_value", &[]);
+    assert_eq!(c, 2);
+    assert!(err.contains("`test_msgs/msg/BasicTypes`") && err.contains("--msg-path"), "{err}");
+    let (c, rows, err) = samples(bag, "b_basictypes.int32_value,b_basictypes.float64_value,a_empty.structure_needs_at_least_one_member", &["--msg-path", "tests/data/bags/rosbag2/msg"]);
+    assert_eq!(c, 0, "{err}");
+    assert_eq!(rows.len(), 150);
+    assert!(rows.iter().filter(|r| r.starts_with("b_basictypes,")).all(|r| r.ends_with(",")), "{rows:?}");
+}
+
+#[test]
+fn a_recording_cut_short_is_read_up_to_its_last_complete_chunk() {
+    let full = super::common::root().join("tests/data/bags/odom_cmd.mcap");
+    let bytes = std::fs::read(&full).unwrap();
+    let dir = scratch("cut");
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let paths = "/odom.pose.pose.position.x,/cmd_vel.linear.x";
+    let (_, all, _) = samples(full.to_str().unwrap(), paths, &[]);
+    let (c, part, err) = samples(cut.to_str().unwrap(), paths, &[]);
+    assert_eq!(c, 0, "{err}");
+    assert!(!part.is_empty() && part.len() < all.len() && all.starts_with(&part), "the messages before the cut, as in the whole file");
+    let o = stlc(&["inspect", cut.to_str().unwrap()]);
     let err = text(&o.stderr);
-    assert!(err.contains("E0501") && err.contains("schema version 3") && err.contains("no message definitions") && err.contains("/odom"), "{err}");
-    // A .db3 whose write-ahead log was never folded in.
-    let dir = scratch("wal");
-    let db = dir.join("run.db3");
-    std::fs::copy(super::common::root().join("tests/data/bags/odom_cmd_db3/odom_cmd_db3.db3"), &db).unwrap();
-    std::fs::write(dir.join("run.db3-wal"), b"frames").unwrap();
-    let err = text(&monitor_bag(db.to_str().unwrap(), &[]).stderr);
-    assert!(err.contains("was not closed") && err.contains("wal_checkpoint"), "{err}");
+    assert!(err.contains("W0501") && err.contains("ends at byte"), "{err}");
+    let o = monitor_bag(cut.to_str().unwrap(), &[]);
+    assert_ne!(code(&o), 2, "{}", text(&o.stderr));
+    let report = text(&o.stdout);
+    assert!(report.contains("warning: the recording") && report.contains("ends at byte") && report.contains("inside chunk"), "{report}");
+    let v: serde_json::Value = serde_json::from_slice(&monitor_bag(cut.to_str().unwrap(), &["--format", "json"]).stdout).unwrap();
+    assert!(v["time"]["cut"]["byte"].as_u64().unwrap() < bytes.len() as u64 / 2, "{v}");
 }
 
 #[test]
@@ -144,9 +228,10 @@ fn a_gap_in_one_topic_is_reported_with_the_topic() {
 #[test]
 fn bags_in_a_fleet() {
     let dir = scratch("bag-fleet");
-    for f in ["odom_cmd.mcap", "odom_cmd_lz4.mcap", "old_schema3.db3"] {
+    for f in ["odom_cmd.mcap", "odom_cmd_lz4.mcap"] {
         std::fs::copy(super::common::root().join("tests/data/bags").join(f), dir.join(f)).unwrap();
     }
+    std::fs::write(dir.join("broken.db3"), b"SQLite format 3\0 and then nothing").unwrap();
     // A rosbag2 directory is one log, not two files.
     let split = dir.join("run_split");
     std::fs::create_dir_all(&split).unwrap();
@@ -162,7 +247,7 @@ fn bags_in_a_fleet() {
     assert_eq!(verdict("odom_cmd.mcap"), "satisfied");
     assert_eq!(verdict("odom_cmd_lz4.mcap"), "satisfied");
     assert_eq!(verdict("run_split"), "satisfied");
-    assert_eq!(verdict("old_schema3.db3"), "unreadable");
+    assert_eq!(verdict("broken.db3"), "unreadable");
     // A glob takes rosbag2 directories too.
     let pattern = format!("{}/run_*", dir.to_str().unwrap());
     let o = stlc(&["monitor", SPEC, &pattern, "--map", MAP, "--format", "json"]);
@@ -199,7 +284,7 @@ fn unknown_topics_and_fields_say_what_there_is() {
     let o = stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd.mcap", "--map", "x=/odom.child_frame_id,y=/odom.pose.pose.position.y,v=/cmd_vel.linear.x"]);
     assert!(text(&o.stderr).contains("is a string, not a number"), "{}", text(&o.stderr));
     let o = stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd.mcap"]);
-    assert!(text(&o.stderr).contains("is not a message path"), "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("names the topic `x` but no field"), "{}", text(&o.stderr));
 }
 
 #[test]
@@ -207,7 +292,6 @@ fn truncated_and_corrupt_bags_are_errors_not_panics() {
     let bytes = std::fs::read(super::common::root().join("tests/data/bags/odom_cmd.mcap")).unwrap();
     let dir = scratch("bags");
     for (name, data) in [
-        ("truncated.mcap", bytes[..bytes.len() / 2].to_vec()),
         ("header-only.mcap", bytes[..12].to_vec()),
         ("corrupt.mcap", {
             let mut b = bytes.clone();
@@ -222,7 +306,7 @@ fn truncated_and_corrupt_bags_are_errors_not_panics() {
         let o = monitor_bag(path.to_str().unwrap(), &[]);
         assert_eq!(code(&o), 2, "{name}: {}", text(&o.stderr));
         let err = text(&o.stderr);
-        assert!(err.contains("E0501") && !err.contains("panicked"), "{name}: {err}");
+        assert!(err.contains("E0501") && err.contains(name) && !err.contains("panicked"), "{name}: {err}");
     }
 }
 
@@ -265,8 +349,13 @@ fn inspect_lists_topics_counts_rates_and_field_paths() {
     assert_eq!(fields, ["timestamp", "position.x", "position.y", "position.z", "velocity.x", "velocity.y", "velocity.z", "covariance[i]", "mode"]);
     let cmd = fox.iter().find(|t| t["topic"] == "/cmd_vel").unwrap();
     assert_eq!(cmd["fields"].as_array().unwrap().len(), 6, "{cmd}");
+    // No definitions in the file: the type from its topics table, the fields
+    // from the standard packages' definitions.
     let old = topics("tests/data/bags/old_schema3.db3");
-    assert!(old[0]["note"].as_str().unwrap().contains("schema version 3"), "{old:?}");
+    assert_eq!(old[0]["message_type"], "nav_msgs/msg/Odometry", "{old:?}");
+    assert!(old[0]["fields"].as_array().unwrap().iter().any(|f| f == "pose.pose.position.x"), "{old:?}");
+    let foxy = topics("tests/data/bags/joints_foxy");
+    assert!(foxy[1]["note"].as_str().unwrap().contains("schema version before 3") && foxy[1]["message_type"] == "visualization_msgs/msg/Marker", "{foxy:?}");
 }
 
 #[test]
@@ -297,4 +386,47 @@ fn inspect_lists_the_columns_of_any_other_log() {
     assert_eq!((col(&v, "pose.x")["numeric"].as_bool(), col(&v, "pose.frame")["numeric"].as_bool(), col(&v, "ok")["numeric"].as_bool()), (Some(true), Some(false), Some(false)));
     let t = text(&stlc(&["inspect", log.to_str().unwrap()]).stdout);
     assert!(t.contains("jsonl log, 2 rows") && t.contains("  pose.x  number") && t.contains("not numeric:"), "{t}");
+}
+
+#[test]
+fn bags_the_rosbag2_recorder_wrote_are_read() {
+    // rosbag2's own test bags (tests/data/bags/rosbag2/README.md): every topic's
+    // fields listed, every listed field read from every message (CI compares
+    // the values with rosbags: tests/data/bags/against_rosbags.py).
+    let msg = ["--msg-path", "tests/data/bags/rosbag2/msg"];
+    let root = super::common::root().join("tests/data/bags/rosbag2");
+    let mut bags: Vec<String> = std::fs::read_dir(&root).unwrap().map(|e| e.unwrap().path()).filter(|p| p.join("metadata.yaml").is_file()).map(|p| p.to_string_lossy().into_owned()).collect();
+    bags.extend(["only_topics.mcap", "only_services.mcap", "topics_and_services.mcap", "topics_and_services.db3"].map(|f| root.join("recorder_bags").join(f).to_string_lossy().into_owned()));
+    bags.sort();
+    assert!(bags.len() >= 10, "{bags:?}");
+    for bag in &bags {
+        let o = stlc(&["inspect", bag, "--format", "json", msg[0], msg[1]]);
+        assert_eq!(code(&o), 0, "{bag}: {}", text(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        for t in v["topics"].as_array().unwrap() {
+            let topic = t["topic"].as_str().unwrap();
+            let fields: Vec<String> = t["fields"].as_array().unwrap().iter().map(|f| f.as_str().unwrap().replace("[i]", "[-1]")).collect();
+            // Only the fake rmw format of wrong_rmw_test has none.
+            assert!(t["note"].is_null() || t["encoding"] == "wrong_format", "{bag} {topic}: {}", t["note"]);
+            if fields.is_empty() || t["messages"] == 0 {
+                continue;
+            }
+            // Service events hold a request or a response, not both: read the event info.
+            let fields: Vec<&String> = fields.iter().filter(|f| !f.starts_with("request") && !f.starts_with("response") && !f.contains("[-1]")).collect();
+            let paths: Vec<String> = fields.iter().map(|f| if topic.starts_with('/') { format!("{topic}.{f}") } else { format!("\"{topic}\".{f}") }).collect();
+            if paths.is_empty() {
+                continue;
+            }
+            let (c, rows, err) = samples(bag, &paths.join(","), &msg);
+            assert_eq!(c, 0, "{bag} {topic}: {err}");
+            assert_eq!(rows.len() as u64, t["messages"].as_u64().unwrap(), "{bag} {topic}");
+        }
+    }
+    // The recorder's own /parameter_events (decoded by hand from its bytes:
+    // one new parameter, `use_sim_time`, of type 1, bool): empty int64[] and
+    // float64[] sequences take no padding.
+    let bag = root.join("recorder_bags/only_topics.mcap");
+    let (c, rows, err) = samples(bag.to_str().unwrap(), "/parameter_events.stamp.sec,/parameter_events.new_parameters[0].value.type,/parameter_events.new_parameters[0].value.bool_value", &[]);
+    assert_eq!(c, 0, "{err}");
+    assert!(rows[0].ends_with(",1697521620,1,0"), "{}", rows[0]);
 }

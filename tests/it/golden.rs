@@ -87,6 +87,7 @@ const COVERED_ELSEWHERE: &[(&str, &str)] = &[
     ("E0306", "hardening::jobs_over_a_limit_are_refused_before_they_are_built"),
     ("E0501", "cli::monitor_rejects_bad_traces_with_line_and_column"),
     ("E0502", "logs::time_errors_name_the_row"),
+    ("W0501", "bags::a_recording_cut_short_is_read_up_to_its_last_complete_chunk"),
     ("E0601", "hardening::every_error_is_a_diagnostic_with_a_code_in_json"),
     ("E0602", "hardening::every_error_is_a_diagnostic_with_a_code_in_json"),
     ("E0603", "synth::asking_for_highs_without_it_is_a_usage_error"),

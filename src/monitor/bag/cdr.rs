@@ -346,6 +346,11 @@ impl Reader<'_> {
                 }
             }
         }
+        if n == 0 {
+            // Fast-CDR writes an empty sequence as its count alone: no padding
+            // to the element type's alignment (which matters for 8-byte ones).
+            return Ok(());
+        }
         if let Kind::Prim(p) = op.kind {
             // Primitive arrays: the wanted elements read in place, the rest skipped in one step.
             let size = p.size();
@@ -368,8 +373,16 @@ impl Reader<'_> {
             return Ok(());
         }
         for e in 0..n {
-            let t = elements.iter().find(|(k, _)| index(*k) == e as i64).map(|(_, t)| t);
-            self.one(plan, op.kind, t, out, depth)?;
+            // `[0]` and `[-1]` may name the same element: each reads it.
+            let mut targets = elements.iter().filter(|(k, _)| index(*k) == e as i64).map(|(_, t)| t);
+            let start = self.at;
+            self.one(plan, op.kind, targets.next(), out, depth)?;
+            for t in targets {
+                let end = self.at;
+                self.at = start;
+                self.one(plan, op.kind, Some(t), out, depth)?;
+                self.at = end;
+            }
         }
         Ok(())
     }

@@ -1,9 +1,10 @@
 //! rosbag2's SQLite storage (`.db3`): tables `topics` (id, name, type,
-//! serialization_format, …), `messages` (id, topic_id, timestamp, data) and,
-//! from schema version 4 (ROS 2 Iron) on, `message_definitions` (topic_type,
-//! encoding, encoded_message_definition). Read as the same records an MCAP
-//! file gives: a schema per message type, a channel per topic, the messages
-//! in the order they were written.
+//! serialization_format, …), `messages` (id, topic_id, timestamp, data),
+//! from schema version 3 (Humble) `schema` (schema_version, ros_distro) and
+//! from schema version 4 (Iron) `message_definitions` (topic_type, encoding,
+//! encoded_message_definition). Read as the same records an MCAP file gives:
+//! a schema per message type, a channel per topic, and the messages in the
+//! order rosbag2's own reader returns them, `ORDER BY timestamp, id`.
 
 use std::collections::HashMap;
 use std::io::{Read, Seek};
@@ -12,25 +13,31 @@ use std::ops::ControlFlow;
 use super::sqlite::{Database, Table, Value};
 use super::{At, OnRecord, Record};
 
-/// Hand every schema, topic and message of a `.db3` to `on_record`.
-pub fn read(input: impl Read + Seek, on_record: &mut OnRecord<'_>) -> Result<(), String> {
+/// Hand every schema, topic and message of a `.db3` to `on_record`, its
+/// write-ahead log (`wal`, the `-wal` file beside it) applied first.
+pub fn read<R: Read + Seek>(input: R, wal: Option<R>, on_record: &mut OnRecord<'_>) -> Result<(), String> {
     let mut db = Database::open(input)?;
+    if let Some(wal) = wal {
+        db.apply_wal(wal)?;
+    }
     let tables = db.tables()?;
     let find = |name: &str| tables.iter().find(|t| t.name == name);
     let (Some(topics), Some(messages)) = (find("topics"), find("messages")) else {
         return Err("not a rosbag2 database: no `topics` and `messages` tables".into());
     };
-    let version = match find("schema") {
+    let (version, distro) = match find("schema") {
         Some(t) => {
-            let mut v = None;
+            let (mut v, mut d) = (None, String::new());
             let col = column(t, "schema_version")?;
+            let distro = t.column("ros_distro");
             let _ = db.scan(t.root, &mut |rowid, row| {
                 v = cell(t, col, rowid, row).int();
+                d = distro.and_then(|c| cell(t, c, rowid, row).text()).unwrap_or("").to_string();
                 Ok(ControlFlow::Break(()))
             })?;
-            v
+            (v, d)
         }
-        None => None,
+        None => (None, String::new()),
     };
     // Message definitions by type: (encoding, text).
     let mut definitions: HashMap<String, (String, Vec<u8>)> = HashMap::new();
@@ -46,10 +53,8 @@ pub fn read(input: impl Read + Seek, on_record: &mut OnRecord<'_>) -> Result<(),
         }
         None => {
             let version = version.map_or("before 3".to_string(), |v| v.to_string());
-            let why = format!(
-                "this .db3 (schema version {version}) carries no message definitions: rosbag2 stores them from schema version 4 (ROS 2 Iron) on; re-record, or convert the bag with `ros2 bag convert` on Iron or later"
-            );
-            if on_record(Record::NoSchemas { why: &why }, At { file: 0, chunk: None })?.is_break() {
+            let why = format!("this .db3 (schema version {version}) carries no message definitions: rosbag2 stores them from schema version 4 (ROS 2 Iron) on");
+            if on_record(Record::NoSchemas { why: &why, distro: &distro }, At { file: 0, chunk: None })?.is_break() {
                 return Ok(());
             }
         }
@@ -68,7 +73,9 @@ pub fn read(input: impl Read + Seek, on_record: &mut OnRecord<'_>) -> Result<(),
         Ok(ControlFlow::Continue(()))
     })?;
     for (topic_id, topic, ty, format) in &channels {
-        let schema_id = match (schema_ids.get(ty), definitions.get(ty)) {
+        // A service's events are defined by the service (`pkg/srv/Name` for `…/Name_Event`).
+        let definition = definitions.get(ty).or_else(|| ty.strip_suffix("_Event").and_then(|service| definitions.get(service)));
+        let schema_id = match (schema_ids.get(ty), definition) {
             (Some(id), _) => *id,
             (None, Some((encoding, data))) => {
                 let id = schema_ids.len() as u64 + 1;
@@ -80,19 +87,51 @@ pub fn read(input: impl Read + Seek, on_record: &mut OnRecord<'_>) -> Result<(),
             }
             (None, None) => 0,
         };
-        if on_record(Record::Channel { id: *topic_id, schema_id, topic, encoding: format }, At { file: 0, chunk: None })?.is_break() {
+        if on_record(Record::Channel { id: *topic_id, schema_id, topic, encoding: format, message_type: ty }, At { file: 0, chunk: None })?.is_break() {
             return Ok(());
         }
     }
     let (topic, time, data) = (column(messages, "topic_id")?, column(messages, "timestamp")?, column(messages, "data")?);
-    // Stopped or read to the end: either way this file is done.
-    let _ = db.scan(messages.root, &mut |rowid, row| {
+    let mut message = |rowid: i64, row: &[Value<'_>]| {
         let (Some(channel_id), Some(log_time), Some(data)) = (cell(messages, topic, rowid, row).int(), cell(messages, time, rowid, row).int(), cell(messages, data, rowid, row).bytes()) else {
             return Err(format!("message row {rowid}: topic_id, timestamp and data are not an integer, an integer and a blob"));
         };
         let log_time = u64::try_from(log_time).map_err(|_| format!("message row {rowid}: timestamp {log_time} is before 1970"))?;
         on_record(Record::Message { channel_id: channel_id as u64, log_time, data }, At { file: 0, chunk: None })
+    };
+    // rosbag2 returns messages by timestamp, then id. Rows are usually stored
+    // in that order already (one writer, a steady clock); a first pass over
+    // the timestamps alone says whether they are.
+    let key = |rowid: i64, row: &[Value<'_>]| cell(messages, time, rowid, row).int().map(|t| (t, rowid)).ok_or_else(|| format!("message row {rowid}: its timestamp is not an integer"));
+    let mut last = (i64::MIN, i64::MIN);
+    let mut in_order = true;
+    let _ = db.scan_leading(messages.root, &mut |rowid, row| {
+        let k = key(rowid, row)?;
+        in_order = k >= last;
+        last = k;
+        Ok(if in_order { ControlFlow::Continue(()) } else { ControlFlow::Break(()) })
     })?;
+    if in_order {
+        // Stopped or read to the end: either way this file is done.
+        let _ = db.scan(messages.root, &mut message)?;
+        return Ok(());
+    }
+    let mut order: Vec<(i64, i64)> = Vec::new();
+    let _ = db.scan_leading(messages.root, &mut |rowid, row| {
+        order.push(key(rowid, row)?);
+        Ok(ControlFlow::Continue(()))
+    })?;
+    order.sort_unstable();
+    for (_, rowid) in order {
+        let mut flow = ControlFlow::Continue(());
+        db.lookup(messages.root, rowid, &mut |rowid, row| {
+            flow = message(rowid, row)?;
+            Ok(flow)
+        })?;
+        if flow.is_break() {
+            break;
+        }
+    }
     Ok(())
 }
 

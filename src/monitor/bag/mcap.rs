@@ -1,10 +1,18 @@
-//! MCAP files, read front to back: the magic, then records (an opcode, a u64
-//! length, the body), chunks decompressed (none, zstd, lz4) and checked against
-//! their CRC one at a time, so memory is bounded by the largest chunk. Only
-//! schemas, channels and messages are handed on; indexes and the summary are
-//! skipped.
+//! MCAP files, their messages in log-time order as the MCAP readers return
+//! them. An indexed file (a footer pointing at a summary with chunk indexes)
+//! is read through its index: schemas and channels from the summary, then the
+//! chunks by their first log time, merged where their times overlap (a chunk
+//! is held only while one of its messages is next), each chunk's messages in
+//! log-time order. A file without an index (a recording cut off by a crash,
+//! or written without one) is read front to back: the magic, then records (an
+//! opcode, a u64 length, the body), and where it ends inside a record, the
+//! messages before are read and the cut is reported. Chunks are decompressed
+//! (none, zstd, lz4) and checked against their CRC one at a time, so memory
+//! is bounded by the chunks that overlap in time.
 
-use std::io::Read;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
 
 use super::{At, OnRecord, Record};
@@ -13,29 +21,196 @@ use crate::monitor::columnar::MAX_PAGE;
 
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
-/// Read every record of `input`, handing schemas, channels and messages to
-/// `on_record` (which may stop the read).
-pub fn read(mut input: impl Read, on_record: &mut OnRecord<'_>) -> Result<(), String> {
+/// Where a recording without its end was cut: the byte at which its last
+/// complete record ends and the log time of its last message read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cut {
+    /// The file's length up to the last complete record.
+    pub byte: u64,
+    /// The last message's log time (ns), if any was read.
+    pub log_time: Option<u64>,
+    /// What was cut (a record's header, a chunk, the footer).
+    pub what: String,
+}
+
+/// Read the messages of `input` in log-time order, with its schemas and
+/// channels before them, into `on_record` (which may stop the read). A file
+/// that ends before its footer is read up to its last complete record: the
+/// `Cut` says where.
+pub fn read(mut input: impl Read + Seek, on_record: &mut OnRecord<'_>) -> Result<Option<Cut>, String> {
     let mut magic = [0u8; 8];
-    input.read_exact(&mut magic).map_err(|_| "not an MCAP file: shorter than its magic".to_string())?;
+    input.seek(SeekFrom::Start(0)).map_err(|e| e.to_string())?;
+    if read_full(&mut input, &mut magic).map_err(|e| e.to_string())? < 8 {
+        return Err("not an MCAP file: shorter than its magic".to_string());
+    }
     if &magic != MAGIC {
         return Err("not an MCAP file (no `\\x89MCAP0\\r\\n` magic)".into());
     }
+    let mut unpack = codec::Decompressor::default();
+    if let Some(chunks) = summary(&mut input, on_record)? {
+        if !chunks.is_empty() {
+            return merged(&mut input, chunks, &mut unpack, on_record).map(|()| None);
+        }
+    }
+    input.seek(SeekFrom::Start(8)).map_err(|e| e.to_string())?;
+    sequential(std::io::BufReader::with_capacity(1 << 16, input), &mut unpack, on_record)
+}
+
+/// A chunk as the summary indexes it.
+#[derive(Debug, Clone, Copy)]
+struct ChunkIndex {
+    start: u64,
+    offset: u64,
+    length: u64,
+}
+
+/// The summary's chunk indexes, its schemas and channels handed on first;
+/// `None` when the file has no usable summary (no footer, or none written).
+fn summary(input: &mut (impl Read + Seek), on_record: &mut OnRecord<'_>) -> Result<Option<Vec<ChunkIndex>>, String> {
+    let length = input.seek(SeekFrom::End(0)).map_err(|e| e.to_string())?;
+    // Footer record (opcode, length 20, three fields) and the closing magic.
+    const TAIL: u64 = 9 + 20 + 8;
+    if length < 8 + TAIL {
+        return Ok(None);
+    }
+    let mut tail = [0u8; TAIL as usize];
+    input.seek(SeekFrom::Start(length - TAIL)).map_err(|e| e.to_string())?;
+    input.read_exact(&mut tail).map_err(|e| e.to_string())?;
+    if &tail[29..] != MAGIC || tail[0] != 0x02 || u64::from_le_bytes(tail[1..9].try_into().unwrap_or_default()) != 20 {
+        return Ok(None);
+    }
+    let summary_start = u64::from_le_bytes(tail[9..17].try_into().unwrap_or_default());
+    let offsets_start = u64::from_le_bytes(tail[17..25].try_into().unwrap_or_default());
+    let footer = length - TAIL;
+    let end = if offsets_start != 0 { offsets_start } else { footer };
+    if summary_start == 0 || summary_start < 8 || end > footer || summary_start > end {
+        return Ok(None);
+    }
+    let size = end - summary_start;
+    if size > MAX_PAGE as u64 {
+        return Err(format!("a summary section of {size} bytes, more than the {MAX_PAGE} read"));
+    }
+    let mut section = Vec::new();
+    input.seek(SeekFrom::Start(summary_start)).map_err(|e| e.to_string())?;
+    input.take(size).read_to_end(&mut section).map_err(|e| e.to_string())?;
+    let mut c = Cursor { b: &section, at: 0 };
+    let mut chunks = Vec::new();
+    let at = At { file: 0, chunk: None };
+    while c.at < section.len() {
+        let bad = |e: String| format!("the summary section (byte {summary_start}) is corrupt: {e}");
+        let opcode = c.u8().map_err(bad)?;
+        let len = c.u64().map_err(bad)?;
+        let body = c.bytes(len).map_err(bad)?;
+        if opcode == 0x08 {
+            let mut r = Cursor { b: body, at: 0 };
+            let index = (|| -> Result<ChunkIndex, String> { let start = r.u64()?;
+                let _end = r.u64()?;
+                Ok(ChunkIndex { start, offset: r.u64()?, length: r.u64()? }) })().map_err(bad)?;
+            if index.offset < 8 || index.offset.checked_add(index.length).is_none_or(|e| e > footer) {
+                return Err(bad(format!("a chunk index points at bytes {}+{} of a {length}-byte file", index.offset, index.length)));
+            }
+            chunks.push(index);
+        } else if record(opcode, body, at, on_record)?.is_break() {
+            return Ok(Some(Vec::new()));
+        }
+    }
+    Ok(Some(chunks))
+}
+
+/// A chunk being merged: its records, and its messages' (log time, offset,
+/// length) in log-time order from `next`.
+struct Open {
+    data: Vec<u8>,
+    messages: Vec<(u64, usize, usize)>,
+    next: usize,
+    index: usize,
+}
+
+/// The chunks' messages merged by log time (ties: the earlier chunk in the
+/// file, then the earlier message in it).
+fn merged(input: &mut (impl Read + Seek), chunks: Vec<ChunkIndex>, unpack: &mut codec::Decompressor, on_record: &mut OnRecord<'_>) -> Result<(), String> {
+    // Chunk numbers as the file orders them (for errors), then by start time.
+    let mut order: Vec<usize> = (0..chunks.len()).collect();
+    order.sort_by_key(|i| chunks[*i].offset);
+    let numbers: Vec<usize> = {
+        let mut n = vec![0; chunks.len()];
+        for (k, i) in order.iter().enumerate() {
+            n[*i] = k;
+        }
+        n
+    };
+    let mut by_start: Vec<usize> = (0..chunks.len()).collect();
+    by_start.sort_by_key(|i| (chunks[*i].start, chunks[*i].offset));
+    let mut open: Vec<Option<Open>> = (0..chunks.len()).map(|_| None).collect();
+    // (log time, file offset of the chunk, message position, chunk)
+    let mut heap: BinaryHeap<Reverse<(u64, u64, usize, usize)>> = BinaryHeap::new();
+    let mut next = 0;
+    let mut body = Vec::new();
+    loop {
+        // Open every chunk that may hold a message before the next one due.
+        while next < by_start.len() && heap.peek().is_none_or(|Reverse((t, ..))| chunks[by_start[next]].start <= *t) {
+            let i = by_start[next];
+            next += 1;
+            let ChunkIndex { offset, length, .. } = chunks[i];
+            if length > MAX_PAGE as u64 + 64 {
+                return Err(format!("chunk {} (byte {offset}) claims {length} bytes, more than the {MAX_PAGE} read", numbers[i]));
+            }
+            input.seek(SeekFrom::Start(offset)).map_err(|e| e.to_string())?;
+            body.clear();
+            input.take(length).read_to_end(&mut body).map_err(|e| e.to_string())?;
+            if body.len() as u64 != length || body.first() != Some(&0x06) || length < 9 {
+                return Err(format!("chunk {} (byte {offset}): the summary's index points at no chunk: the file is corrupt", numbers[i]));
+            }
+            let mut messages = Vec::new();
+            let data = chunk(&body[9..], numbers[i], offset, unpack, &mut |opcode, b, at| {
+                if opcode == 0x05 {
+                    let t = b.get(14..22).map_or(0, |t| u64::from_le_bytes(t.try_into().unwrap_or_default()));
+                    messages.push((t, at, b.len()));
+                    return Ok(ControlFlow::Continue(()));
+                }
+                record(opcode, b, At { file: 0, chunk: Some(numbers[i]) }, on_record)
+            })?;
+            let Some(data) = data else { return Ok(()) };
+            messages.sort_by_key(|m| m.0);
+            if let Some(first) = messages.first() {
+                heap.push(Reverse((first.0, offset, 0, i)));
+            }
+            open[i] = Some(Open { data: data.to_vec(), messages, next: 0, index: numbers[i] });
+        }
+        let Some(Reverse((_, offset, _, i))) = heap.pop() else { return Ok(()) };
+        let chunk = open[i].as_mut().ok_or("a merged chunk is not open")?;
+        let (_, at, len) = chunk.messages[chunk.next];
+        chunk.next += 1;
+        let body = &chunk.data[at..at + len];
+        if record(0x05, body, At { file: 0, chunk: Some(chunk.index) }, on_record)?.is_break() {
+            return Ok(());
+        }
+        match chunk.messages.get(chunk.next) {
+            Some(m) => heap.push(Reverse((m.0, offset, chunk.next, i))),
+            None => open[i] = None,
+        }
+    }
+}
+
+/// Records front to back, for files without an index.
+fn sequential(mut input: impl Read, unpack: &mut codec::Decompressor, on_record: &mut OnRecord<'_>) -> Result<Option<Cut>, String> {
     let mut offset = 8u64;
     let mut chunks = 0usize;
     let mut body = Vec::new();
-    let mut unpack = codec::Decompressor::default();
+    let mut last_time: Option<u64> = None;
+    let mut messages: Vec<(u64, usize, usize)> = Vec::new();
     loop {
+        let cut = |what: String| Ok(Some(Cut { byte: offset, log_time: last_time, what }));
         let mut head = [0u8; 9];
         match read_full(&mut input, &mut head) {
-            Ok(0) => return Err(format!("truncated at byte {offset}: the file ends without its footer")),
+            Ok(0) => return cut("the footer".into()),
             Ok(9) => {}
-            Ok(_) => return Err(format!("truncated at byte {offset}: a record header is cut short")),
+            Ok(_) => return cut("a record's header".into()),
             Err(e) => return Err(format!("cannot read at byte {offset}: {e}")),
         }
         let opcode = head[0];
         let length = u64::from_le_bytes(head[1..9].try_into().map_err(|_| "short header")?);
-        if length > MAX_PAGE as u64 {
+        if length > MAX_PAGE as u64 + 64 {
             return Err(format!("record at byte {offset} claims {length} bytes, more than the {MAX_PAGE} read"));
         }
         body.clear();
@@ -43,21 +218,38 @@ pub fn read(mut input: impl Read, on_record: &mut OnRecord<'_>) -> Result<(), St
         // corrupt length costs what the file holds, not a gigabyte.
         (&mut input).take(length).read_to_end(&mut body).map_err(|e| format!("cannot read at byte {offset}: {e}"))?;
         if body.len() as u64 != length {
-            return Err(format!("truncated: the record at byte {offset} (opcode {opcode:#04x}) needs {length} bytes, the file has {}", body.len()));
+            let what = if opcode == 0x06 { format!("chunk {chunks}") } else { format!("a record (opcode {opcode:#04x})") };
+            return cut(what);
         }
-        let at = At { file: 0, chunk: None };
         match opcode {
-            0x02 => return Ok(()), // Footer
+            0x02 => return Ok(None), // Footer
             0x06 => {
-                let flow = chunk(&body, chunks, offset, &mut unpack, on_record)?;
-                chunks += 1;
-                if flow.is_break() {
-                    return Ok(());
+                messages.clear();
+                let data = chunk(&body, chunks, offset, unpack, &mut |opcode, b, at| {
+                    if opcode == 0x05 {
+                        let t = b.get(14..22).map_or(0, |t| u64::from_le_bytes(t.try_into().unwrap_or_default()));
+                        messages.push((t, at, b.len()));
+                        return Ok(ControlFlow::Continue(()));
+                    }
+                    record(opcode, b, At { file: 0, chunk: Some(chunks) }, on_record)
+                })?;
+                let Some(data) = data else { return Ok(None) };
+                // A chunk's messages in log-time order, as its message index would give them.
+                messages.sort_by_key(|m| m.0);
+                for (t, at, len) in &messages {
+                    last_time = Some(*t);
+                    if record(0x05, &data[*at..*at + *len], At { file: 0, chunk: Some(chunks) }, on_record)?.is_break() {
+                        return Ok(None);
+                    }
                 }
+                chunks += 1;
             }
             _ => {
-                if record(opcode, &body, at, on_record)?.is_break() {
-                    return Ok(());
+                if opcode == 0x05 {
+                    last_time = body.get(14..22).map(|t| u64::from_le_bytes(t.try_into().unwrap_or_default()));
+                }
+                if record(opcode, &body, At { file: 0, chunk: None }, on_record)?.is_break() {
+                    return Ok(None);
                 }
             }
         }
@@ -78,8 +270,14 @@ fn read_full(input: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
     Ok(n)
 }
 
-/// A chunk: its records, decompressed and CRC-checked.
-fn chunk(body: &[u8], index: usize, offset: u64, unpack: &mut codec::Decompressor, on_record: &mut OnRecord<'_>) -> Result<ControlFlow<()>, String> {
+/// Who is handed each record of a chunk: opcode, body, and the body's offset
+/// in the decompressed records.
+type OnChunkRecord<'f> = dyn FnMut(u8, &[u8], usize) -> Result<ControlFlow<()>, String> + 'f;
+
+/// A chunk (its body after the opcode and length): its records decompressed,
+/// CRC-checked and handed to `each` in the order stored; the records, or
+/// `None` if `each` stopped.
+fn chunk<'u>(body: &[u8], index: usize, offset: u64, unpack: &'u mut codec::Decompressor, each: &mut OnChunkRecord<'_>) -> Result<Option<std::borrow::Cow<'u, [u8]>>, String> {
     let bad = |what: &str| format!("chunk {index} (byte {offset}): {what}");
     let mut c = Cursor { b: body, at: 0 };
     let _start = c.u64().map_err(|e| bad(&e))?;
@@ -92,27 +290,30 @@ fn chunk(body: &[u8], index: usize, offset: u64, unpack: &mut codec::Decompresso
     if size > MAX_PAGE as u64 {
         return Err(bad(&format!("{size} bytes uncompressed, more than the {MAX_PAGE} read")));
     }
-    let data = match compression {
-        // Uncompressed records are read where they are.
-        "" if records.len() as u64 == size => records,
+    let data: std::borrow::Cow<'u, [u8]> = match compression {
+        "" if records.len() as u64 == size => std::borrow::Cow::Owned(records.to_vec()),
         "" => return Err(bad(&format!("{} bytes of uncompressed records where the chunk says {size}", records.len()))),
-        "zstd" => unpack.decompress(Codec::Zstd, records, size as usize).map_err(|e| bad(&format!("corrupt: {e}")))?,
-        "lz4" => unpack.decompress(Codec::Lz4Frame, records, size as usize).map_err(|e| bad(&format!("corrupt: {e}")))?,
+        "zstd" => std::borrow::Cow::Borrowed(unpack.decompress(Codec::Zstd, records, size as usize).map_err(|e| bad(&format!("corrupt: {e}")))?),
+        "lz4" => std::borrow::Cow::Borrowed(unpack.decompress(Codec::Lz4Frame, records, size as usize).map_err(|e| bad(&format!("corrupt: {e}")))?),
         other => return Err(bad(&format!("compression `{other}` is not supported (zstd, lz4 or none)"))),
     };
-    if crc != 0 && crc32(data) != crc {
-        return Err(bad(&format!("CRC mismatch (computed {:#010x}, stored {crc:#010x}): the chunk is corrupt", crc32(data))));
+    if crc != 0 && crc32(&data) != crc {
+        return Err(bad(&format!("CRC mismatch (computed {:#010x}, stored {crc:#010x}): the chunk is corrupt", crc32(&data))));
     }
-    let mut c = Cursor { b: data, at: 0 };
+    let mut c = Cursor { b: &data, at: 0 };
     while c.at < data.len() {
         let opcode = c.u8().map_err(|e| bad(&e))?;
         let len = c.u64().map_err(|e| bad(&e))?;
+        let at = c.at;
         let body = c.bytes(len).map_err(|e| bad(&format!("a record is cut short: {e}")))?;
-        if record(opcode, body, At { file: 0, chunk: Some(index) }, on_record).map_err(|e| bad(&e))?.is_break() {
-            return Ok(ControlFlow::Break(()));
+        if opcode == 0x05 && body.len() < 22 {
+            return Err(bad("a message record shorter than its header"));
+        }
+        if each(opcode, body, at).map_err(|e| bad(&e))?.is_break() {
+            return Ok(None);
         }
     }
-    Ok(ControlFlow::Continue(()))
+    Ok(Some(data))
 }
 
 fn record(opcode: u8, body: &[u8], at: At, on_record: &mut OnRecord<'_>) -> Result<ControlFlow<()>, String> {
@@ -125,7 +326,7 @@ fn record(opcode: u8, body: &[u8], at: At, on_record: &mut OnRecord<'_>) -> Resu
             let n = c.u32()? as u64;
             Record::Schema { id, name, encoding, data: c.bytes(n)? }
         }
-        0x04 => Record::Channel { id: u64::from(c.u16()?), schema_id: u64::from(c.u16()?), topic: c.string()?, encoding: c.string()? },
+        0x04 => Record::Channel { id: u64::from(c.u16()?), schema_id: u64::from(c.u16()?), topic: c.string()?, encoding: c.string()?, message_type: "" },
         0x05 => {
             let channel_id = u64::from(c.u16()?);
             let _sequence = c.u32()?;

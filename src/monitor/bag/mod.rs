@@ -11,10 +11,13 @@
 //! Each state is a Foxglove message path, `/odom.pose.pose.position.x`: the
 //! topic up to the first `.` (or quoted, `"/a.b".x`), then fields and array
 //! elements (`[0]`, `[-1]`). A message is at its log time, or with
-//! [`TimeSource::Header`] at its `header.stamp`.
+//! [`TimeSource::Header`] at its `header.stamp`. Messages come in the order
+//! the recorder's own reader gives them: log time (then id in a `.db3`, file
+//! order in MCAP), whatever order they are stored in.
 
 mod cdr;
 mod db3;
+mod definitions;
 mod json;
 mod mcap;
 mod protobuf;
@@ -27,11 +30,12 @@ use std::io::{Read, Seek};
 use std::ops::ControlFlow;
 
 use super::resample::Grid;
-use super::source::{unlocated, Aligned, Clock, Fields, Read as LogRead, Row, TraceError};
+use super::source::{unlocated, Aligned, Clock, Fields, Read as LogRead, RecordingCut, Row, TraceError};
 use crate::diagnostics::{codes, Diagnostic};
 use streams::Streams;
 
-pub use mcap::crc32;
+pub use definitions::{Definitions, DISTRIBUTIONS};
+pub use mcap::{crc32, Cut};
 
 /// Which time a message's row is at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -63,7 +67,9 @@ pub fn topic_path(field: &str) -> Result<TopicPath, String> {
             None => (field, ""),
         }
     };
-    if !topic.starts_with('/') {
+    // Topics are named as the recorder named them: ROS 2's with a leading
+    // `/`, others (`example`, `b_basictypes`) without.
+    if topic.is_empty() {
         return Err(format!("`{field}` is not a message path: expected /topic.field (e.g. /odom.pose.pose.position.x)"));
     }
     if rest.is_empty() {
@@ -111,14 +117,25 @@ pub struct BagFile {
     pub path: String,
     /// How it is stored.
     pub storage: Storage,
+    /// A `.db3`'s write-ahead log (its `-wal` file, not empty), read with it.
+    pub wal: Option<String>,
+    /// The ROS 2 distribution that recorded it, if its metadata says.
+    pub distro: Option<String>,
+}
+
+impl BagFile {
+    /// A bag file on its own (no write-ahead log, no metadata).
+    pub fn new(path: impl Into<String>, storage: Storage) -> BagFile {
+        BagFile { path: path.into(), storage, wal: None, distro: None }
+    }
 }
 
 /// Something a bag file is read from (a file, or bytes in memory).
 pub trait Input: Read + Seek + Send {}
 impl<T: Read + Seek + Send> Input for T {}
 
-/// Opens each file of a bag when its turn comes (the caller does the I/O).
-pub type Open<'a> = dyn FnMut(&BagFile) -> std::io::Result<Box<dyn Input>> + 'a;
+/// Opens each file of a bag (by its path) when its turn comes: the caller does the I/O.
+pub type Open<'a> = dyn FnMut(&str) -> std::io::Result<Box<dyn Input>> + 'a;
 
 /// What a storage file holds that the monitor reads: schemas, channels
 /// (topics) and messages, as MCAP records them; a `.db3` gives the same.
@@ -135,15 +152,20 @@ pub(crate) enum Record<'a> {
         schema_id: u64,
         topic: &'a str,
         encoding: &'a str,
+        /// The type the storage names beside the schema (a `.db3`'s
+        /// `topics.type`; empty in MCAP, where the schema names it).
+        message_type: &'a str,
     },
     Message {
         channel_id: u64,
         log_time: u64,
         data: &'a [u8],
     },
-    /// The file has no schemas at all, and why (an old `.db3`).
+    /// The file has no schemas at all, and why (an old `.db3`), and the
+    /// distribution that wrote it if it says (empty if not).
     NoSchemas {
         why: &'a str,
+        distro: &'a str,
     },
 }
 
@@ -167,6 +189,7 @@ pub fn rosbag2_files(dir: &str, metadata: &str) -> Result<Vec<BagFile>, String> 
         return Err("metadata.yaml has no `rosbag2_bagfile_information`: not a rosbag2 bag".into());
     }
     let storage_id = info["storage_identifier"].as_str().unwrap_or("");
+    let distro = info["ros_distro"].as_str().filter(|d| !d.is_empty()).map(str::to_string);
     let compression = info["compression_mode"].as_str().unwrap_or("");
     if !compression.is_empty() && !compression.eq_ignore_ascii_case("none") {
         let format = info["compression_format"].as_str().unwrap_or("?");
@@ -184,7 +207,7 @@ pub fn rosbag2_files(dir: &str, metadata: &str) -> Result<Vec<BagFile>, String> 
             })
             .ok_or_else(|| format!("metadata.yaml: `{rel}` is in storage `{storage_id}`: MCAP and SQLite (.db3) are read"))?;
         let path = std::path::Path::new(dir).join(rel);
-        files.push(BagFile { path: path.to_string_lossy().into_owned(), storage });
+        files.push(BagFile { path: path.to_string_lossy().into_owned(), storage, wal: None, distro: distro.clone() });
     }
     if files.is_empty() {
         return Err("metadata.yaml lists no files".into());
@@ -192,27 +215,46 @@ pub fn rosbag2_files(dir: &str, metadata: &str) -> Result<Vec<BagFile>, String> 
     Ok(files)
 }
 
-/// Every record of the bag's files, in order, with the file it is in.
-fn each_record(files: &[BagFile], open: &mut Open<'_>, on_record: &mut OnRecord<'_>) -> Result<(), TraceError> {
+/// Every record of the bag's files, in order, with the file it is in; where
+/// the last file ends before its footer (a crashed recorder), the cut.
+fn each_record(files: &[BagFile], open: &mut Open<'_>, on_record: &mut OnRecord<'_>) -> Result<Option<(String, Cut)>, TraceError> {
     let mut stopped = false;
+    let mut cut = None;
     for (i, file) in files.iter().enumerate() {
         if stopped {
             break;
         }
-        let input = open(file).map_err(|e| TraceError::from(Diagnostic::unlocated(codes::IO, format!("cannot read `{}`: {e}", file.path))))?;
+        let opened = |path: &str, open: &mut Open<'_>| open(path).map_err(|e| TraceError::from(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}"))));
+        let input = opened(&file.path, open)?;
         let mut track = |r: Record<'_>, at: At| {
             let flow = on_record(r, At { file: i, ..at })?;
             stopped = flow.is_break();
             Ok(flow)
         };
         let result = match file.storage {
-            Storage::Mcap => mcap::read(std::io::BufReader::with_capacity(1 << 16, input), &mut track),
-            Storage::Sqlite => db3::read(input, &mut track),
+            Storage::Mcap => mcap::read(input, &mut track),
+            Storage::Sqlite => {
+                let wal = file.wal.as_deref().map(|w| opened(w, open)).transpose()?;
+                db3::read(input, wal, &mut track).map(|()| None)
+            }
         };
-        // A bag of several files names the one at fault.
-        result.map_err(|e| TraceError::from(Diagnostic::unlocated(codes::BAD_TRACE, if files.len() > 1 { format!("`{}`: {e}", file.path) } else { e })))?;
+        // Errors name the file (one bag of a fleet, one file of a split bag).
+        match result.map_err(|e| TraceError::from(Diagnostic::unlocated(codes::BAD_TRACE, format!("`{}`: {e}", file.path))))? {
+            // A file cut short ends the recording: a later file is another recording's.
+            Some(c) if i + 1 < files.len() => {
+                let end = c.log_time.map_or(String::new(), |t| format!(", after the message at log time {}", log_time(t)));
+                return Err(unlocated(format!("`{}` ends inside {} at byte {}{end}, yet the bag goes on in `{}`: the file is damaged", file.path, c.what, c.byte, files[i + 1].path)));
+            }
+            Some(c) => cut = Some((file.path.clone(), c)),
+            None => {}
+        }
     }
-    Ok(())
+    Ok(cut)
+}
+
+/// A log time in nanoseconds as `s.nnnnnnnnn s`.
+fn log_time(ns: u64) -> String {
+    format!("{}.{:09} s", ns / 1_000_000_000, ns % 1_000_000_000)
 }
 
 /// How a bag's messages become values.
@@ -222,11 +264,14 @@ enum Decoder {
     Protobuf(protobuf::Plan),
 }
 
+/// A schema as a storage file gives it: (type name, encoding, data).
+type Schema = (String, String, Vec<u8>);
+
 impl Decoder {
     /// A decoder of the paths (slot i: `paths[i]`) for a channel of this
     /// message encoding and schema; `Err` says why not (lists the fields for
     /// a path not in the schema).
-    fn new(topic: &str, encoding: &str, schema: Option<&(String, String, Vec<u8>)>, paths: &[&str]) -> Result<Decoder, String> {
+    fn new(topic: &str, encoding: &str, schema: Option<&Schema>, paths: &[&str]) -> Result<Decoder, String> {
         let missing = || format!("topic `{topic}`: its schema is missing from the file");
         match encoding {
             "cdr" => {
@@ -271,13 +316,55 @@ impl Decoder {
     }
 }
 
-/// How a bag is put on the grid.
-#[derive(Debug, Clone, Copy)]
+/// How a bag is read and put on the grid.
+#[derive(Debug, Clone)]
 pub struct BagOptions {
     /// Which time a message is at.
     pub time: TimeSource,
     /// The spec's grid (step, hold or linear, the longest gap per topic).
     pub grid: Grid,
+    /// Definitions of message types the bag does not carry.
+    pub definitions: Definitions,
+}
+
+/// The schemas a bag's files carry (by file and id), and what stands in
+/// for those a file does not: one registry for reading and inspecting.
+#[derive(Default)]
+struct Schemas {
+    by_id: HashMap<(usize, u64), Schema>,
+    /// Why a file has none, and the distribution it names (by file).
+    none: HashMap<usize, (String, String)>,
+}
+
+impl Schemas {
+    fn add(&mut self, record: &Record<'_>, at: At) {
+        match *record {
+            Record::Schema { id, name, encoding, data } => {
+                self.by_id.insert((at.file, id), (name.to_string(), encoding.to_string(), data.to_vec()));
+            }
+            Record::NoSchemas { why, distro } => {
+                self.none.insert(at.file, (why.to_string(), distro.to_string()));
+            }
+            _ => {}
+        }
+    }
+
+    /// The schema of a channel: the file's own, or for a file without any, the
+    /// definition of the type the storage names (`Err`: none, and why).
+    fn of(&self, at: At, schema_id: u64, message_type: &str, encoding: &str, definitions: &Definitions, distro: Option<&str>) -> Result<Option<Schema>, String> {
+        if let Some(s) = self.by_id.get(&(at.file, schema_id)) {
+            return Ok(Some(s.clone()));
+        }
+        let Some((why, file_distro)) = self.none.get(&at.file) else { return Ok(None) };
+        if encoding != "cdr" || message_type.is_empty() {
+            return Ok(None);
+        }
+        // A name no distribution has (rosbags writes `rosbags`) names none.
+        let named = |d: &str| DISTRIBUTIONS.contains(&d);
+        let distro = if named(file_distro) { file_distro } else { distro.filter(|d| named(d)).unwrap_or("") };
+        let text = definitions.schema(message_type, distro).map_err(|e| format!("{why}; {e}"))?;
+        Ok(Some((message_type.to_string(), "ros2msg".to_string(), text.into_bytes())))
+    }
 }
 
 /// A channel of a mapped topic.
@@ -288,10 +375,103 @@ struct Channel {
     stamped: bool,
 }
 
+/// What decoding a bag's mapped topics found beside their samples.
+struct Decoded {
+    /// Every topic of the bag, in the order first seen.
+    topics: Vec<String>,
+    /// Where the recording was cut short, if it was (the file, the cut).
+    cut: Option<(String, Cut)>,
+}
+
+/// Who is handed each sample: stream, time (s), log time (ns), values.
+type OnSample<'f> = dyn FnMut(usize, f64, u64, &[f64]) -> Result<ControlFlow<()>, String> + 'f;
+
+/// Decode the mapped fields of the bag's messages in order: stream k is the
+/// topic `streams[k].0`, its slots the field paths `streams[k].1`.
+fn decode(files: &[BagFile], open: &mut Open<'_>, streams: &[(String, Vec<String>)], time: TimeSource, definitions: &Definitions, on_sample: &mut OnSample<'_>) -> Result<Decoded, TraceError> {
+    let mut schemas = Schemas::default();
+    let mut channels: HashMap<(usize, u64), Option<Channel>> = HashMap::new();
+    let mut seen_topics: Vec<String> = Vec::new();
+    let mut messages = vec![0usize; streams.len()];
+    let width = streams.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+    let mut scratch = vec![0.0; width + 1];
+    let mut on_record = |record: Record<'_>, at: At| {
+        schemas.add(&record, at);
+        match record {
+            Record::NoSchemas { .. } | Record::Schema { .. } => {}
+            Record::Channel { id, schema_id, topic, encoding, message_type } => {
+                if !seen_topics.iter().any(|t| t == topic) {
+                    seen_topics.push(topic.to_string());
+                }
+                let Some(stream) = streams.iter().position(|(t, _)| t == topic) else {
+                    channels.entry((at.file, id)).or_insert(None);
+                    return Ok(ControlFlow::Continue(()));
+                };
+                if channels.contains_key(&(at.file, id)) {
+                    return Ok(ControlFlow::Continue(()));
+                }
+                let schema = schemas.of(at, schema_id, message_type, encoding, definitions, files[at.file].distro.as_deref()).map_err(|e| format!("topic `{topic}` ({message_type}): {e}"))?;
+                let mut paths: Vec<&str> = streams[stream].1.iter().map(String::as_str).collect();
+                let mut decoder = Decoder::new(topic, encoding, schema.as_ref(), &paths)?;
+                let mut stamped = false;
+                if time == TimeSource::Header {
+                    // ROS messages stamp their header; Foxglove's schemas a top-level
+                    // `timestamp`. Messages without either keep their log time.
+                    let stamp = if encoding == "cdr" { &["header.stamp"][..] } else { &["header.stamp", "timestamp"][..] };
+                    for field in stamp {
+                        paths.push(field);
+                        if let Ok(d) = Decoder::new(topic, encoding, schema.as_ref(), &paths) {
+                            (decoder, stamped) = (d, true);
+                            break;
+                        }
+                        paths.pop();
+                    }
+                }
+                channels.insert((at.file, id), Some(Channel { stream, decoder, stamped }));
+            }
+            Record::Message { channel_id, log_time: ns, data } => {
+                let Some(Some(ch)) = channels.get(&(at.file, channel_id)) else {
+                    return Ok(ControlFlow::Continue(()));
+                };
+                let (topic, paths) = &streams[ch.stream];
+                let index = messages[ch.stream];
+                messages[ch.stream] += 1;
+                let n = paths.len();
+                let slots = &mut scratch[..n + usize::from(ch.stamped)];
+                let whence = || {
+                    let chunk = at.chunk.map_or(String::new(), |c| format!(", chunk {c}"));
+                    format!("topic `{topic}`, message {index} (log time {}{chunk})", log_time(ns))
+                };
+                ch.decoder.decode(data, slots).map_err(|e| format!("{}: {e}", whence()))?;
+                for (slot, path) in paths.iter().enumerate() {
+                    let v = slots[slot];
+                    if !v.is_finite() {
+                        let what = if v.is_nan() { "no such element".to_string() } else { format!("{v} is not a finite number") };
+                        return Err(format!("{}: `{path}`: {what}", whence()));
+                    }
+                }
+                // (A JSON message without the stamp keeps its log time.)
+                let t = if ch.stamped && slots[n].is_finite() { slots[n] } else { seconds(ns) };
+                return on_sample(ch.stream, t, ns, &slots[..n]).map_err(|e| format!("{e} (log time {})", log_time(ns)));
+            }
+        }
+        Ok(ControlFlow::Continue(()))
+    };
+    let cut = each_record(files, open, &mut on_record)?;
+    Ok(Decoded { topics: seen_topics, cut })
+}
+
+/// A mapped topic the bag does not have (and, if it was cut short, where).
+fn no_topic(topic: &str, decoded: &Decoded) -> TraceError {
+    let cut = decoded.cut.as_ref().map_or(String::new(), |(file, c)| format!(" (`{file}` ends at byte {}, inside {}: the recording was cut short)", c.byte, c.what));
+    let help = if decoded.topics.is_empty() { "it has no topics".to_string() } else { format!("its topics: {}", decoded.topics.join(", ")) };
+    Diagnostic::unlocated(codes::BAD_TRACE, format!("no topic `{topic}` in the bag{cut}")).help(help).into()
+}
+
 /// Read a bag (one file, or the files of a split one in order) as rows on
 /// the grid of the states `fields` maps (message paths): each topic a stream
 /// of its own (see `streams.rs`). `open` opens each file when its turn comes.
-pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options: BagOptions, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options: &BagOptions, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
     let wanted: Vec<TopicPath> = fields
         .states
         .iter()
@@ -306,101 +486,22 @@ pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options
             None => topics.push((w.topic.clone(), vec![i])),
         }
     }
-    let mut streams = Streams::new(options.grid, wanted.len(), topics.clone());
-    let mut schemas: HashMap<(usize, u64), (String, String, Vec<u8>)> = HashMap::new();
-    let mut channels: HashMap<(usize, u64), Option<Channel>> = HashMap::new();
-    let mut no_schemas: Option<String> = None;
-    let mut seen_topics: Vec<String> = Vec::new();
-    let mut messages = vec![0usize; topics.len()];
-    let mut scratch = vec![0.0; wanted.len() + 1];
-    let mut failed: Option<TraceError> = None;
+    let paths: Vec<(String, Vec<String>)> = topics.iter().map(|(t, states)| (t.clone(), states.iter().map(|i| wanted[*i].path.clone()).collect())).collect();
+    let mut streams = Streams::new(options.grid, wanted.len(), topics);
     let mut rows = 0usize;
     let mut emit = |_k: usize, t: f64, values: &[f64]| {
         let flow = sink(Row { index: rows, time: Some(t), values, more: true });
         rows += 1;
         flow.is_continue()
     };
-    let mut on_record = |record: Record<'_>, at: At| {
-        match record {
-            Record::NoSchemas { why } => no_schemas = Some(why.to_string()),
-            Record::Schema { id, name, encoding, data } => {
-                schemas.insert((at.file, id), (name.to_string(), encoding.to_string(), data.to_vec()));
-            }
-            Record::Channel { id, schema_id, topic, encoding } => {
-                if !seen_topics.iter().any(|t| t == topic) {
-                    seen_topics.push(topic.to_string());
-                }
-                let Some(stream) = topics.iter().position(|(t, _)| t == topic) else {
-                    channels.entry((at.file, id)).or_insert(None);
-                    return Ok(ControlFlow::Continue(()));
-                };
-                if channels.contains_key(&(at.file, id)) {
-                    return Ok(ControlFlow::Continue(()));
-                }
-                let schema = schemas.get(&(at.file, schema_id));
-                if schema.is_none() && encoding != "json" {
-                    if let Some(why) = &no_schemas {
-                        return Err(format!("topic `{topic}`: no message definition to decode it with: {why}"));
-                    }
-                }
-                let mut paths: Vec<&str> = topics[stream].1.iter().map(|i| wanted[*i].path.as_str()).collect();
-                // Messages without a header keep their log time.
-                let mut decoder = Decoder::new(topic, encoding, schema, &paths)?;
-                let mut stamped = false;
-                if options.time == TimeSource::Header {
-                    // ROS messages stamp their header; Foxglove's schemas a top-level `timestamp`.
-                    let stamp = if encoding == "cdr" { &["header.stamp"][..] } else { &["header.stamp", "timestamp"][..] };
-                    for field in stamp {
-                        paths.push(field);
-                        if let Ok(d) = Decoder::new(topic, encoding, schema, &paths) {
-                            (decoder, stamped) = (d, true);
-                            break;
-                        }
-                        paths.pop();
-                    }
-                }
-                channels.insert((at.file, id), Some(Channel { stream, decoder, stamped }));
-            }
-            Record::Message { channel_id, log_time, data } => {
-                let Some(Some(ch)) = channels.get(&(at.file, channel_id)) else {
-                    return Ok(ControlFlow::Continue(()));
-                };
-                let (topic, states) = &topics[ch.stream];
-                let index = messages[ch.stream];
-                messages[ch.stream] += 1;
-                let n = states.len();
-                let slots = &mut scratch[..n + usize::from(ch.stamped)];
-                let whence = || {
-                    let chunk = at.chunk.map_or(String::new(), |c| format!(", chunk {c}"));
-                    format!("topic `{topic}`, message {index} (log time {}.{:09} s{chunk})", log_time / 1_000_000_000, log_time % 1_000_000_000)
-                };
-                ch.decoder.decode(data, slots).map_err(|e| format!("{}: {e}", whence()))?;
-                for (slot, i) in states.iter().enumerate() {
-                    let v = slots[slot];
-                    if !v.is_finite() {
-                        let what = if v.is_nan() { "no such element".to_string() } else { format!("{v} is not a finite number") };
-                        failed = Some(unlocated(format!("{}: `{}`: {what}", whence(), wanted[*i].path)));
-                        return Ok(ControlFlow::Break(()));
-                    }
-                }
-                // (A JSON message without the stamp keeps its log time.)
-                let t = if ch.stamped && slots[n].is_finite() { slots[n] } else { seconds(log_time) };
-                return match streams.push(ch.stream, t, &slots[..n], &mut emit) {
-                    Ok(true) => Ok(ControlFlow::Continue(())),
-                    Ok(false) => Ok(ControlFlow::Break(())),
-                    Err(e) => Err(format!("{e} (log time {}.{:09} s)", log_time / 1_000_000_000, log_time % 1_000_000_000)),
-                };
-            }
-        }
-        Ok(ControlFlow::Continue(()))
-    };
-    each_record(files, open, &mut on_record)?;
-    if let Some(e) = failed {
-        return Err(e);
-    }
+    let decoded = decode(files, open, &paths, options.time, &options.definitions, &mut |stream, t, _, values| match streams.push(stream, t, values, &mut emit) {
+        Ok(true) => Ok(ControlFlow::Continue(())),
+        Ok(false) => Ok(ControlFlow::Break(())),
+        Err(e) => Err(e),
+    })?;
     for w in &wanted {
-        if !seen_topics.contains(&w.topic) {
-            return Err(Diagnostic::unlocated(codes::BAD_TRACE, format!("no topic `{}` in the bag", w.topic)).help(format!("its topics: {}", seen_topics.join(", "))).into());
+        if !decoded.topics.contains(&w.topic) {
+            return Err(no_topic(&w.topic, &decoded));
         }
     }
     if let Some(topic) = streams.silent().next() {
@@ -408,7 +509,31 @@ pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options
         return Err(unlocated(format!("topic `{topic}` has no message: {} never given a value", states.join(", "))));
     }
     streams.finish(&mut emit);
-    Ok(LogRead { rows, clock: Clock::Timestamp, streams: Some(Aligned { method: options.grid.method, start: streams.start(), gap: streams.gap().cloned() }) })
+    let cut = decoded.cut.map(|(file, c)| RecordingCut { file, byte: c.byte, last_message: c.log_time.map(seconds), what: c.what });
+    Ok(LogRead { rows, clock: Clock::Timestamp, streams: Some(Aligned { method: options.grid.method, start: streams.start(), gap: streams.gap().cloned(), cut }) })
+}
+
+/// The messages of the topics `paths` names (message paths, as `--map`
+/// takes them), as stored and decoded, in the order read: for each, the
+/// index of its topic among `topics` (the paths' topics in first-named
+/// order), its time (header stamp under [`TimeSource::Header`]), its log
+/// time (ns) and the values of the paths of its topic.
+pub fn samples(files: &[BagFile], open: &mut Open<'_>, paths: &[String], time: TimeSource, definitions: &Definitions, on_sample: &mut OnSample<'_>) -> Result<Vec<(String, Vec<String>)>, TraceError> {
+    let mut streams: Vec<(String, Vec<String>)> = Vec::new();
+    for p in paths {
+        let w = topic_path(p).map_err(unlocated)?;
+        match streams.iter_mut().find(|(t, _)| *t == w.topic) {
+            Some((_, ps)) => ps.push(w.path),
+            None => streams.push((w.topic, vec![w.path])),
+        }
+    }
+    let decoded = decode(files, open, &streams, time, definitions, on_sample)?;
+    for (topic, _) in &streams {
+        if !decoded.topics.contains(topic) {
+            return Err(no_topic(topic, &decoded));
+        }
+    }
+    Ok(streams)
 }
 
 /// One topic of a bag, as `stlc inspect` lists it.
@@ -437,19 +562,17 @@ pub struct TopicInfo {
 }
 
 /// Every topic of a bag, with its message count, time span and numeric
-/// fields, in the order the bag declares them (a split bag's files as one).
-pub fn inspect(files: &[BagFile], open: &mut Open<'_>) -> Result<Vec<TopicInfo>, TraceError> {
-    let mut schemas: HashMap<(usize, u64), (String, String, Vec<u8>)> = HashMap::new();
+/// fields, in the order the bag declares them (a split bag's files as one);
+/// for a file without definitions, the fields `definitions` gives its types.
+pub fn inspect(files: &[BagFile], open: &mut Open<'_>, definitions: &Definitions) -> Result<(Vec<TopicInfo>, Option<Cut>), TraceError> {
+    let mut schemas = Schemas::default();
     let mut topics: Vec<TopicInfo> = Vec::new();
     let mut by_channel: HashMap<(usize, u64), usize> = HashMap::new();
-    let mut no_schemas: Option<String> = None;
-    each_record(files, open, &mut |record, at| {
+    let cut = each_record(files, open, &mut |record, at| {
+        schemas.add(&record, at);
         match record {
-            Record::NoSchemas { why } => no_schemas = Some(why.to_string()),
-            Record::Schema { id, name, encoding, data } => {
-                schemas.insert((at.file, id), (name.to_string(), encoding.to_string(), data.to_vec()));
-            }
-            Record::Channel { id, schema_id, topic, encoding } => {
+            Record::NoSchemas { .. } | Record::Schema { .. } => {}
+            Record::Channel { id, schema_id, topic, encoding, message_type } => {
                 if by_channel.contains_key(&(at.file, id)) {
                     return Ok(ControlFlow::Continue(()));
                 }
@@ -458,11 +581,15 @@ pub fn inspect(files: &[BagFile], open: &mut Open<'_>) -> Result<Vec<TopicInfo>,
                     by_channel.insert((at.file, id), i);
                     return Ok(ControlFlow::Continue(()));
                 }
-                let schema = schemas.get(&(at.file, schema_id));
-                let (name, schema_encoding) = schema.map(|(n, e, _)| (n.clone(), e.clone())).unwrap_or_default();
-                let (fields, note) = match numeric_paths(encoding, schema) {
-                    Ok(f) => (f, None),
-                    Err(e) => (Vec::new(), Some(if schema.is_none() { no_schemas.clone().unwrap_or(e) } else { e })),
+                let (schema, why) = match schemas.of(at, schema_id, message_type, encoding, definitions, files[at.file].distro.as_deref()) {
+                    Ok(s) => (s, None),
+                    Err(e) => (None, Some(e)),
+                };
+                let (name, schema_encoding) = schema.as_ref().map(|(n, e, _)| (n.clone(), e.clone())).unwrap_or_else(|| (message_type.to_string(), String::new()));
+                let (fields, note) = match (numeric_paths(encoding, schema.as_ref()), why) {
+                    (_, Some(why)) => (Vec::new(), Some(why)),
+                    (Ok(f), None) => (f, None),
+                    (Err(e), None) => (Vec::new(), Some(e)),
                 };
                 by_channel.insert((at.file, id), topics.len());
                 topics.push(TopicInfo { topic: topic.to_string(), message_type: name, encoding: encoding.to_string(), schema_encoding, messages: 0, first: None, last: None, rate: None, fields, note });
@@ -483,11 +610,11 @@ pub fn inspect(files: &[BagFile], open: &mut Open<'_>) -> Result<Vec<TopicInfo>,
             t.rate = (t.messages > 1 && b > a).then(|| (t.messages - 1) as f64 / (b - a));
         }
     }
-    Ok(topics)
+    Ok((topics, cut.map(|(_, c)| c)))
 }
 
 /// Every numeric field path of a channel's messages, or why they are not known.
-fn numeric_paths(encoding: &str, schema: Option<&(String, String, Vec<u8>)>) -> Result<Vec<String>, String> {
+fn numeric_paths(encoding: &str, schema: Option<&Schema>) -> Result<Vec<String>, String> {
     let Some((name, schema_encoding, data)) = schema else {
         return match encoding {
             "json" => Ok(Vec::new()),
@@ -567,7 +694,7 @@ mod tests {
     fn message_paths() {
         assert_eq!(topic_path("/odom.pose.pose.position.x").unwrap(), TopicPath { topic: "/odom".into(), path: "pose.pose.position.x".into() });
         assert_eq!(topic_path("\"/a.b\".x[-1]").unwrap(), TopicPath { topic: "/a.b".into(), path: "x[-1]".into() });
-        assert!(topic_path("odom.x").is_err());
+        assert_eq!(topic_path("b_basictypes.uint8_value").unwrap(), TopicPath { topic: "b_basictypes".into(), path: "uint8_value".into() });
         assert!(topic_path("/odom").is_err());
     }
 }

@@ -72,6 +72,10 @@ pub struct Schema {
 /// decoder loop over billions of elements).
 pub const MAX_FIXED: usize = 1 << 20;
 
+/// The member rosidl adds to a message type without fields (IDL structs
+/// cannot be empty): not a field of the definition, so not listed.
+const EMPTY_STRUCT_MEMBER: &str = "structure_needs_at_least_one_member";
+
 /// `pkg/msg/Type` and `pkg/Type` name the same type.
 pub fn normalise(name: &str) -> String {
     let parts: Vec<&str> = name.split('/').collect();
@@ -84,6 +88,39 @@ pub fn normalise(name: &str) -> String {
 /// Parse a schema whose main type is `root` (its full name, as the channel's
 /// schema names it).
 pub fn parse(root: &str, text: &str) -> Result<Schema, String> {
+    if let Some(text) = service_event(root, text) {
+        return parse_types(root, &text);
+    }
+    parse_types(root, text)
+}
+
+/// The message a service's events are recorded as (`pkg/srv/Name_Event`,
+/// whose schema is the service's `.srv`: request, `---`, response), as
+/// rosidl generates it: the event's info, then at most one request and one
+/// response.
+fn service_event(root: &str, text: &str) -> Option<String> {
+    let base = root.strip_suffix("_Event").filter(|b| b.contains("/srv/"))?;
+    let separator = "=".repeat(80);
+    let (srv, dependencies) = match text.find(&format!("\n{separator}")) {
+        Some(i) => (&text[..i + 1], &text[i + 1..]),
+        None => (text, ""),
+    };
+    let mut lines = srv.lines();
+    let request: Vec<&str> = lines.by_ref().take_while(|l| l.trim() != "---").collect();
+    let response: Vec<&str> = lines.collect();
+    if request.len() == srv.lines().count() {
+        return None;
+    }
+    let block = |name: &str, lines: &[&str]| format!("{separator}\nMSG: {name}\n{}\n", lines.join("\n"));
+    Some(format!(
+        "service_msgs/ServiceEventInfo info\n{base}_Request[<=1] request\n{base}_Response[<=1] response\n{}{}{}{dependencies}",
+        block("service_msgs/ServiceEventInfo", &["uint8 event_type", "builtin_interfaces/Time stamp", "char[16] client_gid", "int64 sequence_number"]),
+        block(&format!("{base}_Request"), &request),
+        block(&format!("{base}_Response"), &response),
+    ))
+}
+
+fn parse_types(root: &str, text: &str) -> Result<Schema, String> {
     let root = normalise(root);
     let package = root.split('/').next().unwrap_or("").to_string();
     let mut types = HashMap::new();
@@ -132,6 +169,12 @@ pub fn parse(root: &str, text: &str) -> Result<Schema, String> {
     }
     types.insert(current, fields);
     types.remove("");
+    // rosidl gives a message type without fields one byte on the wire.
+    for fields in types.values_mut() {
+        if fields.is_empty() {
+            fields.push(Field { name: EMPTY_STRUCT_MEMBER.into(), ty: Type::Primitive(Primitive::U8), count: Count::One });
+        }
+    }
     let schema = Schema { root, types };
     // Every referenced type is defined (or is one of the builtins).
     for fields in schema.types.values() {
@@ -149,11 +192,16 @@ pub fn parse(root: &str, text: &str) -> Result<Schema, String> {
     Ok(schema)
 }
 
-fn base_type(base: &str, package: &str) -> Type {
+/// The type a field's type word names (its array suffix taken off), in
+/// the package of the type that has the field.
+pub(super) fn base_type(base: &str, package: &str) -> Type {
     let base = base.split("<=").next().unwrap_or(base);
     let p = match base {
         "bool" => Primitive::Bool,
-        "byte" | "uint8" | "char" => Primitive::U8,
+        "byte" | "uint8" => Primitive::U8,
+        // ROS 2's `char`: "unsigned char" in its own type support (rosidl
+        // introspection); rosbags reads it signed.
+        "char" => Primitive::U8,
         "int8" => Primitive::I8,
         "int16" => Primitive::I16,
         "uint16" => Primitive::U16,
@@ -211,6 +259,7 @@ impl Schema {
                 path.push_str("[i]");
             }
             match &f.ty {
+                Type::Primitive(_) if f.name == EMPTY_STRUCT_MEMBER => {}
                 Type::Primitive(_) => out.push(path),
                 Type::String { .. } => {}
                 Type::Message(name) => self.collect(name, path, depth + 1, out),

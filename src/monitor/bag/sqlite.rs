@@ -1,14 +1,17 @@
 //! A read-only reader of SQLite database files, enough for rosbag2's `.db3`
-//! bags: the schema table, and each table's rows in rowid order by a walk of
-//! its b-tree (interior and leaf table pages, overflow chains, the record
-//! format). Pages are read one at a time through `Read + Seek`, so memory is
-//! a page per b-tree level and the largest row, not the file; every page
-//! number, offset and length is checked, so a corrupt file is an error.
+//! bags: the schema table, each table's rows in rowid order by a walk of its
+//! b-tree (interior and leaf table pages, overflow chains, the record format),
+//! a row by its rowid, and a write-ahead log's committed pages applied over
+//! the file as SQLite would (read, never written or checkpointed). Pages are
+//! read one at a time through `Read + Seek`, so memory is a page per b-tree
+//! level, the largest row and a page-number map of the log, not the file;
+//! every page number, offset and length is checked, so a corrupt file is an
+//! error.
 //!
 //! What SQLite itself would add and a bag does not need is not here: indexes,
-//! WITHOUT ROWID tables, write-ahead logs (a bag closed by its recorder has
-//! none; the caller checks for a `-wal` file).
+//! WITHOUT ROWID tables, writing.
 
+use std::collections::HashMap;
 use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
 
@@ -74,8 +77,16 @@ pub struct Database<R> {
     page_size: usize,
     usable: usize,
     pages: u64,
+    /// The write-ahead log's committed pages: page number → the offset of its
+    /// newest committed frame's data in `wal`.
+    wal: Option<(R, HashMap<u32, u64>)>,
+    /// Overflow chains are followed (off for scans that read the first
+    /// columns of rows only).
+    follow_overflow: bool,
     /// A buffer per b-tree level, reused.
     levels: Vec<Vec<u8>>,
+    /// The page each level's buffer holds (0: none), for lookups.
+    cached: Vec<u32>,
     overflow: Vec<u8>,
     payload: Vec<u8>,
 }
@@ -107,15 +118,95 @@ impl<R: Read + Seek> Database<R> {
             return Err("the database's text is UTF-16: rosbag2 writes UTF-8".into());
         }
         let length = input.seek(SeekFrom::End(0)).map_err(|e| e.to_string())?;
-        Ok(Database { input, page_size, usable: page_size - reserved, pages: length / page_size as u64, levels: Vec::new(), overflow: Vec::new(), payload: Vec::new() })
+        Ok(Database {
+            input,
+            page_size,
+            usable: page_size - reserved,
+            pages: length / page_size as u64,
+            wal: None,
+            follow_overflow: true,
+            levels: Vec::new(),
+            cached: Vec::new(),
+            overflow: Vec::new(),
+            payload: Vec::new(),
+        })
     }
 
-    fn read_page(input: &mut R, page_size: usize, pages: u64, number: u32, buf: &mut Vec<u8>) -> Result<(), String> {
-        if number == 0 || u64::from(number) > pages {
+    /// Read the database as its write-ahead log (`-wal` file) says it is:
+    /// every frame up to the last commit whose salts and running checksum
+    /// hold, the newest frame of each page over the file's page. Frames after
+    /// the last valid commit (a transaction cut off by a crash) are not
+    /// applied, as SQLite does not apply them. Returns the frames applied.
+    pub fn apply_wal(&mut self, mut wal: R) -> Result<usize, String> {
+        let mut header = [0u8; 32];
+        wal.seek(SeekFrom::Start(0)).map_err(|e| e.to_string())?;
+        if read_full(&mut wal, &mut header)? < 32 {
+            // An empty or cut-short log holds nothing committed.
+            return Ok(0);
+        }
+        let magic = u32::from_be_bytes([header[0], header[1], header[2], header[3]]);
+        // A log whose header does not hold has no valid frames: SQLite
+        // ignores it (and would reset it on the next write).
+        let big = match magic {
+            0x377f_0682 => false,
+            0x377f_0683 => true,
+            _ => return Ok(0),
+        };
+        let page_size = u32::from_be_bytes([header[8], header[9], header[10], header[11]]) as usize;
+        let salts = &header[16..24];
+        let mut sum = wal_checksum(big, (0, 0), &header[..24]);
+        if sum != (be32(&header, 24).unwrap_or(0), be32(&header, 28).unwrap_or(0)) {
+            return Ok(0);
+        }
+        if page_size != self.page_size {
+            return Err(format!("its write-ahead log has pages of {page_size} bytes, the database {}: the log is corrupt", self.page_size));
+        }
+        let mut committed: HashMap<u32, u64> = HashMap::new();
+        let mut pending: Vec<(u32, u64)> = Vec::new();
+        let (mut frames, mut pages) = (0usize, self.pages);
+        let mut frame = vec![0u8; 24 + page_size];
+        let mut offset = 32u64;
+        while read_full(&mut wal, &mut frame)? == frame.len() {
+            let page = be32(&frame, 0).unwrap_or(0);
+            let size_after_commit = be32(&frame, 4).unwrap_or(0);
+            if &frame[8..16] != salts || page == 0 {
+                break;
+            }
+            sum = wal_checksum(big, sum, &frame[..8]);
+            sum = wal_checksum(big, sum, &frame[24..]);
+            if sum != (be32(&frame, 16).unwrap_or(0), be32(&frame, 20).unwrap_or(0)) {
+                break;
+            }
+            pending.push((page, offset + 24));
+            if size_after_commit != 0 {
+                frames += pending.len();
+                committed.extend(pending.drain(..));
+                pages = u64::from(size_after_commit);
+            }
+            offset += frame.len() as u64;
+        }
+        self.pages = pages;
+        self.wal = Some((wal, committed));
+        Ok(frames)
+    }
+
+    fn read_page(&mut self, number: u32, level: Buffer) -> Result<(), String> {
+        let Database { input, page_size, pages, wal, levels, overflow, .. } = self;
+        let buf = match level {
+            Buffer::Level(depth) => &mut levels[depth],
+            Buffer::Overflow => overflow,
+        };
+        if number == 0 || u64::from(number) > *pages {
             return Err(format!("page {number} is outside the file's {pages} pages"));
         }
-        buf.resize(page_size, 0);
-        input.seek(SeekFrom::Start((u64::from(number) - 1) * page_size as u64)).map_err(|e| e.to_string())?;
+        buf.resize(*page_size, 0);
+        if let Some((log, frames)) = wal {
+            if let Some(at) = frames.get(&number) {
+                log.seek(SeekFrom::Start(*at)).map_err(|e| e.to_string())?;
+                return log.read_exact(buf).map_err(|e| format!("page {number} in the write-ahead log: {e}"));
+            }
+        }
+        input.seek(SeekFrom::Start((u64::from(number) - 1) * *page_size as u64)).map_err(|e| e.to_string())?;
         input.read_exact(buf).map_err(|e| format!("page {number}: {e}"))
     }
 
@@ -151,13 +242,15 @@ impl<R: Read + Seek> Database<R> {
             }
             if self.levels.len() <= depth {
                 self.levels.push(Vec::new());
+                self.cached.push(0);
             }
             if cell == 0 {
+                self.cached[depth] = 0;
                 visits += 1;
                 if visits > self.pages {
                     return Err(format!("the b-tree at page {root} visits page {page} again: the file is corrupt"));
                 }
-                Self::read_page(&mut self.input, self.page_size, self.pages, page, &mut self.levels[depth])?;
+                self.read_page(page, Buffer::Level(depth))?;
             }
             // Taken out while its cells are read (overflow pages need `self`), then put back.
             let buf = std::mem::take(&mut self.levels[depth]);
@@ -168,6 +261,96 @@ impl<R: Read + Seek> Database<R> {
             }
         }
         Ok(ControlFlow::Continue(()))
+    }
+
+    /// Every row as `scan` gives it, but only what of each row is on its
+    /// leaf page: a value that continues on overflow pages, and every value
+    /// after it, is NULL. For the first, small columns of tables whose last
+    /// column is large (a bag's timestamps before its messages).
+    pub fn scan_leading(&mut self, root: u32, on_row: &mut OnRow<'_>) -> Result<ControlFlow<()>, String> {
+        self.follow_overflow = false;
+        let result = self.scan(root, on_row);
+        self.follow_overflow = true;
+        result
+    }
+
+    /// The row `rowid` of the table whose b-tree starts at `root`, handed to
+    /// `on_row`; `false` when the table has no such row. Pages of the path
+    /// already in a level's buffer are not read again, so rows looked up in
+    /// nearly ascending order cost a leaf read now and then.
+    pub fn lookup(&mut self, root: u32, rowid: i64, on_row: &mut OnRow<'_>) -> Result<bool, String> {
+        let mut page = root;
+        for depth in 0..MAX_DEPTH {
+            if self.levels.len() <= depth {
+                self.levels.push(Vec::new());
+                self.cached.push(0);
+            }
+            if self.cached[depth] != page {
+                self.cached[depth] = 0;
+                self.read_page(page, Buffer::Level(depth))?;
+                self.cached[depth] = page;
+            }
+            let buf = std::mem::take(&mut self.levels[depth]);
+            let step = self.lookup_step(page, &buf, rowid, on_row);
+            self.levels[depth] = buf;
+            match step? {
+                Lookup::Child(child) => page = child,
+                Lookup::Found => return Ok(true),
+                Lookup::Absent => return Ok(false),
+            }
+        }
+        Err(format!("b-tree deeper than {MAX_DEPTH} levels at page {page}: the file is corrupt"))
+    }
+
+    fn lookup_step(&mut self, page: u32, buf: &[u8], rowid: i64, on_row: &mut OnRow<'_>) -> Result<Lookup, String> {
+        let head = if page == 1 { 100 } else { 0 };
+        let bad = |what: &str| format!("page {page}: {what}: the file is corrupt");
+        let kind = *buf.get(head).ok_or_else(|| bad("no header"))?;
+        let cells = be16(buf, head + 3).ok_or_else(|| bad("no header"))?;
+        match kind {
+            0x05 => {
+                // The first cell whose key is at least the rowid has it on its left.
+                let (mut lo, mut hi) = (0, cells);
+                while lo < hi {
+                    let mid = (lo + hi) / 2;
+                    let at = be16(buf, head + 12 + 2 * mid).ok_or_else(|| bad("cell pointer out of the page"))?;
+                    let (key, _) = varint(buf, at + 4).ok_or_else(|| bad("cell out of the page"))?;
+                    if (key as i64) < rowid {
+                        lo = mid + 1;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let child = if lo == cells {
+                    be32(buf, head + 8).ok_or_else(|| bad("no right-most pointer"))?
+                } else {
+                    let at = be16(buf, head + 12 + 2 * lo).ok_or_else(|| bad("cell pointer out of the page"))?;
+                    be32(buf, at).ok_or_else(|| bad("cell out of the page"))?
+                };
+                Ok(Lookup::Child(child))
+            }
+            0x0D => {
+                let (mut lo, mut hi) = (0, cells);
+                while lo < hi {
+                    let mid = (lo + hi) / 2;
+                    let at = be16(buf, head + 8 + 2 * mid).ok_or_else(|| bad("cell pointer out of the page"))?;
+                    let (_, n) = varint(buf, at).ok_or_else(|| bad("cell out of the page"))?;
+                    let (key, _) = varint(buf, at + n).ok_or_else(|| bad("cell out of the page"))?;
+                    match (key as i64).cmp(&rowid) {
+                        std::cmp::Ordering::Less => lo = mid + 1,
+                        std::cmp::Ordering::Greater => hi = mid,
+                        std::cmp::Ordering::Equal => {
+                            let mut values = Vec::new();
+                            // The one row looked up: whether the caller stops here or not, this is the end.
+                            let _ = self.leaf_cell(page, buf, mid, &mut values, on_row)?;
+                            return Ok(Lookup::Found);
+                        }
+                    }
+                }
+                Ok(Lookup::Absent)
+            }
+            other => Err(bad(&format!("page type {other:#04x} where a table's b-tree page was expected"))),
+        }
     }
 
     /// Go on with the walk at cell `cell` of `page` (its bytes `buf`).
@@ -204,34 +387,7 @@ impl<R: Read + Seek> Database<R> {
             }
             0x0D => {
                 for i in 0..cells {
-                    let at = be16(buf, head + 8 + 2 * i).ok_or_else(|| bad("cell pointer out of the page"))?;
-                    let (size, n) = varint(buf, at).ok_or_else(|| bad("cell out of the page"))?;
-                    let (rowid, m) = varint(buf, at + n).ok_or_else(|| bad("cell out of the page"))?;
-                    let start = at + n + m;
-                    // A row is no larger than the file: a corrupt size is not an allocation.
-                    let size = usize::try_from(size).ok().filter(|s| (*s as u64) <= self.pages * self.page_size as u64).ok_or_else(|| bad("a row larger than the file"))?;
-                    let local = self.local_size(size);
-                    let body = buf.get(start..start + local).ok_or_else(|| bad("payload out of the page"))?;
-                    self.payload.clear();
-                    self.payload.extend_from_slice(body);
-                    if local < size {
-                        let first = be32(buf, start + local).ok_or_else(|| bad("overflow pointer out of the page"))?;
-                        self.read_overflow(first, size)?;
-                    }
-                    record(&self.payload, values).map_err(|e| format!("page {page}, row {rowid}: {e}"))?;
-                    // Rows of a bag's tables have a few columns: no allocation for them.
-                    let mut few = [Value::Null; 16];
-                    let many: Vec<Value<'_>>;
-                    let row: &[Value<'_>] = if values.len() <= few.len() {
-                        for (v, (t, a, b)) in few.iter_mut().zip(values.iter()) {
-                            *v = value(*t, &self.payload[*a..*b]);
-                        }
-                        &few[..values.len()]
-                    } else {
-                        many = values.iter().map(|(t, a, b)| value(*t, &self.payload[*a..*b])).collect();
-                        &many
-                    };
-                    if on_row(rowid as i64, row)?.is_break() {
+                    if self.leaf_cell(page, buf, i, values, on_row)?.is_break() {
                         return Ok(ControlFlow::Break(()));
                     }
                 }
@@ -240,6 +396,40 @@ impl<R: Read + Seek> Database<R> {
             other => return Err(bad(&format!("page type {other:#04x} where a table's b-tree page was expected"))),
         }
         Ok(ControlFlow::Continue(()))
+    }
+
+    /// Cell `i` of a leaf table page, its row handed to `on_row`.
+    fn leaf_cell(&mut self, page: u32, buf: &[u8], i: usize, values: &mut Vec<(u8, usize, usize)>, on_row: &mut OnRow<'_>) -> Result<ControlFlow<()>, String> {
+        let head = if page == 1 { 100 } else { 0 };
+        let bad = |what: &str| format!("page {page}: {what}: the file is corrupt");
+        let at = be16(buf, head + 8 + 2 * i).ok_or_else(|| bad("cell pointer out of the page"))?;
+        let (size, n) = varint(buf, at).ok_or_else(|| bad("cell out of the page"))?;
+        let (rowid, m) = varint(buf, at + n).ok_or_else(|| bad("cell out of the page"))?;
+        let start = at + n + m;
+        // A row is no larger than the file: a corrupt size is not an allocation.
+        let size = usize::try_from(size).ok().filter(|s| (*s as u64) <= self.pages * self.page_size as u64).ok_or_else(|| bad("a row larger than the file"))?;
+        let local = self.local_size(size);
+        let body = buf.get(start..start + local).ok_or_else(|| bad("payload out of the page"))?;
+        self.payload.clear();
+        self.payload.extend_from_slice(body);
+        if local < size && self.follow_overflow {
+            let first = be32(buf, start + local).ok_or_else(|| bad("overflow pointer out of the page"))?;
+            self.read_overflow(first, size)?;
+        }
+        record(&self.payload, values, self.follow_overflow).map_err(|e| format!("page {page}, row {rowid}: {e}"))?;
+        // Rows of a bag's tables have a few columns: no allocation for them.
+        let mut few = [Value::Null; 16];
+        let many: Vec<Value<'_>>;
+        let row: &[Value<'_>] = if values.len() <= few.len() {
+            for (v, (t, a, b)) in few.iter_mut().zip(values.iter()) {
+                *v = value(*t, &self.payload[*a..*b]);
+            }
+            &few[..values.len()]
+        } else {
+            many = values.iter().map(|(t, a, b)| value(*t, &self.payload[*a..*b])).collect();
+            &many
+        };
+        on_row(rowid as i64, row)
     }
 
     /// How much of a payload of `size` bytes is on a leaf table page.
@@ -264,7 +454,7 @@ impl<R: Read + Seek> Database<R> {
             if page == 0 {
                 return Err(format!("a row's overflow chain ends {} bytes short", size - self.payload.len()));
             }
-            Self::read_page(&mut self.input, self.page_size, self.pages, page, &mut self.overflow)?;
+            self.read_page(page, Buffer::Overflow)?;
             let next = be32(&self.overflow, 0).unwrap_or(0);
             let take = (size - self.payload.len()).min(self.usable - 4);
             self.payload.extend_from_slice(&self.overflow[4..4 + take]);
@@ -298,8 +488,56 @@ fn varint(b: &[u8], at: usize) -> Option<(u64, usize)> {
     None
 }
 
-/// The values of a record: (serial type, start, end) in `payload`.
-fn record(payload: &[u8], out: &mut Vec<(u8, usize, usize)>) -> Result<(), String> {
+/// Which buffer a page is read into.
+#[derive(Clone, Copy)]
+enum Buffer {
+    Level(usize),
+    Overflow,
+}
+
+/// Where a lookup goes from a page.
+enum Lookup {
+    Child(u32),
+    Found,
+    Absent,
+}
+
+/// Read until `buf` is full or the input ends; how much was read.
+fn read_full(input: &mut impl Read, buf: &mut [u8]) -> Result<usize, String> {
+    let mut n = 0;
+    while n < buf.len() {
+        match input.read(&mut buf[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e.to_string()),
+        }
+    }
+    Ok(n)
+}
+
+/// SQLite's WAL checksum over `data` (a whole number of 8-byte pairs),
+/// continuing from `(s0, s1)`; `big`: the words are big-endian.
+fn wal_checksum(big: bool, (mut s0, mut s1): (u32, u32), data: &[u8]) -> (u32, u32) {
+    for pair in data.chunks_exact(8) {
+        let word = |b: &[u8]| {
+            let b = [b[0], b[1], b[2], b[3]];
+            if big {
+                u32::from_be_bytes(b)
+            } else {
+                u32::from_le_bytes(b)
+            }
+        };
+        s0 = s0.wrapping_add(word(&pair[..4])).wrapping_add(s1);
+        s1 = s1.wrapping_add(word(&pair[4..])).wrapping_add(s0);
+    }
+    (s0, s1)
+}
+
+/// The values of a record: (serial type, start, end) in `payload`. With
+/// `whole` false the payload may be cut short (its overflow not read): the
+/// value that runs past its end and those after it are NULL.
+fn record(payload: &[u8], out: &mut Vec<(u8, usize, usize)>, whole: bool) -> Result<(), String> {
     out.clear();
     let (header, n) = varint(payload, 0).ok_or("a record without a header")?;
     let header = usize::try_from(header).ok().filter(|h| *h <= payload.len()).ok_or("a record header longer than the record")?;
@@ -316,7 +554,14 @@ fn record(payload: &[u8], out: &mut Vec<(u8, usize, usize)>) -> Result<(), Strin
             n if n % 2 == 0 => (12, ((n - 12) / 2) as usize),
             n => (13, ((n - 13) / 2) as usize),
         };
-        let end = data.checked_add(len).filter(|e| *e <= payload.len()).ok_or("a value runs past the record")?;
+        let Some(end) = data.checked_add(len).filter(|e| *e <= payload.len()) else {
+            if whole {
+                return Err("a value runs past the record".into());
+            }
+            out.push((0, 0, 0));
+            data = payload.len();
+            continue;
+        };
         out.push((kind, data, end));
         data = end;
     }

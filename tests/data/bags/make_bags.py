@@ -98,7 +98,7 @@ def rosbags_messages(typestore):
             yield t, topic, "geometry_msgs/msg/Twist", Twist(linear=Vector3(x=f["v"], y=0.0, z=0.0), angular=Vector3(x=0.0, y=0.0, z=f["w"]))
 
 
-def write_rosbags_serialised(path, little_endian=True, compression="zstd", keep=lambda t, topic: True):
+def write_rosbags_serialised(path, little_endian=True, compression="zstd", keep=lambda t, topic: True, order=None):
     from mcap.writer import CompressionType, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -109,7 +109,10 @@ def write_rosbags_serialised(path, little_endian=True, compression="zstd", keep=
         schemas = {"nav_msgs/msg/Odometry": w.register_schema("nav_msgs/msg/Odometry", "ros2msg", ODOMETRY.encode()),
                    "geometry_msgs/msg/Twist": w.register_schema("geometry_msgs/msg/Twist", "ros2msg", TWIST.encode())}
         channels = {}
-        for t, topic, typename, msg in rosbags_messages(ts):
+        messages = list(rosbags_messages(ts))
+        if order:
+            messages.sort(key=order)
+        for t, topic, typename, msg in messages:
             if not keep(t, topic):
                 continue
             if topic not in channels:
@@ -298,6 +301,153 @@ def write_old_db3(source, path):
     db.close()
 
 
+def write_db3_dir(path, messages, typestore=None):
+    """A rosbag2 directory of one .db3 (rosbags' Writer), rows in the order of `messages`."""
+    import shutil
+
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = typestore or get_typestore(Stores.ROS2_HUMBLE)
+    shutil.rmtree(path, ignore_errors=True)
+    w = Writer(path, version=9, storage_plugin=StoragePlugin.SQLITE3)
+    w.open()
+    conns = {}
+    for t, topic, typename, msg in messages:
+        if topic not in conns:
+            conns[topic] = w.add_connection(topic, typename, typestore=ts)
+        w.write(conns[topic], t, ts.serialize_cdr(msg, typename))
+    w.close()
+    return os.path.join(path, os.path.basename(path) + ".db3")
+
+
+def write_unordered(here):
+    """The messages of odom_cmd.mcap stored out of time order, as several
+    writers or a recorder that writes topic by topic store them: a .db3 in
+    topic blocks and one shuffled, an MCAP file whose chunks are in topic
+    blocks (their log times overlap and go back)."""
+    import random
+
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    messages = list(rosbags_messages(ts))
+    write_db3_dir(os.path.join(here, "odom_cmd_blocks"), sorted(messages, key=lambda m: (m[1], m[0])))
+    shuffled = list(messages)
+    random.Random(7).shuffle(shuffled)
+    write_db3_dir(os.path.join(here, "odom_cmd_shuffled"), shuffled)
+    write_rosbags_serialised(os.path.join(here, "odom_cmd_unordered.mcap"), order=lambda m: (m[1], m[0]))
+
+
+def write_wal(here):
+    """odom_cmd as a .db3 whose messages are all in its write-ahead log (its
+    `-wal` file), as a recorder killed before a checkpoint leaves it: the
+    database and log copied while the writer still has them open."""
+    import shutil
+    import sqlite3
+
+    source = os.path.join(here, "odom_cmd_blocks", "odom_cmd_blocks.db3")
+    path = os.path.join(here, "odom_cmd_wal")
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
+    work = path + ".work.db3"
+    for f in (work, work + "-wal", work + "-shm"):
+        if os.path.exists(f):
+            os.remove(f)
+    src = sqlite3.connect(source)
+    db = sqlite3.connect(work, isolation_level=None)
+    for (sql,) in src.execute("SELECT sql FROM sqlite_master WHERE sql IS NOT NULL AND name NOT LIKE 'sqlite_%' ORDER BY rowid"):
+        db.execute(sql)
+    db.execute("PRAGMA journal_mode=WAL")
+    db.execute("PRAGMA wal_autocheckpoint=0")
+    for table in ("schema", "metadata", "topics", "message_definitions"):
+        rows = src.execute(f"SELECT * FROM {table}").fetchall()
+        if rows:
+            db.executemany(f"INSERT INTO {table} VALUES ({','.join('?' * len(rows[0]))})", rows)
+    # Time order, one transaction per 50 messages, as rosbag2 commits.
+    rows = src.execute("SELECT * FROM messages ORDER BY timestamp, id").fetchall()
+    for i in range(0, len(rows), 50):
+        db.execute("BEGIN")
+        db.executemany("INSERT INTO messages VALUES (?,?,?,?)", rows[i:i + 50])
+        db.execute("COMMIT")
+    shutil.copy(work, os.path.join(path, "odom_cmd_wal.db3"))
+    shutil.copy(work + "-wal", os.path.join(path, "odom_cmd_wal.db3-wal"))
+    db.close()
+    src.close()
+    for f in (work, work + "-wal", work + "-shm"):
+        if os.path.exists(f):
+            os.remove(f)
+    with open(os.path.join(here, "odom_cmd_blocks", "metadata.yaml")) as f:
+        meta = f.read().replace("odom_cmd_blocks", "odom_cmd_wal")
+    with open(os.path.join(path, "metadata.yaml"), "w") as f:
+        f.write(meta)
+
+
+def joint_and_marker_messages(typestore):
+    """/joint_states as joint_state_publisher publishes them (positions only:
+    velocity and effort empty) and /marker (a visualization_msgs Marker, a type
+    whose definition differs between distributions), 10 Hz for 1 s."""
+    Time = typestore.types["builtin_interfaces/msg/Time"]
+    Header = typestore.types["std_msgs/msg/Header"]
+    Joint = typestore.types["sensor_msgs/msg/JointState"]
+    Marker = typestore.types["visualization_msgs/msg/Marker"]
+    Pose = typestore.types["geometry_msgs/msg/Pose"]
+    Point = typestore.types["geometry_msgs/msg/Point"]
+    Quat = typestore.types["geometry_msgs/msg/Quaternion"]
+    Vector3 = typestore.types["geometry_msgs/msg/Vector3"]
+    Color = typestore.types["std_msgs/msg/ColorRGBA"]
+    Duration = typestore.types["builtin_interfaces/msg/Duration"]
+    fields = {f for f, _ in typestore.fielddefs["visualization_msgs/msg/Marker"][1]}
+    out = []
+    for k in range(10):
+        t = T0 + k * 100_000_000
+        header = Header(stamp=Time(sec=t // 10**9, nanosec=t % 10**9), frame_id="base")
+        out.append((t, "/joint_states", "sensor_msgs/msg/JointState", Joint(header=header, name=["shoulder", "elbow"], position=np.array([0.1 * k, -0.5]), velocity=np.zeros(0), effort=np.zeros(0))))
+        marker = dict(header=header, ns="goal", id=k, type=2, action=0, pose=Pose(position=Point(x=1.0 + k, y=2.0, z=0.0), orientation=Quat(x=0.0, y=0.0, z=0.0, w=1.0)),
+                      scale=Vector3(x=0.5, y=0.5, z=0.5), color=Color(r=1.0, g=0.0, b=0.0, a=1.0), lifetime=Duration(sec=0, nanosec=0), frame_locked=False,
+                      points=[], colors=[], text="", mesh_resource="", mesh_use_embedded_materials=False)
+        if "texture_resource" in fields:
+            marker.update(texture_resource="", texture=typestore.types["sensor_msgs/msg/CompressedImage"](header=header, format="", data=np.zeros(0, dtype=np.uint8)),
+                          uv_coordinates=[], mesh_file=typestore.types["visualization_msgs/msg/MeshFile"](filename="", data=np.zeros(0, dtype=np.uint8)))
+        out.append((t + 1_000_000, "/marker", "visualization_msgs/msg/Marker", Marker(**marker)))
+    return out
+
+
+def write_before_iron(here):
+    """Bags as ROS 2 before Iron recorded them, no message definitions inside:
+    `joints_humble/` (.db3 schema version 3, its `schema` table naming
+    humble) and `joints_foxy/` (no `schema` table, metadata version 4, as
+    Foxy wrote them), each /joint_states and /marker of that distribution."""
+    import sqlite3
+
+    import yaml
+    from rosbags.typesys import Stores, get_typestore
+
+    for distro, store in (("humble", Stores.ROS2_HUMBLE), ("foxy", Stores.ROS2_FOXY)):
+        ts = get_typestore(store)
+        path = os.path.join(here, f"joints_{distro}")
+        db3 = write_db3_dir(path, joint_and_marker_messages(ts), ts)
+        db = sqlite3.connect(db3, isolation_level=None)
+        db.execute("DROP TABLE message_definitions")
+        if distro == "humble":
+            db.execute("UPDATE schema SET schema_version = 3, ros_distro = 'humble'")
+        else:
+            db.execute("DROP TABLE schema")
+            db.execute("DROP TABLE metadata")
+        db.execute("VACUUM")
+        db.close()
+        meta_path = os.path.join(path, "metadata.yaml")
+        with open(meta_path) as f:
+            meta = yaml.safe_load(f)
+        info = meta["rosbag2_bagfile_information"]
+        info["version"] = 5 if distro == "humble" else 4
+        info.pop("ros_distro", None)
+        for t in info["topics_with_message_count"]:
+            t["topic_metadata"].pop("type_description_hash", None)
+        with open(meta_path, "w") as f:
+            yaml.safe_dump(meta, f, sort_keys=False)
+
+
 def write_foxglove(path):
     """/odom as protobuf, /cmd_vel as JSON with a jsonschema: the samples of odom_cmd.mcap."""
     import json
@@ -386,4 +536,7 @@ if __name__ == "__main__":
     write_split(os.path.join(HERE, "odom_cmd_split"))
     write_old_db3(os.path.join(db3, "odom_cmd_db3.db3"), os.path.join(HERE, "old_schema3.db3"))
     write_foxglove(os.path.join(HERE, "foxglove.mcap"))
+    write_unordered(HERE)
+    write_wal(HERE)
+    write_before_iron(HERE)
     expected_csvs(HERE)
