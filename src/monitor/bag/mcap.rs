@@ -378,8 +378,102 @@ pub fn crc32(data: &[u8]) -> u32 {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
     #[test]
     fn crc32_of_the_check_string() {
         assert_eq!(super::crc32(b"123456789"), 0xCBF4_3926);
+    }
+
+    /// What a read hands on: schemas, channels, messages (channel, log time, data).
+    #[derive(Default, Debug, PartialEq)]
+    struct Read {
+        schemas: Vec<(u64, String, String, Vec<u8>)>,
+        channels: Vec<(u64, u64, String, String)>,
+        messages: Vec<(u64, u64, Vec<u8>)>,
+    }
+
+    fn read_all(bytes: &[u8]) -> (Result<Option<Cut>, String>, Read) {
+        let mut out = Read::default();
+        let result = read(std::io::Cursor::new(bytes), &mut |r, _| {
+            match r {
+                Record::Schema { id, name, encoding, data } => out.schemas.push((id, name.into(), encoding.into(), data.to_vec())),
+                Record::Channel { id, schema_id, topic, encoding, .. } => out.channels.push((id, schema_id, topic.into(), encoding.into())),
+                Record::Message { channel_id, log_time, data } => out.messages.push((channel_id, log_time, data.to_vec())),
+                Record::NoSchemas { .. } => {}
+            }
+            Ok(ControlFlow::Continue(()))
+        });
+        out.schemas.sort();
+        out.schemas.dedup();
+        out.channels.sort();
+        out.channels.dedup();
+        (result, out)
+    }
+
+    /// The records the suite's JSON lists, as a reader of log-time order gives
+    /// them: messages stably sorted by log time where they are in a chunk
+    /// (each variant has one), in file order where they are not.
+    fn expected(json: &serde_json::Value, chunked: bool) -> Read {
+        let mut out = Read::default();
+        for r in json["records"].as_array().unwrap() {
+            let f: std::collections::HashMap<&str, &serde_json::Value> = r["fields"].as_array().unwrap().iter().map(|kv| (kv[0].as_str().unwrap(), &kv[1])).collect();
+            let int = |k: &str| f[k].as_str().unwrap().parse::<u64>().unwrap();
+            let text = |k: &str| f[k].as_str().unwrap().to_string();
+            let bytes = |k: &str| f[k].as_array().unwrap().iter().map(|b| b.as_str().unwrap().parse::<u8>().unwrap()).collect::<Vec<u8>>();
+            match r["type"].as_str().unwrap() {
+                "Schema" => out.schemas.push((int("id"), text("name"), text("encoding"), bytes("data"))),
+                "Channel" => out.channels.push((int("id"), int("schema_id"), text("topic"), text("message_encoding"))),
+                "Message" => out.messages.push((int("channel_id"), int("log_time"), bytes("data"))),
+                _ => {}
+            }
+        }
+        if chunked {
+            out.messages.sort_by_key(|m| m.1);
+        }
+        out.schemas.sort();
+        out.schemas.dedup();
+        out.channels.sort();
+        out.channels.dedup();
+        out
+    }
+
+    #[test]
+    fn the_mcap_conformance_suite_reads_as_its_json_says() {
+        // tests/data/mcap-conformance: every variant of foxglove/mcap's suite.
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mcap-conformance");
+        let mut variants = 0;
+        for dir in std::fs::read_dir(&root).unwrap() {
+            let dir = dir.unwrap().path();
+            if !dir.is_dir() {
+                continue;
+            }
+            for file in std::fs::read_dir(&dir).unwrap() {
+                let path = file.unwrap().path();
+                if path.extension().is_none_or(|e| e != "mcap") {
+                    continue;
+                }
+                let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+                let bytes = std::fs::read(&path).unwrap();
+                let json: serde_json::Value = serde_json::from_slice(&std::fs::read(path.with_extension("json")).unwrap()).unwrap();
+                let chunked = name.split('-').any(|f| f == "ch");
+                let (result, got) = read_all(&bytes);
+                assert_eq!(result, Ok(None), "{name}");
+                assert_eq!(got, expected(&json, chunked), "{name}");
+                variants += 1;
+                // Cut anywhere: what is read is what the records up to the cut
+                // hold, never an error (the suite's chunks are whole or absent).
+                if name.starts_with("TenMessages") {
+                    for end in (8..bytes.len()).step_by(7) {
+                        let (result, part) = read_all(&bytes[..end]);
+                        let cut = result.unwrap_or_else(|e| panic!("{name} cut at {end}: {e}"));
+                        // (Only the closing magic missing: every record is there.)
+                        assert!(cut.is_some_and(|c| c.byte <= end as u64) || end >= bytes.len() - 8, "{name} cut at {end}");
+                        assert!(got.messages.starts_with(&part.messages) || !chunked, "{name} cut at {end}");
+                    }
+                }
+            }
+        }
+        assert_eq!(variants, 416);
     }
 }
