@@ -33,7 +33,7 @@ fuzz_target!(|data: &[u8]| {
                 }
             }
         };
-        let result = if parquet { read_parquet(std::io::Cursor::new(data), &fields, &mut sink) } else { read_arrow(std::io::Cursor::new(data), &fields, &mut sink) };
+        let result = if parquet { read_parquet(bytes::Bytes::copy_from_slice(data), &fields, &mut sink) } else { read_arrow(std::io::Cursor::new(data), &fields, &mut sink) };
         check(result);
         if let Some(e) = failed {
             check(Err(e));

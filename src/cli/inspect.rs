@@ -41,11 +41,17 @@ pub struct InspectArgs {
     pub log: String,
     #[arg(long, value_enum, default_value_t = InspectFormat::Text)]
     pub format: InspectFormat,
-    /// Print these message paths of every message of their topics, as the bag
-    /// stores them and in the order read (CSV: topic, log time in ns, time,
-    /// then one column per path; empty for another topic's paths).
+    /// Print these fields of every message or row, as stlc reads them. A bag:
+    /// message paths, every message of their topics in the order read (CSV:
+    /// topic, log time in ns, time, then one column per path; empty for another
+    /// topic's paths). A Parquet or Arrow log: columns or struct paths, every
+    /// row (CSV: row, the --time column in seconds if given, then the paths).
     #[arg(long, value_name = "PATH,…")]
     pub samples: Option<String>,
+    /// For --samples of a Parquet or Arrow log: its time column (seconds, or a
+    /// timestamp or duration of any unit), printed in seconds.
+    #[arg(long, value_name = "COLUMN")]
+    pub time: Option<String>,
     /// For --samples: each message's time is its log time or its `header.stamp`.
     #[arg(long, value_enum, default_value_t = super::monitor::TimeSourceArg::Log)]
     pub time_source: super::monitor::TimeSourceArg,
@@ -59,8 +65,11 @@ pub fn run(ctx: &Context, a: &InspectArgs) -> Exit {
     let name = io::report_path(path);
     let format = if io::is_rosbag2_dir(path) { Some(Format::Bag) } else { Format::of_path(path) };
     let open = || std::fs::File::open(path).map_err(|e| fail(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}"))));
+    if let (Some(paths), Some(f @ (Format::Parquet | Format::Arrow))) = (&a.samples, format) {
+        return rows(ctx, path, f, paths, a.time.clone());
+    }
     if a.samples.is_some() && format != Some(Format::Bag) {
-        return Err(fail(Diagnostic::unlocated(codes::USAGE, "--samples prints a bag's messages: give a bag (.mcap, .db3, a rosbag2 directory)")));
+        return Err(fail(Diagnostic::unlocated(codes::USAGE, "--samples prints what a bag, Parquet or Arrow log holds: give one (.mcap, .db3, a rosbag2 directory, .parquet, .arrow)")));
     }
     let info = match format {
         Some(Format::Bag) => None,
@@ -95,6 +104,45 @@ pub fn run(ctx: &Context, a: &InspectArgs) -> Exit {
         }
     };
     io::print(&text).map_err(fail)?;
+    Ok(EXIT_OK)
+}
+
+/// `--samples` of a Parquet or Arrow log: its rows' values as CSV, streamed.
+fn rows(ctx: &Context, path: &str, format: Format, paths: &str, time: Option<String>) -> Exit {
+    use std::fmt::Write as _;
+    use std::io::Write as _;
+    let fail = |d: Diagnostic| ctx.fail(&[d], None);
+    let file = std::fs::File::open(path).map_err(|e| fail(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}"))))?;
+    let states: Vec<String> = paths.split(',').map(|p| p.trim().to_string()).filter(|p| !p.is_empty()).collect();
+    let mut line = format!("row,{}{}\n", time.as_ref().map_or(String::new(), |t| format!("{t},")), states.join(","));
+    let fields = stlc::monitor::source::Fields { states, time };
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    let mut broken = false;
+    let mut sink = |row: stlc::monitor::source::Row| {
+        let _ = write!(line, "{}", row.index);
+        if let Some(t) = row.time {
+            let _ = write!(line, ",{t}");
+        }
+        for v in row.values {
+            let _ = write!(line, ",{v}");
+        }
+        line.push('\n');
+        if line.len() > 1 << 16 {
+            broken = out.write_all(line.as_bytes()).is_err();
+            line.clear();
+        }
+        if broken {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    };
+    let result = match format {
+        Format::Parquet => stlc::monitor::columnar::read_parquet(file, &fields, &mut sink),
+        _ => stlc::monitor::columnar::read_arrow(file, &fields, &mut sink),
+    };
+    result.map_err(|e| fail(e.diagnostic))?;
+    let _ = out.write_all(line.as_bytes()).and_then(|()| out.flush());
     Ok(EXIT_OK)
 }
 

@@ -23,6 +23,7 @@ pub mod fleet;
 pub mod jsonl;
 pub mod log;
 pub mod network;
+pub mod path;
 pub mod report;
 pub mod resample;
 pub mod source;

@@ -122,13 +122,13 @@ fn messages_stored_out_of_time_order_are_read_in_time_order() {
     // a .db3 by timestamp and id, the MCAP readers by log time.
     let csv = stlc(&["monitor", SPEC, "tests/data/bags/odom_cmd.csv", "--time", "time", "--signal", "--format", "csv"]);
     assert_eq!(code(&csv), 0, "{}", text(&csv.stderr));
-    for bag in ["tests/data/bags/odom_cmd_blocks", "tests/data/bags/odom_cmd_shuffled", "tests/data/bags/odom_cmd_unordered.mcap", "tests/data/bags/odom_cmd_wal"] {
+    for bag in ["tests/data/bags/odom_cmd_blocks", "tests/data/bags/odom_cmd_shuffled", "tests/data/bags/odom_cmd_noindex", "tests/data/bags/odom_cmd_unordered.mcap", "tests/data/bags/odom_cmd_wal"] {
         let out = monitor_bag(bag, &["--signal", "--format", "csv"]);
         assert_eq!(code(&out), 0, "{bag}: {}", text(&out.stderr));
         assert_eq!(text(&out.stdout), text(&csv.stdout), "{bag}: the signal byte for byte");
     }
     let (_, in_order, _) = samples("tests/data/bags/odom_cmd.mcap", "/odom.pose.pose.position.x,/cmd_vel.linear.x", &[]);
-    for bag in ["tests/data/bags/odom_cmd_shuffled", "tests/data/bags/odom_cmd_unordered.mcap"] {
+    for bag in ["tests/data/bags/odom_cmd_shuffled", "tests/data/bags/odom_cmd_noindex", "tests/data/bags/odom_cmd_unordered.mcap"] {
         let (c, rows, err) = samples(bag, "/odom.pose.pose.position.x,/cmd_vel.linear.x", &[]);
         assert_eq!(c, 0, "{err}");
         assert_eq!(rows, in_order, "{bag}: every message, in log-time order");

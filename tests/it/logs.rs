@@ -351,7 +351,7 @@ mod columnar {
         // Found by fuzzing: a dictionary page claiming 2·10^9 doubles in 320
         // bytes, which a Parquet decoder would allocate (16 GB) before decoding.
         let dictionary = super::super::common::root().join("tests/data/logs/huge-dictionary.parquet");
-        check(&dictionary, "x=pose.x,y=pose.y", &["E0501", "a dictionary page of column `pose.x` claims 2013265920 values in 320 bytes"]);
+        check(&dictionary, "x=pose.x,y=pose.y", &["E0501", "cannot read the Parquet log: column `pose.x`"]);
         // Found by fuzzing: a bit-packed run of 2^60 groups of 0-bit values,
         // whose value count overflowed.
         let overflow = super::super::common::root().join("tests/data/logs/rle-run-overflow.parquet");
@@ -367,5 +367,73 @@ mod columnar {
         let arrow = dir.join("garbage.arrow");
         std::fs::write(&arrow, b"ARROW1 and then nothing").unwrap();
         check(&arrow, "", &["E0501", "cannot read the Arrow log"]);
+    }
+
+    #[test]
+    fn parquet_from_every_writer_reads_as_pyarrow_reads_it() {
+        // tests/data/logs/writers: pyarrow, pandas (pyarrow and fastparquet
+        // engines), fastparquet, Polars and DuckDB; expected/ is pyarrow's read,
+        // times and decimals converted exactly (make.py). Bit for bit.
+        let dir = super::super::common::root().join("tests/data/logs/writers");
+        let mut logs = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let log = entry.unwrap().path();
+            if log.extension().is_none_or(|e| e != "parquet") {
+                continue;
+            }
+            let name = log.file_stem().unwrap().to_string_lossy().into_owned();
+            let expected = std::fs::read_to_string(dir.join("expected").join(format!("{name}.csv"))).unwrap();
+            let mut lines = expected.lines();
+            let columns: Vec<String> = lines.next().unwrap().split(',').skip(1).map(str::to_string).collect();
+            let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').skip(1).map(|v| v.parse().unwrap()).collect()).collect();
+            let info = stlc(&["inspect", log.to_str().unwrap(), "--format", "json"]);
+            let info: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+            let kind = |c: &str| info["columns"].as_array().unwrap().iter().find(|i| i["name"] == c).unwrap_or_else(|| panic!("{name}: inspect lists no {c}: {info}"))["kind"].as_str().unwrap().to_string();
+            let is_time = |c: &str| kind(c).contains("TIMESTAMP") || kind(c) == "INT96";
+            let states: Vec<usize> = (0..columns.len()).filter(|i| !is_time(&columns[*i])).collect();
+            let read = |states: &[usize], time: Option<usize>| {
+                let paths: Vec<&str> = states.iter().map(|i| columns[*i].as_str()).collect();
+                let mut args = vec!["inspect", log.to_str().unwrap(), "--samples"];
+                let joined = paths.join(",");
+                args.push(&joined);
+                if let Some(t) = time {
+                    args.extend(["--time", columns[t].as_str()]);
+                }
+                let o = stlc(&args);
+                assert_eq!(code(&o), 0, "{name}: {}", text(&o.stderr));
+                text(&o.stdout).lines().skip(1).map(|l| l.split(',').skip(1).map(|v| v.parse::<f64>().unwrap()).collect::<Vec<f64>>()).collect::<Vec<_>>()
+            };
+            let got = read(&states, None);
+            assert_eq!(got.len(), rows.len(), "{name}");
+            for (r, (g, e)) in got.iter().zip(&rows).enumerate() {
+                for (k, i) in states.iter().enumerate() {
+                    assert_eq!(g[k].to_bits(), e[*i].to_bits(), "{name}, row {r}, column {}: stlc {}, pyarrow {}", columns[*i], g[k], e[*i]);
+                }
+            }
+            for t in (0..columns.len()).filter(|i| is_time(&columns[*i])) {
+                let got = read(&states[..1], Some(t));
+                for (r, (g, e)) in got.iter().zip(&rows).enumerate() {
+                    assert_eq!(g[0].to_bits(), e[t].to_bits(), "{name}, row {r}, time column {}: stlc {}, pyarrow {}", columns[t], g[0], e[t]);
+                }
+            }
+            logs += 1;
+        }
+        assert!(logs >= 35, "{logs} logs");
+        // Arrow: union columns before the states, in metadata V4 (a validity
+        // buffer each) and V5 (none), as pyarrow writes them.
+        for v in ["v4", "v5"] {
+            let log = fixture(&format!("unions-{v}.arrow"));
+            let o = stlc(&["inspect", log.to_str().unwrap(), "--samples", "x,y"]);
+            assert_eq!(text(&o.stdout), "row,x,y\n0,1,4\n1,2,5\n2,3,6\n", "{v}: {}", text(&o.stderr));
+        }
+        // A flattened name with a dot reads quoted, and unquoted where no struct has that path.
+        let dotted = dir.join("pandas-pyarrow-dotted.parquet");
+        let o = stlc(&["inspect", dotted.to_str().unwrap(), "--samples", "pose.x"]);
+        let q = stlc(&["inspect", dotted.to_str().unwrap(), "--samples", "\"pose.x\""]);
+        assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+        assert_eq!(text(&o.stdout).lines().skip(1).collect::<Vec<_>>(), text(&q.stdout).lines().skip(1).collect::<Vec<_>>());
+        let spec = super::super::common::root().join("tests/data/logs/writers/../../../../specs/robot_monitoring.stl");
+        let o = stlc(&["monitor", spec.to_str().unwrap(), dotted.to_str().unwrap(), "--time", "time", "--dt", "0.1", "--map", "x=\"pose.x\",y=pose.y"]);
+        assert_ne!(code(&o), 2, "{}", text(&o.stderr));
     }
 }

@@ -99,9 +99,44 @@ pub fn read<R: Read + Seek>(input: R, wal: Option<R>, on_record: &mut OnRecord<'
         let log_time = u64::try_from(log_time).map_err(|_| format!("message row {rowid}: timestamp {log_time} is before 1970"))?;
         on_record(Record::Message { channel_id: channel_id as u64, log_time, data }, At { file: 0, chunk: None })
     };
-    // rosbag2 returns messages by timestamp, then id. Rows are usually stored
-    // in that order already (one writer, a steady clock); a first pass over
-    // the timestamps alone says whether they are.
+    // rosbag2 returns messages by timestamp, then id. Its `timestamp_idx`
+    // (an index on messages(timestamp): entries by timestamp, then rowid) is
+    // that order; rows are usually stored in it already (one writer, a steady
+    // clock), which a walk of the small index tells.
+    let index = db.indexes()?.into_iter().find(|i| i.table.eq_ignore_ascii_case("messages") && i.columns.len() == 1 && i.columns[0].eq_ignore_ascii_case("timestamp"));
+    if let Some(index) = index {
+        let rowid = |entry: &[Value<'_>]| entry.get(1).and_then(|v| v.int()).ok_or_else(|| format!("index `{}`: an entry without its rowid", index.name));
+        let (mut last, mut in_order) = (i64::MIN, true);
+        let _ = db.scan_index(index.root, &mut |entry| {
+            let r = rowid(entry)?;
+            in_order &= r > last;
+            last = r;
+            Ok(if in_order { ControlFlow::Continue(()) } else { ControlFlow::Break(()) })
+        })?;
+        if in_order {
+            let _ = db.scan(messages.root, &mut message)?;
+            return Ok(());
+        }
+        let mut rowids = Vec::new();
+        let _ = db.scan_index(index.root, &mut |entry| {
+            rowids.push(rowid(entry)?);
+            Ok(ControlFlow::Continue(()))
+        })?;
+        for r in rowids {
+            let mut flow = ControlFlow::Continue(());
+            if !db.lookup(messages.root, r, &mut |rowid, row| {
+                flow = message(rowid, row)?;
+                Ok(flow)
+            })? {
+                return Err(format!("index `{}` names message row {r}, which the table does not have: the file is corrupt", index.name));
+            }
+            if flow.is_break() {
+                break;
+            }
+        }
+        return Ok(());
+    }
+    // No index: a first pass over the timestamps alone says whether the rows are in order.
     let key = |rowid: i64, row: &[Value<'_>]| cell(messages, time, rowid, row).int().map(|t| (t, rowid)).ok_or_else(|| format!("message row {rowid}: its timestamp is not an integer"));
     let mut last = (i64::MIN, i64::MIN);
     let mut in_order = true;

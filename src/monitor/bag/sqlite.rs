@@ -68,6 +68,20 @@ impl Table {
     }
 }
 
+/// An index: its name, the table it indexes, the root page of its b-tree,
+/// and the table's columns it is on, in order (its entries are those
+/// columns' values, then the rowid).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Index {
+    pub name: String,
+    pub table: String,
+    pub root: u32,
+    pub columns: Vec<String>,
+}
+
+/// Who is handed each entry of an index scan (its values, the rowid last).
+pub type OnEntry<'f> = dyn FnMut(&[Value<'_>]) -> Result<ControlFlow<()>, String> + 'f;
+
 /// Who is handed each row of a scan (its rowid and values), and may stop it.
 pub type OnRow<'f> = dyn FnMut(i64, &[Value<'_>]) -> Result<ControlFlow<()>, String> + 'f;
 
@@ -225,6 +239,140 @@ impl<R: Read + Seek> Database<R> {
             Ok(ControlFlow::Continue(()))
         })?;
         Ok(tables)
+    }
+
+    /// Every index of the schema (`CREATE INDEX … ON table (columns)`).
+    pub fn indexes(&mut self) -> Result<Vec<Index>, String> {
+        let mut indexes = Vec::new();
+        let _ = self.scan(1, &mut |_, row| {
+            if row.first().and_then(|v| v.text()) == Some("index") {
+                let text = |i: usize| row.get(i).and_then(|v| v.text()).unwrap_or("").to_string();
+                let root = row.get(3).and_then(|v| v.int()).unwrap_or(0);
+                let sql = text(4);
+                // The column list of `… ON table (a ASC, b)`; automatic indexes have no SQL.
+                let columns = sql
+                    .rfind('(')
+                    .map(|open| sql[open + 1..].trim_end_matches([')', ';', ' ']).split(',').filter_map(|c| c.split_whitespace().next()).map(|c| c.trim_matches(|q| matches!(q, '"' | '`' | '[' | ']')).to_string()).collect())
+                    .unwrap_or_default();
+                indexes.push(Index { name: text(1), table: text(2), root: u32::try_from(root).map_err(|_| format!("root page {root}"))?, columns });
+            }
+            Ok(ControlFlow::Continue(()))
+        })?;
+        Ok(indexes)
+    }
+
+    /// Every entry of the index whose b-tree starts at page `root`, in index
+    /// order (its columns' values, then the rowid): an in-order walk, the key
+    /// of each interior cell between its left child and the next.
+    pub fn scan_index(&mut self, root: u32, on_entry: &mut OnEntry<'_>) -> Result<ControlFlow<()>, String> {
+        // (page, step): step 2i descends into cell i's left child, 2i + 1 hands
+        // on cell i's key, 2n descends into the right-most child.
+        let mut stack: Vec<(u32, usize)> = vec![(root, 0)];
+        let mut values: Vec<(u8, usize, usize)> = Vec::new();
+        let mut visits = 0u64;
+        while let Some((page, step)) = stack.last().copied() {
+            let depth = stack.len() - 1;
+            if depth >= MAX_DEPTH {
+                return Err(format!("b-tree deeper than {MAX_DEPTH} levels at page {page}: the file is corrupt"));
+            }
+            if self.levels.len() <= depth {
+                self.levels.push(Vec::new());
+                self.cached.push(0);
+            }
+            if step == 0 {
+                visits += 1;
+                if visits > self.pages {
+                    return Err(format!("the index b-tree at page {root} visits page {page} again: the file is corrupt"));
+                }
+                self.cached[depth] = 0;
+                self.read_page(page, Buffer::Level(depth))?;
+            }
+            let buf = std::mem::take(&mut self.levels[depth]);
+            let next = self.index_step(page, &buf, step, &mut values, on_entry);
+            self.levels[depth] = buf;
+            match next? {
+                IndexStep::Stop => return Ok(ControlFlow::Break(())),
+                IndexStep::Done => {
+                    stack.pop();
+                }
+                IndexStep::Next => {
+                    if let Some(top) = stack.last_mut() {
+                        top.1 += 1;
+                    }
+                }
+                IndexStep::Descend(child) => {
+                    if let Some(top) = stack.last_mut() {
+                        top.1 += 1;
+                    }
+                    stack.push((child, 0));
+                }
+            }
+        }
+        Ok(ControlFlow::Continue(()))
+    }
+
+    fn index_step(&mut self, page: u32, buf: &[u8], step: usize, values: &mut Vec<(u8, usize, usize)>, on_entry: &mut OnEntry<'_>) -> Result<IndexStep, String> {
+        let head = if page == 1 { 100 } else { 0 };
+        let bad = |what: &str| format!("page {page}: {what}: the file is corrupt");
+        let kind = *buf.get(head).ok_or_else(|| bad("no header"))?;
+        let cells = be16(buf, head + 3).ok_or_else(|| bad("no header"))?;
+        let (leaf, pointers) = match kind {
+            0x0A => (true, head + 8),
+            0x02 => (false, head + 12),
+            other => return Err(bad(&format!("page type {other:#04x} where an index's b-tree page was expected"))),
+        };
+        if leaf {
+            for i in 0..cells {
+                let at = be16(buf, pointers + 2 * i).ok_or_else(|| bad("cell pointer out of the page"))?;
+                if self.index_entry(page, buf, at, values, on_entry)?.is_break() {
+                    return Ok(IndexStep::Stop);
+                }
+            }
+            return Ok(IndexStep::Done);
+        }
+        let (i, key) = (step / 2, step % 2 == 1);
+        if i > cells || (i == cells && key) {
+            return Ok(IndexStep::Done);
+        }
+        if i == cells {
+            return Ok(IndexStep::Descend(be32(buf, head + 8).ok_or_else(|| bad("no right-most pointer"))?));
+        }
+        let at = be16(buf, pointers + 2 * i).ok_or_else(|| bad("cell pointer out of the page"))?;
+        if !key {
+            return Ok(IndexStep::Descend(be32(buf, at).ok_or_else(|| bad("cell out of the page"))?));
+        }
+        Ok(if self.index_entry(page, buf, at + 4, values, on_entry)?.is_break() { IndexStep::Stop } else { IndexStep::Next })
+    }
+
+    /// The index entry whose payload size is at `at` of the page.
+    fn index_entry(&mut self, page: u32, buf: &[u8], at: usize, values: &mut Vec<(u8, usize, usize)>, on_entry: &mut OnEntry<'_>) -> Result<ControlFlow<()>, String> {
+        let bad = |what: &str| format!("page {page}: {what}: the file is corrupt");
+        let (size, n) = varint(buf, at).ok_or_else(|| bad("cell out of the page"))?;
+        let size = usize::try_from(size).ok().filter(|s| (*s as u64) <= self.pages * self.page_size as u64).ok_or_else(|| bad("an entry larger than the file"))?;
+        // An index page keeps less of a payload than a table's leaf does.
+        let u = self.usable;
+        let (x, m) = ((u - 12) * 64 / 255 - 23, (u - 12) * 32 / 255 - 23);
+        let local = if size <= x {
+            size
+        } else {
+            let k = m + (size - m) % (u - 4);
+            if k <= x {
+                k
+            } else {
+                m
+            }
+        };
+        let start = at + n;
+        let body = buf.get(start..start + local).ok_or_else(|| bad("payload out of the page"))?;
+        self.payload.clear();
+        self.payload.extend_from_slice(body);
+        if local < size {
+            let first = be32(buf, start + local).ok_or_else(|| bad("overflow pointer out of the page"))?;
+            self.read_overflow(first, size)?;
+        }
+        record(&self.payload, values, true).map_err(|e| format!("page {page}, an index entry: {e}"))?;
+        let entry: Vec<Value<'_>> = values.iter().map(|(t, a, b)| value(*t, &self.payload[*a..*b])).collect();
+        on_entry(&entry)
     }
 
     /// Every row of the table whose b-tree starts at page `root`, in rowid
@@ -495,6 +643,14 @@ enum Buffer {
     Overflow,
 }
 
+/// Where an index walk goes from a page.
+enum IndexStep {
+    Descend(u32),
+    Next,
+    Done,
+    Stop,
+}
+
 /// Where a lookup goes from a page.
 enum Lookup {
     Child(u32),
@@ -699,6 +855,36 @@ mod tests {
         let mut db = Database::open(std::io::Cursor::new(database(&[interior]))).unwrap();
         let err = db.scan(2, &mut |_, _| Ok(ControlFlow::Continue(()))).unwrap_err();
         assert!(err.contains("corrupt"), "{err}");
+    }
+
+    #[test]
+    fn an_index_walks_in_key_order_and_rows_are_found_by_rowid() {
+        // tests/data/sqlite/index.db: written by SQLite, 512-byte pages.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/sqlite/index.db");
+        let mut db = Database::open(std::fs::File::open(path).unwrap()).unwrap();
+        let table = db.tables().unwrap().into_iter().find(|t| t.name == "t").unwrap();
+        let index = db.indexes().unwrap().into_iter().find(|i| i.name == "k_idx").unwrap();
+        assert_eq!((index.table.as_str(), index.columns.as_slice()), ("t", ["k".to_string()].as_slice()));
+        let mut entries = Vec::new();
+        let _ = db.scan_index(index.root, &mut |e| {
+            entries.push((e[0].int().unwrap(), e[1].int().unwrap()));
+            Ok(ControlFlow::Continue(()))
+        });
+        let mut expected: Vec<(i64, i64)> = (1..=3000).map(|i| ((i * 7919) % 1000, i)).collect();
+        expected.sort_unstable();
+        assert_eq!(entries, expected, "every entry, by key then rowid");
+        // Each row by its rowid, in the index's order (and one that is not there).
+        for (k, rowid) in entries.iter().step_by(7) {
+            let mut got = None;
+            assert!(db.lookup(table.root, *rowid, &mut |r, row| {
+                got = Some((r, row[1].int(), row[2].bytes().map(<[u8]>::len)));
+                Ok(ControlFlow::Continue(()))
+            })
+            .unwrap());
+            assert_eq!(got, Some((*rowid, Some(*k), Some((*rowid % 40) as usize))));
+        }
+        assert!(!db.lookup(table.root, 3001, &mut |_, _| Ok(ControlFlow::Continue(()))).unwrap());
+        assert!(!db.lookup(table.root, 0, &mut |_, _| Ok(ControlFlow::Continue(()))).unwrap());
     }
 
     #[test]

@@ -182,8 +182,9 @@ fn decode(b: &[u8], rows: usize, repr: Repr, number: Number, out: &mut Vec<f64>)
 const STRUCT: u8 = 13;
 const BOOL: u8 = 6;
 
-fn unit_seconds(unit: i16) -> f64 {
-    [1.0, 1e-3, 1e-6, 1e-9][unit.clamp(0, 3) as usize]
+/// The decimal digits of a second a time unit counts (a value is v / 10^digits s).
+fn unit_digits(unit: i16) -> i32 {
+    [0, 3, 6, 9][unit.clamp(0, 3) as usize]
 }
 
 fn unit_name(unit: i16) -> &'static str {
@@ -231,12 +232,12 @@ fn field(t: Table, depth: usize, budget: &mut usize) -> Fb<Field> {
         }
         10 => {
             let unit = get16(0, 0)?;
-            (Some((Number::Timestamp(unit_seconds(unit)), Repr::Signed(8))), format!("Timestamp({})", unit_name(unit)))
+            (Some((Number::Timestamp(unit_digits(unit)), Repr::Signed(8))), format!("Timestamp({})", unit_name(unit)))
         }
         18 => {
             // A duration's unit defaults to milliseconds.
             let unit = get16(0, 1)?;
-            (Some((Number::Duration(unit_seconds(unit)), Repr::Signed(8))), format!("Duration({})", unit_name(unit)))
+            (Some((Number::Duration(unit_digits(unit)), Repr::Signed(8))), format!("Duration({})", unit_name(unit)))
         }
         other => {
             let names = [
@@ -265,7 +266,7 @@ fn schema(t: Table) -> Result<Vec<Field>, TraceError> {
 /// The time columns a Parquet file's stored Arrow schema (`ARROW:schema`: an
 /// IPC schema message, base64) calls durations, with their units in seconds:
 /// Parquet itself has no duration type. Anything unreadable is no duration.
-pub(super) fn durations_in_stored_schema(stored: &[u8]) -> Vec<(String, f64)> {
+pub(super) fn durations_in_stored_schema(stored: &[u8]) -> Vec<(String, i32)> {
     let Some(bytes) = base64(stored) else { return vec![] };
     // A continuation marker and a length may precede the flatbuffer.
     let body = match bytes.get(..4) {
@@ -275,7 +276,7 @@ pub(super) fn durations_in_stored_schema(stored: &[u8]) -> Vec<(String, f64)> {
     };
     let fields = body.and_then(|b| Table::root(b).ok()).and_then(|m| m.table(2).ok().flatten()).and_then(|s| schema(s).ok());
     let mut out = vec![];
-    fn walk(fields: &[Field], prefix: &str, out: &mut Vec<(String, f64)>) {
+    fn walk(fields: &[Field], prefix: &str, out: &mut Vec<(String, i32)>) {
         for f in fields {
             let path = if prefix.is_empty() { f.name.clone() } else { format!("{prefix}.{}", f.name) };
             if let Some((Number::Duration(s), _)) = f.number {
@@ -392,7 +393,9 @@ enum Buffers {
     View,
 }
 
-fn buffers_of(f: &Field) -> Buffers {
+/// The buffers of a field in a record batch; `version` is the metadata
+/// version (V5 = 4): unions had a validity buffer before V5.
+fn buffers_of(f: &Field, version: i16) -> Buffers {
     if f.dictionary {
         return Buffers::Fixed(2);
     }
@@ -401,7 +404,7 @@ fn buffers_of(f: &Field) -> Buffers {
         4 | 5 | 19 | 20 | 25 | 26 => 3,
         23 | 24 => return Buffers::View,
         13 | 16 => 1,
-        14 => 1 + usize::from(f.union_dense),
+        14 => 1 + usize::from(f.union_dense) + usize::from(version < 4),
         _ => 2,
     })
 }
@@ -424,7 +427,7 @@ fn read<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn FnMut(Row) 
     let len = file.seek(SeekFrom::End(0)).map_err(bad)?;
     let mut magic = [0u8; 6];
     let is_file = file.seek(SeekFrom::Start(0)).and_then(|_| file.read_exact(&mut magic)).is_ok() && &magic == b"ARROW1";
-    let mut log = Log { file, len, paths: fields, rows: Rows::new(sink), wanted: vec![], columns: vec![], layout: vec![], listing: vec![] };
+    let mut log = Log { file, len, paths: fields, rows: Rows::new(sink), wanted: vec![], columns: vec![], layout: [vec![], vec![]], listing: vec![] };
     let clock = if is_file { log.file_format() } else { log.stream_format() }?;
     let listing = std::mem::take(&mut log.listing);
     Ok((log.rows.done(clock)?, listing))
@@ -446,7 +449,8 @@ struct Log<'s, 'f, R> {
     /// A batch's values, as `wanted`.
     columns: Vec<Vec<f64>>,
     /// The buffers of each field, in pre-order.
-    layout: Vec<Buffers>,
+    /// Each field's buffers (pre-order), in metadata V4 and in V5.
+    layout: [Vec<Buffers>; 2],
     /// The schema's field paths, for `stlc inspect`.
     listing: Vec<ColumnInfo>,
 }
@@ -568,7 +572,8 @@ impl<R: Read + Seek> Log<'_, '_, R> {
             self.wanted.push(time);
         }
         self.columns = vec![Vec::new(); self.wanted.len()];
-        self.layout = order.iter().map(|f| buffers_of(f)).collect();
+        // Per message version: a file's footer may name a later one than its batches.
+        self.layout = [3, 4].map(|version| order.iter().map(|f| buffers_of(f, version)).collect());
         Ok(clock)
     }
 
@@ -590,9 +595,11 @@ impl<R: Read + Seek> Log<'_, '_, R> {
         let meta = &message.meta;
         let mut variadic = (0..variadic_n).map(|i| i64_at(meta, variadic_at + 8 * i).unwrap_or(-1));
         // The first buffer of each field in pre-order.
-        let mut first_buffer = Vec::with_capacity(self.layout.len());
+        // Unions lost their validity buffer in V5 (the message says which it is).
+        let layout = &self.layout[usize::from(root.i16(0, 4).map_err(bad)? >= 4)];
+        let mut first_buffer = Vec::with_capacity(layout.len());
         let mut next = 0usize;
-        for b in &self.layout {
+        for b in layout {
             first_buffer.push(next);
             next += match b {
                 Buffers::Fixed(n) => *n,

@@ -1,18 +1,19 @@
-//! Parquet and Arrow IPC logs, read by stlc's own decoders: only the columns the
-//! fields name are decoded, page by page (Parquet) or batch by batch (Arrow), so
-//! memory is bounded by a page or a record batch, not by the log. Each state is
-//! a numeric column of any width (integers, floats, decimals, booleans as 0/1),
-//! found by name or by dotted path into struct columns (`pose.x`); the time
-//! column may also be a timestamp or duration of any unit. A null (at any level
-//! of the path) or a NaN is an error naming the row and the column, never a
-//! skipped sample.
+//! Parquet and Arrow IPC logs: only the columns the fields name are decoded,
+//! a batch of rows at a time, so memory is bounded by a batch, not by the
+//! log. Each state is a numeric column of any width (integers, floats,
+//! decimals, booleans as 0/1), found by name or by dotted path into struct
+//! columns (`pose.x`, see `monitor::path`); the time column may also be a
+//! timestamp or duration of any unit, converted to the double nearest its
+//! exact value. A null (at any level of the path) or a NaN is an error naming
+//! the row and the column, never a skipped sample.
 //!
-//! Why not the `parquet` and `arrow` crates: they were more than half of stlc's
-//! build (a newcomer's first `cargo run` took four times as long) for the small
-//! part of the formats a log of numbers uses, and they panic or allocate what a
-//! corrupt length claims on some malformed files. These readers check every
-//! length against the bytes there are before they allocate, and every limit is
-//! an error (see [`MAX_PAGE`]).
+//! Parquet is read by the `parquet` crate (the arrow-rs project's, the format's
+//! reference implementation in Rust) without its Arrow layer: every writer's
+//! encodings, codecs and layouts. Arrow IPC is read by stlc's own decoder: the
+//! Arrow crates would cost more to build than all of stlc, and a log of numbers
+//! uses a small part of the format; it checks every length against the bytes
+//! there are before it allocates, and every limit is an error (see
+//! [`MAX_PAGE`]).
 
 use std::ops::ControlFlow;
 
@@ -21,7 +22,6 @@ use super::source::{unlocated, Clock, Read as LogRead, Row, TraceError};
 mod arrow;
 pub(crate) mod codec;
 mod parquet;
-mod thrift;
 
 pub use arrow::{arrow_columns, read_arrow};
 pub use parquet::{parquet_columns, read_parquet};
@@ -48,18 +48,18 @@ enum Number {
     Decimal(i32),
     /// IEEE half precision, two bytes.
     Half,
-    /// A timestamp in units of this many seconds (time column only).
-    Timestamp(f64),
-    /// A duration in units of this many seconds (time column only).
-    Duration(f64),
+    /// A timestamp in units of 10^-digits seconds since the epoch (time column only).
+    Timestamp(i32),
+    /// A duration in units of 10^-digits seconds (time column only).
+    Duration(i32),
 }
 
 impl Number {
-    /// An integer value as this number: decimals correctly rounded.
+    /// An integer value as this number: decimals and times correctly rounded
+    /// (a timestamp of v ms is the double nearest v / 1000, not v · 0.001).
     fn integer(self, v: i128) -> f64 {
         match self {
-            Number::Decimal(scale) => decimal(v < 0, v.unsigned_abs(), scale, || v.to_string()),
-            Number::Timestamp(s) | Number::Duration(s) => v as f64 * s,
+            Number::Decimal(scale) | Number::Timestamp(scale) | Number::Duration(scale) => decimal(v < 0, v.unsigned_abs(), scale, || v.to_string()),
             _ => v as f64,
         }
     }

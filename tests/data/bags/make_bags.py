@@ -337,6 +337,23 @@ def write_unordered(here):
     random.Random(7).shuffle(shuffled)
     write_db3_dir(os.path.join(here, "odom_cmd_shuffled"), shuffled)
     write_rosbags_serialised(os.path.join(here, "odom_cmd_unordered.mcap"), order=lambda m: (m[1], m[0]))
+    # The shuffled rows without rosbag2's timestamp index (as a bag whose index was dropped).
+    import shutil
+    import sqlite3
+
+    path = os.path.join(here, "odom_cmd_noindex")
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
+    db3 = os.path.join(path, "odom_cmd_noindex.db3")
+    shutil.copy(os.path.join(here, "odom_cmd_shuffled", "odom_cmd_shuffled.db3"), db3)
+    db = sqlite3.connect(db3, isolation_level=None)
+    db.execute("DROP INDEX timestamp_idx")
+    db.execute("VACUUM")
+    db.close()
+    with open(os.path.join(here, "odom_cmd_shuffled", "metadata.yaml")) as f:
+        meta = f.read().replace("odom_cmd_shuffled", "odom_cmd_noindex")
+    with open(os.path.join(path, "metadata.yaml"), "w") as f:
+        f.write(meta)
 
 
 def write_wal(here):

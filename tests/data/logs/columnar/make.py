@@ -158,3 +158,12 @@ parent = pa.table({"pose": pose})
 pq.write_table(parent, "null-parent.parquet")
 with ipc.new_file("null-parent.arrow", parent.schema) as w:
     w.write_table(parent)
+
+# Union columns beside the states, in metadata V4 (where unions have a validity
+# buffer) and V5 (where they have none): the buffers after them must be found.
+sparse = pa.UnionArray.from_sparse(pa.array([0, 1, 0], pa.int8()), [pa.array([1, 2, 3]), pa.array(["a", "b", "c"])])
+dense = pa.UnionArray.from_dense(pa.array([0, 1, 0], pa.int8()), pa.array([0, 0, 1], pa.int32()), [pa.array([1, 2]), pa.array(["a"])])
+unions = pa.table({"u": sparse, "dense": dense, "x": [1.0, 2.0, 3.0], "y": [4.0, 5.0, 6.0]})
+for version, name in ((ipc.MetadataVersion.V4, "v4"), (ipc.MetadataVersion.V5, "v5")):
+    with ipc.new_file(f"unions-{name}.arrow", unions.schema, options=ipc.IpcWriteOptions(metadata_version=version)) as w:
+        w.write_table(unions)

@@ -1,0 +1,38 @@
+rosbag2_bagfile_information:
+  compression_format: ''
+  compression_mode: ''
+  custom_data: null
+  duration:
+    nanoseconds: 3980000000
+  files:
+  - duration:
+      nanoseconds: 3980000000
+    message_count: 240
+    path: odom_cmd_noindex.db3
+    starting_time:
+      nanoseconds_since_epoch: 1700000000000000000
+  message_count: 240
+  relative_file_paths:
+  - odom_cmd_noindex.db3
+  ros_distro: rosbags
+  starting_time:
+    nanoseconds_since_epoch: 1700000000000000000
+  storage_identifier: sqlite3
+  topics_with_message_count:
+  - message_count: 200
+    topic_metadata:
+      name: /odom
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: nav_msgs/msg/Odometry
+      type_description_hash: 
+        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
+  - message_count: 40
+    topic_metadata:
+      name: /cmd_vel
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: geometry_msgs/msg/Twist
+      type_description_hash: 
+        RIHS01_9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a
+  version: 9
