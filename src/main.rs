@@ -7,6 +7,14 @@ mod cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    // A format library's panic on a malformed file is caught and reported as
+    // that file's error (E0501): no panic message for it.
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !stlc::monitor::columnar::inside_guarded_call() {
+            report(info);
+        }
+    }));
     // The library bounds nesting, so recursion is bounded too; a large stack keeps
     // the bound generous in debug builds.
     let worker = std::thread::Builder::new().stack_size(256 * 1024 * 1024).spawn(cli::run);

@@ -16,7 +16,23 @@ fn check(result: Result<stlc::monitor::source::Read, TraceError>) {
     }
 }
 
+/// The parquet crate's panics on malformed files are caught and become the
+/// file's E0501 (`columnar::guarded`); any other panic is a crash, as
+/// libFuzzer's own hook makes it.
+fn quiet_for_guarded_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let crash = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !stlc::monitor::columnar::inside_guarded_call() {
+                crash(info);
+            }
+        }));
+    });
+}
+
 fuzz_target!(|data: &[u8]| {
+    quiet_for_guarded_panics();
     // The example fleet's layout (its logs seed the corpus).
     let fields = Fields { states: vec!["pose.x".into(), "pose.y".into()], time: Some("time".into()) };
     let grid = Grid::new(0.1, Method::Hold, 10.0).unwrap();

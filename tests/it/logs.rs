@@ -357,6 +357,12 @@ mod columnar {
         let overflow = super::super::common::root().join("tests/data/logs/rle-run-overflow.parquet");
         let o = stlc(&["monitor", spec.to_str().unwrap(), overflow.to_str().unwrap(), "--time", "time", "--dt", "0.1", "--map", "x=pose.x,y=pose.y"]);
         assert!(code(&o) <= 2 && !text(&o.stderr).contains("panicked") && !text(&o.stderr).contains("E0604"), "{}", text(&o.stderr));
+        // Found by fuzzing: a dictionary-encoded page without its dictionary
+        // page, on which the parquet crate panics: caught, the file's E0501.
+        let no_dictionary = super::super::common::root().join("tests/data/logs/dictionary-page-missing.parquet");
+        let o = stlc(&["monitor", spec.to_str().unwrap(), no_dictionary.to_str().unwrap(), "--time", "time", "--dt", "0.1", "--map", "x=pose.x,y=pose.y"]);
+        assert_eq!(code(&o), 2);
+        assert!(text(&o.stderr).contains("E0501") && text(&o.stderr).contains("malformed") && !text(&o.stderr).contains("panicked"), "{}", text(&o.stderr));
         let malformed = super::super::common::root().join("tests/data/logs/malformed-column-range.parquet");
         check(&malformed, "x=pose.x,y=pose.y", &["E0501", "cannot read the Parquet log"]);
         let o = stlc(&["monitor", spec.to_str().unwrap(), malformed.to_str().unwrap(), nan.to_str().unwrap(), "--format", "json"]);
@@ -370,18 +376,23 @@ mod columnar {
     }
 
     #[test]
-    fn parquet_from_every_writer_reads_as_pyarrow_reads_it() {
-        // tests/data/logs/writers: pyarrow, pandas (pyarrow and fastparquet
-        // engines), fastparquet, Polars and DuckDB; expected/ is pyarrow's read,
-        // times and decimals converted exactly (make.py). Bit for bit.
+    fn parquet_and_arrow_from_every_writer_read_as_pyarrow_reads_them() {
+        // tests/data/logs/writers: Parquet from pyarrow, pandas (pyarrow and
+        // fastparquet engines), fastparquet, Polars and DuckDB; Arrow IPC files
+        // and streams from pyarrow, pandas and Polars. expected/ is pyarrow's
+        // read, times and decimals converted exactly (make.py). Bit for bit.
         let dir = super::super::common::root().join("tests/data/logs/writers");
         let mut logs = 0;
         for entry in std::fs::read_dir(&dir).unwrap() {
             let log = entry.unwrap().path();
-            if log.extension().is_none_or(|e| e != "parquet") {
-                continue;
-            }
-            let name = log.file_stem().unwrap().to_string_lossy().into_owned();
+            let ext = log.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
+            let suffix = match ext.as_str() {
+                "parquet" => "",
+                "arrow" => "-file",
+                "arrows" => "-stream",
+                _ => continue,
+            };
+            let name = format!("{}{suffix}", log.file_stem().unwrap().to_string_lossy());
             let expected = std::fs::read_to_string(dir.join("expected").join(format!("{name}.csv"))).unwrap();
             let mut lines = expected.lines();
             let columns: Vec<String> = lines.next().unwrap().split(',').skip(1).map(str::to_string).collect();
@@ -389,7 +400,7 @@ mod columnar {
             let info = stlc(&["inspect", log.to_str().unwrap(), "--format", "json"]);
             let info: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
             let kind = |c: &str| info["columns"].as_array().unwrap().iter().find(|i| i["name"] == c).unwrap_or_else(|| panic!("{name}: inspect lists no {c}: {info}"))["kind"].as_str().unwrap().to_string();
-            let is_time = |c: &str| kind(c).contains("TIMESTAMP") || kind(c) == "INT96";
+            let is_time = |c: &str| kind(c).contains("TIMESTAMP") || kind(c) == "INT96" || kind(c).starts_with("Timestamp");
             let states: Vec<usize> = (0..columns.len()).filter(|i| !is_time(&columns[*i])).collect();
             let read = |states: &[usize], time: Option<usize>| {
                 let paths: Vec<&str> = states.iter().map(|i| columns[*i].as_str()).collect();
@@ -418,9 +429,23 @@ mod columnar {
             }
             logs += 1;
         }
-        assert!(logs >= 35, "{logs} logs");
+        assert!(logs >= 49, "{logs} logs");
         // Arrow: union columns before the states, in metadata V4 (a validity
         // buffer each) and V5 (none), as pyarrow writes them.
+        // Arrow: a dictionary-encoded state (file: one dictionary; stream:
+        // dictionaries batch by batch) reads as the plain column beside it.
+        for f in ["dictionary.arrow", "dictionary-deltas.arrows"] {
+            let o = stlc(&["inspect", fixture(f).to_str().unwrap(), "--samples", "x,y"]);
+            assert_eq!(code(&o), 0, "{f}: {}", text(&o.stderr));
+            for line in text(&o.stdout).lines().skip(1) {
+                let cells: Vec<&str> = line.split(',').collect();
+                assert_eq!(cells[1], cells[2], "{f}: {line}");
+            }
+            assert_eq!(text(&o.stdout).lines().count(), 9, "{f}");
+        }
+        // Arrow: a flattened name with a dot, quoted, beside a struct's field.
+        let o = stlc(&["inspect", fixture("dotted.arrow").to_str().unwrap(), "--samples", "\"pose.x\",pose.y"]);
+        assert_eq!(text(&o.stdout).lines().skip(1).collect::<Vec<_>>(), ["0,1,3", "1,2,4"], "{}", text(&o.stderr));
         for v in ["v4", "v5"] {
             let log = fixture(&format!("unions-{v}.arrow"));
             let o = stlc(&["inspect", log.to_str().unwrap(), "--samples", "x,y"]);

@@ -3,8 +3,8 @@
 //! and of each record batch only the buffers of the wanted columns and their
 //! parents' validity read from the file (LZ4-frame or zstd compressed buffers
 //! too). The file format is read through its footer's blocks, the stream
-//! format message by message; dictionary batches are skipped (a
-//! dictionary-encoded column is no state).
+//! format message by message. A dictionary-encoded column is read from its
+//! dictionary batches (deltas appended) and each batch's indices into them.
 
 use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
@@ -129,7 +129,9 @@ struct Field {
     type_name: String,
     /// Union mode (sparse 0, dense 1), for the buffer count.
     union_dense: bool,
-    dictionary: bool,
+    /// For a dictionary-encoded field: its dictionary's id and its indices'
+    /// type (its `number` is its values').
+    dictionary: Option<(i64, Repr)>,
     children: Vec<Field>,
 }
 
@@ -249,7 +251,21 @@ fn field(t: Table, depth: usize, budget: &mut usize) -> Fb<Field> {
         }
     };
     let union_dense = type_id == 14 && get16(0, 0)? == 1;
-    let dictionary = t.table(4)?.is_some();
+    // DictionaryEncoding: id, indexType (Int: bitWidth, is_signed; Int32 if absent).
+    let dictionary = match t.table(4)? {
+        None => None,
+        Some(d) => {
+            let index = match d.table(1)? {
+                None => Repr::Signed(4),
+                Some(int) => match (int.i32(0, 32)?, int.u8(1, 1)? != 0) {
+                    (bits @ (8 | 16 | 32 | 64), true) => Repr::Signed(bits as usize / 8),
+                    (bits @ (8 | 16 | 32 | 64), false) => Repr::Unsigned(bits as usize / 8),
+                    (bits, _) => return Err(format!("a dictionary index of {bits} bits")),
+                },
+            };
+            Some((d.i64(0, 0)?, index))
+        }
+    };
     let children = t.tables(5)?.into_iter().map(|c| field(c, depth + 1, budget)).collect::<Fb<Vec<_>>>()?;
     Ok(Field { name, type_id, number, type_name, union_dense, dictionary, children })
 }
@@ -320,22 +336,27 @@ struct Wanted {
     chain: Vec<usize>,
     number: Number,
     repr: Repr,
+    /// A dictionary-encoded column: its dictionary's id and its indices' type.
+    dictionary: Option<(i64, Repr)>,
 }
 
 /// Every field path of a schema with its type, for `stlc inspect`.
 fn listing(fields: &[Field]) -> Vec<ColumnInfo> {
-    fn walk(fields: &[Field], prefix: &str, out: &mut Vec<ColumnInfo>) {
+    fn walk(fields: &[Field], prefix: &[String], out: &mut Vec<ColumnInfo>) {
         for f in fields {
-            let name = if prefix.is_empty() { f.name.clone() } else { format!("{prefix}.{}", f.name) };
-            if f.type_id == STRUCT && !f.dictionary {
-                walk(&f.children, &name, out);
+            let names: Vec<String> = prefix.iter().cloned().chain([f.name.clone()]).collect();
+            // As --map takes it: a name with a dot in quotes.
+            let name = crate::monitor::path::join(&names);
+            if f.type_id == STRUCT && f.dictionary.is_none() {
+                walk(&f.children, &names, out);
             } else {
-                out.push(ColumnInfo { name, kind: f.type_name.clone(), numeric: f.number.is_some() });
+                let kind = if f.dictionary.is_some() { format!("Dictionary({})", f.type_name) } else { f.type_name.clone() };
+                out.push(ColumnInfo { name, kind, numeric: f.number.is_some() });
             }
         }
     }
     let mut out = Vec::new();
-    walk(fields, "", &mut out);
+    walk(fields, &[], &mut out);
     out
 }
 
@@ -345,7 +366,7 @@ fn preorder(fields: &[Field]) -> Vec<&Field> {
         for f in fields {
             out.push(f);
             // A dictionary-encoded field's children live in its dictionary.
-            if !f.dictionary {
+            if f.dictionary.is_none() {
                 walk(&f.children, out);
             }
         }
@@ -355,10 +376,25 @@ fn preorder(fields: &[Field]) -> Vec<&Field> {
     out
 }
 
+/// Find `path` in the schema: a struct path, or a flattened name with dots
+/// (see `monitor::path`).
 fn resolve(fields: &[Field], order: &[&Field], path: &str, kind: Kind) -> Result<Wanted, TraceError> {
+    let mut first_error = None;
+    for parts in crate::monitor::path::readings(path).map_err(unlocated)? {
+        match resolve_parts(fields, order, path, &parts, kind) {
+            Ok(w) => return Ok(w),
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    Err(first_error.unwrap_or_else(|| unlocated(format!("the log has no column `{path}`"))))
+}
+
+fn resolve_parts(fields: &[Field], order: &[&Field], path: &str, parts: &[String], kind: Kind) -> Result<Wanted, TraceError> {
     let names = |fs: &[Field]| fs.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ");
     let index = |f: &Field| order.iter().position(|g| std::ptr::eq(*g, f)).unwrap_or_default();
-    let mut parts = path.split('.');
+    let mut parts = parts.iter().map(String::as_str);
     let top = parts.next().unwrap_or_default();
     let Some(mut field) = fields.iter().find(|f| f.name == top) else {
         return Err(unlocated(format!("the log has no column `{path}` (columns: {})", names(fields))));
@@ -366,7 +402,7 @@ fn resolve(fields: &[Field], order: &[&Field], path: &str, kind: Kind) -> Result
     let mut chain = vec![index(field)];
     let mut at = top.to_string();
     for part in parts {
-        if field.type_id != STRUCT || field.dictionary {
+        if field.type_id != STRUCT || field.dictionary.is_some() {
             return Err(unlocated(format!("the log has no column `{path}`: `{at}` is a {}, not a struct", field.type_name)));
         }
         let Some(child) = field.children.iter().find(|f| f.name == part) else {
@@ -376,11 +412,9 @@ fn resolve(fields: &[Field], order: &[&Field], path: &str, kind: Kind) -> Result
         chain.push(index(field));
         at = format!("{at}.{part}");
     }
-    if field.dictionary {
-        return Err(not_a_number(path, &format!("Dictionary({})", field.type_name), kind));
-    }
     match field.number {
-        Some((number, repr)) if kind == Kind::Time || !number.is_time_only() => Ok(Wanted { path: path.to_string(), chain, number, repr }),
+        Some((number, repr)) if kind == Kind::Time || !number.is_time_only() => Ok(Wanted { path: path.to_string(), chain, number, repr, dictionary: field.dictionary }),
+        _ if field.dictionary.is_some() => Err(not_a_number(path, &format!("Dictionary({})", field.type_name), kind)),
         _ => Err(not_a_number(path, &field.type_name, kind)),
     }
 }
@@ -396,7 +430,7 @@ enum Buffers {
 /// The buffers of a field in a record batch; `version` is the metadata
 /// version (V5 = 4): unions had a validity buffer before V5.
 fn buffers_of(f: &Field, version: i16) -> Buffers {
-    if f.dictionary {
+    if f.dictionary.is_some() {
         return Buffers::Fixed(2);
     }
     Buffers::Fixed(match f.type_id {
@@ -427,7 +461,7 @@ fn read<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn FnMut(Row) 
     let len = file.seek(SeekFrom::End(0)).map_err(bad)?;
     let mut magic = [0u8; 6];
     let is_file = file.seek(SeekFrom::Start(0)).and_then(|_| file.read_exact(&mut magic)).is_ok() && &magic == b"ARROW1";
-    let mut log = Log { file, len, paths: fields, rows: Rows::new(sink), wanted: vec![], columns: vec![], layout: [vec![], vec![]], listing: vec![] };
+    let mut log = Log { file, len, paths: fields, rows: Rows::new(sink), wanted: vec![], columns: vec![], layout: [vec![], vec![]], listing: vec![], dictionaries: Default::default() };
     let clock = if is_file { log.file_format() } else { log.stream_format() }?;
     let listing = std::mem::take(&mut log.listing);
     Ok((log.rows.done(clock)?, listing))
@@ -453,6 +487,8 @@ struct Log<'s, 'f, R> {
     layout: [Vec<Buffers>; 2],
     /// The schema's field paths, for `stlc inspect`.
     listing: Vec<ColumnInfo>,
+    /// The values of the dictionaries wanted columns index (NaN: null).
+    dictionaries: std::collections::HashMap<i64, Vec<f64>>,
 }
 
 impl<R: Read + Seek> Log<'_, '_, R> {
@@ -519,6 +555,23 @@ impl<R: Read + Seek> Log<'_, '_, R> {
             }
         }
         let clock = self.prepare(&fields)?;
+        // The dictionary batches (footer slot 2), then the record batches.
+        let (dict_start, dict_n) = footer_table.vector(2, 24).map_err(bad)?;
+        for i in 0..dict_n {
+            let offset = i64_at(&footer, dict_start + 24 * i).map_err(bad)?;
+            if offset < 0 || offset as u64 >= self.len {
+                return Err(bad(format!("a dictionary block at {offset} in a file of {}", self.len)));
+            }
+            let Some(message) = self.message(offset as u64)? else {
+                return Err(bad(format!("no dictionary batch at {offset}")));
+            };
+            let root = Table::root(&message.meta).map_err(|e| bad(format!("a message header does not parse: {e}")))?;
+            body_end(&message, &root, self.len)?;
+            if root.u8(1, 0).map_err(bad)? != 2 {
+                return Err(bad(format!("the block at {offset} is not a dictionary batch")));
+            }
+            self.dictionary_batch(&message, &root)?;
+        }
         for (offset, _, _) in blocks {
             let Some(message) = self.message(offset as u64)? else {
                 return Err(bad(format!("no record batch at {offset}")));
@@ -548,9 +601,10 @@ impl<R: Read + Seek> Log<'_, '_, R> {
         while let Some(message) = self.message(at)? {
             let root = Table::root(&message.meta).map_err(|e| bad(format!("a message header does not parse: {e}")))?;
             at = body_end(&message, &root, self.len)?;
-            // Dictionary batches (and anything newer) are not needed for numbers.
-            if root.u8(1, 0).map_err(bad)? == 3 && self.record_batch(&message, &root)?.is_break() {
-                break;
+            match root.u8(1, 0).map_err(bad)? {
+                2 => self.dictionary_batch(&message, &root)?,
+                3 if self.record_batch(&message, &root)?.is_break() => break,
+                _ => {}
             }
         }
         Ok(clock)
@@ -634,9 +688,24 @@ impl<R: Read + Seek> Log<'_, '_, R> {
             let leaf = *w.chain.last().unwrap_or(&0);
             let need = if w.repr == Repr::Bool { Some(rows.div_ceil(8)) } else { rows.checked_mul(w.repr.width()) };
             let need = need.filter(|n| *n <= MAX_PAGE).ok_or_else(|| bad(format!("a batch of {rows} rows of `{}` is larger than the limit of {MAX_PAGE} bytes", w.path)))?;
-            let values = self.buffer(message.body, body_len, buffer(first_buffer[leaf] + 1).map_err(bad)?, codec, need)?;
             out.clear();
-            decode(&values, rows, w.repr, w.number, out);
+            if let Some((id, index)) = w.dictionary {
+                let need = rows.checked_mul(index.width()).filter(|n| *n <= MAX_PAGE).ok_or_else(|| bad(format!("a batch of {rows} rows of `{}` is larger than the limit", w.path)))?;
+                let indices = self.buffer(message.body, body_len, buffer(first_buffer[leaf] + 1).map_err(bad)?, codec, need)?;
+                let dictionary = self.dictionaries.get(&id).ok_or_else(|| bad(format!("column `{}` indexes dictionary {id}, which no dictionary batch before it gives", w.path)))?;
+                let mut keys = Vec::with_capacity(rows);
+                decode(&indices, rows, index, Number::Plain, &mut keys);
+                for (i, k) in keys.iter().enumerate() {
+                    let v = (*k >= 0.0 && k.fract() == 0.0).then(|| dictionary.get(*k as usize)).flatten().ok_or_else(|| bad(format!("row {}, column `{}`: index {k} outside its dictionary of {}", first_row + i + 1, w.path, dictionary.len())))?;
+                    if v.is_nan() {
+                        return Err(null_at(&w.path, first_row + i));
+                    }
+                    out.push(*v);
+                }
+            } else {
+                let values = self.buffer(message.body, body_len, buffer(first_buffer[leaf] + 1).map_err(bad)?, codec, need)?;
+                decode(&values, rows, w.repr, w.number, out);
+            }
             check_finite(&w.path, first_row, out)?;
         }
         let n_states = self.paths.states.len();
@@ -645,6 +714,57 @@ impl<R: Read + Seek> Log<'_, '_, R> {
         self.columns = columns;
         self.wanted = wanted;
         Ok(flow)
+    }
+
+    /// A dictionary batch: the values of a dictionary a wanted column indexes
+    /// (a delta appended to what it had), nulls as NaN.
+    fn dictionary_batch(&mut self, message: &Message, root: &Table) -> Result<(), TraceError> {
+        let db = root.table(2).map_err(bad)?.ok_or_else(|| bad("an empty dictionary batch message"))?;
+        let id = db.i64(0, 0).map_err(bad)?;
+        let Some(w) = self.wanted.iter().find(|w| w.dictionary.is_some_and(|(d, _)| d == id)) else {
+            return Ok(());
+        };
+        let (repr, number, path) = (w.repr, w.number, w.path.clone());
+        let rb = db.table(1).map_err(bad)?.ok_or_else(|| bad(format!("dictionary {id} has no values")))?;
+        let delta = db.u8(2, 0).map_err(bad)? != 0;
+        let rows = usize::try_from(rb.i64(0, 0).map_err(bad)?).map_err(|_| bad("a dictionary of negative length"))?;
+        let codec = match rb.table(3).map_err(bad)? {
+            None => Codec::None,
+            Some(c) => match c.u8(0, 0).map_err(bad)? {
+                0 => Codec::Lz4Frame,
+                1 => Codec::Zstd,
+                other => return Err(bad(format!("an unknown buffer compression {other}"))),
+            },
+        };
+        let meta = &message.meta;
+        let (nodes_at, nodes) = rb.vector(1, 16).map_err(bad)?;
+        let (buffers_at, buffers) = rb.vector(2, 16).map_err(bad)?;
+        if nodes < 1 || buffers < 2 {
+            return Err(bad(format!("dictionary {id} of {nodes} nodes and {buffers} buffers")));
+        }
+        let nulls = i64_at(meta, nodes_at + 8).map_err(bad)?;
+        let buffer = |i: usize| -> Fb<(i64, i64)> { Ok((i64_at(meta, buffers_at + 16 * i)?, i64_at(meta, buffers_at + 16 * i + 8)?)) };
+        let (validity, values) = (buffer(0).map_err(bad)?, buffer(1).map_err(bad)?);
+        let body_len = root.i64(3, 0).map_err(bad)?;
+        let need = if repr == Repr::Bool { Some(rows.div_ceil(8)) } else { rows.checked_mul(repr.width()) };
+        let need = need.filter(|n| *n <= MAX_PAGE).ok_or_else(|| bad(format!("dictionary {id} of `{path}` is larger than the limit of {MAX_PAGE} bytes")))?;
+        let data = self.buffer(message.body, body_len, values, codec, need)?;
+        let mut out = Vec::with_capacity(rows);
+        decode(&data, rows, repr, number, &mut out);
+        if nulls > 0 {
+            let bitmap = self.buffer(message.body, body_len, validity, codec, rows.div_ceil(8))?;
+            for (i, v) in out.iter_mut().enumerate() {
+                if bitmap[i / 8] >> (i % 8) & 1 == 0 {
+                    *v = f64::NAN;
+                }
+            }
+        }
+        let entry = self.dictionaries.entry(id).or_default();
+        if !delta {
+            entry.clear();
+        }
+        entry.extend(out);
+        Ok(())
     }
 
     /// A buffer of the body at `body`, decompressed, at least `need` bytes.

@@ -30,6 +30,30 @@ pub use parquet::{parquet_columns, read_parquet};
 /// ones are an error, not an allocation.
 pub const MAX_PAGE: usize = 1 << 30;
 
+thread_local! {
+    static GUARDED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether this thread is inside a call into a format library whose panics
+/// on malformed files are caught and reported as the file's error (a panic
+/// hook stays quiet for those: the error is reported instead).
+pub fn inside_guarded_call() -> bool {
+    GUARDED.with(std::cell::Cell::get)
+}
+
+/// Run `f`, a call into the `parquet` crate: it asserts what a corrupt file
+/// can break (a dictionary-encoded page without its dictionary page, a
+/// negative offset), and such a panic is the file's error, not stlc's.
+pub(crate) fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    let was = GUARDED.with(|g| g.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    GUARDED.with(|g| g.set(was));
+    result.map_err(|payload| {
+        let why = payload.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_default();
+        format!("the file is malformed ({why})")
+    })
+}
+
 /// Whether a path is read as a state or as the time.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Kind {

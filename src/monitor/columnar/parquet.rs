@@ -14,7 +14,7 @@ use parquet::data_type::DataType;
 use parquet::file::reader::{ChunkReader, FileReader, SerializedFileReader};
 use parquet::schema::types::Type as SchemaType;
 
-use super::{big_integer, check_finite, decimal, half_to_f64, not_a_number, null_at, Kind, Number, Rows};
+use super::{big_integer, check_finite, decimal, guarded, half_to_f64, not_a_number, null_at, Kind, Number, Rows};
 use crate::monitor::path;
 use crate::monitor::source::{unlocated, Clock, ColumnInfo, Fields, LogInfo, Read as LogRead, Row, TraceError};
 
@@ -152,7 +152,7 @@ type Durations = Vec<(String, i32)>;
 
 /// The file opened: its reader, and the durations its stored Arrow schema names.
 fn open<R: ChunkReader + 'static>(file: R) -> Result<(SerializedFileReader<R>, Durations), TraceError> {
-    let reader = SerializedFileReader::new(file).map_err(bad)?;
+    let reader = guarded(|| SerializedFileReader::new(file)).map_err(bad)?.map_err(bad)?;
     let durations = reader
         .metadata()
         .file_metadata()
@@ -213,7 +213,7 @@ pub fn read_parquet<R: ChunkReader + 'static>(file: R, fields: &Fields, sink: &m
     let mut time_values = Vec::new();
     let mut first_row = 0usize;
     for g in 0..reader.num_row_groups() {
-        let group = reader.get_row_group(g).map_err(bad)?;
+        let group = guarded(|| reader.get_row_group(g)).map_err(bad)?.map_err(bad)?;
         let num_rows = usize::try_from(group.metadata().num_rows()).map_err(|_| bad(format!("row group {g} of {} rows", group.metadata().num_rows())))?;
         // An empty row group (pyarrow writes one for an empty batch) has nothing to read.
         if num_rows == 0 {
@@ -221,7 +221,8 @@ pub fn read_parquet<R: ChunkReader + 'static>(file: R, fields: &Fields, sink: &m
         }
         let open = |w: &Wanted| {
             chunk_in_file(group.metadata().column(w.leaf), len).map_err(|e| bad(format!("column `{}`, row group {g}: {e}", w.path)))?;
-            group.get_column_reader(w.leaf).map(|r| Column { reader: r, defs: Vec::new(), buffers: Buffers::default() }).map_err(|e| bad(format!("column `{}`: {e}", w.path)))
+            let reader = guarded(|| group.get_column_reader(w.leaf)).and_then(|r| r.map_err(|e| e.to_string())).map_err(|e| bad(format!("column `{}`: {e}", w.path)))?;
+            Ok::<_, TraceError>(Column { reader, defs: Vec::new(), buffers: Buffers::default() })
         };
         let mut state_columns = states.iter().map(open).collect::<Result<Vec<_>, _>>()?;
         let mut time_column = time.as_ref().map(open).transpose()?;
@@ -282,7 +283,7 @@ fn records<T: DataType>(r: &mut ColumnReaderImpl<T>, n: usize, defs: &mut Vec<i1
     values.clear();
     let mut got = 0;
     while got < n {
-        let (records, _, _) = r.read_records(n - got, Some(&mut *defs), None, values).map_err(|e| bad(format!("column `{path}`: {e}")))?;
+        let (records, _, _) = guarded(|| r.read_records(n - got, Some(&mut *defs), None, values)).and_then(|r| r.map_err(|e| e.to_string())).map_err(|e| bad(format!("column `{path}`: {e}")))?;
         if records == 0 {
             return Err(bad(format!("column `{path}` ends {} rows before its row group", n - got)));
         }

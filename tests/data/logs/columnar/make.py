@@ -167,3 +167,24 @@ unions = pa.table({"u": sparse, "dense": dense, "x": [1.0, 2.0, 3.0], "y": [4.0,
 for version, name in ((ipc.MetadataVersion.V4, "v4"), (ipc.MetadataVersion.V5, "v5")):
     with ipc.new_file(f"unions-{name}.arrow", unions.schema, options=ipc.IpcWriteOptions(metadata_version=version)) as w:
         w.write_table(unions)
+
+# Dictionary-encoded states: a file (one dictionary batch) and a stream whose
+# dictionary grows by deltas from batch to batch; their values are x and y.
+values = pa.array([0.5, 1.5, 2.5, 1.5, 0.5, 3.25, 2.5, 0.5])
+codes = pa.DictionaryArray.from_arrays(pa.array([0, 1, 2, 1, 0, 3, 2, 0], pa.int8()), pa.array([0.5, 1.5, 2.5, 3.25]))
+dictionary = pa.table({"x": codes, "y": values, "label": pa.array(list("abcdabcd")).dictionary_encode()})
+with ipc.new_file("dictionary.arrow", dictionary.schema) as w:
+    w.write_table(dictionary)
+with ipc.new_stream("dictionary-deltas.arrows", dictionary.schema, options=ipc.IpcWriteOptions(emit_dictionary_deltas=True)) as w:
+    for lo, hi in ((0, 3), (3, 6), (6, 8)):
+        part = pa.table({
+            "x": pa.DictionaryArray.from_arrays(pa.array(list(range(hi - lo)), pa.int8()), pa.array(values[lo:hi].to_pylist())),
+            "y": values[lo:hi],
+            "label": pa.array(list("abcdabcd"[lo:hi])).dictionary_encode(),
+        })
+        w.write_table(part)
+
+# A flattened name with a dot beside a struct (pandas' json_normalize, then to_feather).
+dotted = pa.table({"pose.x": [1.0, 2.0], "pose": pa.StructArray.from_arrays([pa.array([3.0, 4.0])], names=["y"])})
+with ipc.new_file("dotted.arrow", dotted.schema) as w:
+    w.write_table(dotted)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Parquet logs as other tools write them, and what pyarrow reads from them:
+"""Parquet and Arrow IPC logs as other tools write them, and what pyarrow reads from them:
 
     pip install pyarrow==26.0.1 pandas==3.1.2 fastparquet==2026.11.0 polars==2.2.0 duckdb==2.0.1
     python3 tests/data/logs/writers/make.py           # write the logs and expected/*.csv
@@ -10,7 +10,9 @@ BYTE_STREAM_SPLIT, DELTA_* encodings, INT96, timestamps of every unit,
 decimals to 256 bits, float16, structs, an empty row group), pandas with the
 pyarrow and the fastparquet engines (flattened names with dots, as
 `json_normalize` writes them), fastparquet itself, Polars (its own Rust
-writer) and DuckDB (its own C++ writer).
+writer) and DuckDB (its own C++ writer); Arrow IPC files and streams from
+pyarrow (uncompressed, LZ4, zstd, a dictionary-encoded column), pandas'
+`to_feather` and Polars' `write_ipc`/`write_ipc_stream`.
 
 `expected/<log>.csv` holds, for every numeric leaf column, every row's value
 as pyarrow reads it, converted exactly: a timestamp of v units of 10^-k s is
@@ -113,6 +115,41 @@ def duckdb_logs(out):
         con.execute(f"COPY log TO '{out}/duckdb-{codec}.parquet' (FORMAT PARQUET, COMPRESSION {codec}, ROW_GROUP_SIZE 20)")
 
 
+def arrow_logs(out):
+    """Arrow IPC as pyarrow (file and stream; uncompressed, LZ4 frame, zstd),
+    pandas (`to_feather`, flattened dotted names) and Polars (`write_ipc`,
+    `write_ipc_stream`) write it."""
+    import pandas as pd
+    import polars as pl
+    import pyarrow.feather as feather
+    import pyarrow.ipc as ipc
+
+    c = base_columns()
+    table = pa.table({
+        "time": pa.array(c["t_ns"], pa.timestamp("ns", tz="UTC")),
+        "time_ms": pa.array([v // 10**6 for v in c["t_ns"]], pa.timestamp("ms")),
+        "x": c["x"], "y": pa.array(c["y"], pa.float32()), "i": pa.array(c["i"], pa.int16()),
+        "d": pa.array([decimal.Decimal(i * 1234567) / decimal.Decimal(10**6) for i in range(N)], pa.decimal128(18, 6)),
+        "pose": pa.StructArray.from_arrays([pa.array(c["x"]), pa.array(c["y"])], names=["x", "y"]),
+        "level": pa.array([float(i % 4) for i in range(N)]).dictionary_encode(),
+    })
+    for codec in [None, "lz4", "zstd"]:
+        name = codec or "none"
+        with ipc.new_file(f"{out}/pyarrow-{name}.arrow", table.schema, options=ipc.IpcWriteOptions(compression=codec)) as w:
+            for batch in table.to_batches(max_chunksize=20):
+                w.write_batch(batch)
+        with ipc.new_stream(f"{out}/pyarrow-{name}.arrows", table.schema, options=ipc.IpcWriteOptions(compression=codec)) as w:
+            for batch in table.to_batches(max_chunksize=20):
+                w.write_batch(batch)
+    records = [{"time": pd.Timestamp(t, unit="ns", tz="UTC"), "pose": {"x": x, "y": y}, "i": i} for t, x, y, i in zip(c["t_ns"], c["x"], c["y"], c["i"])]
+    feather.write_feather(pd.json_normalize(records), f"{out}/pandas-feather-dotted.arrow")
+    df = pl.DataFrame({"time": pl.Series(c["t_ns"]).cast(pl.Datetime("ns", "UTC")), "x": c["x"], "y": pl.Series(c["y"], dtype=pl.Float32), "i": c["i"]})
+    df = df.with_columns(pl.struct([pl.col("x"), pl.col("y")]).alias("pose"))
+    for codec in ["uncompressed", "lz4", "zstd"]:
+        df.write_ipc(f"{out}/polars-{codec}.arrow", compression=codec)
+        df.write_ipc_stream(f"{out}/polars-{codec}.arrows", compression=codec)
+
+
 def exact(value, field_type):
     """pyarrow's value as the double nearest its exact value."""
     if value is None:
@@ -133,6 +170,8 @@ def leaves(schema):
 
     def walk(field, prefix, names):
         t = field.type
+        if pa.types.is_dictionary(t):
+            t = t.value_type
         if pa.types.is_struct(t):
             for sub in t:
                 walk(sub, prefix + [sub.name], names + [sub.name])
@@ -147,14 +186,27 @@ def leaves(schema):
     return out
 
 
+def read(path):
+    """pyarrow's read of a log: Parquet, Arrow IPC file or stream."""
+    import pyarrow.ipc as ipc
+
+    if path.endswith(".parquet"):
+        return pq.read_table(path)
+    if path.endswith(".arrows"):
+        return ipc.open_stream(path).read_all()
+    return ipc.open_file(path).read_all()
+
+
 def expected(path):
-    table = pq.read_table(path)
+    table = read(path)
     columns = leaves(table.schema)
     values = []
     for _, names, t in columns:
         col = table.column(names[0]).combine_chunks()
         for n in names[1:]:
             col = col.field(n)
+        if pa.types.is_dictionary(col.type):
+            col = col.dictionary_decode()
         raw = col.cast(pa.int64()).to_pylist() if pa.types.is_timestamp(t) else col.to_pylist()
         values.append([exact(v, t) for v in raw])
     lines = [",".join(["row"] + [p for p, _, _ in columns])]
@@ -164,20 +216,24 @@ def expected(path):
 
 
 def logs():
-    return sorted(f for f in os.listdir(HERE) if f.endswith(".parquet"))
+    return sorted(f for f in os.listdir(HERE) if f.endswith((".parquet", ".arrow", ".arrows")))
+
+
+def stem(f):
+    return f.rsplit(".", 1)[0] + ("-stream" if f.endswith(".arrows") else "-file" if f.endswith(".arrow") else "")
 
 
 def write_expected(out):
     os.makedirs(os.path.join(out, "expected"), exist_ok=True)
     for f in logs():
-        with open(os.path.join(out, "expected", f[: -len(".parquet")] + ".csv"), "w") as fh:
+        with open(os.path.join(out, "expected", stem(f) + ".csv"), "w") as fh:
             fh.write(expected(os.path.join(HERE, f)))
 
 
 def check():
     bad = []
     for f in logs():
-        with open(os.path.join(HERE, "expected", f[: -len(".parquet")] + ".csv")) as fh:
+        with open(os.path.join(HERE, "expected", stem(f) + ".csv")) as fh:
             if fh.read() != expected(os.path.join(HERE, f)):
                 bad.append(f)
     if bad:
@@ -189,6 +245,6 @@ if __name__ == "__main__":
     if sys.argv[1:] == ["--check"]:
         check()
         sys.exit(0)
-    for writer in (pyarrow_logs, pandas_logs, fastparquet_logs, polars_logs, duckdb_logs):
+    for writer in (pyarrow_logs, pandas_logs, fastparquet_logs, polars_logs, duckdb_logs, arrow_logs):
         writer(HERE)
     write_expected(HERE)
