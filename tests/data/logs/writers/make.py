@@ -66,6 +66,9 @@ def pyarrow_logs(out):
     pq.write_table(table.drop_columns(["pose", "d", "d256", "h"]), f"{out}/pyarrow-encodings.parquet", use_dictionary=False,
                    column_encoding={"x": "BYTE_STREAM_SPLIT", "y": "BYTE_STREAM_SPLIT", "i": "DELTA_BINARY_PACKED", "time_ns": "DELTA_BINARY_PACKED", "time_ms": "DELTA_BINARY_PACKED", "u": "DELTA_BINARY_PACKED"})
     pq.write_table(table.select(["time_ns", "x", "y"]), f"{out}/pyarrow-int96.parquet", use_deprecated_int96_timestamps=True)
+    # Decimals as FIXED_LEN_BYTE_ARRAY in DELTA_BYTE_ARRAY, as parquet-mr's v2 writer stores them.
+    pq.write_table(table.select(["time_ms", "x", "d", "d256"]), f"{out}/pyarrow-delta-decimals.parquet", use_dictionary=False, data_page_version="2.0",
+                   column_encoding={"d": "DELTA_BYTE_ARRAY", "d256": "DELTA_BYTE_ARRAY"})
     # An empty batch between two: a row group of 0 rows, its chunks at offset 0.
     with pq.ParquetWriter(f"{out}/pyarrow-empty-row-group.parquet", table.schema) as w:
         w.write_table(table.slice(0, 25))
