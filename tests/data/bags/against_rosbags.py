@@ -104,6 +104,9 @@ def compare(stlc, bag, distro, msg_path):
             expected = []
             try:
                 for msgtype, ns, raw in db3_messages(bag_path, t["topic"]) or ((c.msgtype, ns, raw) for c, ns, raw in reader.messages(connections=conns)):
+                    # Bags before Iron may name a type without its `msg/` (`test_msgs/BasicTypes`).
+                    if msgtype.count("/") == 1:
+                        msgtype = msgtype.replace("/", "/msg/")
                     msg = reader.deserialize(raw, msgtype)
                     expected.append((ns, [field(msg, p) for p in paths]))
             except Exception as e:
