@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use std::io::{Read, Seek};
 use std::ops::ControlFlow;
 
-use super::sqlite::{Database, Table, Value};
+use super::sqlite::{Database, Index, Table, Value};
 use super::{At, OnRecord, Record};
 
 /// Hand every schema, topic and message of a `.db3` to `on_record`, its
@@ -99,74 +99,71 @@ pub fn read<R: Read + Seek>(input: R, wal: Option<R>, on_record: &mut OnRecord<'
         let log_time = u64::try_from(log_time).map_err(|_| format!("message row {rowid}: timestamp {log_time} is before 1970"))?;
         on_record(Record::Message { channel_id: channel_id as u64, log_time, data }, At { file: 0, chunk: None })
     };
-    // rosbag2 returns messages by timestamp, then id. Its `timestamp_idx`
-    // (an index on messages(timestamp): entries by timestamp, then rowid) is
-    // that order; rows are usually stored in it already (one writer, a steady
-    // clock), which a walk of the small index tells.
-    let index = db.indexes()?.into_iter().find(|i| i.table.eq_ignore_ascii_case("messages") && i.columns.len() == 1 && i.columns[0].eq_ignore_ascii_case("timestamp"));
-    if let Some(index) = index {
-        let rowid = |entry: &[Value<'_>]| entry.get(1).and_then(|v| v.int()).ok_or_else(|| format!("index `{}`: an entry without its rowid", index.name));
-        let (mut last, mut in_order) = (i64::MIN, true);
-        let _ = db.scan_index(index.root, &mut |entry| {
-            let r = rowid(entry)?;
-            in_order &= r > last;
-            last = r;
-            Ok(if in_order { ControlFlow::Continue(()) } else { ControlFlow::Break(()) })
-        })?;
-        if in_order {
-            let _ = db.scan(messages.root, &mut message)?;
-            return Ok(());
-        }
-        let mut rowids = Vec::new();
-        let _ = db.scan_index(index.root, &mut |entry| {
-            rowids.push(rowid(entry)?);
-            Ok(ControlFlow::Continue(()))
-        })?;
-        for r in rowids {
-            let mut flow = ControlFlow::Continue(());
-            if !db.lookup(messages.root, r, &mut |rowid, row| {
-                flow = message(rowid, row)?;
-                Ok(flow)
-            })? {
-                return Err(format!("index `{}` names message row {r}, which the table does not have: the file is corrupt", index.name));
-            }
-            if flow.is_break() {
-                break;
-            }
-        }
-        return Ok(());
-    }
-    // No index: a first pass over the timestamps alone says whether the rows are in order.
-    let key = |rowid: i64, row: &[Value<'_>]| cell(messages, time, rowid, row).int().map(|t| (t, rowid)).ok_or_else(|| format!("message row {rowid}: its timestamp is not an integer"));
-    let mut last = (i64::MIN, i64::MIN);
-    let mut in_order = true;
-    let _ = db.scan_leading(messages.root, &mut |rowid, row| {
-        let k = key(rowid, row)?;
-        in_order = k >= last;
-        last = k;
-        Ok(if in_order { ControlFlow::Continue(()) } else { ControlFlow::Break(()) })
-    })?;
-    if in_order {
+    // rosbag2 returns messages by timestamp, then id. Rows are usually stored
+    // in that order already (one writer, a steady clock).
+    let Some(order) = out_of_order(&mut db, messages, time)? else {
         // Stopped or read to the end: either way this file is done.
         let _ = db.scan(messages.root, &mut message)?;
         return Ok(());
-    }
-    let mut order: Vec<(i64, i64)> = Vec::new();
-    let _ = db.scan_leading(messages.root, &mut |rowid, row| {
-        order.push(key(rowid, row)?);
-        Ok(ControlFlow::Continue(()))
-    })?;
-    order.sort_unstable();
-    for (_, rowid) in order {
+    };
+    for r in order {
         let mut flow = ControlFlow::Continue(());
-        db.lookup(messages.root, rowid, &mut |rowid, row| {
+        if !db.lookup(messages.root, r, &mut |rowid, row| {
             flow = message(rowid, row)?;
             Ok(flow)
-        })?;
+        })? {
+            return Err(format!("the timestamp index names message row {r}, which the table does not have: the file is corrupt"));
+        }
         if flow.is_break() {
             break;
         }
     }
+    Ok(())
+}
+
+/// The message rowids in rosbag2's order (timestamp, then id), or `None`
+/// when that is the rowid order. Through rosbag2's `timestamp_idx` where the
+/// file has it (an index on the timestamp: its entries by timestamp, then
+/// rowid; a walk of it is a fraction of the table), else by a pass over the
+/// rows' timestamps alone (their blobs left on their overflow pages).
+fn out_of_order<R: Read + Seek>(db: &mut Database<R>, messages: &Table, time: usize) -> Result<Option<Vec<i64>>, String> {
+    let index = db.indexes()?.into_iter().find(|i| i.table.eq_ignore_ascii_case("messages") && i.columns.len() == 1 && i.columns[0].eq_ignore_ascii_case("timestamp"));
+    // The rows are in order when both keys and rowids ascend in the walk (an
+    // index walk's keys always do, a table scan's rowids always do).
+    let (mut last, mut in_order) = ((i64::MIN, i64::MIN), true);
+    each_key(db, index.as_ref(), messages, time, &mut |key| {
+        in_order = key > last && key.1 > last.1;
+        last = key;
+        if in_order {
+            ControlFlow::Continue(())
+        } else {
+            ControlFlow::Break(())
+        }
+    })?;
+    if in_order {
+        return Ok(None);
+    }
+    let mut keys: Vec<(i64, i64)> = Vec::new();
+    each_key(db, index.as_ref(), messages, time, &mut |key| {
+        keys.push(key);
+        ControlFlow::Continue(())
+    })?;
+    keys.sort_unstable();
+    Ok(Some(keys.into_iter().map(|(_, rowid)| rowid).collect()))
+}
+
+/// Every message's (timestamp, rowid), in the index's order or else the table's.
+fn each_key<R: Read + Seek>(db: &mut Database<R>, index: Option<&Index>, messages: &Table, time: usize, each: &mut dyn FnMut((i64, i64)) -> ControlFlow<()>) -> Result<(), String> {
+    let _ = match index {
+        Some(index) => db.scan_index(index.root, &mut |entry| {
+            let key = entry.first().and_then(|v| v.int()).zip(entry.get(1).and_then(|v| v.int()));
+            Ok(each(key.ok_or_else(|| format!("index `{}`: an entry that is not a timestamp and a rowid", index.name))?))
+        })?,
+        None => db.scan_leading(messages.root, &mut |rowid, row| {
+            let t = cell(messages, time, rowid, row).int().ok_or_else(|| format!("message row {rowid}: its timestamp is not an integer"))?;
+            Ok(each((t, rowid)))
+        })?,
+    };
     Ok(())
 }
 

@@ -15,7 +15,7 @@ use std::collections::BinaryHeap;
 use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
 
-use super::{At, OnRecord, Record};
+use super::{read_full, At, OnRecord, Record};
 use crate::monitor::columnar::codec::{self, Codec};
 use crate::monitor::columnar::MAX_PAGE;
 
@@ -255,19 +255,6 @@ fn sequential(mut input: impl Read, unpack: &mut codec::Decompressor, on_record:
         }
         offset += 9 + length;
     }
-}
-
-fn read_full(input: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
-    let mut n = 0;
-    while n < buf.len() {
-        match input.read(&mut buf[n..]) {
-            Ok(0) => break,
-            Ok(k) => n += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e),
-        }
-    }
-    Ok(n)
 }
 
 /// Who is handed each record of a chunk: opcode, body, and the body's offset

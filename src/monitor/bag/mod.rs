@@ -252,6 +252,20 @@ fn each_record(files: &[BagFile], open: &mut Open<'_>, on_record: &mut OnRecord<
     Ok(cut)
 }
 
+/// Read until `buf` is full or the input ends; how much was read.
+fn read_full(input: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match input.read(&mut buf[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(n)
+}
+
 /// A log time in nanoseconds as `s.nnnnnnnnn s`.
 fn log_time(ns: u64) -> String {
     format!("{}.{:09} s", ns / 1_000_000_000, ns % 1_000_000_000)

@@ -15,6 +15,8 @@ use std::collections::HashMap;
 use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
 
+use super::read_full;
+
 /// A value of a row.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Value<'a> {
@@ -154,7 +156,7 @@ impl<R: Read + Seek> Database<R> {
     pub fn apply_wal(&mut self, mut wal: R) -> Result<usize, String> {
         let mut header = [0u8; 32];
         wal.seek(SeekFrom::Start(0)).map_err(|e| e.to_string())?;
-        if read_full(&mut wal, &mut header)? < 32 {
+        if read_full(&mut wal, &mut header).map_err(|e| e.to_string())? < 32 {
             // An empty or cut-short log holds nothing committed.
             return Ok(0);
         }
@@ -180,7 +182,7 @@ impl<R: Read + Seek> Database<R> {
         let (mut frames, mut pages) = (0usize, self.pages);
         let mut frame = vec![0u8; 24 + page_size];
         let mut offset = 32u64;
-        while read_full(&mut wal, &mut frame)? == frame.len() {
+        while read_full(&mut wal, &mut frame).map_err(|e| e.to_string())? == frame.len() {
             let page = be32(&frame, 0).unwrap_or(0);
             let size_after_commit = be32(&frame, 4).unwrap_or(0);
             if &frame[8..16] != salts || page == 0 {
@@ -261,6 +263,28 @@ impl<R: Read + Seek> Database<R> {
         Ok(indexes)
     }
 
+    /// Level `depth` of a walk of the b-tree at `root`: a buffer for it, and
+    /// on the `first` visit of `page` its bytes read into it. A tree visits
+    /// each page once: more visits than pages is a cycle in a corrupt file.
+    fn enter(&mut self, root: u32, page: u32, depth: usize, first: bool, visits: &mut u64) -> Result<(), String> {
+        if depth >= MAX_DEPTH {
+            return Err(format!("b-tree deeper than {MAX_DEPTH} levels at page {page}: the file is corrupt"));
+        }
+        if self.levels.len() <= depth {
+            self.levels.push(Vec::new());
+            self.cached.push(0);
+        }
+        if first {
+            *visits += 1;
+            if *visits > self.pages {
+                return Err(format!("the b-tree at page {root} visits page {page} again: the file is corrupt"));
+            }
+            self.cached[depth] = 0;
+            self.read_page(page, Buffer::Level(depth))?;
+        }
+        Ok(())
+    }
+
     /// Every entry of the index whose b-tree starts at page `root`, in index
     /// order (its columns' values, then the rowid): an in-order walk, the key
     /// of each interior cell between its left child and the next.
@@ -272,21 +296,7 @@ impl<R: Read + Seek> Database<R> {
         let mut visits = 0u64;
         while let Some((page, step)) = stack.last().copied() {
             let depth = stack.len() - 1;
-            if depth >= MAX_DEPTH {
-                return Err(format!("b-tree deeper than {MAX_DEPTH} levels at page {page}: the file is corrupt"));
-            }
-            if self.levels.len() <= depth {
-                self.levels.push(Vec::new());
-                self.cached.push(0);
-            }
-            if step == 0 {
-                visits += 1;
-                if visits > self.pages {
-                    return Err(format!("the index b-tree at page {root} visits page {page} again: the file is corrupt"));
-                }
-                self.cached[depth] = 0;
-                self.read_page(page, Buffer::Level(depth))?;
-            }
+            self.enter(root, page, depth, step == 0, &mut visits)?;
             let buf = std::mem::take(&mut self.levels[depth]);
             let next = self.index_step(page, &buf, step, &mut values, on_entry);
             self.levels[depth] = buf;
@@ -381,25 +391,10 @@ impl<R: Read + Seek> Database<R> {
         // (page, next cell) per level: an explicit stack, one buffer per level.
         let mut stack: Vec<(u32, usize)> = vec![(root, 0)];
         let mut values: Vec<(u8, usize, usize)> = Vec::new();
-        // A tree visits each page once: more visits than pages is a cycle.
         let mut visits = 0u64;
         while let Some((page, cell)) = stack.last().copied() {
             let depth = stack.len() - 1;
-            if depth >= MAX_DEPTH {
-                return Err(format!("b-tree deeper than {MAX_DEPTH} levels at page {page}: the file is corrupt"));
-            }
-            if self.levels.len() <= depth {
-                self.levels.push(Vec::new());
-                self.cached.push(0);
-            }
-            if cell == 0 {
-                self.cached[depth] = 0;
-                visits += 1;
-                if visits > self.pages {
-                    return Err(format!("the b-tree at page {root} visits page {page} again: the file is corrupt"));
-                }
-                self.read_page(page, Buffer::Level(depth))?;
-            }
+            self.enter(root, page, depth, cell == 0, &mut visits)?;
             // Taken out while its cells are read (overflow pages need `self`), then put back.
             let buf = std::mem::take(&mut self.levels[depth]);
             let flow = self.page_cells(page, &buf, cell, &mut stack, &mut values, on_row);
@@ -656,20 +651,6 @@ enum Lookup {
     Child(u32),
     Found,
     Absent,
-}
-
-/// Read until `buf` is full or the input ends; how much was read.
-fn read_full(input: &mut impl Read, buf: &mut [u8]) -> Result<usize, String> {
-    let mut n = 0;
-    while n < buf.len() {
-        match input.read(&mut buf[n..]) {
-            Ok(0) => break,
-            Ok(k) => n += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e.to_string()),
-        }
-    }
-    Ok(n)
 }
 
 /// SQLite's WAL checksum over `data` (a whole number of 8-byte pairs),

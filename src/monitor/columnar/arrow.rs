@@ -443,6 +443,23 @@ fn buffers_of(f: &Field, version: i16) -> Buffers {
     })
 }
 
+/// A message's header table.
+fn header(message: &Message) -> Result<Table<'_>, TraceError> {
+    Table::root(&message.meta).map_err(|e| bad(format!("a message header does not parse: {e}")))
+}
+
+/// How a record batch's buffers are compressed.
+fn body_codec(rb: &Table) -> Result<Codec, TraceError> {
+    Ok(match rb.table(3).map_err(bad)? {
+        None => Codec::None,
+        Some(c) => match c.u8(0, 0).map_err(bad)? {
+            0 => Codec::Lz4Frame,
+            1 => Codec::Zstd,
+            other => return Err(bad(format!("an unknown buffer compression {other}"))),
+        },
+    })
+}
+
 /// Read an Arrow IPC log, file format (Feather v2) or stream format, whichever
 /// it is, handing each row to `sink` until it breaks.
 pub fn read_arrow<R: Read + Seek>(file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
@@ -559,33 +576,30 @@ impl<R: Read + Seek> Log<'_, '_, R> {
         let (dict_start, dict_n) = footer_table.vector(2, 24).map_err(bad)?;
         for i in 0..dict_n {
             let offset = i64_at(&footer, dict_start + 24 * i).map_err(bad)?;
-            if offset < 0 || offset as u64 >= self.len {
-                return Err(bad(format!("a dictionary block at {offset} in a file of {}", self.len)));
-            }
-            let Some(message) = self.message(offset as u64)? else {
-                return Err(bad(format!("no dictionary batch at {offset}")));
-            };
-            let root = Table::root(&message.meta).map_err(|e| bad(format!("a message header does not parse: {e}")))?;
-            body_end(&message, &root, self.len)?;
-            if root.u8(1, 0).map_err(bad)? != 2 {
-                return Err(bad(format!("the block at {offset} is not a dictionary batch")));
-            }
-            self.dictionary_batch(&message, &root)?;
+            let message = self.block(offset, 2, "dictionary batch")?;
+            self.dictionary_batch(&message, &header(&message)?)?;
         }
         for (offset, _, _) in blocks {
-            let Some(message) = self.message(offset as u64)? else {
-                return Err(bad(format!("no record batch at {offset}")));
-            };
-            let root = Table::root(&message.meta).map_err(|e| bad(format!("a message header does not parse: {e}")))?;
-            body_end(&message, &root, self.len)?;
-            if root.u8(1, 0).map_err(bad)? != 3 {
-                return Err(bad(format!("the block at {offset} is not a record batch")));
-            }
-            if self.record_batch(&message, &root)?.is_break() {
+            let message = self.block(offset, 3, "record batch")?;
+            if self.record_batch(&message, &header(&message)?)?.is_break() {
                 break;
             }
         }
         Ok(clock)
+    }
+
+    /// The message of a footer block at `offset`, of header type `kind` (`what`).
+    fn block(&mut self, offset: i64, kind: u8, what: &str) -> Result<Message, TraceError> {
+        if offset < 0 || offset as u64 >= self.len {
+            return Err(bad(format!("a {what} block at {offset} in a file of {}", self.len)));
+        }
+        let message = self.message(offset as u64)?.ok_or_else(|| bad(format!("no {what} at {offset}")))?;
+        let root = header(&message)?;
+        body_end(&message, &root, self.len)?;
+        if root.u8(1, 0).map_err(bad)? != kind {
+            return Err(bad(format!("the block at {offset} is not a {what}")));
+        }
+        Ok(message)
     }
 
     fn stream_format(&mut self) -> Result<Clock, TraceError> {
@@ -637,14 +651,7 @@ impl<R: Read + Seek> Log<'_, '_, R> {
         let rows = usize::try_from(rb.i64(0, 0).map_err(bad)?).map_err(|_| bad("a record batch of negative length"))?;
         let (nodes_at, nodes) = rb.vector(1, 16).map_err(bad)?;
         let (buffers_at, buffers) = rb.vector(2, 16).map_err(bad)?;
-        let codec = match rb.table(3).map_err(bad)? {
-            None => Codec::None,
-            Some(c) => match c.u8(0, 0).map_err(bad)? {
-                0 => Codec::Lz4Frame,
-                1 => Codec::Zstd,
-                other => return Err(bad(format!("an unknown buffer compression {other}"))),
-            },
-        };
+        let codec = body_codec(&rb)?;
         let (variadic_at, variadic_n) = rb.vector(4, 8).map_err(bad)?;
         let meta = &message.meta;
         let mut variadic = (0..variadic_n).map(|i| i64_at(meta, variadic_at + 8 * i).unwrap_or(-1));
@@ -728,14 +735,7 @@ impl<R: Read + Seek> Log<'_, '_, R> {
         let rb = db.table(1).map_err(bad)?.ok_or_else(|| bad(format!("dictionary {id} has no values")))?;
         let delta = db.u8(2, 0).map_err(bad)? != 0;
         let rows = usize::try_from(rb.i64(0, 0).map_err(bad)?).map_err(|_| bad("a dictionary of negative length"))?;
-        let codec = match rb.table(3).map_err(bad)? {
-            None => Codec::None,
-            Some(c) => match c.u8(0, 0).map_err(bad)? {
-                0 => Codec::Lz4Frame,
-                1 => Codec::Zstd,
-                other => return Err(bad(format!("an unknown buffer compression {other}"))),
-            },
-        };
+        let codec = body_codec(&rb)?;
         let meta = &message.meta;
         let (nodes_at, nodes) = rb.vector(1, 16).map_err(bad)?;
         let (buffers_at, buffers) = rb.vector(2, 16).map_err(bad)?;
