@@ -467,12 +467,7 @@ impl Program {
         warm_start: bool,
     ) -> PyResult<(String, String, Option<f64>, Option<f64>, Option<Bound<'py, PyArray2<f64>>>, Option<Bound<'py, PyArray2<f64>>>, String)> {
         let prepared = guarded(py, || {
-            let mode = match mode {
-                "modular" => Mode::Modular,
-                "algorithm1" => Mode::Algorithm1,
-                "monolithic" => Mode::Monolithic,
-                other => return Err(value_error(format!("mode={other:?}: one of \"modular\", \"algorithm1\", \"monolithic\""))),
-            };
+            let mode: Mode = mode.parse().map_err(|_| value_error(format!("mode={mode:?}: one of {}", Mode::ALL.map(|m| format!("{:?}", m.name())).join(", "))))?;
             if warm_start && mode != Mode::Monolithic {
                 return Err(value_error("warm_start starts the monolithic MILP: use it with mode=\"monolithic\""));
             }

@@ -9,16 +9,7 @@ use crate::check::Model;
 use crate::monitor::report::{Report, Verdict};
 use crate::monitor::source::Clock;
 use crate::monitor::stream::Step;
-use crate::synth::{Mode, Objective, Synthesis, Trajectory};
-
-/// The name of a synthesis mode on the command line and in reports.
-pub fn mode_name(mode: Mode) -> &'static str {
-    match mode {
-        Mode::Modular => "modular",
-        Mode::Algorithm1 => "algorithm1",
-        Mode::Monolithic => "monolithic",
-    }
-}
+use crate::synth::{Objective, Synthesis, Trajectory};
 
 fn status_name<T: serde::Serialize>(v: T) -> String {
     serde_json::to_value(v).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
@@ -28,7 +19,7 @@ fn status_name<T: serde::Serialize>(v: T) -> String {
 /// every MILP solved.
 pub fn synth_text(spec: &str, result: &Synthesis, wall_seconds: f64) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "spec {spec}: {} ({}, solver {})", status_name(result.outcome), mode_name(result.mode), result.backend.name());
+    let _ = writeln!(out, "spec {spec}: {} ({}, solver {})", status_name(result.outcome), result.mode.name(), result.backend.name());
     let _ = writeln!(out, "  {}", result.message);
     if let (Some(r), Some(o)) = (result.robustness, result.objective) {
         let _ = writeln!(out, "  robustness of the original spec: {:.6} ({r:e}); objective {:.6}", r + 0.0, o + 0.0);
@@ -62,7 +53,7 @@ pub fn synth_stats(spec: &str, objective: Objective, plan: Option<&crate::check:
     let tried: Vec<_> = coarsenings.iter().map(|c| json!({"kappa": c.plan.points(), "tau": c.plan.tau(), "status": c.outcome, "message": c.message, "merged": [c.merged.0, c.merged.1]})).collect();
     let stats = json!({
         "spec": spec,
-        "mode": mode_name(result.mode),
+        "mode": result.mode.name(),
         "solver": result.backend.name(),
         "status": result.outcome,
         "message": result.message,

@@ -57,6 +57,29 @@ pub enum Mode {
     Monolithic,
 }
 
+impl Mode {
+    /// Every mode, in the order the front ends list them.
+    pub const ALL: [Mode; 3] = [Mode::Modular, Mode::Algorithm1, Mode::Monolithic];
+
+    /// Its name on the command line, in Python and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Modular => "modular",
+            Mode::Algorithm1 => "algorithm1",
+            Mode::Monolithic => "monolithic",
+        }
+    }
+}
+
+impl std::str::FromStr for Mode {
+    type Err = String;
+
+    /// A mode by its name; the error lists the names.
+    fn from_str(s: &str) -> Result<Mode, String> {
+        Mode::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| format!("`{s}` is not a synthesis mode: one of {}", Mode::ALL.map(Mode::name).join(", ")))
+    }
+}
+
 /// How to synthesise: one MILP, or segment by segment over a complete split.
 #[derive(Debug, Clone, Copy)]
 pub enum Method<'a> {
@@ -471,7 +494,7 @@ pub fn synthesise_mode(
     let (split, fragment) = match (split, fragment) {
         (None, _) if mode == Mode::Monolithic => return synthesise(plant, spec, Method::Monolithic, options, limits, progress).map(|r| plain(r, None)),
         (Some(split), Some(fragment)) => (split, fragment),
-        _ => return Err(Diagnostic::unlocated(crate::diagnostics::codes::INTERNAL, format!("{} synthesis needs the spec's split", crate::emit::report::mode_name(mode)))),
+        _ => return Err(Diagnostic::unlocated(crate::diagnostics::codes::INTERNAL, format!("{} synthesis needs the spec's split", mode.name()))),
     };
     if mode != Mode::Monolithic && split.auto.is_some() {
         let (synthesis, plan, coarsenings) = synthesise_coarsening(plant, fragment, split.plan, mode == Mode::Modular, options, limits, progress, on_coarsen)?;
