@@ -369,10 +369,14 @@ impl Schemas {
         if let Some(s) = self.by_id.get(&(at.file, schema_id)) {
             return Ok(Some(s.clone()));
         }
-        let Some((why, file_distro)) = self.none.get(&at.file) else { return Ok(None) };
         if encoding != "cdr" || message_type.is_empty() {
             return Ok(None);
         }
+        // A file with definitions may still lack one (a type added later).
+        let (why, file_distro) = match self.none.get(&at.file) {
+            Some((why, distro)) => (why.as_str(), distro.as_str()),
+            None => ("the bag has no definition of it", ""),
+        };
         // A name no distribution has (rosbags writes `rosbags`) names none.
         let named = |d: &str| DISTRIBUTIONS.contains(&d);
         let distro = if named(file_distro) { file_distro } else { distro.filter(|d| named(d)).unwrap_or("") };
