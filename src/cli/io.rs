@@ -208,72 +208,54 @@ pub fn load(ctx: &Context, path: &str) -> Result<Loaded, u8> {
     }
 }
 
-/// Whether `path` is a rosbag2 directory (it has a `metadata.yaml`): one bag,
-/// not a fleet.
-pub fn is_rosbag2_dir(path: &str) -> bool {
-    Path::new(path).join("metadata.yaml").is_file()
+/// The file system the library's readers find and open a bag's files through.
+pub struct Disk;
+
+impl stlc::monitor::bag::FileAccess for Disk {
+    fn open(&self, path: &str) -> std::io::Result<Box<dyn stlc::monitor::bag::Input>> {
+        Ok(Box::new(std::fs::File::open(path)?))
+    }
+
+    fn read_to_string(&self, path: &str) -> std::io::Result<String> {
+        std::fs::read_to_string(path)
+    }
+
+    fn is_dir(&self, path: &str) -> bool {
+        Path::new(path).is_dir()
+    }
+
+    fn file_len(&self, path: &str) -> Option<u64> {
+        std::fs::metadata(path).ok().filter(std::fs::Metadata::is_file).map(|m| m.len())
+    }
+
+    fn read_dir(&self, path: &str) -> std::io::Result<Vec<String>> {
+        std::fs::read_dir(path)?.map(|e| e.map(|e| e.path().to_string_lossy().into_owned())).collect()
+    }
 }
 
-/// The files of the bag at `path`: a rosbag2 directory's, in its metadata's
-/// order, or the one file (MCAP or `.db3`, by extension or by its magic); a
-/// `.db3`'s write-ahead log (a recorder killed before it closed the bag
-/// leaves one) is read with it.
+/// Whether `path` is a rosbag2 directory: one bag, not a fleet.
+pub fn is_rosbag2_dir(path: &str) -> bool {
+    stlc::monitor::bag::is_rosbag2_dir(path, &Disk)
+}
+
+/// The files of the bag at `path` (see `stlc::monitor::bag::bag_files`).
 pub fn bag_files(path: &str) -> Result<Vec<stlc::monitor::bag::BagFile>, Diagnostic> {
-    use stlc::monitor::bag::{rosbag2_files, BagFile, Storage};
-    let mut files = if Path::new(path).is_dir() {
-        let meta = Path::new(path).join("metadata.yaml");
-        let text = std::fs::read_to_string(&meta).map_err(|e| io_error("read", &meta.to_string_lossy(), &e))?;
-        rosbag2_files(path, &text).map_err(|e| Diagnostic::unlocated(codes::BAD_TRACE, format!("`{path}`: {e}")))?
-    } else {
-        let storage = match Storage::of_path(path) {
-            Some(s) => s,
-            None => {
-                let mut head = [0u8; 16];
-                let n = std::fs::File::open(path).and_then(|mut f| f.read(&mut head)).map_err(|e| io_error("read", path, &e))?;
-                Storage::sniff(&head[..n]).ok_or_else(|| Diagnostic::unlocated(codes::BAD_TRACE, format!("`{path}` is neither an MCAP file nor a rosbag2 .db3")))?
-            }
-        };
-        vec![BagFile::new(path, storage)]
-    };
-    for f in &mut files {
-        let wal = format!("{}-wal", f.path);
-        if f.storage == Storage::Sqlite && std::fs::metadata(&wal).is_ok_and(|m| m.len() > 0) {
-            f.wal = Some(wal);
-        }
-    }
-    Ok(files)
+    stlc::monitor::bag::bag_files(path, &Disk)
 }
 
 /// Open a file of a bag for the reader.
 pub fn open_bag_file(path: &str) -> std::io::Result<Box<dyn stlc::monitor::bag::Input>> {
-    Ok(Box::new(std::fs::File::open(path)?))
+    stlc::monitor::bag::FileAccess::open(&Disk, path)
 }
 
-/// The message definitions of the `.msg` files under `dirs` (searched
-/// recursively): `pkg/msg/Type.msg` defines `pkg/msg/Type`, as ROS installs them.
+/// The message definitions of the `.msg` files under the `--msg-path` directories.
 pub fn msg_definitions(dirs: &[String]) -> Result<Vec<(String, String)>, Diagnostic> {
-    let mut out = Vec::new();
-    for dir in dirs {
-        if !Path::new(dir).is_dir() {
-            return Err(Diagnostic::unlocated(codes::USAGE, format!("--msg-path `{dir}` is not a directory")).help("give the directory that holds <package>/msg/<Type>.msg files"));
+    stlc::monitor::bag::msg_definitions(dirs, &Disk).map_err(|d| {
+        if d.code == codes::USAGE {
+            let message = format!("--msg-path: {}", d.message);
+            d.recode(codes::USAGE, message)
+        } else {
+            d
         }
-        let mut stack = vec![PathBuf::from(dir)];
-        while let Some(d) = stack.pop() {
-            let entries = std::fs::read_dir(&d).map_err(|e| io_error("read", &d.to_string_lossy(), &e))?;
-            for entry in entries {
-                let p = entry.map_err(|e| io_error("read", &d.to_string_lossy(), &e))?.path();
-                if p.is_dir() {
-                    stack.push(p);
-                } else if p.extension().is_some_and(|e| e == "msg") {
-                    let (Some(stem), Some(parent)) = (p.file_stem(), p.parent()) else { continue };
-                    // `pkg/msg/Type.msg`, or `pkg/Type.msg`.
-                    let package = if parent.file_name().is_some_and(|n| n == "msg") { parent.parent().and_then(Path::file_name) } else { parent.file_name() };
-                    let Some(package) = package else { continue };
-                    let text = std::fs::read_to_string(&p).map_err(|e| io_error("read", &p.to_string_lossy(), &e))?;
-                    out.push((format!("{}/msg/{}", package.to_string_lossy(), stem.to_string_lossy()), text));
-                }
-            }
-        }
-    }
-    Ok(out)
+    })
 }

@@ -18,6 +18,7 @@
 mod cdr;
 mod db3;
 mod definitions;
+mod files;
 mod json;
 mod mcap;
 mod protobuf;
@@ -35,6 +36,7 @@ use crate::diagnostics::{codes, Diagnostic};
 use streams::Streams;
 
 pub use definitions::{Definitions, DISTRIBUTIONS};
+pub use files::{bag_files, is_rosbag2_dir, msg_definitions, FileAccess};
 pub use mcap::{crc32, Cut};
 
 /// Which time a message's row is at.
