@@ -121,7 +121,7 @@ fn summary(input: &mut (impl Read + Seek), on_record: &mut OnRecord<'_>) -> Resu
 /// length) in log-time order from `next`.
 struct Open {
     data: Vec<u8>,
-    messages: Vec<(u64, usize, usize)>,
+    messages: Positions,
     next: usize,
     index: usize,
 }
@@ -161,17 +161,7 @@ fn merged(input: &mut (impl Read + Seek), chunks: Vec<ChunkIndex>, unpack: &mut 
             if body.len() as u64 != length || body.first() != Some(&0x06) || length < 9 {
                 return Err(format!("chunk {} (byte {offset}): the summary's index points at no chunk: the file is corrupt", numbers[i]));
             }
-            let mut messages = Vec::new();
-            let data = chunk(&body[9..], numbers[i], offset, unpack, &mut |opcode, b, at| {
-                if opcode == 0x05 {
-                    let t = b.get(14..22).map_or(0, |t| u64::from_le_bytes(t.try_into().unwrap_or_default()));
-                    messages.push((t, at, b.len()));
-                    return Ok(ControlFlow::Continue(()));
-                }
-                record(opcode, b, At { file: 0, chunk: Some(numbers[i]) }, on_record)
-            })?;
-            let Some(data) = data else { return Ok(()) };
-            messages.sort_by_key(|m| m.0);
+            let Some((data, messages)) = chunk_messages(&body[9..], numbers[i], offset, unpack, on_record)? else { return Ok(()) };
             if let Some(first) = messages.first() {
                 heap.push(Reverse((first.0, offset, 0, i)));
             }
@@ -198,7 +188,6 @@ fn sequential(mut input: impl Read, unpack: &mut codec::Decompressor, on_record:
     let mut chunks = 0usize;
     let mut body = Vec::new();
     let mut last_time: Option<u64> = None;
-    let mut messages: Vec<(u64, usize, usize)> = Vec::new();
     loop {
         let cut = |what: String| Ok(Some(Cut { byte: offset, log_time: last_time, what }));
         let mut head = [0u8; 9];
@@ -224,18 +213,7 @@ fn sequential(mut input: impl Read, unpack: &mut codec::Decompressor, on_record:
         match opcode {
             0x02 => return Ok(None), // Footer
             0x06 => {
-                messages.clear();
-                let data = chunk(&body, chunks, offset, unpack, &mut |opcode, b, at| {
-                    if opcode == 0x05 {
-                        let t = b.get(14..22).map_or(0, |t| u64::from_le_bytes(t.try_into().unwrap_or_default()));
-                        messages.push((t, at, b.len()));
-                        return Ok(ControlFlow::Continue(()));
-                    }
-                    record(opcode, b, At { file: 0, chunk: Some(chunks) }, on_record)
-                })?;
-                let Some(data) = data else { return Ok(None) };
-                // A chunk's messages in log-time order, as its message index would give them.
-                messages.sort_by_key(|m| m.0);
+                let Some((data, messages)) = chunk_messages(&body, chunks, offset, unpack, on_record)? else { return Ok(None) };
                 for (t, at, len) in &messages {
                     last_time = Some(*t);
                     if record(0x05, &data[*at..*at + *len], At { file: 0, chunk: Some(chunks) }, on_record)?.is_break() {
@@ -246,7 +224,7 @@ fn sequential(mut input: impl Read, unpack: &mut codec::Decompressor, on_record:
             }
             _ => {
                 if opcode == 0x05 {
-                    last_time = body.get(14..22).map(|t| u64::from_le_bytes(t.try_into().unwrap_or_default()));
+                    last_time = Some(message_time(&body));
                 }
                 if record(opcode, &body, At { file: 0, chunk: None }, on_record)?.is_break() {
                     return Ok(None);
@@ -255,6 +233,31 @@ fn sequential(mut input: impl Read, unpack: &mut codec::Decompressor, on_record:
         }
         offset += 9 + length;
     }
+}
+
+/// A message record's log time: after its channel id (u16) and sequence
+/// (u32), before its publish time.
+fn message_time(body: &[u8]) -> u64 {
+    body.get(6..14).map_or(0, |t| u64::from_le_bytes(t.try_into().unwrap_or_default()))
+}
+
+/// A chunk's messages: (log time, offset, length) in its records.
+type Positions = Vec<(u64, usize, usize)>;
+
+/// A chunk decompressed, its schemas and channels handed on, and its
+/// messages' (log time, offset, length) in log-time order, as its message
+/// index would give them; `None` if `on_record` stopped.
+fn chunk_messages<'u>(body: &[u8], index: usize, offset: u64, unpack: &'u mut codec::Decompressor, on_record: &mut OnRecord<'_>) -> Result<Option<(std::borrow::Cow<'u, [u8]>, Positions)>, String> {
+    let mut messages = Vec::new();
+    let data = chunk(body, index, offset, unpack, &mut |opcode, b, at| {
+        if opcode == 0x05 {
+            messages.push((message_time(b), at, b.len()));
+            return Ok(ControlFlow::Continue(()));
+        }
+        record(opcode, b, At { file: 0, chunk: Some(index) }, on_record)
+    })?;
+    messages.sort_by_key(|m| m.0);
+    Ok(data.map(|d| (d, messages)))
 }
 
 /// Who is handed each record of a chunk: opcode, body, and the body's offset
@@ -423,6 +426,50 @@ mod tests {
         out.channels.sort();
         out.channels.dedup();
         out
+    }
+
+    /// A record: opcode, u64 length, body.
+    fn rec(opcode: u8, body: &[u8]) -> Vec<u8> {
+        let mut r = vec![opcode];
+        r.extend((body.len() as u64).to_le_bytes());
+        r.extend(body);
+        r
+    }
+
+    #[test]
+    fn a_chunk_s_messages_come_by_log_time_not_publish_time() {
+        // One uncompressed chunk (no CRC, no index): messages at log times
+        // 2 then 1, published at 1 then 2.
+        let message = |log: u64, publish: u64, data: u8| {
+            let mut b = 1u16.to_le_bytes().to_vec();
+            b.extend(0u32.to_le_bytes());
+            b.extend(log.to_le_bytes());
+            b.extend(publish.to_le_bytes());
+            b.push(data);
+            rec(0x05, &b)
+        };
+        let mut channel = 1u16.to_le_bytes().to_vec();
+        channel.extend(0u16.to_le_bytes());
+        for s in ["/t", "json"] {
+            channel.extend((s.len() as u32).to_le_bytes());
+            channel.extend(s.as_bytes());
+        }
+        channel.extend(0u32.to_le_bytes());
+        let records: Vec<u8> = [rec(0x04, &channel), message(2, 1, b'a'), message(1, 2, b'b')].concat();
+        let mut chunk_body = 1u64.to_le_bytes().to_vec();
+        chunk_body.extend(2u64.to_le_bytes());
+        chunk_body.extend((records.len() as u64).to_le_bytes());
+        chunk_body.extend(0u32.to_le_bytes());
+        chunk_body.extend(0u32.to_le_bytes());
+        chunk_body.extend((records.len() as u64).to_le_bytes());
+        chunk_body.extend(&records);
+        let mut file = MAGIC.to_vec();
+        file.extend(rec(0x06, &chunk_body));
+        file.extend(rec(0x02, &[0u8; 20]));
+        file.extend(MAGIC);
+        let (result, got) = read_all(&file);
+        assert_eq!(result, Ok(None));
+        assert_eq!(got.messages, [(1, 1, b"b".to_vec()), (1, 2, b"a".to_vec())]);
     }
 
     #[test]
