@@ -244,10 +244,13 @@ fn message_time(body: &[u8]) -> u64 {
 /// A chunk's messages: (log time, offset, length) in its records.
 type Positions = Vec<(u64, usize, usize)>;
 
+/// A chunk's records, decompressed, and where its messages are in them.
+type Unpacked<'u> = (std::borrow::Cow<'u, [u8]>, Positions);
+
 /// A chunk decompressed, its schemas and channels handed on, and its
 /// messages' (log time, offset, length) in log-time order, as its message
 /// index would give them; `None` if `on_record` stopped.
-fn chunk_messages<'u>(body: &[u8], index: usize, offset: u64, unpack: &'u mut codec::Decompressor, on_record: &mut OnRecord<'_>) -> Result<Option<(std::borrow::Cow<'u, [u8]>, Positions)>, String> {
+fn chunk_messages<'u>(body: &[u8], index: usize, offset: u64, unpack: &'u mut codec::Decompressor, on_record: &mut OnRecord<'_>) -> Result<Option<Unpacked<'u>>, String> {
     let mut messages = Vec::new();
     let data = chunk(body, index, offset, unpack, &mut |opcode, b, at| {
         if opcode == 0x05 {
