@@ -227,15 +227,16 @@ def scan_messages(typestore):
         yield t, "/scan", "sensor_msgs/msg/LaserScan", Scan(header=Header(stamp=Time(sec=t // 10**9, nanosec=t % 10**9), frame_id="laser"), angle_min=-1.5, angle_max=1.5, angle_increment=0.0015, time_increment=0.0, scan_time=0.2, range_min=0.1, range_max=30.0, ranges=ranges, intensities=np.zeros(0, dtype=np.float32))
 
 
-def write_rosbag2(path, messages, storage, compress=False):
-    """A rosbag2 directory by rosbags' Writer (`storage`: 'sqlite3' or 'mcap')."""
+def write_rosbag2(path, messages, storage, compress=False, typestore=None):
+    """A rosbag2 directory by rosbags' Writer (`storage`: 'sqlite3' or 'mcap'),
+    messages in the order given, serialised by `typestore` (default Humble's)."""
     import shutil
 
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
     from rosbags.typesys import Stores, get_typestore
 
-    ts = get_typestore(Stores.ROS2_HUMBLE)
+    ts = typestore or get_typestore(Stores.ROS2_HUMBLE)
     shutil.rmtree(path, ignore_errors=True)
     plugin = StoragePlugin.SQLITE3 if storage == "sqlite3" else StoragePlugin.MCAP
     w = Writer(path, version=9, storage_plugin=plugin)
@@ -302,22 +303,8 @@ def write_old_db3(source, path):
 
 
 def write_db3_dir(path, messages, typestore=None):
-    """A rosbag2 directory of one .db3 (rosbags' Writer), rows in the order of `messages`."""
-    import shutil
-
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
-
-    ts = typestore or get_typestore(Stores.ROS2_HUMBLE)
-    shutil.rmtree(path, ignore_errors=True)
-    w = Writer(path, version=9, storage_plugin=StoragePlugin.SQLITE3)
-    w.open()
-    conns = {}
-    for t, topic, typename, msg in messages:
-        if topic not in conns:
-            conns[topic] = w.add_connection(topic, typename, typestore=ts)
-        w.write(conns[topic], t, ts.serialize_cdr(msg, typename))
-    w.close()
+    """A rosbag2 directory of one .db3, rows in the order of `messages`; its .db3's path."""
+    write_rosbag2(path, messages, "sqlite3", typestore=typestore)
     return os.path.join(path, os.path.basename(path) + ".db3")
 
 
