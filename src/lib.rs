@@ -16,6 +16,7 @@ pub mod ir;
 pub mod lint;
 pub mod lower;
 pub mod milp;
+pub mod logs;
 pub mod monitor;
 pub mod semantics;
 pub mod synth;

@@ -11,7 +11,7 @@ fn main() -> ExitCode {
     // that file's error (E0501): no panic message for it.
     let report = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        if !stlc::monitor::columnar::inside_guarded_call() {
+        if !stlc::logs::columnar::inside_guarded_call() {
             report(info);
         }
     }));

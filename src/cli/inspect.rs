@@ -2,9 +2,10 @@
 //! so that a user can write `--map` without another tool.
 
 use super::context::{Context, Exit, EXIT_OK};
-use super::io;
+use super::io::{self, Disk};
 use stlc::diagnostics::{codes, Diagnostic};
-use stlc::monitor::source::Format;
+use stlc::logs::open::Contents;
+use stlc::logs::{Format, Log};
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
 pub enum InspectFormat {
@@ -29,9 +30,9 @@ pub struct DefinitionArgs {
 
 impl DefinitionArgs {
     /// The definitions the flags give.
-    pub fn definitions(&self) -> Result<stlc::monitor::bag::Definitions, Diagnostic> {
+    pub fn definitions(&self) -> Result<stlc::logs::bag::Definitions, Diagnostic> {
         let files = io::msg_definitions(&self.msg_path)?;
-        stlc::monitor::bag::Definitions::new(files, self.ros_distro.clone()).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("--ros-distro: {e}")))
+        stlc::logs::bag::Definitions::new(files, self.ros_distro.clone()).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("--ros-distro: {e}")))
     }
 }
 
@@ -63,37 +64,24 @@ pub fn run(ctx: &Context, a: &InspectArgs) -> Exit {
     let path = a.log.as_str();
     let fail = |d: Diagnostic| ctx.fail(&[d], None);
     let name = io::report_path(path);
-    let format = if io::is_rosbag2_dir(path) { Some(Format::Bag) } else { Format::of_path(path) };
-    let open = || std::fs::File::open(path).map_err(|e| fail(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}"))));
-    if let (Some(paths), Some(f @ (Format::Parquet | Format::Arrow))) = (&a.samples, format) {
-        return rows(ctx, path, f, paths, a.time.clone());
+    // Inspecting needs the format told by the file, not CSV by default.
+    if Format::of_path(path).is_none() && !stlc::logs::bag::is_rosbag2_dir(path, &Disk) {
+        return Err(fail(Diagnostic::unlocated(codes::USAGE, format!("`{path}`: not a log stlc knows by its extension")).help("bags (.mcap, .db3, rosbag2 directories), .csv, .jsonl, .parquet, .arrow")));
     }
-    if a.samples.is_some() && format != Some(Format::Bag) {
-        return Err(fail(Diagnostic::unlocated(codes::USAGE, "--samples prints what a bag, Parquet or Arrow log holds: give one (.mcap, .db3, a rosbag2 directory, .parquet, .arrow)")));
+    let log = Log::open(path, None, &Disk).map_err(|e| fail(e.diagnostic))?;
+    let definitions = a.definitions.definitions().map_err(fail)?;
+    match (&a.samples, log.format) {
+        (Some(paths), Format::Parquet | Format::Arrow) => return rows(ctx, &log, paths, a.time.clone()),
+        (Some(paths), Format::Bag) => return samples(ctx, &log, paths, a.time_source.into(), &definitions),
+        (Some(_), _) => return Err(fail(Diagnostic::unlocated(codes::USAGE, "--samples prints what a bag, Parquet or Arrow log holds: give one (.mcap, .db3, a rosbag2 directory, .parquet, .arrow)"))),
+        (None, _) => {}
     }
-    let info = match format {
-        Some(Format::Bag) => None,
-        Some(Format::Csv) => Some(stlc::monitor::source::inspect_text(open()?, false)),
-        Some(Format::Jsonl) => Some(stlc::monitor::source::inspect_text(open()?, true)),
-        Some(Format::Parquet) => Some(stlc::monitor::columnar::parquet_columns(open()?)),
-        Some(Format::Arrow) => Some(stlc::monitor::columnar::arrow_columns(open()?)),
-        None => return Err(fail(Diagnostic::unlocated(codes::USAGE, format!("`{path}`: not a log stlc knows by its extension")).help("bags (.mcap, .db3, rosbag2 directories), .csv, .jsonl, .parquet, .arrow"))),
-    };
-    let text = match info {
-        Some(info) => {
-            let info = info.map_err(|e| fail(e.diagnostic))?;
-            match a.format {
-                InspectFormat::Text => stlc::emit::inspect::log_text(&name, &info),
-                InspectFormat::Json => stlc::emit::inspect::log_json(&name, &info),
-            }
-        }
-        None => {
-            let files = io::bag_files(path).map_err(fail)?;
-            let definitions = a.definitions.definitions().map_err(fail)?;
-            if let Some(paths) = &a.samples {
-                return samples(ctx, &files, paths, a.time_source.into(), &definitions);
-            }
-            let (topics, cut) = stlc::monitor::bag::inspect(&files, &mut io::open_bag_file, &definitions).map_err(|e| fail(e.diagnostic))?;
+    let text = match log.inspect(&definitions, &Disk).map_err(|e| fail(e.diagnostic))? {
+        Contents::Log(info) => match a.format {
+            InspectFormat::Text => stlc::emit::inspect::log_text(&name, &info),
+            InspectFormat::Json => stlc::emit::inspect::log_json(&name, &info),
+        },
+        Contents::Bag { topics, cut } => {
             if let Some(c) = &cut {
                 ctx.warn(codes::RECORDING_CUT, &format!("`{name}` ends at byte {}, inside {}: its recorder stopped without closing it; what it holds up to there is listed", c.byte, c.what));
             }
@@ -108,17 +96,16 @@ pub fn run(ctx: &Context, a: &InspectArgs) -> Exit {
 }
 
 /// `--samples` of a Parquet or Arrow log: its rows' values as CSV, streamed.
-fn rows(ctx: &Context, path: &str, format: Format, paths: &str, time: Option<String>) -> Exit {
+fn rows(ctx: &Context, log: &Log, paths: &str, time: Option<String>) -> Exit {
     use std::fmt::Write as _;
     use std::io::Write as _;
     let fail = |d: Diagnostic| ctx.fail(&[d], None);
-    let file = std::fs::File::open(path).map_err(|e| fail(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}"))))?;
     let states: Vec<String> = paths.split(',').map(|p| p.trim().to_string()).filter(|p| !p.is_empty()).collect();
     let mut line = format!("row,{}{}\n", time.as_ref().map_or(String::new(), |t| format!("{t},")), states.join(","));
-    let fields = stlc::monitor::source::Fields { states, time };
+    let fields = stlc::logs::Fields { states, time };
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     let mut broken = false;
-    let mut sink = |row: stlc::monitor::source::Row| {
+    let mut sink = |row: stlc::logs::Sample<'_>| {
         let _ = write!(line, "{}", row.index);
         if let Some(t) = row.time {
             let _ = write!(line, ",{t}");
@@ -137,17 +124,14 @@ fn rows(ctx: &Context, path: &str, format: Format, paths: &str, time: Option<Str
             std::ops::ControlFlow::Continue(())
         }
     };
-    let result = match format {
-        Format::Parquet => stlc::monitor::columnar::read_parquet(file, &fields, &mut sink),
-        _ => stlc::monitor::columnar::read_arrow(file, &fields, &mut sink),
-    };
+    let result = log.read(&fields, &stlc::logs::ReadOptions::default(), &Disk, &mut sink);
     result.map_err(|e| fail(e.diagnostic))?;
     let _ = out.write_all(line.as_bytes()).and_then(|()| out.flush());
     Ok(EXIT_OK)
 }
 
 /// `--samples`: every message of the paths' topics as CSV, streamed.
-fn samples(ctx: &Context, files: &[stlc::monitor::bag::BagFile], paths: &str, time: stlc::monitor::bag::TimeSource, definitions: &stlc::monitor::bag::Definitions) -> Exit {
+fn samples(ctx: &Context, log: &Log, paths: &str, time: stlc::logs::bag::TimeSource, definitions: &stlc::logs::bag::Definitions) -> Exit {
     use std::fmt::Write as _;
     use std::io::Write as _;
     let fail = |d: Diagnostic| ctx.fail(&[d], None);
@@ -155,7 +139,7 @@ fn samples(ctx: &Context, files: &[stlc::monitor::bag::BagFile], paths: &str, ti
     // The columns of each topic's paths, in the order given.
     let mut columns: Vec<(String, Vec<usize>)> = Vec::new();
     for (i, p) in paths.iter().enumerate() {
-        let topic = stlc::monitor::bag::topic_path(p).map_err(|e| fail(Diagnostic::unlocated(codes::USAGE, e)))?.topic;
+        let topic = stlc::logs::bag::topic_path(p).map_err(|e| fail(Diagnostic::unlocated(codes::USAGE, e)))?.topic;
         match columns.iter_mut().find(|(t, _)| *t == topic) {
             Some((_, cs)) => cs.push(i),
             None => columns.push((topic, vec![i])),
@@ -165,7 +149,7 @@ fn samples(ctx: &Context, files: &[stlc::monitor::bag::BagFile], paths: &str, ti
     let mut line = format!("topic,log_time_ns,time,{}\n", paths.join(","));
     let mut cells = vec![String::new(); paths.len()];
     let mut broken = false;
-    let result = stlc::monitor::bag::samples(files, &mut io::open_bag_file, &paths, time, definitions, &mut |stream, t, ns, values| {
+    let result = log.bag_samples(&paths, time, definitions, &Disk, &mut |stream, t, ns, values| {
         let (topic, cs) = &columns[stream];
         cells.iter_mut().for_each(String::clear);
         for (c, v) in cs.iter().zip(values) {

@@ -208,12 +208,16 @@ pub fn load(ctx: &Context, path: &str) -> Result<Loaded, u8> {
     }
 }
 
-/// The file system the library's readers find and open a bag's files through.
+/// The file system the library's readers find and open logs through.
 pub struct Disk;
 
-impl stlc::monitor::bag::FileAccess for Disk {
-    fn open(&self, path: &str) -> std::io::Result<Box<dyn stlc::monitor::bag::Input>> {
+impl stlc::logs::FileAccess for Disk {
+    fn open(&self, path: &str) -> std::io::Result<Box<dyn stlc::logs::open::Input>> {
         Ok(Box::new(std::fs::File::open(path)?))
+    }
+
+    fn open_stream(&self, path: &str) -> std::io::Result<Box<dyn std::io::Read + Send>> {
+        Ok(if path == "-" { Box::new(std::io::stdin()) } else { Box::new(std::fs::File::open(path)?) })
     }
 
     fn read_to_string(&self, path: &str) -> std::io::Result<String> {
@@ -233,24 +237,9 @@ impl stlc::monitor::bag::FileAccess for Disk {
     }
 }
 
-/// Whether `path` is a rosbag2 directory: one bag, not a fleet.
-pub fn is_rosbag2_dir(path: &str) -> bool {
-    stlc::monitor::bag::is_rosbag2_dir(path, &Disk)
-}
-
-/// The files of the bag at `path` (see `stlc::monitor::bag::bag_files`).
-pub fn bag_files(path: &str) -> Result<Vec<stlc::monitor::bag::BagFile>, Diagnostic> {
-    stlc::monitor::bag::bag_files(path, &Disk)
-}
-
-/// Open a file of a bag for the reader.
-pub fn open_bag_file(path: &str) -> std::io::Result<Box<dyn stlc::monitor::bag::Input>> {
-    stlc::monitor::bag::FileAccess::open(&Disk, path)
-}
-
 /// The message definitions of the `.msg` files under the `--msg-path` directories.
 pub fn msg_definitions(dirs: &[String]) -> Result<Vec<(String, String)>, Diagnostic> {
-    stlc::monitor::bag::msg_definitions(dirs, &Disk).map_err(|d| {
+    stlc::logs::bag::msg_definitions(dirs, &Disk).map_err(|d| {
         if d.code == codes::USAGE {
             let message = format!("--msg-path: {}", d.message);
             d.recode(codes::USAGE, message)

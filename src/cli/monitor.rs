@@ -3,24 +3,22 @@
 //! fleet report, monitored in parallel.
 
 use std::io::Write;
-use std::ops::ControlFlow;
 
-use stlc::check::Spec;
 use stlc::diagnostics::{codes, Diagnostic};
-use stlc::emit::report::{self, SignalLayout};
 use stlc::emit::fleet as fleet_report;
-use stlc::lower::CompleteSplit;
+use stlc::emit::report::{self, SignalLayout};
+use stlc::logs::{FileAccess, Format, ReadOptions};
+use stlc::monitor::align::Method;
 use stlc::monitor::fleet::{self, FleetReport, LogResult};
+use stlc::monitor::job::{Job, Names, Options};
 use stlc::monitor::log::{Monitored, Steps};
-use stlc::monitor::report::{Session, Verdict};
-use stlc::monitor::resample::{Grid, Method};
-use stlc::monitor::source::{self, Fields, Format, Row, TraceError};
+use stlc::monitor::report::Verdict;
 use stlc::monitor::stream::Step;
 use stlc::monitor::Tail;
 
 use super::args;
 use super::context::{Context, Exit, EXIT_FINDINGS, EXIT_OK};
-use super::io;
+use super::io::{self, Disk};
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
 pub enum TailArg {
@@ -71,11 +69,11 @@ pub enum TimeSourceArg {
     Header,
 }
 
-impl From<TimeSourceArg> for stlc::monitor::bag::TimeSource {
+impl From<TimeSourceArg> for stlc::logs::bag::TimeSource {
     fn from(t: TimeSourceArg) -> Self {
         match t {
-            TimeSourceArg::Log => stlc::monitor::bag::TimeSource::Log,
-            TimeSourceArg::Header => stlc::monitor::bag::TimeSource::Header,
+            TimeSourceArg::Log => stlc::logs::bag::TimeSource::Log,
+            TimeSourceArg::Header => stlc::logs::bag::TimeSource::Header,
         }
     }
 }
@@ -149,87 +147,6 @@ pub struct MonitorArgs {
     pub tau: Option<String>,
 }
 
-/// Everything a log is monitored with, shared by every log of a fleet.
-struct Job<'a> {
-    program: &'a stlc::check::Program,
-    spec: &'a Spec,
-    split: Option<&'a CompleteSplit>,
-    tail: Tail,
-    fields: Fields,
-    grid: Option<Grid>,
-    format: Option<Format>,
-    /// Parse on a thread of its own (one log: the cores are not taken by other logs).
-    read_ahead: bool,
-    /// Which time a bag's messages are at.
-    time_source: stlc::monitor::bag::TimeSource,
-    /// The grid a bag is put on (without --time: its messages have times).
-    bag_grid: Option<Grid>,
-    /// Definitions of message types a bag does not carry.
-    definitions: stlc::monitor::bag::Definitions,
-}
-
-impl Job<'_> {
-    /// Monitor the log at `path`; `on_step` sees every decided step.
-    fn run(&self, path: &str, on_step: &mut dyn Steps) -> Result<Monitored, TraceError> {
-        let session = Session::new(self.program, self.spec, self.tail, self.split);
-        let format = log_format(self.format, path);
-        let unreadable = |e: std::io::Error| TraceError::from(Diagnostic::unlocated(codes::IO, format!("cannot read `{path}`: {e}")));
-        let fields = &self.fields;
-        match format {
-            Format::Csv | Format::Jsonl => {
-                let jsonl = format == Format::Jsonl;
-                let input: Box<dyn std::io::Read + Send> = if path == "-" { Box::new(std::io::stdin()) } else { Box::new(std::fs::File::open(path).map_err(unreadable)?) };
-                monitor_read(session, self.grid, self.read_ahead, move |sink| source::read_text(input, jsonl, fields, sink), on_step)
-            }
-            Format::Bag => {
-                let Some(grid) = self.grid.or(self.bag_grid) else {
-                    return Err(Diagnostic::unlocated(codes::USAGE, "a bag's messages are put on the spec's time grid: it needs the step in seconds").help("give --dt 0.1, or declare the model's `step 0.1;`").into());
-                };
-                let files = io::bag_files(path)?;
-                let options = stlc::monitor::bag::BagOptions { time: self.time_source, grid, definitions: self.definitions.clone() };
-                // The bag's topics are put on the grid by the reader; rows come a step apart.
-                let rows = Grid { method: Method::Hold, max_gap: stlc::monitor::resample::MAX_GAP_LIMIT, ..grid };
-                monitor_read(session, Some(rows), self.read_ahead, move |sink| stlc::monitor::bag::read_bag(&files, &mut io::open_bag_file, fields, &options, sink), on_step)
-            }
-            Format::Parquet | Format::Arrow => {
-                if path == "-" {
-                    return Err(Diagnostic::unlocated(codes::USAGE, "Parquet and Arrow logs are read from files, not standard input").into());
-                }
-                let file = std::fs::File::open(path).map_err(unreadable)?;
-                columnar(session, self.grid, file, format, fields, self.read_ahead, on_step)
-            }
-        }
-    }
-}
-
-/// Monitor the rows `read` hands over, reading on a thread of its own when `ahead`.
-fn monitor_read(
-    session: Session,
-    grid: Option<Grid>,
-    ahead: bool,
-    read: impl FnOnce(&mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<source::Read, TraceError> + Send,
-    on_step: &mut dyn Steps,
-) -> Result<Monitored, TraceError> {
-    match ahead {
-        true => stlc::monitor::log::monitor_log(session, grid, |sink| source::read_ahead(read, sink), on_step),
-        false => stlc::monitor::log::monitor_log(session, grid, read, on_step),
-    }
-}
-
-fn columnar(session: Session, grid: Option<Grid>, file: std::fs::File, format: Format, fields: &Fields, read_ahead: bool, on_step: &mut dyn Steps) -> Result<Monitored, TraceError> {
-    use stlc::monitor::columnar::{read_arrow, read_parquet};
-    monitor_read(
-        session,
-        grid,
-        read_ahead,
-        move |sink| match format {
-            Format::Parquet => read_parquet(file, fields, sink),
-            _ => read_arrow(file, fields, sink),
-        },
-        on_step,
-    )
-}
-
 pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
     let loaded = io::load(ctx, &a.file)?;
     let program = &loaded.program;
@@ -248,41 +165,27 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         false => None,
     };
     let usage = |d: Diagnostic| ctx.fail(&[d], None);
-    // The flag wins over the model's `step`.
-    let dt = a.dt.or(program.model_of(spec).step);
-    // A bag's messages carry their times: a bag is on the grid without --time.
-    let method = if a.resample == ResampleArg::Linear { Method::Linear } else { Method::Hold };
-    // (A directory or glob may hold bags: its logs say for themselves.)
-    let bags = a.trace_format.is_some_and(|f| f.format() == Format::Bag) || a.logs.iter().any(|l| log_format(None, l) == Format::Bag || std::path::Path::new(l).is_dir() || is_glob(l));
-    let bag_grid = dt.map(|dt| Grid::new(dt, method, a.max_gap)).transpose().map_err(usage)?;
-    let grid = match (&a.time, dt) {
-        (Some(_), Some(dt)) => Some(Grid::new(dt, if a.resample == ResampleArg::Linear { Method::Linear } else { Method::Hold }, a.max_gap).map_err(usage)?),
-        (Some(t), None) => {
-            let help = format!("e.g. --time {t} --dt 0.1, or declare it in model `{}`: `step 0.1;`", program.model_of(spec).name);
-            return Err(usage(Diagnostic::unlocated(codes::USAGE, format!("--time {t} needs the spec's step in seconds: --dt")).help(help)));
-        }
-        (None, _) if a.dt.is_some() && !bags => return Err(usage(Diagnostic::unlocated(codes::USAGE, "--dt needs --time: without a time column, row k is step k").help("name the log's time column with --time COLUMN"))),
-        (None, _) => None,
-    };
-    // One file (even a missing one: its error is the report) gets the full
-    // report; a directory or a glob is a fleet even when it holds one log.
-    let single = a.logs.len() == 1 && !a.fleet && (!std::path::Path::new(&a.logs[0]).is_dir() || io::is_rosbag2_dir(&a.logs[0])) && !is_glob(&a.logs[0]);
-    let job = Job {
-        program,
-        spec,
-        split: split.as_ref(),
+    let options = Options {
+        map: a.map.clone(),
+        time: a.time.clone(),
+        dt: a.dt,
+        method: if a.resample == ResampleArg::Linear { Method::Linear } else { Method::Hold },
+        max_gap: a.max_gap,
         tail: match a.tail {
             TailArg::Undecided => Tail::Undecided,
             TailArg::Truncate => Tail::Truncate,
         },
-        fields: Fields::mapped(states, a.map.as_deref(), a.time.clone()).map_err(usage)?,
-        grid,
         format: a.trace_format.map(TraceFormat::format),
-        read_ahead: single && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1),
-        time_source: a.time_source.into(),
-        bag_grid,
-        definitions: a.definitions.definitions().map_err(usage)?,
+        read: ReadOptions { time_source: a.time_source.into(), definitions: a.definitions.definitions().map_err(usage)? },
     };
+    // A bag's messages carry their times: a bag is on the grid without --time.
+    // (A directory or glob may hold bags: its logs say for themselves.)
+    let bags = options.format == Some(Format::Bag) || a.logs.iter().any(|l| Format::detect(None, l, &Disk) == Format::Bag || Disk.is_dir(l) || is_glob(l));
+    let mut job = Job::new(program, spec, split.as_ref(), &options, Names::FLAGS, bags).map_err(usage)?;
+    // One file (even a missing one: its error is the report) gets the full
+    // report; a directory or a glob is a fleet even when it holds one log.
+    let single = a.logs.len() == 1 && !a.fleet && stlc::logs::open::is_one_log(&a.logs[0], &Disk) && !is_glob(&a.logs[0]);
+    job.read_ahead = single && std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
     if single {
         return one_log(ctx, a, &job, &a.logs[0]);
     }
@@ -301,7 +204,7 @@ pub fn run(ctx: &Context, a: &MonitorArgs) -> Exit {
         logs.len(),
         |i| {
             let name = io::report_path(&logs[i]);
-            match job.run(&logs[i], &mut |_, _| {}) {
+            match job.run(&logs[i], &Disk, &mut |_, _| {}) {
                 Ok(m) => LogResult::monitored(name, &m.report),
                 Err(e) => LogResult::unreadable(name, &e.diagnostic),
             }
@@ -336,14 +239,13 @@ fn expand(args: &[String]) -> Result<Vec<String>, Diagnostic> {
     for arg in args {
         let path = std::path::Path::new(arg);
         if path.is_dir() {
-            let before = logs.len();
-            walk(path, &mut logs);
-            if logs.len() == before {
+            let found = stlc::logs::open::logs_under(arg, &Disk);
+            if found.is_empty() {
                 // An empty fleet would otherwise pass as satisfied.
-                return Err(Diagnostic::unlocated(codes::IO, format!("`{arg}` holds no logs"))
-                    .help("logs are found by extension: .csv, .jsonl, .ndjson, .parquet, .pq, .arrow, .arrows, .ipc, .feather, .mcap, .db3, and rosbag2 directories (with a metadata.yaml)"));
+                let extensions: Vec<String> = stlc::logs::open::EXTENSIONS.iter().map(|(e, _)| format!(".{e}")).collect();
+                return Err(Diagnostic::unlocated(codes::IO, format!("`{arg}` holds no logs")).help(format!("logs are found by extension: {}, and rosbag2 directories (with a metadata.yaml)", extensions.join(", "))));
             }
-            logs[before..].sort();
+            logs.extend(found);
         } else if is_glob(arg) {
             let pattern = glob::glob(arg).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("`{arg}` is not a glob: {e}")))?;
             let mut found: Vec<String> = pattern.flatten().filter(|p| p.is_file() || p.join("metadata.yaml").is_file()).map(|p| p.to_string_lossy().into_owned()).collect();
@@ -420,33 +322,6 @@ fn write_behind<W: Write + Send, T>(mut lines: report::SignalWriter, mut out: W,
     })
 }
 
-/// The format of the log at `path`: the flag's, the extension's, a rosbag2
-/// directory's, else CSV.
-fn log_format(flag: Option<Format>, path: &str) -> Format {
-    flag.or_else(|| Format::of_path(path)).unwrap_or_else(|| if io::is_rosbag2_dir(path) { Format::Bag } else { Format::Csv })
-}
-
-/// Files under `dir` whose extension names a log format (and rosbag2 directories).
-fn walk(dir: &std::path::Path, logs: &mut Vec<String>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for entry in entries.flatten() {
-        let path = entry.path();
-        let Ok(kind) = entry.file_type() else {
-            continue;
-        };
-        if kind.is_dir() && path.join("metadata.yaml").is_file() {
-            // A rosbag2 directory is one log, however many files it has.
-            logs.push(path.to_string_lossy().into_owned());
-        } else if kind.is_dir() {
-            walk(&path, logs);
-        } else if let Some(p) = path.to_str().filter(|p| Format::of_path(p).is_some()) {
-            logs.push(p.to_string());
-        }
-    }
-}
-
 /// One log's full report, and its signal with `--signal`.
 fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
     let trace_name = io::report_path(path);
@@ -460,13 +335,12 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
     let mut lines = report::SignalWriter::new(layout);
     // A reader that stops early (`| head`) ends the output, not the run.
     let result = if a.signal {
-        let bag = log_format(job.format, path) == Format::Bag;
-        lines.begin(job.grid.is_some() || bag);
-        let (result, back) = write_behind(lines, out, |steps| job.run(path, steps));
+        lines.begin(job.timed(path, &Disk));
+        let (result, back) = write_behind(lines, out, |steps| job.run(path, &Disk, steps));
         (lines, out) = back;
         result
     } else {
-        job.run(path, &mut |_, _| {})
+        job.run(path, &Disk, &mut |_, _| {})
     };
     let Monitored { report: r, tail: decided } = match result {
         Ok(m) => m,

@@ -2,8 +2,8 @@
 //! message count, rate, time span and numeric field paths; of any other log,
 //! its rows and columns.
 
-use crate::monitor::bag::TopicInfo;
-use crate::monitor::source::LogInfo;
+use crate::logs::bag::TopicInfo;
+use crate::logs::inspect::LogInfo;
 
 /// The listing as text: a line per topic, then its fields as `--map` paths.
 pub fn text(name: &str, topics: &[TopicInfo]) -> String {

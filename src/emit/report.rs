@@ -7,7 +7,7 @@ use serde_json::json;
 
 use crate::check::Model;
 use crate::monitor::report::{Report, Verdict};
-use crate::monitor::source::Clock;
+use crate::logs::Clock;
 use crate::monitor::stream::Step;
 use crate::synth::{Objective, Synthesis, Trajectory};
 
@@ -153,8 +153,8 @@ pub fn monitor_text(r: &Report, trace_name: &str) -> String {
     let _ = writeln!(out, "spec {} on {trace_name}: {} samples, L = {}", r.spec, r.samples, r.length);
     if let Some(a) = &r.time {
         let method = match a.method {
-            crate::monitor::resample::Method::Hold => "zero-order hold",
-            crate::monitor::resample::Method::Linear => "linear",
+            crate::monitor::align::Method::Hold => "zero-order hold",
+            crate::monitor::align::Method::Linear => "linear",
         };
         let _ = writeln!(out, "  {} rows on a grid of {} s from t = {} ({method})", a.rows, a.dt, log_time(a.t0, a.clock));
         if let Some(s) = &a.streams {

@@ -9,8 +9,8 @@ use std::sync::Mutex;
 use serde::Serialize;
 
 use super::report::{Report, Verdict};
-use super::resample::Gap;
-use super::source::Clock;
+use super::align::Gap;
+use crate::logs::Clock;
 use crate::diagnostics::Diagnostic;
 
 /// What became of one log.

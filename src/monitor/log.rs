@@ -1,13 +1,14 @@
-//! One log through the monitor: rows from a reader of any format, put on the
-//! step grid when they are timestamped, pushed into a [`Session`]; the report
+//! One log through the monitor: samples from a reader of any format, put on
+//! the step grid when they are timestamped, pushed into a [`Session`]; the report
 //! gives verdicts in steps and, with a grid, in the log's own time.
 
 use std::ops::ControlFlow;
 
+use super::align::{Aligner, Alignment, Grid};
 use super::report::{Report, Session};
-use super::resample::{Aligner, Alignment, Grid};
-use super::source::{Read, Row, TraceError};
 use super::stream::Step;
+use crate::diagnostics::{codes, Diagnostic};
+use crate::logs::{Read, Sink, Stream, TraceError};
 
 /// A monitored log: its report, and (for `Tail::Truncate`) the steps the end of
 /// the log left open, with their windows cut there.
@@ -36,21 +37,25 @@ impl<F: FnMut(Step, Option<f64>)> Steps for F {
     }
 }
 
-/// Monitor the rows `read` hands over (it calls its argument once per row, as
-/// [`super::source::read_text`] and the columnar readers do). With a `grid`
-/// the rows are timestamped samples aligned to it; without one, row k is step
-/// k. `on_step` sees every step of the spec once decided, with its log time on
-/// a grid: the session takes rows a block at a time and catches up at every row
-/// after which the reader has nothing more at hand ([`Row::more`]), then tells
-/// `on_step` so ([`Steps::caught_up`]): a live log's verdicts come as soon as
-/// its samples do.
+/// Monitor the samples `read` hands over (it calls its argument once per
+/// sample, as every reader of [`crate::logs`] does), which come in `streams`.
+/// With a `grid` the samples are timestamped and put on it (each stream from
+/// its own samples); without one, row k is step k. `on_step` sees every step
+/// of the spec once decided, with its log time on a grid: the session takes
+/// rows a block at a time and catches up at every sample after which the
+/// reader has nothing more at hand ([`Sample::more`]), then tells `on_step` so
+/// ([`Steps::caught_up`]): a live log's verdicts come as soon as its samples do.
 pub fn monitor_log(
     mut session: Session,
     grid: Option<Grid>,
-    read: impl FnOnce(&mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<Read, TraceError>,
+    streams: &[Stream],
+    read: impl FnOnce(&mut Sink<'_>) -> Result<Read, TraceError>,
     on_step: &mut dyn Steps,
 ) -> Result<Monitored, TraceError> {
     let Some(grid) = grid else {
+        if streams.len() != 1 || streams[0].topic.is_some() {
+            return Err(Diagnostic::unlocated(codes::USAGE, "a bag's messages are put on the spec's time grid: it needs the step in seconds").help("give the step (dt), or declare it in the model: `step 0.1;`").into());
+        }
         read(&mut |row| {
             session.push(row.values, &mut |s| on_step.step(s, None));
             if !row.more {
@@ -62,15 +67,16 @@ pub fn monitor_log(
         session.flush(&mut |s| on_step.step(s, None));
         return Ok(Monitored { tail: session.tail_steps(), report: session.finish() });
     };
-    let mut aligner = Aligner::new(grid);
+    let width = streams.iter().map(|s| s.states.len()).sum();
+    let mut aligner = Aligner::new(grid, width, streams);
     let mut failed: Option<TraceError> = None;
-    // Grid step k is at t0 + k·dt; the step decided lags the sample by the windows.
+    // Monitored step k is at t0 + k·dt; the step decided lags the sample by the windows.
     let mut t0 = 0.0;
     let dt = grid.dt;
     fn at(t0: f64, dt: f64, s: &Step) -> Option<f64> {
         Some(t0 + s.step as f64 * dt)
     }
-    // Grid step k's sample into the session; step 0's time is t0.
+    // Monitored step k's sample into the session; step 0's time is t0.
     fn take(session: &mut Session, t0: &mut f64, dt: f64, on_step: &mut dyn Steps, k: usize, t: f64, x: &[f64]) {
         if k == 0 {
             *t0 = t;
@@ -78,9 +84,9 @@ pub fn monitor_log(
         let t0 = *t0;
         session.push(x, &mut |s| on_step.step(s, at(t0, dt, &s)));
     }
-    let read = read(&mut |row| {
-        let more = row.more;
-        let flow = aligner.push(row, &mut |k, t, x| take(&mut session, &mut t0, dt, on_step, k, t, x));
+    let read = read(&mut |sample| {
+        let more = sample.more;
+        let flow = aligner.push(sample, &mut |k, t, x| take(&mut session, &mut t0, dt, on_step, k, t, x));
         if !more {
             session.flush(&mut |s| on_step.step(s, at(t0, dt, &s)));
             on_step.caught_up();
@@ -96,17 +102,7 @@ pub fn monitor_log(
     if let Some(e) = failed {
         return Err(e);
     }
-    // A reader that aligned its rows itself (a bag, topic by topic) says how.
-    let alignment = aligner.finish(&mut |k, t, x| take(&mut session, &mut t0, dt, on_step, k, t, x)).map(|a| match read.streams.clone() {
-        Some(s) => Alignment { clock: read.clock, method: s.method, streams: s.start, gap: s.gap, cut: s.cut, ..a },
-        None => Alignment { clock: read.clock, ..a },
-    });
-    // No row on the grid, yet the reader knows where it began and why it ended.
-    let alignment = alignment.or_else(|| {
-        let s = read.streams?;
-        let start = s.start?;
-        Some(Alignment { t0: start.first_message + start.skipped as f64 * dt, dt, method: s.method, rows: 0, gap: s.gap, clock: read.clock, streams: Some(start), cut: s.cut })
-    });
+    let alignment = aligner.finish(&mut |k, t, x| take(&mut session, &mut t0, dt, on_step, k, t, x)).map(|a| Alignment { clock: read.clock, cut: read.cut, ..a });
     session.flush(&mut |s| on_step.step(s, at(t0, dt, &s)));
     let tail = session.tail_steps();
     let mut report = session.finish();

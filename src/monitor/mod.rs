@@ -16,17 +16,12 @@
 //! Boolean verdicts come from the same computation on ±1 values (a predicate is +1
 //! where η ≥ 0), since every operator is a composition of min and max.
 
-pub mod bag;
-pub mod columnar;
-pub mod csv;
+pub mod align;
 pub mod fleet;
-pub mod jsonl;
+pub mod job;
 pub mod log;
 pub mod network;
-pub mod path;
 pub mod report;
-pub mod resample;
-pub mod source;
 pub mod stream;
 
 use std::collections::VecDeque;

@@ -6,7 +6,7 @@
 
 use serde::Serialize;
 
-use super::resample::Alignment;
+use super::align::Alignment;
 use super::stream::{Step, Stream};
 use super::Tail;
 use crate::check::{Program, Spec};

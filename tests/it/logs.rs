@@ -227,7 +227,7 @@ fn an_overlong_line_is_an_error() {
 #[test]
 fn timestamps_are_shown_in_utc() {
     use stlc::emit::report::log_time;
-    use stlc::monitor::source::Clock;
+    use stlc::logs::Clock;
     // Checked against GNU date: `date -u -d @951782400.25 +%FT%T.%3NZ`.
     assert_eq!(log_time(0.0, Clock::Timestamp), "1970-01-01T00:00:00.000Z");
     assert_eq!(log_time(951_782_400.25, Clock::Timestamp), "2000-02-29T00:00:00.250Z");

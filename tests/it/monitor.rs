@@ -5,7 +5,8 @@ use proptest::prelude::*;
 
 use stlc::check::Limits;
 use stlc::driver::analyse;
-use stlc::monitor::{csv, monitor, Tail};
+use stlc::logs::text::csv;
+use stlc::monitor::{monitor, Tail};
 use stlc::semantics::{robustness, satisfies};
 
 use super::gen::{formula_text, trace};

@@ -5,8 +5,8 @@
 //! The layers, in reading order: storage (`mcap`: records and chunks;
 //! `sqlite` + `db3`: pages, b-trees and rosbag2's tables) hands schemas,
 //! channels and messages on as `Record`s; a decoder per channel (`cdr` with
-//! `ros2msg`, `protobuf`, `json`) reads the mapped fields; `streams` puts each
-//! topic on the spec's grid from its own messages.
+//! `ros2msg`, `protobuf`, `json`) reads the mapped fields; each mapped topic
+//! is a stream of samples of its own, put on the spec's grid by the monitor.
 //!
 //! Each state is a Foxglove message path, `/odom.pose.pose.position.x`: the
 //! topic up to the first `.` (or quoted, `"/a.b".x`), then fields and array
@@ -24,19 +24,17 @@ mod mcap;
 mod protobuf;
 mod ros2msg;
 mod sqlite;
-mod streams;
 
 use std::collections::HashMap;
-use std::io::{Read, Seek};
+use std::io::Read;
 use std::ops::ControlFlow;
 
-use super::resample::Grid;
-use super::source::{unlocated, Aligned, Clock, Fields, Read as LogRead, RecordingCut, Row, TraceError};
+use super::contract::{unlocated, Clock, Fields, Read as LogRead, RecordingCut, Sample, Sink, Stream, TraceError};
+use super::open::{Input, ReadOptions};
 use crate::diagnostics::{codes, Diagnostic};
-use streams::Streams;
 
 pub use definitions::{Definitions, DISTRIBUTIONS};
-pub use files::{bag_files, is_rosbag2_dir, msg_definitions, FileAccess};
+pub use files::{bag_files, is_rosbag2_dir, msg_definitions};
 pub use mcap::{crc32, Cut};
 
 /// Which time a message's row is at.
@@ -131,10 +129,6 @@ impl BagFile {
         BagFile { path: path.into(), storage, wal: None, distro: None }
     }
 }
-
-/// Something a bag file is read from (a file, or bytes in memory).
-pub trait Input: Read + Seek + Send {}
-impl<T: Read + Seek + Send> Input for T {}
 
 /// Opens each file of a bag (by its path) when its turn comes: the caller does the I/O.
 pub type Open<'a> = dyn FnMut(&str) -> std::io::Result<Box<dyn Input>> + 'a;
@@ -255,7 +249,7 @@ fn each_record(files: &[BagFile], open: &mut Open<'_>, on_record: &mut OnRecord<
 }
 
 /// Read until `buf` is full or the input ends; how much was read.
-fn read_full(input: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+pub(crate) fn read_full(input: &mut (impl Read + ?Sized), buf: &mut [u8]) -> std::io::Result<usize> {
     let mut n = 0;
     while n < buf.len() {
         match input.read(&mut buf[n..]) {
@@ -332,17 +326,6 @@ impl Decoder {
     }
 }
 
-/// How a bag is read and put on the grid.
-#[derive(Debug, Clone)]
-pub struct BagOptions {
-    /// Which time a message is at.
-    pub time: TimeSource,
-    /// The spec's grid (step, hold or linear, the longest gap per topic).
-    pub grid: Grid,
-    /// Definitions of message types the bag does not carry.
-    pub definitions: Definitions,
-}
-
 /// The schemas a bag's files carry (by file and id), and what stands in
 /// for those a file does not: one registry for reading and inspecting.
 #[derive(Default)]
@@ -404,7 +387,7 @@ struct Decoded {
 }
 
 /// Who is handed each sample: stream, time (s), log time (ns), values.
-type OnSample<'f> = dyn FnMut(usize, f64, u64, &[f64]) -> Result<ControlFlow<()>, String> + 'f;
+pub type OnSample<'f> = dyn FnMut(usize, f64, u64, &[f64]) -> Result<ControlFlow<()>, String> + 'f;
 
 /// Decode the mapped fields of the bag's messages in order: stream k is the
 /// topic `streams[k].0`, its slots the field paths `streams[k].1`.
@@ -488,49 +471,55 @@ fn no_topic(topic: &str, decoded: &Decoded) -> TraceError {
     Diagnostic::unlocated(codes::BAD_TRACE, format!("no topic `{topic}` in the bag{cut}")).help(help).into()
 }
 
-/// Read a bag (one file, or the files of a split one in order) as rows on
-/// the grid of the states `fields` maps (message paths): each topic a stream
-/// of its own (see `streams.rs`). `open` opens each file when its turn comes.
-pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options: &BagOptions, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+/// The states `fields` maps (message paths) by topic: stream k is the topic
+/// `streams[k].topic`, its states in the model's order.
+fn by_topic(fields: &Fields) -> Result<(Vec<TopicPath>, Vec<Stream>), TraceError> {
     let wanted: Vec<TopicPath> = fields
         .states
         .iter()
         .map(|f| topic_path(f))
         .collect::<Result<_, _>>()
-        .map_err(|e| TraceError::from(Diagnostic::unlocated(codes::BAD_TRACE, e).help("map each state to a message path: --map x=/odom.pose.pose.position.x")))?;
-    // One stream per mapped topic, with its states in the model's order.
-    let mut topics: Vec<(String, Vec<usize>)> = Vec::new();
+        .map_err(|e| TraceError::from(Diagnostic::unlocated(codes::BAD_TRACE, e).help("map each state to a message path, e.g. x=/odom.pose.pose.position.x")))?;
+    let mut streams: Vec<Stream> = Vec::new();
     for (i, w) in wanted.iter().enumerate() {
-        match topics.iter_mut().find(|(t, _)| *t == w.topic) {
-            Some((_, states)) => states.push(i),
-            None => topics.push((w.topic.clone(), vec![i])),
+        match streams.iter_mut().find(|s| s.topic.as_deref() == Some(w.topic.as_str())) {
+            Some(s) => s.states.push(i),
+            None => streams.push(Stream { topic: Some(w.topic.clone()), states: vec![i] }),
         }
     }
-    let paths: Vec<(String, Vec<String>)> = topics.iter().map(|(t, states)| (t.clone(), states.iter().map(|i| wanted[*i].path.clone()).collect())).collect();
-    let mut streams = Streams::new(options.grid, wanted.len(), topics);
-    let mut rows = 0usize;
-    let mut emit = |_k: usize, t: f64, values: &[f64]| {
-        let flow = sink(Row { index: rows, time: Some(t), values, more: true });
-        rows += 1;
-        flow.is_continue()
-    };
-    let decoded = decode(files, open, &paths, options.time, &options.definitions, &mut |stream, t, _, values| match streams.push(stream, t, values, &mut emit) {
-        Ok(true) => Ok(ControlFlow::Continue(())),
-        Ok(false) => Ok(ControlFlow::Break(())),
-        Err(e) => Err(e),
+    Ok((wanted, streams))
+}
+
+/// The streams a bag's samples come in for `fields`: one per mapped topic.
+pub fn streams(fields: &Fields) -> Result<Vec<Stream>, TraceError> {
+    by_topic(fields).map(|(_, streams)| streams)
+}
+
+/// Read a bag (one file, or the files of a split one in order): each message
+/// of a mapped topic is a sample of that topic's stream ([`streams`]), at its
+/// log time or header stamp. `open` opens each file when its turn comes.
+pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options: &ReadOptions, sink: &mut Sink<'_>) -> Result<LogRead, TraceError> {
+    let (wanted, streams) = by_topic(fields)?;
+    let paths: Vec<(String, Vec<String>)> = streams.iter().map(|s| (s.topic.clone().unwrap_or_default(), s.states.iter().map(|i| wanted[*i].path.clone()).collect())).collect();
+    let mut messages = vec![0usize; streams.len()];
+    let decoded = decode(files, open, &paths, options.time_source, &options.definitions, &mut |stream, t, _, values| {
+        let index = messages[stream];
+        messages[stream] += 1;
+        Ok(sink(Sample { stream, index, time: Some(t), values, more: true }))
     })?;
     for w in &wanted {
         if !decoded.topics.contains(&w.topic) {
             return Err(no_topic(&w.topic, &decoded));
         }
     }
-    if let Some(topic) = streams.silent().next() {
-        let states: Vec<&str> = wanted.iter().zip(&fields.states).filter(|(w, _)| w.topic == topic).map(|(_, f)| f.as_str()).collect();
+    // (A sink that stopped early has seen what it needed.)
+    if let Some(silent) = streams.iter().zip(&messages).find(|(_, n)| **n == 0).map(|(s, _)| s) {
+        let topic = silent.topic.as_deref().unwrap_or_default();
+        let states: Vec<&str> = silent.states.iter().map(|i| fields.states[*i].as_str()).collect();
         return Err(unlocated(format!("topic `{topic}` has no message: {} never given a value", states.join(", "))));
     }
-    streams.finish(&mut emit);
     let cut = decoded.cut.map(|(file, c)| RecordingCut { file, byte: c.byte, last_message: c.log_time.map(seconds), what: c.what });
-    Ok(LogRead { rows, clock: Clock::Timestamp, streams: Some(Aligned { method: options.grid.method, start: streams.start(), gap: streams.gap().cloned(), cut }) })
+    Ok(LogRead { samples: messages.iter().sum(), clock: Clock::Timestamp, cut })
 }
 
 /// The messages of the topics `paths` names (message paths, as `--map`

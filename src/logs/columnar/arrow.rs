@@ -9,9 +9,11 @@
 use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
 
-use super::codec::{self, Codec};
-use super::{big_integer, check_finite, half_to_f64, not_a_number, null_at, Kind, Number, Rows, MAX_PAGE};
-use crate::monitor::source::{unlocated, Clock, ColumnInfo, Fields, LogInfo, Read as LogRead, Row, TraceError};
+use crate::logs::codec::{self, Codec};
+use super::{big_integer, check_finite, half_to_f64, not_a_number, null_at, Kind, Number, Rows};
+use crate::logs::MAX_PAGE;
+use crate::logs::contract::{unlocated, Clock, Fields, Read as LogRead, Sink, TraceError};
+use crate::logs::inspect::{ColumnInfo, LogInfo};
 
 fn bad(why: impl std::fmt::Display) -> TraceError {
     unlocated(format!("cannot read the Arrow log: {why}"))
@@ -346,7 +348,7 @@ fn listing(fields: &[Field]) -> Vec<ColumnInfo> {
         for f in fields {
             let names: Vec<String> = prefix.iter().cloned().chain([f.name.clone()]).collect();
             // As --map takes it: a name with a dot in quotes.
-            let name = crate::monitor::path::join(&names);
+            let name = crate::logs::path::join(&names);
             if f.type_id == STRUCT && f.dictionary.is_none() {
                 walk(&f.children, &names, out);
             } else {
@@ -377,10 +379,10 @@ fn preorder(fields: &[Field]) -> Vec<&Field> {
 }
 
 /// Find `path` in the schema: a struct path, or a flattened name with dots
-/// (see `monitor::path`).
+/// (see `logs::path`).
 fn resolve(fields: &[Field], order: &[&Field], path: &str, kind: Kind) -> Result<Wanted, TraceError> {
     let mut first_error = None;
-    for parts in crate::monitor::path::readings(path).map_err(unlocated)? {
+    for parts in crate::logs::path::readings(path).map_err(unlocated)? {
         match resolve_parts(fields, order, path, &parts, kind) {
             Ok(w) => return Ok(w),
             Err(e) => {
@@ -462,7 +464,7 @@ fn body_codec(rb: &Table) -> Result<Codec, TraceError> {
 
 /// Read an Arrow IPC log, file format (Feather v2) or stream format, whichever
 /// it is, handing each row to `sink` until it breaks.
-pub fn read_arrow<R: Read + Seek>(file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+pub fn read_arrow<R: Read + Seek>(file: R, fields: &Fields, sink: &mut Sink<'_>) -> Result<LogRead, TraceError> {
     read(file, fields, sink).map(|(read, _)| read)
 }
 
@@ -471,10 +473,10 @@ pub fn read_arrow<R: Read + Seek>(file: R, fields: &Fields, sink: &mut dyn FnMut
 pub fn arrow_columns<R: Read + Seek>(file: R) -> Result<LogInfo, TraceError> {
     let none = Fields { states: Vec::new(), time: None };
     let (read, columns) = read(file, &none, &mut |_| ControlFlow::Continue(()))?;
-    Ok(LogInfo { format: "arrow", rows: read.rows, columns })
+    Ok(LogInfo { format: "arrow", rows: read.samples, columns })
 }
 
-fn read<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<(LogRead, Vec<ColumnInfo>), TraceError> {
+fn read<R: Read + Seek>(mut file: R, fields: &Fields, sink: &mut Sink<'_>) -> Result<(LogRead, Vec<ColumnInfo>), TraceError> {
     let len = file.seek(SeekFrom::End(0)).map_err(bad)?;
     let mut magic = [0u8; 6];
     let is_file = file.seek(SeekFrom::Start(0)).and_then(|_| file.read_exact(&mut magic)).is_ok() && &magic == b"ARROW1";

@@ -2,7 +2,7 @@
 //! a batch of rows at a time, so memory is bounded by a batch, not by the
 //! log. Each state is a numeric column of any width (integers, floats,
 //! decimals, booleans as 0/1), found by name or by dotted path into struct
-//! columns (`pose.x`, see `monitor::path`); the time column may also be a
+//! columns (`pose.x`, see `logs::path`); the time column may also be a
 //! timestamp or duration of any unit, converted to the double nearest its
 //! exact value. A null (at any level of the path) or a NaN is an error naming
 //! the row and the column, never a skipped sample.
@@ -13,22 +13,18 @@
 //! Arrow crates would cost more to build than all of stlc, and a log of numbers
 //! uses a small part of the format; it checks every length against the bytes
 //! there are before it allocates, and every limit is an error (see
-//! [`MAX_PAGE`]).
+//! [`crate::logs::MAX_PAGE`]).
 
 use std::ops::ControlFlow;
 
-use super::source::{unlocated, Clock, Read as LogRead, Row, TraceError};
+use crate::logs::contract::{unlocated, Clock, Read as LogRead, Sample, Sink, TraceError};
 
 mod arrow;
-pub(crate) mod codec;
 mod parquet;
 
 pub use arrow::{arrow_columns, read_arrow};
 pub use parquet::{parquet_columns, read_parquet};
 
-/// The largest page, buffer or metadata block decoded (uncompressed): larger
-/// ones are an error, not an allocation.
-pub const MAX_PAGE: usize = 1 << 30;
 
 thread_local! {
     static GUARDED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
@@ -195,11 +191,11 @@ fn half_to_f64(bits: u16) -> f64 {
 struct Rows<'s> {
     rows: usize,
     sample: Vec<f64>,
-    sink: &'s mut dyn FnMut(Row) -> ControlFlow<()>,
+    sink: &'s mut Sink<'s>,
 }
 
 impl<'s> Rows<'s> {
-    fn new(sink: &'s mut dyn FnMut(Row) -> ControlFlow<()>) -> Self {
+    fn new(sink: &'s mut Sink<'s>) -> Self {
         Rows { rows: 0, sample: Vec::new(), sink }
     }
 
@@ -209,7 +205,7 @@ impl<'s> Rows<'s> {
             self.sample.clear();
             self.sample.extend(states.iter().map(|c| c[i]));
             // A batch is decoded whole: its last row is the one with nothing more at hand.
-            let row = Row { index: self.rows, time: time.map(|t| t[i]), values: &self.sample, more: i + 1 < n };
+            let row = Sample { stream: 0, index: self.rows, time: time.map(|t| t[i]), values: &self.sample, more: i + 1 < n };
             self.rows += 1;
             (self.sink)(row)?;
         }
@@ -220,7 +216,7 @@ impl<'s> Rows<'s> {
         if self.rows == 0 {
             return Err(unlocated("the log has no rows".into()));
         }
-        Ok(LogRead { rows: self.rows, clock, streams: None })
+        Ok(LogRead { samples: self.rows, clock, cut: None })
     }
 }
 

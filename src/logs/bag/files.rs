@@ -6,22 +6,9 @@
 
 use std::path::Path;
 
-use super::{rosbag2_files, BagFile, Input, Storage};
+use super::{rosbag2_files, BagFile, Storage};
+use crate::logs::open::FileAccess;
 use crate::diagnostics::{codes, Diagnostic};
-
-/// What finding and reading a bag's files needs of a file system.
-pub trait FileAccess {
-    /// Open a file for reading.
-    fn open(&self, path: &str) -> std::io::Result<Box<dyn Input>>;
-    /// A whole text file.
-    fn read_to_string(&self, path: &str) -> std::io::Result<String>;
-    /// Whether `path` is a directory.
-    fn is_dir(&self, path: &str) -> bool;
-    /// The length of the file at `path`, or `None` if it is no file.
-    fn file_len(&self, path: &str) -> Option<u64>;
-    /// The paths of a directory's entries.
-    fn read_dir(&self, path: &str) -> std::io::Result<Vec<String>>;
-}
 
 fn join(dir: &str, name: &str) -> String {
     Path::new(dir).join(name).to_string_lossy().into_owned()
@@ -102,6 +89,7 @@ pub fn msg_definitions(dirs: &[String], fs: &dyn FileAccess) -> Result<Vec<(Stri
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::logs::open::Input;
     use std::collections::BTreeMap;
 
     /// Files in memory: path → bytes (directories are the paths' prefixes).

@@ -16,8 +16,8 @@ use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
 
 use super::{read_full, At, OnRecord, Record};
-use crate::monitor::columnar::codec::{self, Codec};
-use crate::monitor::columnar::MAX_PAGE;
+use crate::logs::codec::{self, Codec};
+use crate::logs::MAX_PAGE;
 
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 

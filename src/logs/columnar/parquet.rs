@@ -6,7 +6,6 @@
 //! Brotli). Repeated (list) columns are no states; a null at any level of the
 //! path is an error naming its row.
 
-use std::ops::ControlFlow;
 
 use parquet::basic::{ConvertedType, LogicalType, Repetition, TimeUnit, Type as Physical};
 use parquet::column::reader::{ColumnReader, ColumnReaderImpl};
@@ -15,8 +14,9 @@ use parquet::file::reader::{ChunkReader, FileReader, SerializedFileReader};
 use parquet::schema::types::Type as SchemaType;
 
 use super::{big_integer, check_finite, decimal, guarded, half_to_f64, not_a_number, null_at, Kind, Number, Rows};
-use crate::monitor::path;
-use crate::monitor::source::{unlocated, Clock, ColumnInfo, Fields, LogInfo, Read as LogRead, Row, TraceError};
+use crate::logs::path;
+use crate::logs::contract::{unlocated, Clock, Fields, Read as LogRead, Sink, TraceError};
+use crate::logs::inspect::{ColumnInfo, LogInfo};
 
 /// Rows decoded per column before they are handed on.
 const BATCH_ROWS: usize = 8192;
@@ -199,7 +199,7 @@ pub fn parquet_columns<R: ChunkReader + 'static>(file: R) -> Result<LogInfo, Tra
 
 /// Read a Parquet log, handing each row to `sink` until it breaks. Only the
 /// columns `fields` names are decoded.
-pub fn read_parquet<R: ChunkReader + 'static>(file: R, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> Result<LogRead, TraceError> {
+pub fn read_parquet<R: ChunkReader + 'static>(file: R, fields: &Fields, sink: &mut Sink<'_>) -> Result<LogRead, TraceError> {
     let len = file.len();
     let (reader, durations) = open(file)?;
     let root = reader.metadata().file_metadata().schema();
