@@ -6,11 +6,11 @@ use std::ops::ControlFlow;
 
 use libfuzzer_sys::fuzz_target;
 use stlc::diagnostics::codes;
-use stlc::monitor::columnar::{read_arrow, read_parquet};
-use stlc::monitor::resample::{Aligner, Grid, Method};
-use stlc::monitor::source::{Fields, TraceError};
+use stlc::logs::columnar::{read_arrow, read_parquet};
+use stlc::logs::{Fields, Stream, TraceError};
+use stlc::monitor::align::{Aligner, Grid, Method};
 
-fn check(result: Result<stlc::monitor::source::Read, TraceError>) {
+fn check(result: Result<stlc::logs::Read, TraceError>) {
     if let Err(e) = result {
         assert!([codes::BAD_TRACE, codes::BAD_TIME].contains(&e.diagnostic.code), "{:?}", e.diagnostic);
     }
@@ -24,7 +24,7 @@ fn quiet_for_guarded_panics() {
     ONCE.call_once(|| {
         let crash = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
-            if !stlc::monitor::columnar::inside_guarded_call() {
+            if !stlc::logs::columnar::inside_guarded_call() {
                 crash(info);
             }
         }));
@@ -37,9 +37,9 @@ fuzz_target!(|data: &[u8]| {
     let fields = Fields { states: vec!["pose.x".into(), "pose.y".into()], time: Some("time".into()) };
     let grid = Grid::new(0.1, Method::Hold, 10.0).unwrap();
     for parquet in [true, false] {
-        let mut aligner = Aligner::new(grid);
+        let mut aligner = Aligner::new(grid, 2, &Stream::rows(2));
         let mut failed = None;
-        let mut sink = |row: stlc::monitor::source::Row| {
+        let mut sink = |row: stlc::logs::Sample<'_>| {
             assert!(row.values.len() == 2 && row.values.iter().all(|v| v.is_finite()));
             match aligner.push(row, &mut |_, _, x| assert!(x.iter().all(|v| v.is_finite()))) {
                 Ok(flow) => flow,

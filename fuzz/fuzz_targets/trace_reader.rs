@@ -8,12 +8,13 @@ use std::ops::ControlFlow;
 
 use libfuzzer_sys::fuzz_target;
 use stlc::diagnostics::{codes, json_lines, render};
-use stlc::monitor::source::{read_text, Fields};
+use stlc::logs::text::read_text;
+use stlc::logs::Fields;
 
 fuzz_target!(|data: &[u8]| {
     for (jsonl, time) in [(false, None), (false, Some("t")), (true, Some("t"))] {
         let fields = Fields { states: vec!["x".into(), "y".into()], time: time.map(String::from) };
-        let mut sink = |row: stlc::monitor::source::Row| {
+        let mut sink = |row: stlc::logs::Sample<'_>| {
             assert!(row.values.len() == 2 && row.values.iter().all(|v| v.is_finite()));
             ControlFlow::Continue(())
         };

@@ -7,7 +7,6 @@
 //! diagnostic becomes a `StlError`; a panic in stlc becomes one too (E0604),
 //! never a `PanicException`.
 
-use std::ops::ControlFlow;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -23,10 +22,11 @@ use pyo3_arrow::input::AnyRecordBatch;
 
 use stlc::check::{Limits, Spec};
 use stlc::diagnostics::{self, codes, Diagnostic, Source};
+use stlc::logs::{unlocated, Clock, Fields, Read, Sample, Sink, Stream, TraceError};
+use stlc::monitor::align::Method;
+use stlc::monitor::job::{Job, Names, Options};
 use stlc::monitor::log::Monitored;
 use stlc::monitor::report::Session;
-use stlc::monitor::resample::{Grid, Method};
-use stlc::monitor::source::{unlocated, Clock, Fields, Read, Row, TraceError};
 use stlc::monitor::stream::Step;
 use stlc::monitor::Tail;
 use stlc::synth::autosplit::{self, Missing, Points};
@@ -134,6 +134,21 @@ impl Program {
         autosplit::plan(&fragment, self.program.model_of(spec), points, tau, missing, Objective::Effort { weight: 1.0 }, &Limits::default()).map_err(|e| self.fail(e.diagnostics))
     }
 
+    /// The spec a monitor call names, checked against the limits, and the
+    /// complete split it is monitored with.
+    fn monitor_plan(&self, spec: Option<&str>, kappa: &Kappa, tau: Option<&[f64]>) -> Result<(&Spec, Option<stlc::lower::CompleteSplit>)> {
+        let spec = self.spec(spec)?;
+        let states = self.program.model_of(spec).states.len();
+        stlc::monitor::check_limits(spec, states, &Limits::default()).map_err(|d| self.fail(vec![d]))?;
+        Ok((spec, self.monitor_split(spec, kappa, tau)?))
+    }
+
+    /// The library's monitor job for these options; `bags` when the log may
+    /// be a bag (its messages carry their times).
+    fn monitor_job<'a>(&'a self, spec: &'a Spec, split: Option<&'a stlc::lower::CompleteSplit>, options: &Options, bags: bool) -> Result<Job<'a>> {
+        Job::new(&self.program, spec, split, options, Names::KEYWORDS, bags).map_err(|d| value_error(d.message))
+    }
+
     /// The complete split `spec` is monitored with, when it has one or one is asked for.
     fn monitor_split(&self, spec: &Spec, kappa: &Kappa, tau: Option<&[f64]>) -> Result<Option<stlc::lower::CompleteSplit>> {
         if spec.split.is_none() && matches!(kappa, Kappa::Declared) && tau.is_none() {
@@ -169,23 +184,6 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Kappa {
             };
         }
         ob.extract::<Vec<f64>>().map(Kappa::Given).map_err(|_| PyTypeError::new_err("kappa: a list of numbers, \"auto\" or None"))
-    }
-}
-
-fn objective(name: &str, weight: f64) -> Result<Objective> {
-    match name {
-        "effort" => Ok(Objective::Effort { weight }),
-        "robustness" => Ok(Objective::Robustness),
-        "feasibility" => Ok(Objective::Feasibility),
-        other => Err(value_error(format!("objective={other:?}: one of \"effort\", \"robustness\", \"feasibility\""))),
-    }
-}
-
-fn tail(name: &str) -> Result<Tail> {
-    match name {
-        "undecided" => Ok(Tail::Undecided),
-        "truncate" => Ok(Tail::Truncate),
-        other => Err(value_error(format!("tail={other:?}: \"undecided\" or \"truncate\""))),
     }
 }
 
@@ -288,7 +286,7 @@ impl Program {
             if format != "lp" && format != "mps" {
                 return Err(value_error(format!("format={format:?}: \"lp\" or \"mps\"")));
             }
-            let objective = self::objective(objective, weight)?;
+            let objective = self::Objective::named(objective, weight).map_err(value_error)?;
             let spec = self.spec(spec)?;
             let plant = self.program.model_of(spec).plant().map_err(|d| self.fail(vec![d]))?;
             let start = match start {
@@ -323,7 +321,7 @@ impl Program {
     fn artifacts(&self, py: Python<'_>, spec: Option<&str>, objective: &str, weight: f64, kappa: Kappa, tau: Option<Vec<f64>>) -> PyResult<(Vec<Artifact>, Vec<String>)> {
         use stlc::emit::build::{self, SpecBuild, SplitSource};
         guarded(py, || {
-            let objective = self::objective(objective, weight)?;
+            let objective = self::Objective::named(objective, weight).map_err(value_error)?;
             let specs: Vec<&Spec> = match spec {
                 Some(name) => vec![self.spec(Some(name))?],
                 None => self.program.specs.iter().collect(),
@@ -382,14 +380,17 @@ impl Program {
             None => None,
         };
         let clock = if clock == "timestamp" { Clock::Timestamp } else { Clock::Seconds };
-        let job = MonitorJob::new(self, spec, dt, time_slice.is_some(), resample, max_gap, tail, &kappa, tau.as_deref());
+        let options = monitor_options(None, time_slice.map(|_| String::new()), dt, resample, max_gap, tail);
+        let plan = self.monitor_plan(spec, &kappa, tau.as_deref());
         let out = py.detach(|| {
             guarded_detached(|| {
-                let job = job?;
-                if slices.len() != job.states.len() {
-                    return Err(value_error(format!("{} columns for {} states", slices.len(), job.states.len())));
+                let (spec, split) = plan?;
+                let job = self.monitor_job(spec, split.as_ref(), &options?, false)?;
+                let states = job.fields().states.len();
+                if slices.len() != states {
+                    return Err(value_error(format!("{} columns for {} states", slices.len(), states)));
                 }
-                job.run(log, |sink| columns_rows(&slices, &names, time_slice, clock, sink))
+                signal(log, |record| job.monitor(&Stream::rows(states), false, |sink| columns_rows(&slices, &names, time_slice, clock, sink), record))
             })
         });
         let (report, robustness, verdicts, row) = out.map_err(|f| failure_to_py(py, f))?;
@@ -418,15 +419,62 @@ impl Program {
         log: &str,
     ) -> PyResult<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i8>>, String)> {
         let reader = data.into_reader()?;
-        let job = MonitorJob::new(self, spec, dt, time.is_some(), resample, max_gap, tail, &kappa, tau.as_deref());
+        let options = monitor_options(None, time.clone(), dt, resample, max_gap, tail);
+        let plan = self.monitor_plan(spec, &kappa, tau.as_deref());
         let out = py.detach(|| {
             guarded_detached(|| {
-                let job = job?;
-                if fields.len() != job.states.len() {
-                    return Err(value_error(format!("{} fields for {} states", fields.len(), job.states.len())));
+                let (spec, split) = plan?;
+                let job = self.monitor_job(spec, split.as_ref(), &options?, false)?;
+                let states = job.fields().states.len();
+                if fields.len() != states {
+                    return Err(value_error(format!("{} fields for {} states", fields.len(), states)));
                 }
                 let fields = Fields { states: fields.clone(), time: time.clone() };
-                job.run(log, |sink| arrow_rows(reader, &fields, sink))
+                signal(log, |record| job.monitor(&Stream::rows(states), false, |sink| arrow_rows(reader, &fields, sink), record))
+            })
+        });
+        let (report, robustness, verdicts, row) = out.map_err(|f| failure_to_py(py, f))?;
+        Ok((report, PyArray1::from_vec(py, robustness), PyArray1::from_vec(py, verdicts), row))
+    }
+
+    /// Monitor the log file at `path` (CSV, JSON Lines, Parquet, Arrow IPC, a
+    /// bag) through the readers `stlc monitor` uses. `map` is
+    /// `STATE=FIELD,…`; for a bag, `time_source` "log" or "header",
+    /// `msg_path` directories of `.msg` files and `ros_distro` the
+    /// distribution of a bag without definitions.
+    #[pyo3(signature = (path, spec = None, map = None, time = None, dt = None, resample = "hold", max_gap = 10.0, tail = "undecided", kappa = Kappa::Declared, tau = None, format = None, time_source = "log", msg_path = Vec::new(), ros_distro = None))]
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    fn monitor_file<'py>(
+        &self,
+        py: Python<'py>,
+        path: String,
+        spec: Option<&str>,
+        map: Option<String>,
+        time: Option<String>,
+        dt: Option<f64>,
+        resample: &str,
+        max_gap: f64,
+        tail: &str,
+        kappa: Kappa,
+        tau: Option<Vec<f64>>,
+        format: Option<&str>,
+        time_source: &str,
+        msg_path: Vec<String>,
+        ros_distro: Option<String>,
+    ) -> PyResult<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i8>>, String)> {
+        let options = monitor_options(map, time, dt, resample, max_gap, tail).and_then(|mut o| {
+            o.format = format.map(|f| f.parse().map_err(value_error)).transpose()?;
+            o.read = read_options(time_source, &msg_path, ros_distro)?;
+            Ok(o)
+        });
+        let plan = self.monitor_plan(spec, &kappa, tau.as_deref());
+        let out = py.detach(|| {
+            guarded_detached(|| {
+                let (spec, split) = plan?;
+                let options = options?;
+                let bags = stlc::logs::Format::detect(options.format, &path, &Disk) == stlc::logs::Format::Bag;
+                let job = self.monitor_job(spec, split.as_ref(), &options, bags)?;
+                signal(&path, |record| job.run(&path, &Disk, record))
             })
         });
         let (report, robustness, verdicts, row) = out.map_err(|f| failure_to_py(py, f))?;
@@ -483,7 +531,7 @@ impl Program {
             if !(time_limit > 0.0 && time_limit.is_finite()) {
                 return Err(value_error(format!("time_limit={time_limit}: a positive number of seconds")));
             }
-            Ok((mode, backend, self::objective(objective, weight)?))
+            Ok((mode, backend, self::Objective::named(objective, weight).map_err(value_error)?))
         })?;
         let (mode, backend, objective) = prepared;
         let interrupt = Arc::new(AtomicBool::new(false));
@@ -555,65 +603,72 @@ fn failure_to_py(py: Python<'_>, f: Failure) -> PyErr {
     }
 }
 
-/// Everything one log is monitored with.
-struct MonitorJob<'p> {
-    program: &'p Program,
-    spec: &'p Spec,
-    states: Vec<String>,
-    split: Option<stlc::lower::CompleteSplit>,
-    grid: Option<Grid>,
-    tail: Tail,
+/// The options of a monitor call, checked as the CLI checks its flags.
+fn monitor_options(map: Option<String>, time: Option<String>, dt: Option<f64>, resample: &str, max_gap: f64, tail: &str) -> Result<Options> {
+    let method: Method = resample.parse().map_err(value_error)?;
+    let tail: Tail = tail.parse().map_err(value_error)?;
+    Ok(Options { map, time, dt, method, max_gap, tail, ..Options::default() })
 }
 
-impl<'p> MonitorJob<'p> {
-    #[allow(clippy::too_many_arguments)]
-    fn new(program: &'p Program, spec: Option<&str>, dt: Option<f64>, timed: bool, resample: &str, max_gap: f64, tail: &str, kappa: &Kappa, tau: Option<&[f64]>) -> Result<MonitorJob<'p>> {
-        let spec = program.spec(spec)?;
-        let model = program.program.model_of(spec);
-        stlc::monitor::check_limits(spec, model.states.len(), &Limits::default()).map_err(|d| program.fail(vec![d]))?;
-        let method = match resample {
-            "hold" => Method::Hold,
-            "linear" => Method::Linear,
-            other => return Err(value_error(format!("resample={other:?}: \"hold\" or \"linear\""))),
-        };
-        let grid = match (timed, dt.or(model.step)) {
-            (true, Some(dt)) => Some(Grid::new(dt, method, max_gap).map_err(|d| value_error(d.message.replace("--dt", "dt=").replace("--max-gap", "max_gap=")))?),
-            (true, None) => return Err(value_error(format!("time= needs the spec's step in seconds: give dt=, or declare it in model `{}`: `step 0.1;`", model.name))),
-            (false, _) if dt.is_some() => return Err(value_error("dt= needs time=: without a time column, row k is step k")),
-            (false, _) => None,
-        };
-        let split = program.monitor_split(spec, kappa, tau)?;
-        Ok(MonitorJob { program, spec, states: model.states.clone(), split, grid, tail: self::tail(tail)? })
-    }
+/// A bag's read options from keyword arguments.
+fn read_options(time_source: &str, msg_path: &[String], ros_distro: Option<String>) -> Result<stlc::logs::ReadOptions> {
+    let time_source = match time_source {
+        "log" => stlc::logs::bag::TimeSource::Log,
+        "header" => stlc::logs::bag::TimeSource::Header,
+        other => return Err(value_error(format!("time_source={other:?}: \"log\" or \"header\""))),
+    };
+    let files = stlc::logs::bag::msg_definitions(msg_path, &Disk)?;
+    let definitions = stlc::logs::bag::Definitions::new(files, ros_distro).map_err(|e| value_error(format!("ros_distro: {e}")))?;
+    Ok(stlc::logs::ReadOptions { time_source, definitions })
+}
 
-    /// Monitor the rows `read` hands over: the report as JSON, the signal, and
-    /// the log's row of a fleet report (named `log`) as JSON.
-    fn run(&self, log: &str, read: impl FnOnce(&mut dyn FnMut(Row) -> ControlFlow<()>) -> std::result::Result<Read, TraceError>) -> Result<(String, Vec<f64>, Vec<i8>, String)> {
-        let session = Session::new(&self.program.program, self.spec, self.tail, self.split.as_ref());
-        let mut robustness: Vec<f64> = Vec::new();
-        let mut verdicts: Vec<i8> = Vec::new();
-        let mut record = |s: Step, _: Option<f64>| {
-            if s.step >= robustness.len() {
-                robustness.resize(s.step + 1, f64::NAN);
-                verdicts.resize(s.step + 1, -1);
-            }
-            robustness[s.step] = s.robustness;
-            verdicts[s.step] = i8::from(s.satisfied);
-        };
-        let Monitored { report, tail } = stlc::monitor::log::monitor_log(session, self.grid, read, &mut record)?;
-        for s in tail {
-            record(s, None);
-        }
-        // One entry per step of the grid (or row), undecided ones included.
-        robustness.resize(report.samples.max(robustness.len()), f64::NAN);
-        verdicts.resize(report.samples.max(verdicts.len()), -1);
-        let row = serde_json::to_string(&stlc::monitor::fleet::LogResult::monitored(log.to_string(), &report)).unwrap_or_default();
-        Ok((stlc::emit::report::monitor_json(&report), robustness, verdicts, row))
+/// The file system the readers open log files through.
+struct Disk;
+
+impl stlc::logs::FileAccess for Disk {
+    fn open(&self, path: &str) -> std::io::Result<Box<dyn stlc::logs::open::Input>> {
+        Ok(Box::new(std::fs::File::open(path)?))
     }
+    fn read_to_string(&self, path: &str) -> std::io::Result<String> {
+        std::fs::read_to_string(path)
+    }
+    fn is_dir(&self, path: &str) -> bool {
+        std::path::Path::new(path).is_dir()
+    }
+    fn file_len(&self, path: &str) -> Option<u64> {
+        std::fs::metadata(path).ok().filter(std::fs::Metadata::is_file).map(|m| m.len())
+    }
+    fn read_dir(&self, path: &str) -> std::io::Result<Vec<String>> {
+        std::fs::read_dir(path)?.map(|e| e.map(|e| e.path().to_string_lossy().into_owned())).collect()
+    }
+}
+
+/// Run a monitor whose steps go to `record`: the report as JSON, the signal,
+/// and the log's row of a fleet report (named `log`) as JSON.
+fn signal(log: &str, monitor: impl FnOnce(&mut dyn stlc::monitor::log::Steps) -> std::result::Result<Monitored, TraceError>) -> Result<(String, Vec<f64>, Vec<i8>, String)> {
+    let mut robustness: Vec<f64> = Vec::new();
+    let mut verdicts: Vec<i8> = Vec::new();
+    let mut record = |s: Step, _: Option<f64>| {
+        if s.step >= robustness.len() {
+            robustness.resize(s.step + 1, f64::NAN);
+            verdicts.resize(s.step + 1, -1);
+        }
+        robustness[s.step] = s.robustness;
+        verdicts[s.step] = i8::from(s.satisfied);
+    };
+    let Monitored { report, tail } = monitor(&mut record)?;
+    for s in tail {
+        record(s, None);
+    }
+    // One entry per step of the grid (or row), undecided ones included.
+    robustness.resize(report.samples.max(robustness.len()), f64::NAN);
+    verdicts.resize(report.samples.max(verdicts.len()), -1);
+    let row = serde_json::to_string(&stlc::monitor::fleet::LogResult::monitored(log.to_string(), &report)).unwrap_or_default();
+    Ok((stlc::emit::report::monitor_json(&report), robustness, verdicts, row))
 }
 
 /// Rows from one slice per state: `names` name them in errors.
-fn columns_rows(columns: &[&[f64]], names: &[String], time: Option<&[f64]>, clock: Clock, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> std::result::Result<Read, TraceError> {
+fn columns_rows(columns: &[&[f64]], names: &[String], time: Option<&[f64]>, clock: Clock, sink: &mut Sink<'_>) -> std::result::Result<Read, TraceError> {
     let rows = columns.first().map_or(time.map_or(0, <[f64]>::len), |c| c.len());
     for (c, name) in columns.iter().zip(names) {
         if c.len() != rows {
@@ -638,11 +693,11 @@ fn columns_rows(columns: &[&[f64]], names: &[String], time: Option<&[f64]>, cloc
         if let Some(t) = time.filter(|t| !t.is_finite()) {
             return Err(Diagnostic::unlocated(codes::BAD_TIME, format!("row {}: time {t} is not a finite number", k + 1)).into());
         }
-        if sink(Row { index: k, time, values: &values, more: k + 1 < rows }).is_break() {
-            return Ok(Read { rows: k + 1, clock, streams: None });
+        if sink(Sample { stream: 0, index: k, time, values: &values, more: k + 1 < rows }).is_break() {
+            return Ok(Read { samples: k + 1, clock, cut: None });
         }
     }
-    Ok(Read { rows, clock, streams: None })
+    Ok(Read { samples: rows, clock, cut: None })
 }
 
 /// NaN (a missing value in numpy and pandas) or an infinity in a state.
@@ -702,7 +757,7 @@ fn find_column(batch: &RecordBatch, path: &str) -> Option<ArrayRef> {
 }
 
 /// Rows from a stream of record batches, one batch at a time.
-fn arrow_rows(reader: Box<dyn arrow_array::RecordBatchReader + Send>, fields: &Fields, sink: &mut dyn FnMut(Row) -> ControlFlow<()>) -> std::result::Result<Read, TraceError> {
+fn arrow_rows(reader: Box<dyn arrow_array::RecordBatchReader + Send>, fields: &Fields, sink: &mut Sink<'_>) -> std::result::Result<Read, TraceError> {
     let mut rows = 0;
     let mut clock = Clock::Seconds;
     let mut values = vec![0.0; fields.states.len()];
@@ -726,13 +781,13 @@ fn arrow_rows(reader: Box<dyn arrow_array::RecordBatchReader + Send>, fields: &F
                 values[i] = c[k];
             }
             let t = time.as_ref().map(|t| t[k]);
-            if sink(Row { index: rows + k, time: t, values: &values, more: k + 1 < n }).is_break() {
-                return Ok(Read { rows: rows + k + 1, clock, streams: None });
+            if sink(Sample { stream: 0, index: rows + k, time: t, values: &values, more: k + 1 < n }).is_break() {
+                return Ok(Read { samples: rows + k + 1, clock, cut: None });
             }
         }
         rows += n;
     }
-    Ok(Read { rows, clock, streams: None })
+    Ok(Read { samples: rows, clock, cut: None })
 }
 
 /// The streaming monitor (`Spec.online()`): one sample per step.
@@ -810,6 +865,25 @@ fn has_highs() -> bool {
     stlc::milp::solve::Backend::Highs.is_available()
 }
 
+/// What the log at `path` holds, as `stlc inspect --format json` prints it:
+/// a bag's topics (type, messages, rate, numeric fields), or a log's rows and
+/// columns. `msg_path`/`ros_distro` as for `Program.monitor_file`.
+#[pyfunction]
+#[pyo3(signature = (path, msg_path = Vec::new(), ros_distro = None))]
+fn inspect(py: Python<'_>, path: String, msg_path: Vec<String>, ros_distro: Option<String>) -> PyResult<String> {
+    let out = py.detach(|| {
+        guarded_detached(|| {
+            let definitions = read_options("log", &msg_path, ros_distro)?.definitions;
+            let log = stlc::logs::Log::open(&path, None, &Disk)?;
+            Ok(match log.inspect(&definitions, &Disk)? {
+                stlc::logs::open::Contents::Log(info) => stlc::emit::inspect::log_json(&path, &info),
+                stlc::logs::open::Contents::Bag { topics, .. } => stlc::emit::inspect::json(&path, &topics),
+            })
+        })
+    });
+    out.map_err(|f| failure_to_py(py, f))
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("StlError", m.py().get_type::<StlError>())?;
@@ -818,6 +892,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(error_codes, m)?)?;
     m.add_function(wrap_pyfunction!(has_highs, m)?)?;
     m.add_function(wrap_pyfunction!(make_error, m)?)?;
+    m.add_function(wrap_pyfunction!(inspect, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -74,6 +74,15 @@ def load(path: Union[str, "os.PathLike[str]"]) -> "Program":
     return Program(_native.Program.parse(text, path))
 
 
+def inspect(path: Union[str, "os.PathLike[str]"], msg_path: Sequence[str] = (), ros_distro: Optional[str] = None) -> Dict[str, Any]:
+    """What the log at `path` holds, as `stlc inspect --format json` says it:
+    a bag's topics (message type, count, rate, every numeric field path ready
+    for `map`), or a log's rows and columns. `msg_path`: directories of `.msg`
+    files for a bag without definitions; `ros_distro`: the distribution that
+    recorded it."""
+    return json.loads(_native.inspect(os.fspath(path), [os.fspath(p) for p in msg_path], ros_distro))
+
+
 def error_codes() -> List[Tuple[str, str, str]]:
     """Every diagnostic code stlc reports: (code, rule, what it means)."""
     return _native.error_codes()
@@ -221,10 +230,17 @@ class Spec:
         kappa: Kappa = None,
         tau: Optional[Sequence[float]] = None,
         log: str = "<data>",
+        time_source: str = "log",
+        msg_path: Sequence[str] = (),
+        ros_distro: Optional[str] = None,
     ) -> "MonitorResult":
         """Monitor a recorded trace, as `stlc monitor` does.
 
-        `data`: a dict of 1-D arrays (or lists), a pandas or Polars DataFrame, a
+        `data`: the path of a log file, read by the readers `stlc monitor`
+        uses (CSV, JSON Lines, Parquet, Arrow IPC, a ROS 2 bag: `.mcap`, `.db3`
+        or a rosbag2 directory, its states mapped to message paths such as
+        `/odom.pose.pose.position.x`, on the grid of step `dt` without `time`),
+        or a dict of 1-D arrays (or lists), a pandas or Polars DataFrame, a
         pyarrow Table, RecordBatch or RecordBatchReader, or anything with the
         Arrow PyCapsule interface (`__arrow_c_stream__`); float64 columns are
         read without a copy. Each state is read from the column `map` names
@@ -239,7 +255,10 @@ class Spec:
         `tail`: steps whose windows reach past the end stay "undecided" (NaN) or
         are decided on cut windows ("truncate"). `kappa`/`tau` monitor the
         complete split as well (per-segment verdicts). `log` names the trace in
-        `MonitorResult.fleet_row`."""
+        `MonitorResult.fleet_row` (a file: its path). For a bag, `time_source`
+        "log" (the recorder's time) or "header" (each message's
+        `header.stamp`); `msg_path` directories of `.msg` files and
+        `ros_distro` the distribution, for a bag without definitions."""
         _check_choice("resample", resample, ("hold", "linear"))
         _check_choice("tail", tail, ("undecided", "truncate"))
         if time is not None and not isinstance(time, str):
@@ -251,7 +270,13 @@ class Spec:
         if not isinstance(log, str):
             raise TypeError(f"log: expected str, got {type(log).__name__}")
         args = dict(spec=self.name, dt=dt, resample=resample, max_gap=max_gap, tail=tail, kappa=_kappa(kappa), tau=_numbers("tau", tau), log=log)
-        if isinstance(data, Mapping):
+        if isinstance(data, (str, os.PathLike)):
+            del args["log"]
+            mapping = ",".join(f"{s}={f}" for s, f in zip(states, fields))
+            _check_choice("time_source", time_source, ("log", "header"))
+            out = self._n.monitor_file(os.fspath(data), map=mapping, time=time, time_source=time_source,
+                                       msg_path=[os.fspath(p) for p in msg_path], ros_distro=ros_distro, **args)
+        elif isinstance(data, Mapping):
             columns = [_column(data, f, f"data[{f!r}]") for f in fields]
             clock = "seconds"
             times = None

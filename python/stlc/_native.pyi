@@ -77,6 +77,23 @@ class Program:
         tau: Optional[Sequence[float]] = None,
         log: str = "<data>",
     ) -> Tuple[str, npt.NDArray[np.float64], npt.NDArray[np.int8], str]: ...
+    def monitor_file(
+        self,
+        path: str,
+        spec: Optional[str] = None,
+        map: Optional[str] = None,
+        time: Optional[str] = None,
+        dt: Optional[float] = None,
+        resample: str = "hold",
+        max_gap: float = 10.0,
+        tail: str = "undecided",
+        kappa: Kappa = None,
+        tau: Optional[Sequence[float]] = None,
+        format: Optional[str] = None,
+        time_source: str = "log",
+        msg_path: Sequence[str] = ...,
+        ros_distro: Optional[str] = None,
+    ) -> Tuple[str, npt.NDArray[np.float64], npt.NDArray[np.int8], str]: ...
     def online(self, spec: Optional[str] = None, kappa: Kappa = None, tau: Optional[Sequence[float]] = None) -> "Online": ...
     def synthesize(
         self,
@@ -99,4 +116,5 @@ class Online:
 
 def error_codes() -> List[Tuple[str, str, str]]: ...
 def has_highs() -> bool: ...
+def inspect(path: str, msg_path: Sequence[str] = ..., ros_distro: Optional[str] = None) -> str: ...
 def make_error(code: str, message: str, help: Optional[str] = None) -> StlError: ...

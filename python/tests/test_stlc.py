@@ -430,3 +430,56 @@ def test_ctrl_c_interrupts_a_synthesis():
     out, err = proc.communicate(timeout=30)
     assert clock.monotonic() - sent < 5.0
     assert "KeyboardInterrupt" in err and "finished" not in out
+
+
+# ---------------------------------------------------------------- log files
+
+BAG_MAP = "x=/odom.pose.pose.position.x,y=/odom.pose.pose.position.y,v=/cmd_vel.linear.x"
+
+
+def test_a_bag_file_is_monitored_by_the_readers_of_the_cli():
+    """spec.monitor("run.mcap") reads the bag as `stlc monitor` does: the same
+    report and signal, from MCAP and from rosbag2's SQLite storage alike."""
+    spec = stlc.load("tests/data/bags/drive.stl").spec()
+    mcap = spec.monitor("tests/data/bags/odom_cmd.mcap", map=BAG_MAP)
+    db3 = spec.monitor("tests/data/bags/odom_cmd_db3", map=BAG_MAP)
+    assert mcap.report["time"]["streams"] == {"first_message": 1_700_000_000.0, "skipped": 1}
+    assert len(mcap.robustness) > 10 and mcap.verdict in ("satisfied", "violated", "undecided")
+    np.testing.assert_array_equal(mcap.robustness, db3.robustness)
+    out = subprocess.run([cli(), "monitor", "tests/data/bags/drive.stl", "tests/data/bags/odom_cmd.mcap", "--map", BAG_MAP, "--format", "json"], capture_output=True, text=True)
+    assert json.loads(out.stdout) == mcap.report
+    # Without a step the bag is refused as by the CLI, naming the keyword.
+    bare = stlc.parse("model m { state x; }\nspec s for m = G[0,2] x > 0;").spec()
+    with pytest.raises(stlc.StlError) as info:
+        bare.monitor("tests/data/bags/odom_cmd.mcap", map="x=/odom.pose.pose.position.x")
+    assert info.value.code == "E0601" and "dt" in (info.value.help or "")
+
+
+def test_a_parquet_or_arrow_file_is_the_table_it_holds():
+    """A log file read by stlc's readers gives the signal of the same rows
+    handed over as a pyarrow table."""
+    import pyarrow.parquet as pq
+
+    spec = stlc.parse("model m { state x, y; }\nspec s for m = G[0,3] x > 0 & F[0,2] y >= 1;").spec()
+    path = "tests/data/logs/columnar/log-1-seconds.parquet"
+    from_file = spec.monitor(path, map="x=pose.x,y=pose.y", time="time", dt=0.1)
+    from_table = spec.monitor(pq.read_table(path), map="x=pose.x,y=pose.y", time="time", dt=0.1)
+    np.testing.assert_array_equal(from_file.robustness, from_table.robustness)
+    assert from_file.report["time"]["rows"] == from_table.report["time"]["rows"] > 0
+    arrow = spec.monitor("tests/data/logs/columnar/log-1-seconds.arrow", map="x=pose.x,y=pose.y", time="time", dt=0.1)
+    np.testing.assert_array_equal(arrow.robustness, from_file.robustness)
+
+
+def test_inspect_lists_what_a_log_holds_as_the_cli_does():
+    bag = stlc.inspect("tests/data/bags/odom_cmd.mcap")
+    topics = {t["topic"]: t for t in bag["topics"]}
+    assert topics["/odom"]["message_type"] == "nav_msgs/msg/Odometry"
+    assert "pose.pose.position.x" in topics["/odom"]["fields"]
+    log = stlc.inspect("tests/data/logs/columnar/log-1-seconds.parquet")
+    assert log["format"] == "parquet" and log["rows"] > 0
+    for path in ["tests/data/bags/odom_cmd.mcap", "tests/data/logs/columnar/log-1-seconds.parquet"]:
+        out = subprocess.run([cli(), "inspect", path, "--format", "json"], capture_output=True, text=True)
+        assert json.loads(out.stdout) == stlc.inspect(path)
+    with pytest.raises(stlc.StlError) as info:
+        stlc.inspect("tests/data/no-such.mcap")
+    assert info.value.code.startswith("E0")

@@ -410,7 +410,10 @@ mod tests {
 
     /// `messages` (stream, time, value) through an aligner of two one-state
     /// streams, `/a` then `/b`: the emitted rows, and how it aligned them.
-    fn run(method: Method, max_gap: f64, messages: &[(usize, f64, f64)]) -> (Vec<(usize, f64, Vec<f64>)>, Option<Alignment>) {
+    /// The rows emitted: monitored step, time, values.
+    type Rows = Vec<(usize, f64, Vec<f64>)>;
+
+    fn run(method: Method, max_gap: f64, messages: &[(usize, f64, f64)]) -> (Rows, Option<Alignment>) {
         let grid = Grid::new(1.0, method, max_gap).unwrap();
         let streams = [Stream { topic: Some("/a".into()), states: vec![0] }, Stream { topic: Some("/b".into()), states: vec![1] }];
         let mut a = Aligner::new(grid, 2, &streams);

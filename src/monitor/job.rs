@@ -10,7 +10,7 @@ use super::report::Session;
 use super::Tail;
 use crate::check::{Program, Spec};
 use crate::diagnostics::{codes, Diagnostic};
-use crate::logs::{ahead, FileAccess, Fields, Format, Log, ReadOptions, TraceError};
+use crate::logs::{ahead, FileAccess, Fields, Format, Log, Read, ReadOptions, Sink, Stream, TraceError};
 use crate::lower::CompleteSplit;
 
 /// How a front end spells the options, for its messages: `--dt` or `dt =`.
@@ -116,19 +116,26 @@ impl<'a> Job<'a> {
 
     /// Monitor the log at `path`, read through `fs`; `on_step` sees every decided step.
     pub fn run(&self, path: &str, fs: &dyn FileAccess, on_step: &mut dyn Steps) -> Result<Monitored, TraceError> {
-        let session = Session::new(self.program, self.spec, self.tail, self.split);
         let log = Log::open(path, self.format, fs)?;
         let streams = log.streams(&self.fields)?;
-        let grid = if log.timed() { self.bag_grid } else { self.grid };
-        if log.timed() && grid.is_none() {
+        let (fields, read) = (&self.fields, &self.read);
+        let read_log = |sink: &mut Sink<'_>| log.read(fields, read, fs, sink);
+        match self.read_ahead {
+            true => self.monitor(&streams, log.timed(), |sink| ahead::read_ahead(read_log, sink), on_step),
+            false => self.monitor(&streams, log.timed(), read_log, on_step),
+        }
+    }
+
+    /// Monitor the samples `read` hands over (data already in memory, or a
+    /// log [`Job::run`] opened), which come in `streams`; `timed` when they
+    /// carry times without a time column (a bag's messages).
+    pub fn monitor(&self, streams: &[Stream], timed: bool, read: impl FnOnce(&mut Sink<'_>) -> Result<Read, TraceError>, on_step: &mut dyn Steps) -> Result<Monitored, TraceError> {
+        let grid = if timed { self.bag_grid } else { self.grid };
+        if timed && grid.is_none() {
             let help = format!("give {} 0.1, or declare the model's `step 0.1;`", self.names.dt);
             return Err(Diagnostic::unlocated(codes::USAGE, "a bag's messages are put on the spec's time grid: it needs the step in seconds").help(help).into());
         }
-        let (fields, read) = (&self.fields, &self.read);
-        let read_log = |sink: &mut crate::logs::Sink<'_>| log.read(fields, read, fs, sink);
-        match self.read_ahead {
-            true => monitor_log(session, grid, &streams, |sink| ahead::read_ahead(read_log, sink), on_step),
-            false => monitor_log(session, grid, &streams, read_log, on_step),
-        }
+        let session = Session::new(self.program, self.spec, self.tail, self.split);
+        monitor_log(session, grid, streams, read, on_step)
     }
 }

@@ -43,7 +43,7 @@ impl<F: FnMut(Step, Option<f64>)> Steps for F {
 /// its own samples); without one, row k is step k. `on_step` sees every step
 /// of the spec once decided, with its log time on a grid: the session takes
 /// rows a block at a time and catches up at every sample after which the
-/// reader has nothing more at hand ([`Sample::more`]), then tells `on_step` so
+/// reader has nothing more at hand ([`crate::logs::Sample::more`]), then tells `on_step` so
 /// ([`Steps::caught_up`]): a live log's verdicts come as soon as its samples do.
 pub fn monitor_log(
     mut session: Session,

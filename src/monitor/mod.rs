@@ -38,6 +38,23 @@ pub enum Tail {
     Truncate,
 }
 
+impl Tail {
+    /// Its name, as `--tail` and `tail=` take it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Tail::Undecided => "undecided",
+            Tail::Truncate => "truncate",
+        }
+    }
+}
+
+impl std::str::FromStr for Tail {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Tail, String> {
+        [Tail::Undecided, Tail::Truncate].into_iter().find(|t| t.name() == s).ok_or_else(|| format!("`{s}` is not a tail: undecided or truncate"))
+    }
+}
+
 /// A formula's robustness and verdict at every step of a trace.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Signal {

@@ -35,6 +35,30 @@ pub enum Objective {
     Feasibility,
 }
 
+impl Objective {
+    /// The names of the objectives, as the front ends take them.
+    pub const NAMES: [&'static str; 3] = ["effort", "robustness", "feasibility"];
+
+    /// The objective named `name` (`weight` is effort's weight of ρ).
+    pub fn named(name: &str, weight: f64) -> Result<Objective, String> {
+        match name {
+            "effort" => Ok(Objective::Effort { weight }),
+            "robustness" => Ok(Objective::Robustness),
+            "feasibility" => Ok(Objective::Feasibility),
+            other => Err(format!("`{other}` is not an objective: one of {}", Objective::NAMES.join(", "))),
+        }
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Effort { .. } => "effort",
+            Objective::Robustness => "robustness",
+            Objective::Feasibility => "feasibility",
+        }
+    }
+}
+
 /// A built MILP with the indices of its input variables (the states follow from
 /// them by simulation).
 pub struct Encoding {

@@ -462,3 +462,18 @@ mod columnar {
         assert_ne!(code(&o), 2, "{}", text(&o.stderr));
     }
 }
+
+#[test]
+fn a_sample_at_a_steps_time_is_its_value_under_linear_resampling_too() {
+    // Unix times: a row logged at each step's time t_0 + k·dt (as the report
+    // prints it) is that step's value, hold or linear, bit for bit; an
+    // interpolation weight taken from times relative to t_0 would be ~1e-6
+    // off zero (the 0.2 µs rounding of the absolute times).
+    let (dir, spec) = setup("logs-linear-on-grid");
+    let log = dir.join("on-grid.csv");
+    let rows: String = (0..40).map(|k| format!("{},{},{}\n", 1_700_000_000.0 + k as f64 * 0.1, 1.0 + 0.37 * k as f64, 2.0 - 0.011 * k as f64)).collect();
+    std::fs::write(&log, format!("t,x,y\n{rows}")).unwrap();
+    let hold = signal(&spec, &log, &["--time", "t", "--dt", "0.1"]);
+    assert!(hold.lines().count() > 30, "{hold}");
+    assert_eq!(signal(&spec, &log, &["--time", "t", "--dt", "0.1", "--resample", "linear"]), hold);
+}

@@ -58,7 +58,8 @@ fn write_dataset(dir: &Path, logs: &[(String, Vec<(f64, f64)>)]) {
 /// per decided step.
 fn reference(spec: &str, samples: &[(f64, f64)]) -> Vec<Option<(f64, bool)>> {
     use stlc::monitor::report::Session;
-    use stlc::monitor::source::{read_text, Fields};
+    use stlc::logs::text::read_text;
+    use stlc::logs::{Fields, Stream};
     let analysis = stlc::driver::analyse(spec.as_bytes(), &stlc::check::Limits::default(), false);
     let program = analysis.program().unwrap();
     let s = program.spec("s").unwrap();
@@ -66,7 +67,7 @@ fn reference(spec: &str, samples: &[(f64, f64)]) -> Vec<Option<(f64, bool)>> {
     let fields = Fields { states: vec!["x".into(), "y".into()], time: None };
     let mut out = vec![None; samples.len()];
     let session = Session::new(program, s, stlc::monitor::Tail::Undecided, None);
-    stlc::monitor::log::monitor_log(session, None, |sink| read_text(csv.as_bytes(), false, &fields, sink), &mut |step: stlc::monitor::stream::Step, _: Option<f64>| out[step.step] = Some((step.robustness, step.satisfied))).unwrap();
+    stlc::monitor::log::monitor_log(session, None, &Stream::rows(2), |sink| read_text(csv.as_bytes(), false, &fields, sink), &mut |step: stlc::monitor::stream::Step, _: Option<f64>| out[step.step] = Some((step.robustness, step.satisfied))).unwrap();
     out
 }
 

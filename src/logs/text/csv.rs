@@ -2,7 +2,7 @@
 //! after the model's states are read (in any order; extra columns are ignored); a
 //! `k` column, if present, must count 0, 1, 2, …, and a `t` column must increase.
 //! With a named time column ([`Reader::with_time`]) rows are timestamped samples
-//! instead, aligned to the step grid by [`super::resample`].
+//! instead, aligned to the step grid by [`crate::monitor::align`].
 
 use crate::diagnostics::{codes, Diagnostic};
 use crate::span::Span;
