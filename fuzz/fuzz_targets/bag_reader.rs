@@ -8,8 +8,8 @@
 use libfuzzer_sys::fuzz_target;
 use stlc::diagnostics::codes;
 use stlc::logs::bag::{read_bag, streams, BagFile, Storage, TimeSource};
-use stlc::logs::open::Input;
-use stlc::logs::{Fields, ReadOptions};
+use stlc::logs::Input;
+use stlc::logs::Fields;
 use stlc::monitor::align::{Aligner, Grid, Method};
 
 fuzz_target!(|data: &[u8]| {
@@ -17,12 +17,12 @@ fuzz_target!(|data: &[u8]| {
     for storage in [Storage::Mcap, Storage::Sqlite] {
         for (time, method) in [(TimeSource::Log, Method::Hold), (TimeSource::Header, Method::Linear)] {
             let files = [BagFile::new("fuzz", storage)];
-            let options = ReadOptions { time_source: time, definitions: Default::default() };
+            let definitions = Default::default();
             let topics = streams(&fields).unwrap();
             let mut aligner = Aligner::new(Grid::new(0.1, method, 10.0).unwrap(), 3, &topics);
             let mut failed = None;
             let mut open = |_: &str| Ok(Box::new(std::io::Cursor::new(data.to_vec())) as Box<dyn Input>);
-            let result = read_bag(&files, &mut open, &fields, &options, &mut |sample| {
+            let result = read_bag(&files, &mut open, &fields, time, &definitions, &mut |sample| {
                 assert!(sample.values.len() == topics[sample.stream].states.len() && sample.values.iter().all(|v| v.is_finite()));
                 match aligner.push(sample, &mut |_, _, x| assert!(x.len() == 3 && x.iter().all(|v| v.is_finite()))) {
                     Ok(flow) => flow,

@@ -55,8 +55,15 @@ impl From<Diagnostic> for Failure {
 
 impl From<TraceError> for Failure {
     fn from(e: TraceError) -> Self {
+        use stlc::logs::bag::{GIVE_DEFINITIONS, NAME_DISTRIBUTION};
         let source = e.excerpt.as_ref().map(|(_, _, text)| ("<data>".to_string(), text.clone()));
-        Failure::Stl(vec![e.diagnostic], source)
+        // A bag's error asking for definitions, with how Python gives them.
+        let d = match (e.diagnostic.message.contains(GIVE_DEFINITIONS), e.diagnostic.message.contains(NAME_DISTRIBUTION)) {
+            (true, true) => e.diagnostic.help("ros_distro=NAME names the distribution; msg_path=[DIR] reads .msg files"),
+            (true, false) => e.diagnostic.help("msg_path=[DIR] reads the .msg files under DIR"),
+            _ => e.diagnostic,
+        };
+        Failure::Stl(vec![d], source)
     }
 }
 
@@ -626,7 +633,7 @@ fn read_options(time_source: &str, msg_path: &[String], ros_distro: Option<Strin
 struct Disk;
 
 impl stlc::logs::FileAccess for Disk {
-    fn open(&self, path: &str) -> std::io::Result<Box<dyn stlc::logs::open::Input>> {
+    fn open(&self, path: &str) -> std::io::Result<Box<dyn stlc::logs::Input>> {
         Ok(Box::new(std::fs::File::open(path)?))
     }
     fn read_to_string(&self, path: &str) -> std::io::Result<String> {
@@ -742,18 +749,16 @@ fn column_values(batch: &RecordBatch, path: &str, first_row: usize, is_time: boo
     Ok((values, clock))
 }
 
-/// A column by name, or by dotted path into struct columns.
+/// A column by path (see `stlc::logs::path`): a struct path first, then a
+/// flattened column's name, as the file readers look them up.
 fn find_column(batch: &RecordBatch, path: &str) -> Option<ArrayRef> {
-    if let Some(c) = batch.column_by_name(path) {
-        return Some(c.clone());
-    }
-    let mut parts = path.split('.');
-    let mut current = batch.column_by_name(parts.next()?)?.clone();
-    for part in parts {
-        let s = current.as_any().downcast_ref::<StructArray>()?;
-        current = s.column_by_name(part)?.clone();
-    }
-    Some(current)
+    stlc::logs::path::readings(path).ok()?.into_iter().find_map(|names| {
+        let mut current = batch.column_by_name(&names[0])?.clone();
+        for name in &names[1..] {
+            current = current.as_any().downcast_ref::<StructArray>()?.column_by_name(name)?.clone();
+        }
+        Some(current)
+    })
 }
 
 /// Rows from a stream of record batches, one batch at a time.

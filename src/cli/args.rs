@@ -62,3 +62,54 @@ pub fn split_plan(ctx: &Context, loaded: &Loaded, fragment: &FragmentSpec<'_>, k
 pub fn fragment<'s>(ctx: &Context, loaded: &Loaded, spec: &'s stlc::check::Spec, operation: &str) -> Result<FragmentSpec<'s>, u8> {
     spec.fragment(operation).map_err(|d| loaded.fail(ctx, &[d]))
 }
+
+#[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
+pub enum TimeSourceArg {
+    /// When the recorder logged the message.
+    Log,
+    /// The message's own `header.stamp`.
+    Header,
+}
+
+impl From<TimeSourceArg> for stlc::logs::bag::TimeSource {
+    fn from(t: TimeSourceArg) -> Self {
+        match t {
+            TimeSourceArg::Log => stlc::logs::bag::TimeSource::Log,
+            TimeSourceArg::Header => stlc::logs::bag::TimeSource::Header,
+        }
+    }
+}
+
+/// Where a bag's message definitions come from when it carries none.
+#[derive(clap::Args, Clone, Default)]
+pub struct DefinitionArgs {
+    /// A directory of `.msg` files (`<package>/msg/<Type>.msg`, searched
+    /// recursively) for message types a bag does not define (rosbag2 `.db3`
+    /// bags before ROS 2 Iron carry no definitions); repeatable.
+    #[arg(long, value_name = "DIR")]
+    pub msg_path: Vec<String>,
+    /// The ROS 2 distribution that recorded a bag without definitions, for
+    /// the standard packages' definitions (default: what the bag says, else
+    /// any distribution before Iron that defines the type alike).
+    #[arg(long, value_name = "NAME")]
+    pub ros_distro: Option<String>,
+}
+
+impl DefinitionArgs {
+    /// The definitions the flags give.
+    pub fn definitions(&self) -> Result<stlc::logs::bag::Definitions, Diagnostic> {
+        let files = super::io::msg_definitions(&self.msg_path)?;
+        stlc::logs::bag::Definitions::new(files, self.ros_distro.clone()).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("--ros-distro: {e}")))
+    }
+}
+
+/// A bag's error that asks for message definitions, with how this command
+/// line gives them.
+pub fn with_definitions_help(d: Diagnostic) -> Diagnostic {
+    use stlc::logs::bag::{GIVE_DEFINITIONS, NAME_DISTRIBUTION};
+    match (d.message.contains(GIVE_DEFINITIONS), d.message.contains(NAME_DISTRIBUTION)) {
+        (true, true) => d.help("--ros-distro NAME names the distribution; --msg-path DIR reads .msg files"),
+        (true, false) => d.help("--msg-path DIR reads the .msg files under DIR"),
+        _ => d,
+    }
+}

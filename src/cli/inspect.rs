@@ -13,29 +13,6 @@ pub enum InspectFormat {
     Json,
 }
 
-/// Where a bag's message definitions come from when it carries none.
-#[derive(clap::Args, Clone, Default)]
-pub struct DefinitionArgs {
-    /// A directory of `.msg` files (`<package>/msg/<Type>.msg`, searched
-    /// recursively) for message types a bag does not define (rosbag2 `.db3`
-    /// bags before ROS 2 Iron carry no definitions); repeatable.
-    #[arg(long, value_name = "DIR")]
-    pub msg_path: Vec<String>,
-    /// The ROS 2 distribution that recorded a bag without definitions, for
-    /// the standard packages' definitions (default: what the bag says, else
-    /// any distribution before Iron that defines the type alike).
-    #[arg(long, value_name = "NAME")]
-    pub ros_distro: Option<String>,
-}
-
-impl DefinitionArgs {
-    /// The definitions the flags give.
-    pub fn definitions(&self) -> Result<stlc::logs::bag::Definitions, Diagnostic> {
-        let files = io::msg_definitions(&self.msg_path)?;
-        stlc::logs::bag::Definitions::new(files, self.ros_distro.clone()).map_err(|e| Diagnostic::unlocated(codes::USAGE, format!("--ros-distro: {e}")))
-    }
-}
-
 #[derive(clap::Args)]
 pub struct InspectArgs {
     /// The bag (`.mcap`, `.db3`, a rosbag2 directory) or any other log.
@@ -54,10 +31,10 @@ pub struct InspectArgs {
     #[arg(long, value_name = "COLUMN")]
     pub time: Option<String>,
     /// For --samples: each message's time is its log time or its `header.stamp`.
-    #[arg(long, value_enum, default_value_t = super::monitor::TimeSourceArg::Log)]
-    pub time_source: super::monitor::TimeSourceArg,
+    #[arg(long, value_enum, default_value_t = super::args::TimeSourceArg::Log)]
+    pub time_source: super::args::TimeSourceArg,
     #[command(flatten)]
-    pub definitions: DefinitionArgs,
+    pub definitions: super::args::DefinitionArgs,
 }
 
 pub fn run(ctx: &Context, a: &InspectArgs) -> Exit {
@@ -162,7 +139,7 @@ fn samples(ctx: &Context, log: &Log, paths: &str, time: stlc::logs::bag::TimeSou
         }
         Ok(if broken { std::ops::ControlFlow::Break(()) } else { std::ops::ControlFlow::Continue(()) })
     });
-    result.map_err(|e| fail(e.diagnostic))?;
+    result.map_err(|e| fail(super::args::with_definitions_help(e.diagnostic)))?;
     let _ = out.write_all(line.as_bytes()).and_then(|()| out.flush());
     Ok(EXIT_OK)
 }

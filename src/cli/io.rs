@@ -212,7 +212,7 @@ pub fn load(ctx: &Context, path: &str) -> Result<Loaded, u8> {
 pub struct Disk;
 
 impl stlc::logs::FileAccess for Disk {
-    fn open(&self, path: &str) -> std::io::Result<Box<dyn stlc::logs::open::Input>> {
+    fn open(&self, path: &str) -> std::io::Result<Box<dyn stlc::logs::Input>> {
         Ok(Box::new(std::fs::File::open(path)?))
     }
 

@@ -62,23 +62,6 @@ impl TraceFormat {
 }
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
-pub enum TimeSourceArg {
-    /// When the recorder logged the message.
-    Log,
-    /// The message's own `header.stamp`.
-    Header,
-}
-
-impl From<TimeSourceArg> for stlc::logs::bag::TimeSource {
-    fn from(t: TimeSourceArg) -> Self {
-        match t {
-            TimeSourceArg::Log => stlc::logs::bag::TimeSource::Log,
-            TimeSourceArg::Header => stlc::logs::bag::TimeSource::Header,
-        }
-    }
-}
-
-#[derive(Clone, Copy, clap::ValueEnum, PartialEq)]
 pub enum ResampleArg {
     /// The last sample at or before each step (zero-order hold).
     Hold,
@@ -109,10 +92,10 @@ pub struct MonitorArgs {
     pub time: Option<String>,
     /// A bag's message times: the recorder's log time, or each message's
     /// `header.stamp`.
-    #[arg(long, value_enum, default_value_t = TimeSourceArg::Log)]
-    pub time_source: TimeSourceArg,
+    #[arg(long, value_enum, default_value_t = super::args::TimeSourceArg::Log)]
+    pub time_source: super::args::TimeSourceArg,
     #[command(flatten)]
-    pub definitions: super::inspect::DefinitionArgs,
+    pub definitions: super::args::DefinitionArgs,
     /// The spec's step in seconds, for --time (default: the model's `step`).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub dt: Option<f64>,
@@ -348,7 +331,8 @@ fn one_log(ctx: &Context, a: &MonitorArgs, job: &Job, path: &str) -> Exit {
             if a.signal {
                 let _ = lines.end(&mut out, None);
             }
-            return Err(ctx.fail(std::slice::from_ref(&e.diagnostic), e.source(&trace_name).as_ref()));
+            let d = super::args::with_definitions_help(e.diagnostic.clone());
+            return Err(ctx.fail(&[d], e.source(&trace_name).as_ref()));
         }
     };
     if a.signal {

@@ -1,7 +1,8 @@
 //! What every log reader takes and gives, whatever its format: the fields to
 //! read in ([`Fields`]), samples out ([`Sample`], to a [`Sink`]), the streams
-//! they come in ([`Stream`]), what a finished read says ([`Read`]), and the
-//! error ([`TraceError`]). Nothing here knows a format, and nothing here knows
+//! they come in ([`Stream`]), what a finished read says ([`Read`]), the
+//! error ([`TraceError`]), and what the caller's file system gives the
+//! readers ([`FileAccess`], [`Input`]). Nothing here knows a format, and nothing here knows
 //! the monitor: the engine consumes samples, the readers produce them.
 
 use std::ops::ControlFlow;
@@ -171,4 +172,26 @@ impl From<Diagnostic> for TraceError {
 /// A log error without a place in a text (binary formats, I/O).
 pub fn unlocated(message: String) -> TraceError {
     Diagnostic::unlocated(codes::BAD_TRACE, message).into()
+}
+
+/// Something a log file is read from (a file, or bytes in memory).
+pub trait Input: std::io::Read + std::io::Seek + Send {}
+impl<T: std::io::Read + std::io::Seek + Send> Input for T {}
+
+/// What finding and reading logs needs of a file system.
+pub trait FileAccess: Sync {
+    /// Open a file for reading.
+    fn open(&self, path: &str) -> std::io::Result<Box<dyn Input>>;
+    /// Open a text log, which may also be a stream (`-`, standard input).
+    fn open_stream(&self, path: &str) -> std::io::Result<Box<dyn std::io::Read + Send>> {
+        Ok(Box::new(self.open(path)?))
+    }
+    /// A whole text file.
+    fn read_to_string(&self, path: &str) -> std::io::Result<String>;
+    /// Whether `path` is a directory.
+    fn is_dir(&self, path: &str) -> bool;
+    /// The length of the file at `path`, or `None` if it is no file.
+    fn file_len(&self, path: &str) -> Option<u64>;
+    /// The paths of a directory's entries.
+    fn read_dir(&self, path: &str) -> std::io::Result<Vec<String>>;
 }

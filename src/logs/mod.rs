@@ -22,8 +22,8 @@ pub mod open;
 pub mod path;
 pub mod text;
 
-pub use contract::{unlocated, Clock, Fields, Read, RecordingCut, Sample, Sink, Stream, TraceError};
-pub use open::{FileAccess, Format, Log, ReadOptions};
+pub use contract::{unlocated, Clock, FileAccess, Fields, Input, Read, RecordingCut, Sample, Sink, Stream, TraceError};
+pub use open::{Format, Log, ReadOptions};
 
 /// The largest page, buffer, chunk or metadata block decoded (uncompressed):
 /// larger ones are an error, not an allocation.

@@ -1,38 +1,16 @@
 //! Which format a log is and how it is read: by extension, a rosbag2
 //! directory's `metadata.yaml`, or a bag file's magic bytes; the logs under
 //! a directory (a fleet); then one [`Log`] handle that reads any of them
-//! into samples. Every file is opened through [`FileAccess`], the caller's
+//! into samples. Every file is opened through [`FileAccess`] (the contract's), the caller's
 //! file system: the library does no I/O of its own, so the CLI and the
 //! Python package find, open and read the same files the same way.
 
 use std::io::Seek;
 
 use super::bag::{self, BagFile, Definitions, TimeSource};
-use super::contract::{Fields, Read, Sink, Stream, TraceError};
+use super::contract::{FileAccess, Fields, Input, Read, Sink, Stream, TraceError};
 use super::{columnar, inspect, text};
 use crate::diagnostics::{codes, Diagnostic};
-
-/// Something a log file is read from (a file, or bytes in memory).
-pub trait Input: std::io::Read + Seek + Send {}
-impl<T: std::io::Read + Seek + Send> Input for T {}
-
-/// What finding and reading logs needs of a file system.
-pub trait FileAccess: Sync {
-    /// Open a file for reading.
-    fn open(&self, path: &str) -> std::io::Result<Box<dyn Input>>;
-    /// Open a text log, which may also be a stream (`-`, standard input).
-    fn open_stream(&self, path: &str) -> std::io::Result<Box<dyn std::io::Read + Send>> {
-        Ok(Box::new(self.open(path)?))
-    }
-    /// A whole text file.
-    fn read_to_string(&self, path: &str) -> std::io::Result<String>;
-    /// Whether `path` is a directory.
-    fn is_dir(&self, path: &str) -> bool;
-    /// The length of the file at `path`, or `None` if it is no file.
-    fn file_len(&self, path: &str) -> Option<u64>;
-    /// The paths of a directory's entries.
-    fn read_dir(&self, path: &str) -> std::io::Result<Vec<String>>;
-}
 
 /// A log's file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -186,7 +164,7 @@ impl Log {
             Format::Csv | Format::Jsonl => text::read_text(fs.open_stream(&self.path).map_err(unreadable)?, self.format == Format::Jsonl, fields, sink),
             Format::Parquet => columnar::read_parquet(Chunks::new(fs.open(&self.path).map_err(unreadable)?).map_err(unreadable)?, fields, sink),
             Format::Arrow => columnar::read_arrow(fs.open(&self.path).map_err(unreadable)?, fields, sink),
-            Format::Bag => bag::read_bag(&self.files, &mut |p| fs.open(p), fields, options, sink),
+            Format::Bag => bag::read_bag(&self.files, &mut |p| fs.open(p), fields, options.time_source, &options.definitions, sink),
         }
     }
 

@@ -477,3 +477,26 @@ fn a_sample_at_a_steps_time_is_its_value_under_linear_resampling_too() {
     assert!(hold.lines().count() > 30, "{hold}");
     assert_eq!(signal(&spec, &log, &["--time", "t", "--dt", "0.1", "--resample", "linear"]), hold);
 }
+
+#[test]
+fn one_path_grammar_for_nested_and_flattened_fields() {
+    // The same samples as nested objects, as flattened `pose.x` keys, and as
+    // CSV: `pose.x` finds either JSON layout (a struct path first, then the
+    // flattened name, as Parquet and Arrow columns are found); `"pose.x"`,
+    // quoted, is the flattened key only.
+    let (dir, spec) = setup("logs-path-grammar");
+    let samples: Vec<(f64, f64)> = (0..12).map(|k| (0.5 * k as f64 - 1.0, (k % 5) as f64)).collect();
+    let csv = dir.join("steps.csv");
+    std::fs::write(&csv, std::iter::once("x,y\n".to_string()).chain(samples.iter().map(|(x, y)| format!("{x},{y}\n"))).collect::<String>()).unwrap();
+    let nested = dir.join("nested.jsonl");
+    std::fs::write(&nested, samples.iter().map(|(x, y)| format!("{{\"pose\":{{\"x\":{x}}},\"y\":{y}}}\n")).collect::<String>()).unwrap();
+    let flat = dir.join("flat.jsonl");
+    std::fs::write(&flat, samples.iter().map(|(x, y)| format!("{{\"pose.x\":{x},\"y\":{y}}}\n")).collect::<String>()).unwrap();
+    let reference = signal(&spec, &csv, &[]);
+    assert_eq!(signal(&spec, &nested, &["--map", "x=pose.x"]), reference);
+    assert_eq!(signal(&spec, &flat, &["--map", "x=pose.x"]), reference);
+    assert_eq!(signal(&spec, &flat, &["--map", "x=\"pose.x\""]), reference);
+    let o = stlc(&["monitor", spec.to_str().unwrap(), nested.to_str().unwrap(), "--map", "x=\"pose.x\""]);
+    assert_eq!(code(&o), 2, "quoted, the name is one key: the nested layout has none");
+    assert!(text(&o.stderr).contains("no field `\"pose.x\"`"), "{}", text(&o.stderr));
+}

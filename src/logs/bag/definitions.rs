@@ -17,6 +17,16 @@ use super::ros2msg::{self, normalise, Type};
 
 const STANDARD: &str = include_str!("standard/standard.msgs");
 
+
+/// What an error about a type without a definition asks for: a front end
+/// that finds it in a message adds how it takes `.msg` files (`--msg-path`,
+/// `msg_path=`).
+pub const GIVE_DEFINITIONS: &str = "give its .msg files";
+
+/// What an error about a type defined differently by distributions asks for,
+/// beside [`GIVE_DEFINITIONS`] (`--ros-distro`, `ros_distro=`).
+pub const NAME_DISTRIBUTION: &str = "name the distribution that recorded it";
+
 /// The distributions whose `.db3` bags carry no definitions, oldest first.
 const BEFORE_IRON: [&str; 5] = ["dashing", "eloquent", "foxy", "galactic", "humble"];
 
@@ -57,7 +67,7 @@ impl Definitions {
         let standard = standard();
         let distro = self.distro.as_deref().or(Some(bag_distro).filter(|d| !d.is_empty()));
         if let Some(d) = distro {
-            return self.compose(ty, Some(d), standard).map_err(|missing| format!("no message definition of {}: the bag carries none, and the standard packages of {d} do not define it; give its .msg files (--msg-path DIR)", named(&missing, ty)));
+            return self.compose(ty, Some(d), standard).map_err(|missing| format!("no message definition of {}: the bag carries none, and the standard packages of {d} do not define it; {GIVE_DEFINITIONS}", named(&missing, ty)));
         }
         let mut found: Vec<(String, Vec<&str>)> = Vec::new();
         let mut missing = String::new();
@@ -72,12 +82,12 @@ impl Definitions {
         }
         match found.len() {
             1 => Ok(found.remove(0).0),
-            0 => Err(format!("no message definition of {}: the bag carries none and it is not in ROS 2's standard packages; give its .msg files (--msg-path DIR)", named(&missing, ty))),
+            0 => Err(format!("no message definition of {}: the bag carries none and it is not in ROS 2's standard packages; {GIVE_DEFINITIONS}", named(&missing, ty))),
             _ => {
                 let mut groups: Vec<String> = found.iter().map(|(_, ds)| ds.join("/")).collect();
                 let last = groups.pop().unwrap_or_default();
                 Err(format!(
-                    "`{ty}` is defined differently in {} and {last}, and the bag does not say which distribution recorded it; name it (--ros-distro {}) or give its .msg files (--msg-path DIR)",
+                    "`{ty}` is defined differently in {} and {last}, and the bag does not say which distribution recorded it; {NAME_DISTRIBUTION} (e.g. {}), or {GIVE_DEFINITIONS}",
                     groups.join(", "),
                     found.last().map_or("humble", |(_, ds)| ds[0])
                 ))
@@ -169,7 +179,7 @@ mod tests {
         assert_eq!(schema.numeric_paths(), ["linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z"]);
         // Marker gained textures and mesh files in Humble (and changed in Foxy).
         let err = defs.schema("visualization_msgs/msg/Marker", "").unwrap_err();
-        assert!(err.contains("dashing/eloquent, foxy/galactic and humble") && err.contains("--ros-distro"), "{err}");
+        assert!(err.contains("dashing/eloquent, foxy/galactic and humble") && err.contains(NAME_DISTRIBUTION), "{err}");
         let foxy = defs.schema("visualization_msgs/msg/Marker", "foxy").unwrap();
         let humble = defs.schema("visualization_msgs/msg/Marker", "humble").unwrap();
         assert!(!foxy.contains("texture_resource") && humble.contains("texture_resource"));
@@ -183,7 +193,7 @@ mod tests {
         let text = defs.schema("my_msgs/msg/Pose2", "").unwrap();
         assert_eq!(ros2msg::parse("my_msgs/msg/Pose2", &text).unwrap().numeric_paths(), ["x", "v.x", "v.y", "v.z"]);
         let err = Definitions::default().schema("my_msgs/msg/Pose2", "").unwrap_err();
-        assert!(err.contains("`my_msgs/msg/Pose2`") && err.contains("--msg-path"), "{err}");
+        assert!(err.contains("`my_msgs/msg/Pose2`") && err.contains(GIVE_DEFINITIONS), "{err}");
         assert!(Definitions::new(Vec::new(), Some("rolling-ish".into())).is_err());
     }
 }

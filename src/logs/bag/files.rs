@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use super::{rosbag2_files, BagFile, Storage};
-use crate::logs::open::FileAccess;
+use crate::logs::contract::FileAccess;
 use crate::diagnostics::{codes, Diagnostic};
 
 fn join(dir: &str, name: &str) -> String {
@@ -89,7 +89,7 @@ pub fn msg_definitions(dirs: &[String], fs: &dyn FileAccess) -> Result<Vec<(Stri
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::logs::open::Input;
+    use crate::logs::contract::Input;
     use std::collections::BTreeMap;
 
     /// Files in memory: path → bytes (directories are the paths' prefixes).

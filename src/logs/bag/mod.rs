@@ -29,11 +29,10 @@ use std::collections::HashMap;
 use std::io::Read;
 use std::ops::ControlFlow;
 
-use super::contract::{unlocated, Clock, Fields, Read as LogRead, RecordingCut, Sample, Sink, Stream, TraceError};
-use super::open::{Input, ReadOptions};
+use super::contract::{unlocated, Clock, Fields, Input, Read as LogRead, RecordingCut, Sample, Sink, Stream, TraceError};
 use crate::diagnostics::{codes, Diagnostic};
 
-pub use definitions::{Definitions, DISTRIBUTIONS};
+pub use definitions::{Definitions, DISTRIBUTIONS, GIVE_DEFINITIONS, NAME_DISTRIBUTION};
 pub use files::{bag_files, is_rosbag2_dir, msg_definitions};
 pub use mcap::{crc32, Cut};
 
@@ -56,26 +55,10 @@ pub struct TopicPath {
     pub path: String,
 }
 
-/// Split a message path into topic and field path.
+/// Split a message path into topic and field path (see [`crate::logs::path`]).
 pub fn topic_path(field: &str) -> Result<TopicPath, String> {
-    let (topic, rest) = if let Some(quoted) = field.strip_prefix('"') {
-        let end = quoted.find('"').ok_or_else(|| format!("`{field}`: the quoted topic has no closing `\"`"))?;
-        (&quoted[..end], quoted[end + 1..].strip_prefix('.').unwrap_or(""))
-    } else {
-        match field.split_once('.') {
-            Some((t, p)) => (t, p),
-            None => (field, ""),
-        }
-    };
-    // Topics are named as the recorder named them: ROS 2's with a leading
-    // `/`, others (`example`, `b_basictypes`) without.
-    if topic.is_empty() {
-        return Err(format!("`{field}` is not a message path: expected /topic.field (e.g. /odom.pose.pose.position.x)"));
-    }
-    if rest.is_empty() {
-        return Err(format!("`{field}` names the topic `{topic}` but no field of its messages"));
-    }
-    Ok(TopicPath { topic: topic.to_string(), path: rest.to_string() })
+    let (topic, path) = crate::logs::path::topic_path(field).map_err(|e| format!("{e}: expected a message path /topic.field (e.g. /odom.pose.pose.position.x)"))?;
+    Ok(TopicPath { topic, path })
 }
 
 /// One storage file of a bag.
@@ -498,11 +481,11 @@ pub fn streams(fields: &Fields) -> Result<Vec<Stream>, TraceError> {
 /// Read a bag (one file, or the files of a split one in order): each message
 /// of a mapped topic is a sample of that topic's stream ([`streams`]), at its
 /// log time or header stamp. `open` opens each file when its turn comes.
-pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, options: &ReadOptions, sink: &mut Sink<'_>) -> Result<LogRead, TraceError> {
+pub fn read_bag(files: &[BagFile], open: &mut Open<'_>, fields: &Fields, time: TimeSource, definitions: &Definitions, sink: &mut Sink<'_>) -> Result<LogRead, TraceError> {
     let (wanted, streams) = by_topic(fields)?;
     let paths: Vec<(String, Vec<String>)> = streams.iter().map(|s| (s.topic.clone().unwrap_or_default(), s.states.iter().map(|i| wanted[*i].path.clone()).collect())).collect();
     let mut messages = vec![0usize; streams.len()];
-    let decoded = decode(files, open, &paths, options.time_source, &options.definitions, &mut |stream, t, _, values| {
+    let decoded = decode(files, open, &paths, time, definitions, &mut |stream, t, _, values| {
         let index = messages[stream];
         messages[stream] += 1;
         Ok(sink(Sample { stream, index, time: Some(t), values, more: true }))
@@ -647,27 +630,11 @@ fn numeric_paths(encoding: &str, schema: Option<&Schema>) -> Result<Vec<String>,
     }
 }
 
-/// One step of a field path: a field's name and, for an array, the element
-/// (negative from the end).
-#[derive(Debug, Clone, PartialEq)]
-struct Part {
-    name: String,
-    index: Option<i64>,
-}
+use crate::logs::path::Part;
 
 /// `pose.position.x`, `ranges[0]`, `points[-1].x` as parts.
 fn path_parts(path: &str) -> Result<Vec<Part>, String> {
-    path.split('.')
-        .map(|part| match part.find('[') {
-            Some(i) => {
-                let inner = part[i + 1..].strip_suffix(']').ok_or_else(|| format!("`{part}`: expected `]`"))?;
-                let k: i64 = inner.trim().parse().map_err(|_| format!("`{part}`: `{inner}` is not an index"))?;
-                Ok(Part { name: part[..i].to_string(), index: Some(k) })
-            }
-            None if part.is_empty() => Err(format!("`{path}`: an empty field name")),
-            None => Ok(Part { name: part.to_string(), index: None }),
-        })
-        .collect()
+    crate::logs::path::parse(path).map(|(parts, _)| parts)
 }
 
 /// Nanoseconds since the epoch as seconds, correctly rounded (as the decimal

@@ -153,7 +153,7 @@ impl Reader {
                 Some(c) => Some(c),
                 None => {
                     let names: Vec<&str> = cells.iter().map(|(h, _)| *h).collect();
-                    return Err(err(Span::new(offset, offset + header.len()), format!("the trace has no time column `{name}`")).label(format!("columns: {}", names.join(", "))).help("name the time column with --time COLUMN"));
+                    return Err(err(Span::new(offset, offset + header.len()), format!("the trace has no time column `{name}`")).label(format!("columns: {}", names.join(", "))).help("name the time column as the header row does"));
                 }
             },
         };

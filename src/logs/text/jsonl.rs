@@ -9,12 +9,12 @@ use crate::span::Span;
 
 /// Reads samples from JSON Lines, one line at a time (for streaming).
 pub struct Reader {
-    /// Per state, the path of its field, split at the dots.
-    paths: Vec<Vec<String>>,
+    /// Per state, the ways its path may name a field (see [`crate::logs::path::readings`]).
+    paths: Vec<Vec<Vec<String>>>,
     /// Per state, the path as written, for messages.
     names: Vec<String>,
     /// The (dotted) path of the time field, with `--time`.
-    time: Option<(Vec<String>, String)>,
+    time: Option<(Vec<Vec<String>>, String)>,
     last_time: Option<f64>,
     rows: usize,
 }
@@ -32,7 +32,8 @@ impl Reader {
     /// [`Reader::new`] for a log whose objects carry their time (seconds) in the
     /// field at path `time`: [`Reader::time`] gives it for each row.
     pub fn with_time(fields: &[String], time: Option<&str>) -> Reader {
-        let split = |f: &str| f.split('.').map(str::to_string).collect();
+        // A path that does not parse is tried as one literal key.
+        let split = |f: &str| crate::logs::path::readings(f).unwrap_or_else(|_| vec![vec![f.to_string()]]);
         Reader { paths: fields.iter().map(|f| split(f)).collect(), names: fields.to_vec(), time: time.map(|t| (split(t), t.to_string())), last_time: None, rows: 0 }
     }
 
@@ -70,15 +71,13 @@ impl Reader {
     }
 }
 
-/// The finite number at `path` of `value` (row `row`, spanning `whole`).
-fn number(value: &serde_json::Value, path: &[String], name: &str, row: usize, whole: Span) -> Result<f64, Diagnostic> {
-    let mut at = value;
-    for key in path {
-        match at.get(key) {
-            Some(v) => at = v,
-            None => return Err(err(whole, format!("row {row} has no field `{name}`")).label("missing field").help("name the field with --map STATE=PATH, e.g. --map x=pose.x")),
-        }
-    }
+/// The finite number at the first of the `readings` of a path that `value`
+/// has (row `row`, spanning `whole`).
+fn number(value: &serde_json::Value, readings: &[Vec<String>], name: &str, row: usize, whole: Span) -> Result<f64, Diagnostic> {
+    let found = readings.iter().find_map(|keys| keys.iter().try_fold(value, |at, key| at.get(key)));
+    let Some(at) = found else {
+        return Err(err(whole, format!("row {row} has no field `{name}`")).label("missing field").help("map the state to the field that holds it, STATE=PATH, e.g. x=pose.x"));
+    };
     match at {
         serde_json::Value::Number(n) => match n.as_f64().filter(|v| v.is_finite()) {
             Some(v) => Ok(v),
