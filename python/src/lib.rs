@@ -296,28 +296,20 @@ impl Program {
             let objective = self::Objective::named(objective, weight).map_err(value_error)?;
             let spec = self.spec(spec)?;
             let plant = self.program.model_of(spec).plant().map_err(|d| self.fail(vec![d]))?;
-            let start = match start {
-                Some(s) if s.len() != plant.states() => return Err(value_error(format!("start has {} values; model `{}` has {} states", s.len(), plant.model.name, plant.states()))),
-                Some(s) => s,
-                None => plant.init.to_vec(),
-            };
-            let limits = Limits::default();
-            let encoding = match segment {
-                None => {
-                    synth::preflight(&plant, spec, synth::Method::Monolithic, &limits).map_err(|d| self.fail(vec![d]))?;
-                    synth::monolithic_encoding(&plant, spec, &start, objective)
-                }
-                Some(z) => {
+            let planned;
+            let which = match segment {
+                None => synth::MilpOf::Monolithic,
+                Some(number) => {
                     let fragment = self.fragment(spec, "a segment's MILP")?;
-                    let planned = self.plan(spec, &kappa, tau.as_deref(), Missing::Choose, "a segment's MILP")?;
-                    let split = stlc::lower::complete(&fragment, &planned.plan);
-                    if z == 0 || z > split.segments.len() {
-                        return Err(value_error(format!("segment={z}: the split has segments 1..{}", split.segments.len())));
-                    }
-                    synth::preflight(&plant, spec, synth::Method::Modular(&split), &limits).map_err(|d| self.fail(vec![d]))?;
-                    synth::segment_encoding(&plant, &split, z - 1, &start, objective)
+                    let plan = self.plan(spec, &kappa, tau.as_deref(), Missing::Choose, "a segment's MILP")?.plan;
+                    planned = stlc::lower::complete(&fragment, &plan);
+                    synth::MilpOf::Segment { split: &planned, number }
                 }
             };
+            let encoding = synth::milp_of(&plant, spec, which, start.as_deref(), objective, &Limits::default()).map_err(|e| match e {
+                synth::MilpError::Refused(d) => self.fail(vec![d]),
+                e => value_error(e.diagnostic(&plant, "start", "segment =").message),
+            })?;
             Ok(if format == "mps" { stlc::milp::write::mps(&encoding.model) } else { stlc::milp::write::lp(&encoding.model) })
         })
     }
@@ -339,11 +331,7 @@ impl Program {
                     Err(_) => None,
                     Ok(_) => {
                         let planned = self.plan(spec, &kappa, tau.as_deref(), Missing::Choose, "compile")?;
-                        let source = match (&planned.auto, !matches!(kappa, Kappa::Declared) || tau.is_some()) {
-                            (Some(_), _) => SplitSource::Automatic,
-                            (None, true) => SplitSource::Flags,
-                            (None, false) => SplitSource::Declared,
-                        };
+                        let source = SplitSource::of(&planned, !matches!(kappa, Kappa::Declared) || tau.is_some());
                         Some((planned.plan, source))
                     }
                 };
@@ -526,15 +514,8 @@ impl Program {
             if warm_start && mode != Mode::Monolithic {
                 return Err(value_error("warm_start starts the monolithic MILP: use it with mode=\"monolithic\""));
             }
-            let backend = match solver {
-                None => stlc::milp::solve::Backend::best_available(),
-                Some("highs") => stlc::milp::solve::Backend::Highs,
-                Some("microlp") => stlc::milp::solve::Backend::Microlp,
-                Some(other) => return Err(value_error(format!("solver={other:?}: \"highs\" or \"microlp\""))),
-            };
-            if !backend.is_available() {
-                return Err(Diagnostic::unlocated(codes::SOLVER, "this stlc was built without HiGHS").help("build the package with the `highs` feature, or use solver=\"microlp\"").into());
-            }
+            let wanted = solver.map(str::parse::<stlc::milp::solve::Backend>).transpose().map_err(value_error)?;
+            let backend = stlc::milp::solve::Backend::choose(wanted).map_err(|d| d.help("build the package with the `highs` feature, or use solver=\"microlp\""))?;
             if !(time_limit > 0.0 && time_limit.is_finite()) {
                 return Err(value_error(format!("time_limit={time_limit}: a positive number of seconds")));
             }

@@ -198,22 +198,19 @@ class Spec:
         content is unchanged are left alone."""
         artifacts, _warnings = self._n.artifacts(self.name, objective, float(weight), _kappa(kappa), _numbers("tau", tau))
         root = os.fspath(out_dir)
+        changed = []
         written = []
         for rel, _kind, text in artifacts:
             path = os.path.join(root, rel)
-            os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+            written.append(path)
             try:
                 with open(path, encoding="utf-8", newline="") as f:
                     if f.read() == text:
-                        written.append(path)
                         continue
             except OSError:
                 pass
-            tmp = f"{path}.stlc-{os.getpid()}.tmp"
-            with open(tmp, "w", encoding="utf-8", newline="") as f:
-                f.write(text)
-            os.replace(tmp, path)
-            written.append(path)
+            changed.append((path, text))
+        _write_all(changed)
         return written
 
     # ------------------------------------------------------------ monitoring
@@ -584,6 +581,45 @@ def monitor_fleet(
 
         return pl.from_arrow(out)
     return out
+
+
+def _write_all(files: Sequence[Tuple[str, str]]) -> None:
+    """Write every `(path, text)` or none, as `stlc compile` does: each is
+    staged in a temporary file beside its target, then all are renamed into
+    place; if one fails, the files already replaced get their old content back
+    and no temporary file is left."""
+    staged = []
+    try:
+        for path, text in files:
+            os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+            tmp = os.path.join(os.path.dirname(path) or ".", f".{os.path.basename(path)}.stlc-{os.getpid()}.tmp")
+            with open(tmp, "w", encoding="utf-8", newline="") as f:
+                f.write(text)
+            staged.append((tmp, path))
+    except OSError:
+        for tmp, _ in staged:
+            os.remove(tmp)
+        raise
+    replaced = []
+    for i, (tmp, path) in enumerate(staged):
+        try:
+            old = None
+            if os.path.isfile(path):
+                with open(path, "rb") as f:
+                    old = f.read()
+            os.replace(tmp, path)
+            replaced.append((path, old))
+        except OSError:
+            for t, _ in staged[i:]:
+                if os.path.exists(t):
+                    os.remove(t)
+            for p, old in replaced:
+                if old is None:
+                    os.remove(p)
+                else:
+                    with open(p, "wb") as f:
+                        f.write(old)
+            raise
 
 
 # ---------------------------------------------------------------- argument checks

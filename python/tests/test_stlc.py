@@ -143,6 +143,25 @@ def test_compile_writes_the_build_and_its_manifest(tmp_path):
     assert str(tmp_path / "manifest.json") in written
 
 
+def test_compile_writes_every_artifact_or_none(tmp_path):
+    """As `stlc compile`: an artifact that cannot be written (its path is a
+    directory) leaves every file as it was, and no temporary file behind."""
+    spec = stlc.load(CASE_STUDY).spec()
+    spec.compile(tmp_path)
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    paths = [a["path"] for a in manifest["artifacts"]]
+    first, last = tmp_path / paths[0], tmp_path / paths[-1]
+    first.write_text("edited by hand\n")
+    last.unlink()
+    last.mkdir()
+    (last / "keep").write_text("")
+    before = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
+    with pytest.raises(OSError):
+        spec.compile(tmp_path)
+    after = {p: p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()}
+    assert after == before
+
+
 # ---------------------------------------------------------------- monitoring
 
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use stlc::diagnostics::{codes, Diagnostic};
 use stlc::emit::build::{self, SpecBuild, SplitSource};
-use stlc::synth::{self, Method};
+use stlc::synth::{self, MilpOf};
 
 use super::args;
 use super::context::{Exit, Context, EXIT_ERROR, EXIT_OK};
@@ -70,11 +70,7 @@ pub fn run(ctx: &Context, a: &CompileArgs) -> Exit {
 fn split_of(ctx: &Context, loaded: &io::Loaded, spec: &stlc::check::Spec, a: &CompileArgs) -> Result<Option<(stlc::check::SplitPlan, SplitSource)>, u8> {
     let Ok(fragment) = spec.fragment("compile") else { return Ok(None) };
     let planned = args::split_plan(ctx, loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose)?;
-    let source = match (&planned.auto, a.solve.kappa.is_some() || a.solve.tau.is_some()) {
-        (Some(_), _) => SplitSource::Automatic,
-        (None, true) => SplitSource::Flags,
-        (None, false) => SplitSource::Declared,
-    };
+    let source = SplitSource::of(&planned, a.solve.kappa.is_some() || a.solve.tau.is_some());
     Ok(Some((planned.plan, source)))
 }
 
@@ -219,32 +215,21 @@ fn emit_one(ctx: &Context, a: &CompileArgs, path: &str, kind: CompileEmit) -> Ex
 
 fn milp_text(ctx: &Context, loaded: &io::Loaded, spec: &stlc::check::Spec, a: &CompileArgs, kind: CompileEmit) -> Result<String, u8> {
     let plant = loaded.program.model_of(spec).plant().map_err(|d| loaded.fail(ctx, &[d]))?;
-    let start = match args::optional_list("--start", &a.start) {
-        Ok(Some(s)) if s.len() != plant.states() => {
-            let sys = plant.model;
-            return Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--start has {} values; model `{}` has {} states ({})", s.len(), sys.name, sys.states.len(), sys.states.join(", ")))], None));
-        }
-        Ok(Some(s)) => s,
-        Ok(None) => plant.init.to_vec(),
-        Err(d) => return Err(ctx.fail(&[d], None)),
-    };
-    let objective = objective(&a.solve);
-    let encoding = match a.segment {
-        None => {
-            synth::preflight(&plant, spec, Method::Monolithic, &ctx.limits).map_err(|d| loaded.fail(ctx, &[d]))?;
-            synth::monolithic_encoding(&plant, spec, &start, objective)
-        }
-        Some(z) => {
+    let start = args::optional_list("--start", &a.start).map_err(|d| ctx.fail(&[d], None))?;
+    let planned;
+    let which = match a.segment {
+        None => MilpOf::Monolithic,
+        Some(number) => {
             let fragment = args::fragment(ctx, loaded, spec, "a segment's MILP")?;
             let plan = args::split_plan(ctx, loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose)?.plan;
-            let split = stlc::lower::complete(&fragment, &plan);
-            if z == 0 || z > split.segments.len() {
-                return Err(ctx.fail(&[Diagnostic::unlocated(codes::USAGE, format!("--segment {z}: the split has segments 1..{}", split.segments.len()))], None));
-            }
-            synth::preflight(&plant, spec, Method::Modular(&split), &ctx.limits).map_err(|d| loaded.fail(ctx, &[d]))?;
-            synth::segment_encoding(&plant, &split, z - 1, &start, objective)
+            planned = stlc::lower::complete(&fragment, &plan);
+            MilpOf::Segment { split: &planned, number }
         }
     };
+    let encoding = synth::milp_of(&plant, spec, which, start.as_deref(), objective(&a.solve), &ctx.limits).map_err(|e| match e {
+        synth::MilpError::Refused(d) => loaded.fail(ctx, &[d]),
+        e => ctx.fail(&[e.diagnostic(&plant, "--start", "--segment")], None),
+    })?;
     let size = encoding.model.size();
     if !ctx.json {
         eprintln!("{} binaries, {} continuous variables, {} constraints", size.binaries, size.continuous, size.constraints);

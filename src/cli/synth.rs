@@ -94,15 +94,11 @@ pub fn objective(a: &SolveArgs) -> Objective {
 }
 
 fn backend(a: &SolveArgs) -> Result<Backend, Diagnostic> {
-    let b = match a.solver {
-        None => Backend::best_available(),
-        Some(SolverArg::Microlp) => Backend::Microlp,
-        Some(SolverArg::Highs) => Backend::Highs,
-    };
-    if !b.is_available() {
-        return Err(Diagnostic::unlocated(codes::SOLVER, "this stlc was built without HiGHS").help("rebuild with `cargo build --release --features highs` (needs cmake and libclang), or use --solver microlp"));
-    }
-    Ok(b)
+    Backend::choose(a.solver.map(|s| match s {
+        SolverArg::Microlp => Backend::Microlp,
+        SolverArg::Highs => Backend::Highs,
+    }))
+    .map_err(|d| d.help("rebuild with `cargo build --release --features highs` (needs cmake and libclang), or use --solver microlp"))
 }
 
 pub fn run(ctx: &Context, a: &SynthArgs) -> Exit {

@@ -51,6 +51,19 @@ pub enum SplitSource {
     Automatic,
 }
 
+impl SplitSource {
+    /// Where `planned` came from: chosen automatically, else from split
+    /// points the caller gave (`given`: flags, keyword arguments), else the
+    /// file's declaration.
+    pub fn of(planned: &crate::synth::autosplit::Planned, given: bool) -> SplitSource {
+        match (&planned.auto, given) {
+            (Some(_), _) => SplitSource::Automatic,
+            (None, true) => SplitSource::Flags,
+            (None, false) => SplitSource::Declared,
+        }
+    }
+}
+
 /// What to build a spec with.
 pub struct SpecBuild<'a> {
     /// The spec.

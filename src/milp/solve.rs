@@ -43,6 +43,24 @@ impl Backend {
             Backend::Highs => "highs",
         }
     }
+
+    /// The solver a run uses: `wanted`, else the best this build has; an
+    /// error for one this build lacks.
+    pub fn choose(wanted: Option<Backend>) -> Result<Backend, crate::diagnostics::Diagnostic> {
+        let b = wanted.unwrap_or_else(Backend::best_available);
+        if !b.is_available() {
+            let d = crate::diagnostics::Diagnostic::unlocated(crate::diagnostics::codes::SOLVER, "this stlc was built without HiGHS");
+            return Err(d.help("rebuild it with the `highs` feature (needs cmake and libclang), or choose the microlp solver"));
+        }
+        Ok(b)
+    }
+}
+
+impl std::str::FromStr for Backend {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Backend, String> {
+        [Backend::Microlp, Backend::Highs].into_iter().find(|b| b.name() == s).ok_or_else(|| format!("`{s}` is not a solver: microlp or highs"))
+    }
 }
 
 /// How much a solver searches besides branching and cuts.

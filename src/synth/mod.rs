@@ -698,6 +698,80 @@ pub fn monolithic_encoding(plant: &Plant<'_>, spec: &Spec, start: &[f64], object
     encode::encode(plant, &[&spec.formula], 0, spec.length as usize, start, objective, 0.0)
 }
 
+/// Which MILP a front end writes for another solver (`stlc compile --emit
+/// lp`, `Spec.milp()`).
+#[derive(Debug, Clone, Copy)]
+pub enum MilpOf<'a> {
+    /// The monolithic one, of the whole horizon.
+    Monolithic,
+    /// That of segment `number` (1-based) of a complete split.
+    Segment {
+        /// The split.
+        split: &'a CompleteSplit,
+        /// The segment, 1-based as reports number them.
+        number: usize,
+    },
+}
+
+/// Why a MILP cannot be written; [`MilpError::diagnostic`] words it with the
+/// front end's option names.
+#[derive(Debug, Clone)]
+pub enum MilpError {
+    /// A start state of the wrong length.
+    StartLength {
+        /// Values given.
+        given: usize,
+    },
+    /// A segment number the split does not have.
+    NoSegment {
+        /// The number given.
+        number: usize,
+        /// The split's segments.
+        segments: usize,
+    },
+    /// The spec or model refuses it (limits, a plant that is not one).
+    Refused(Diagnostic),
+}
+
+impl MilpError {
+    /// The error as a diagnostic; `start` and `segment` name the options as
+    /// the front end takes them (`--start`, `start =`).
+    pub fn diagnostic(self, plant: &Plant<'_>, start: &str, segment: &str) -> Diagnostic {
+        use crate::diagnostics::codes;
+        match self {
+            MilpError::StartLength { given } => {
+                let sys = plant.model;
+                Diagnostic::unlocated(codes::USAGE, format!("{start} has {given} values; model `{}` has {} states ({})", sys.name, sys.states.len(), sys.states.join(", ")))
+            }
+            MilpError::NoSegment { number, segments } => Diagnostic::unlocated(codes::USAGE, format!("{segment} {number}: the split has segments 1..{segments}")),
+            MilpError::Refused(d) => d,
+        }
+    }
+}
+
+/// The MILP `which` names, from `start` (default: the model's `init`),
+/// checked against `limits` before it is built.
+pub fn milp_of(plant: &Plant<'_>, spec: &Spec, which: MilpOf<'_>, start: Option<&[f64]>, objective: Objective, limits: &Limits) -> Result<Encoding, MilpError> {
+    let start = match start {
+        Some(s) if s.len() != plant.states() => return Err(MilpError::StartLength { given: s.len() }),
+        Some(s) => s,
+        None => plant.init,
+    };
+    match which {
+        MilpOf::Monolithic => {
+            preflight(plant, spec, Method::Monolithic, limits).map_err(MilpError::Refused)?;
+            Ok(monolithic_encoding(plant, spec, start, objective))
+        }
+        MilpOf::Segment { split, number } => {
+            if number == 0 || number > split.segments.len() {
+                return Err(MilpError::NoSegment { number, segments: split.segments.len() });
+            }
+            preflight(plant, spec, Method::Modular(split), limits).map_err(MilpError::Refused)?;
+            Ok(segment_encoding(plant, split, number - 1, start, objective))
+        }
+    }
+}
+
 /// The MILP of segment `z` (0-based) of a complete split from `start`, with the
 /// segment's target pieces: what modular synthesis solves first in that segment.
 pub fn segment_encoding(plant: &Plant<'_>, split: &CompleteSplit, z: usize, start: &[f64], objective: Objective) -> Encoding {
