@@ -264,11 +264,7 @@ impl Program {
     #[pyo3(signature = (spec = None, kappa = Kappa::Declared, tau = None, form = "complete", emit = "json"))]
     fn split(&self, py: Python<'_>, spec: Option<&str>, kappa: Kappa, tau: Option<Vec<f64>>, form: &str, emit: &str) -> PyResult<String> {
         guarded(py, || {
-            let form = match form {
-                "complete" => stlc::lower::Form::Complete,
-                "syntactic" => stlc::lower::Form::Syntactic,
-                other => return Err(value_error(format!("form={other:?}: \"complete\" or \"syntactic\""))),
-            };
+            let form: stlc::lower::Form = form.parse().map_err(value_error)?;
             let spec = self.spec(spec)?;
             let fragment = self.fragment(spec, "splitting")?;
             let planned = self.plan(spec, &kappa, tau.as_deref(), Missing::Refuse, "splitting")?;
@@ -600,11 +596,7 @@ fn monitor_options(map: Option<String>, time: Option<String>, dt: Option<f64>, r
 
 /// A bag's read options from keyword arguments.
 fn read_options(time_source: &str, msg_path: &[String], ros_distro: Option<String>) -> Result<stlc::logs::ReadOptions> {
-    let time_source = match time_source {
-        "log" => stlc::logs::bag::TimeSource::Log,
-        "header" => stlc::logs::bag::TimeSource::Header,
-        other => return Err(value_error(format!("time_source={other:?}: \"log\" or \"header\""))),
-    };
+    let time_source: stlc::logs::bag::TimeSource = time_source.parse().map_err(value_error)?;
     let files = stlc::logs::bag::msg_definitions(msg_path, &Disk)?;
     let definitions = stlc::logs::bag::Definitions::new(files, ros_distro).map_err(|e| value_error(format!("ros_distro: {e}")))?;
     Ok(stlc::logs::ReadOptions { time_source, definitions })
@@ -845,6 +837,22 @@ fn make_error(py: Python<'_>, code: &str, message: &str, help: Option<&str>) -> 
     Ok(stl_error(py, &[d], None).into_value(py).into_any())
 }
 
+/// The names every option of a closed set takes, from the library's own
+/// enums (the Python API checks its arguments against them).
+#[pyfunction]
+fn choices() -> std::collections::HashMap<&'static str, Vec<&'static str>> {
+    use stlc::milp::solve::Backend;
+    std::collections::HashMap::from([
+        ("mode", Mode::ALL.map(Mode::name).to_vec()),
+        ("objective", Objective::NAMES.to_vec()),
+        ("solver", Backend::ALL.map(Backend::name).to_vec()),
+        ("form", stlc::lower::Form::ALL.map(stlc::lower::Form::name).to_vec()),
+        ("resample", Method::ALL.map(Method::name).to_vec()),
+        ("tail", Tail::ALL.map(Tail::name).to_vec()),
+        ("time_source", stlc::logs::bag::TimeSource::ALL.map(stlc::logs::bag::TimeSource::name).to_vec()),
+    ])
+}
+
 /// Whether this build has HiGHS.
 #[pyfunction]
 fn has_highs() -> bool {
@@ -879,6 +887,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(has_highs, m)?)?;
     m.add_function(wrap_pyfunction!(make_error, m)?)?;
     m.add_function(wrap_pyfunction!(inspect, m)?)?;
+    m.add_function(wrap_pyfunction!(choices, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -177,7 +177,7 @@ class Spec:
         "complete" (non-overlapping complete intervals, what synthesis solves) or
         "syntactic"; `emit` "json" (a dict), "yaml", "text" (`.stl` text) or
         "svg" (the timeline)."""
-        _check_choice("form", form, ("complete", "syntactic"))
+        _check_choice("form", form, _CHOICES["form"])
         _check_choice("emit", emit, ("json", "yaml", "text", "svg"))
         text = self._n.split(self.name, _kappa(kappa), _numbers("tau", tau), form, emit)
         return json.loads(text) if emit == "json" else text
@@ -256,8 +256,8 @@ class Spec:
         "log" (the recorder's time) or "header" (each message's
         `header.stamp`); `msg_path` directories of `.msg` files and
         `ros_distro` the distribution, for a bag without definitions."""
-        _check_choice("resample", resample, ("hold", "linear"))
-        _check_choice("tail", tail, ("undecided", "truncate"))
+        _check_choice("resample", resample, _CHOICES["resample"])
+        _check_choice("tail", tail, _CHOICES["tail"])
         if time is not None and not isinstance(time, str):
             raise TypeError(f"time: expected a column name, got {type(time).__name__}")
         dt = _number("dt", dt)
@@ -270,7 +270,7 @@ class Spec:
         if isinstance(data, (str, os.PathLike)):
             del args["log"]
             mapping = ",".join(f"{s}={f}" for s, f in zip(states, fields))
-            _check_choice("time_source", time_source, ("log", "header"))
+            _check_choice("time_source", time_source, _CHOICES["time_source"])
             out = self._n.monitor_file(os.fspath(data), map=mapping, time=time, time_source=time_source,
                                        msg_path=[os.fspath(p) for p in msg_path], ros_distro=ros_distro, **args)
         elif isinstance(data, Mapping):
@@ -326,10 +326,10 @@ class Spec:
         reaches `time_limit`, on its own thread, its result dropped: neither
         solver takes an interrupt mid-solve). Every trajectory is checked against the original formula before it
         is reported satisfying."""
-        _check_choice("mode", mode, ("modular", "algorithm1", "monolithic"))
-        _check_choice("objective", objective, ("effort", "robustness", "feasibility"))
+        _check_choice("mode", mode, _CHOICES["mode"])
+        _check_choice("objective", objective, _CHOICES["objective"])
         if solver is not None:
-            _check_choice("solver", solver, ("highs", "microlp"))
+            _check_choice("solver", solver, _CHOICES["solver"])
         time_limit = _number("time_limit", time_limit)
         outcome, message, rho, value, states, inputs, stats = self._n.synthesize(
             self.name, mode, solver, objective, float(weight), time_limit, _kappa(kappa), _numbers("tau", tau), bool(warm_start)
@@ -623,6 +623,10 @@ def _write_all(files: Sequence[Tuple[str, str]]) -> None:
 
 
 # ---------------------------------------------------------------- argument checks
+
+
+#: The names each closed option takes, from stlc's own enums.
+_CHOICES: Dict[str, Tuple[str, ...]] = {k: tuple(v) for k, v in _native.choices().items()}
 
 
 def _check_choice(name: str, value: Any, choices: Tuple[str, ...]) -> None:

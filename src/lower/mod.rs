@@ -22,6 +22,26 @@ pub enum Form {
     Complete,
 }
 
+impl Form {
+    /// Both forms, in the order the front ends list them.
+    pub const ALL: [Form; 2] = [Form::Complete, Form::Syntactic];
+
+    /// Its name, as `--form` and `form=` take it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Form::Syntactic => "syntactic",
+            Form::Complete => "complete",
+        }
+    }
+}
+
+impl std::str::FromStr for Form {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Form, String> {
+        Form::ALL.into_iter().find(|f| f.name() == s).ok_or_else(|| format!("`{s}` is not a form: complete or syntactic"))
+    }
+}
+
 /// What a piece does in its segment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]

@@ -19,6 +19,9 @@ pub enum Backend {
 }
 
 impl Backend {
+    /// Both, in the order the front ends list them.
+    pub const ALL: [Backend; 2] = [Backend::Highs, Backend::Microlp];
+
     /// HiGHS when this build has it, microlp otherwise.
     pub fn best_available() -> Backend {
         if cfg!(feature = "highs") {
@@ -59,7 +62,7 @@ impl Backend {
 impl std::str::FromStr for Backend {
     type Err = String;
     fn from_str(s: &str) -> Result<Backend, String> {
-        [Backend::Microlp, Backend::Highs].into_iter().find(|b| b.name() == s).ok_or_else(|| format!("`{s}` is not a solver: microlp or highs"))
+        Backend::ALL.into_iter().find(|b| b.name() == s).ok_or_else(|| format!("`{s}` is not a solver: microlp or highs"))
     }
 }
 

@@ -90,6 +90,9 @@ impl Grid {
 }
 
 impl Method {
+    /// Both, in the order the front ends list them.
+    pub const ALL: [Method; 2] = [Method::Hold, Method::Linear];
+
     /// Its name, as `--resample` and `resample=` take it.
     pub fn name(self) -> &'static str {
         match self {
@@ -102,7 +105,7 @@ impl Method {
 impl std::str::FromStr for Method {
     type Err = String;
     fn from_str(s: &str) -> Result<Method, String> {
-        [Method::Hold, Method::Linear].into_iter().find(|m| m.name() == s).ok_or_else(|| format!("`{s}` is not a resampling method: hold or linear"))
+        Method::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| format!("`{s}` is not a resampling method: hold or linear"))
     }
 }
 

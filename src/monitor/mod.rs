@@ -39,6 +39,9 @@ pub enum Tail {
 }
 
 impl Tail {
+    /// Both, in the order the front ends list them.
+    pub const ALL: [Tail; 2] = [Tail::Undecided, Tail::Truncate];
+
     /// Its name, as `--tail` and `tail=` take it.
     pub fn name(self) -> &'static str {
         match self {
@@ -51,7 +54,7 @@ impl Tail {
 impl std::str::FromStr for Tail {
     type Err = String;
     fn from_str(s: &str) -> Result<Tail, String> {
-        [Tail::Undecided, Tail::Truncate].into_iter().find(|t| t.name() == s).ok_or_else(|| format!("`{s}` is not a tail: undecided or truncate"))
+        Tail::ALL.into_iter().find(|t| t.name() == s).ok_or_else(|| format!("`{s}` is not a tail: undecided or truncate"))
     }
 }
 

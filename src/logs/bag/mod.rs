@@ -46,6 +46,26 @@ pub enum TimeSource {
     Header,
 }
 
+impl TimeSource {
+    /// Both, in the order the front ends list them.
+    pub const ALL: [TimeSource; 2] = [TimeSource::Log, TimeSource::Header];
+
+    /// Its name, as `--time-source` and `time_source=` take it.
+    pub fn name(self) -> &'static str {
+        match self {
+            TimeSource::Log => "log",
+            TimeSource::Header => "header",
+        }
+    }
+}
+
+impl std::str::FromStr for TimeSource {
+    type Err = String;
+    fn from_str(s: &str) -> Result<TimeSource, String> {
+        TimeSource::ALL.into_iter().find(|t| t.name() == s).ok_or_else(|| format!("`{s}` is not a time source: log or header"))
+    }
+}
+
 /// A state's place in a bag: topic and field path.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TopicPath {
