@@ -58,7 +58,12 @@ pub fn run(ctx: &Context, a: &InspectArgs) -> Exit {
             InspectFormat::Text => stlc::emit::inspect::log_text(&name, &info),
             InspectFormat::Json => stlc::emit::inspect::log_json(&name, &info),
         },
-        Contents::Bag { topics, cut } => {
+        Contents::Bag { mut topics, cut } => {
+            // What a note asks for, as this command line gives it.
+            use stlc::logs::bag::{GIVE_DEFINITIONS, NAME_DISTRIBUTION};
+            for note in topics.iter_mut().filter_map(|t| t.note.as_mut()) {
+                *note = note.replace(GIVE_DEFINITIONS, &format!("{GIVE_DEFINITIONS} (--msg-path DIR)")).replace(NAME_DISTRIBUTION, &format!("{NAME_DISTRIBUTION} (--ros-distro)"));
+            }
             if let Some(c) = &cut {
                 ctx.warn(codes::RECORDING_CUT, &format!("`{name}` ends at byte {}, inside {}: its recorder stopped without closing it; what it holds up to there is listed", c.byte, c.what));
             }

@@ -87,7 +87,7 @@ impl Definitions {
                 let mut groups: Vec<String> = found.iter().map(|(_, ds)| ds.join("/")).collect();
                 let last = groups.pop().unwrap_or_default();
                 Err(format!(
-                    "`{ty}` is defined differently in {} and {last}, and the bag does not say which distribution recorded it; {NAME_DISTRIBUTION} (e.g. {}), or {GIVE_DEFINITIONS}",
+                    "`{ty}` is defined differently in {} and {last}, and the bag does not say which distribution recorded it; {NAME_DISTRIBUTION}, e.g. {}, or {GIVE_DEFINITIONS}",
                     groups.join(", "),
                     found.last().map_or("humble", |(_, ds)| ds[0])
                 ))

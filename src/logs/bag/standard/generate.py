@@ -6,8 +6,8 @@ definitions of their own (rosbag2 .db3 files before Iron), taken from the
 typestores of the rosbags package:
 
     pip install rosbags==0.11.9
-    python3 src/monitor/bag/standard/generate.py          # write standard.msgs
-    python3 src/monitor/bag/standard/generate.py --check  # the committed file is what it writes
+    python3 src/logs/bag/standard/generate.py          # write standard.msgs
+    python3 src/logs/bag/standard/generate.py --check  # the committed file is what it writes
 
 Each block is one type's own fields (constants included, dependencies not),
 headed `MSG: pkg/msg/Type distro distro …` with the distributions that define
