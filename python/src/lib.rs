@@ -71,6 +71,8 @@ type Result<T> = std::result::Result<T, Failure>;
 
 /// The `StlError` for `diags` (the first error names the exception's fields).
 fn stl_error(py: Python<'_>, diags: &[Diagnostic], source: Option<&(String, String)>) -> PyErr {
+    let diags: Vec<Diagnostic> = diags.iter().cloned().map(|d| d.naming(keyword)).collect();
+    let diags = diags.as_slice();
     let source = source.map(|(name, text)| Source::file(name, text));
     let rendered = diagnostics::render(diags, source.as_ref(), false);
     let lines = diagnostics::json_lines(diags, source.as_ref());
@@ -569,6 +571,16 @@ impl Program {
             None => (None, None),
         };
         Ok((outcome, message, robustness, objective, states, inputs, stats))
+    }
+}
+
+/// How the Python API takes a setting a help asks for.
+fn keyword(setting: diagnostics::Setting) -> String {
+    use diagnostics::Setting;
+    match setting {
+        Setting::Spec => " by name: program.spec(NAME)".to_string(),
+        Setting::SplitPoints => " (kappa=[...])".to_string(),
+        Setting::MaxHorizon | Setting::MaxMonitorValues | Setting::MaxMilpEntries => " (the command line's; the Python package keeps the default limits)".to_string(),
     }
 }
 

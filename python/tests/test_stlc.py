@@ -502,3 +502,11 @@ def test_inspect_lists_what_a_log_holds_as_the_cli_does():
     with pytest.raises(stlc.StlError) as info:
         stlc.inspect("tests/data/no-such.mcap")
     assert info.value.code.startswith("E0")
+
+
+def test_a_help_that_asks_for_a_setting_names_the_keyword():
+    """The library's helps name no flag: Python says how it takes the setting."""
+    spec = stlc.parse("model m { state x; }\nspec s for m = G[0,6] x >= 0;").spec()
+    with pytest.raises(stlc.StlError) as info:
+        spec.split()
+    assert info.value.code == "E0410" and "kappa=" in info.value.help and "--kappa" not in info.value.help

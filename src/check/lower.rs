@@ -38,7 +38,7 @@ pub fn time_bound(n: &ast::Number, limits: &Limits) -> Result<u32, Diagnostic> {
     if v > limits.max_horizon as f64 {
         return Err(Diagnostic::new(codes::HORIZON_LIMIT, n.span, format!("time bound {v} exceeds the horizon limit of {} steps", limits.max_horizon))
             .label("too far in the future")
-            .help("rescale time (fewer, longer steps), or raise the limit with --max-horizon"));
+            .help_asking("rescale time (fewer, longer steps), or raise the limit", crate::diagnostics::Setting::MaxHorizon));
     }
     Ok(v as u32)
 }

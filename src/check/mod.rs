@@ -255,7 +255,7 @@ impl Program {
                 Diagnostic::unlocated(codes::SPEC_NOT_FOUND, format!("no spec `{n}` in the file")).help(format!("its specs are: {}", names.join(", ")))
             }),
             None if self.specs.len() == 1 => Ok(&self.specs[0]),
-            None => Err(Diagnostic::unlocated(codes::SPEC_NOT_FOUND, format!("the file has several specs ({})", names.join(", "))).help("choose one with --spec NAME")),
+            None => Err(Diagnostic::unlocated(codes::SPEC_NOT_FOUND, format!("the file has several specs ({})", names.join(", "))).help_asking("choose one", crate::diagnostics::Setting::Spec)),
         }
     }
 

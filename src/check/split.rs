@@ -260,7 +260,7 @@ pub fn plan(fragment: &FragmentSpec<'_>, kappa: Option<&[f64]>, tau: Option<&[f6
             return Err(PlanError {
                 diagnostics: vec![Diagnostic::new(codes::SPLIT_MISSING, spec.name_span, format!("no split points for spec `{}`", spec.name))
                     .label("this spec has no `split` declaration")
-                    .help(format!("pass --kappa 0,…,{} or declare `split {} at 0, …, {};`", spec.length, spec.name, spec.length))],
+                    .help_asking(format!("declare `split {} at 0, …, {};` or give the split points 0, …, {}", spec.name, spec.length, spec.length), crate::diagnostics::Setting::SplitPoints)],
                 from_flags: true,
             })
         }

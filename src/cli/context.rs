@@ -31,7 +31,8 @@ impl Context {
         if diags.is_empty() {
             return;
         }
-        let text = if self.json { diagnostics::json_lines(diags, source) } else { diagnostics::render(diags, source, self.color) };
+        let diags: Vec<Diagnostic> = diags.iter().cloned().map(|d| d.naming(flag)).collect();
+        let text = if self.json { diagnostics::json_lines(&diags, source) } else { diagnostics::render(&diags, source, self.color) };
         eprint!("{text}");
     }
 
@@ -59,3 +60,15 @@ pub fn exit_code(diags: &[Diagnostic]) -> u8 {
     }
 }
 
+/// How the command line takes a setting a help asks for.
+pub fn flag(setting: stlc::diagnostics::Setting) -> String {
+    use stlc::diagnostics::Setting;
+    match setting {
+        Setting::Spec => " with --spec NAME",
+        Setting::SplitPoints => " (--kappa)",
+        Setting::MaxHorizon => " with --max-horizon",
+        Setting::MaxMonitorValues => " with --max-monitor-values N",
+        Setting::MaxMilpEntries => " with --max-milp-entries N",
+    }
+    .to_string()
+}

@@ -18,7 +18,12 @@ pub fn run(ctx: &Context, files: &[String], fmt: LintFormat, deny_warnings: bool
     let mut analyses = Vec::new();
     for path in files {
         match io::read_input(path) {
-            Ok(bytes) => analyses.push((io::report_path(path), stlc::driver::analyse(&bytes, &ctx.limits, true))),
+            Ok(bytes) => {
+                let mut analysis = stlc::driver::analyse(&bytes, &ctx.limits, true);
+                // Helps that ask for a setting name its flag, in every format.
+                analysis.diagnostics = std::mem::take(&mut analysis.diagnostics).into_iter().map(|d| d.naming(super::context::flag)).collect();
+                analyses.push((io::report_path(path), analysis));
+            }
             Err(d) => status = status.max(ctx.fail(&[d], None)),
         }
     }

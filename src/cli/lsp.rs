@@ -118,7 +118,7 @@ fn to_lsp_diagnostic(index: &LineIndex<'_>, uri: &lsp::Uri, d: &Diagnostic) -> l
             message.push_str(&format!("\n{}", label.message));
         }
     }
-    if let Some(help) = &d.help {
+    if let Some(help) = &d.clone().naming(super::context::flag).help {
         message.push_str(&format!("\nhelp: {help}"));
     }
     let related: Vec<lsp::DiagnosticRelatedInformation> =

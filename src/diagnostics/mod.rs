@@ -45,6 +45,27 @@ pub struct Diagnostic {
     pub secondary: Vec<Label>,
     /// What to write instead, where stlc can tell.
     pub help: Option<String>,
+    /// The setting the help asks for, still to be named the way the front end
+    /// takes it ([`Diagnostic::naming`]).
+    #[serde(skip)]
+    pub setting: Option<Setting>,
+}
+
+/// A setting a diagnostic's help asks the user to change, which each front
+/// end names its own way (a flag on the command line, an argument in Python):
+/// the library's words name none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    /// Which spec of the file.
+    Spec,
+    /// The split points κ.
+    SplitPoints,
+    /// The longest time bound accepted.
+    MaxHorizon,
+    /// The most values a monitor may buffer.
+    MaxMonitorValues,
+    /// The most constraint entries a MILP may have.
+    MaxMilpEntries,
 }
 
 impl Diagnostic {
@@ -56,7 +77,7 @@ impl Diagnostic {
     /// A diagnostic with no place in a file: a command-line flag, an unreadable
     /// file, a solver failure.
     pub fn unlocated(code: Code, message: impl Into<String>) -> Self {
-        Diagnostic { severity: code.severity(), code, message: message.into(), primary: None, secondary: Vec::new(), help: None }
+        Diagnostic { severity: code.severity(), code, message: message.into(), primary: None, secondary: Vec::new(), help: None, setting: None }
     }
 
     /// The text under the primary span (defaults to the message).
@@ -87,6 +108,23 @@ impl Diagnostic {
     /// Add a help line: what to do about it.
     pub fn help(mut self, text: impl Into<String>) -> Self {
         self.help = Some(text.into());
+        self
+    }
+
+    /// A help that asks for `setting`: a front end appends how it takes it
+    /// ([`Diagnostic::naming`]), so `text` must read whole without it.
+    pub fn help_asking(mut self, text: impl Into<String>, setting: Setting) -> Self {
+        self.help = Some(text.into());
+        self.setting = Some(setting);
+        self
+    }
+
+    /// The help with its setting named: `name` gives the words appended
+    /// (` with --max-horizon`).
+    pub fn naming(mut self, name: impl Fn(Setting) -> String) -> Self {
+        if let (Some(help), Some(setting)) = (&mut self.help, self.setting.take()) {
+            help.push_str(&name(setting));
+        }
         self
     }
 

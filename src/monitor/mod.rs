@@ -223,5 +223,5 @@ pub fn check_limits(spec: &crate::check::Spec, states: usize, limits: &crate::ch
         format!("monitoring `{}` would buffer {values} values, beyond the limit of {}", spec.name, limits.max_monitor_values),
     )
     .label("the windows of this formula are too long to monitor in bounded memory")
-    .help("shorten the windows, or raise the limit with --max-monitor-values N"))
+    .help_asking("shorten the windows, or raise the limit", crate::diagnostics::Setting::MaxMonitorValues))
 }

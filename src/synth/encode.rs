@@ -741,5 +741,5 @@ pub fn check_limits(plant: &Plant<'_>, formulas: &[&Formula], steps: usize, limi
     }
     Err(crate::diagnostics::Diagnostic::new(crate::diagnostics::codes::JOB_LIMIT, span, format!("the MILP would have up to {entries} constraint entries, beyond the limit of {}", limits.max_milp_entries))
         .label("nested windows of this formula multiply into a MILP too large to build")
-        .help("split the spec (modular synthesis builds one segment at a time), shorten the windows, or raise the limit with --max-milp-entries N"))
+        .help_asking("split the spec (modular synthesis builds one segment at a time), shorten the windows, or raise the limit", crate::diagnostics::Setting::MaxMilpEntries))
 }

@@ -147,6 +147,15 @@ fn jobs_over_a_limit_are_refused_before_they_are_built() {
     let o = stlc(&["--color", "never", "--max-monitor-values", "1000", "monitor", &f, "-"]);
     assert_eq!(code(&o), 1, "{}", text(&o.stderr));
     assert!(text(&o.stderr).contains("--max-monitor-values"), "{}", text(&o.stderr));
+    // The library's help asks for the setting; the command line names its
+    // flag, in text as in JSON (the golden rendering is the library's words).
+    let o = stlc(&["--color", "never", "check", "tests/data/err/E0304_horizon_limit.stl"]);
+    assert!(text(&o.stderr).contains("or raise the limit with --max-horizon"), "{}", text(&o.stderr));
+    let o = stlc(&["--message-format", "json", "check", "tests/data/err/E0304_horizon_limit.stl"]);
+    assert!(text(&o.stderr).contains("or raise the limit with --max-horizon"), "{}", text(&o.stderr));
+    let multi = write(&d, "two.stl", "model m { state x; }\nspec a for m = G[0,2] x >= 0;\nspec b for m = F[0,2] x >= 0;\n");
+    let o = stlc(&["--color", "never", "monitor", &multi, "-"]);
+    assert!(text(&o.stderr).contains("choose one with --spec NAME"), "{}", text(&o.stderr));
     // Refused up front, not after building: well under the time a build would take.
     assert!(started.elapsed().as_secs() < 30);
 }
