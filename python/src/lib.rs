@@ -865,6 +865,12 @@ fn choices() -> std::collections::HashMap<&'static str, Vec<&'static str>> {
     ])
 }
 
+/// The columns of the fleet table, as `stlc monitor --format csv` writes them.
+#[pyfunction]
+fn fleet_columns() -> Vec<&'static str> {
+    stlc::emit::fleet::COLUMNS.to_vec()
+}
+
 /// Whether this build has HiGHS.
 #[pyfunction]
 fn has_highs() -> bool {
@@ -900,6 +906,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(make_error, m)?)?;
     m.add_function(wrap_pyfunction!(inspect, m)?)?;
     m.add_function(wrap_pyfunction!(choices, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet_columns, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

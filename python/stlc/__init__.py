@@ -509,7 +509,8 @@ def from_stlpy(
     return parse(text, name=f"<stlpy {name}>").spec(name)
 
 
-_FLEET_COLUMNS = ("log", "verdict", "robustness", "first_violation", "first_violation_time", "conjunct", "samples", "rows", "gap_from", "gap_to", "error")
+#: The fleet table's columns, as the command line's CSV report has them.
+_FLEET_COLUMNS = tuple(_native.fleet_columns())
 
 
 def _fleet_rows(results: Iterable[Tuple[str, Union["MonitorResult", StlError]]]) -> Dict[str, list]:

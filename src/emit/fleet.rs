@@ -65,9 +65,13 @@ fn field(s: &str) -> String {
     }
 }
 
+/// The columns of the fleet table, one row per log (the CSV report's, and
+/// the table Python's `monitor_fleet` returns).
+pub const COLUMNS: [&str; 11] = ["log", "verdict", "robustness", "first_violation", "first_violation_time", "conjunct", "samples", "rows", "gap_from", "gap_to", "error"];
+
 /// One row per log, for spreadsheets and scripts.
 pub fn fleet_csv(f: &FleetReport) -> String {
-    let mut out = String::from("log,verdict,robustness,first_violation,first_violation_time,conjunct,samples,rows,gap_from,gap_to,error\n");
+    let mut out = COLUMNS.join(",") + "\n";
     let opt = |v: Option<String>| v.unwrap_or_default();
     for r in &f.logs {
         let row = [

@@ -986,7 +986,7 @@ fn modular(run: &mut Run<'_>, split: &CompleteSplit, backtrack: bool) -> Synthes
     if met.iter().all(Option::is_some) {
         success(run, trajectory)
     } else {
-        let mut r = failure(run, Outcome::TargetNotMet, "every segment was solved, but no segment met the target: the split is too conservative here (try other split points or τ, or --mode monolithic)".into(), None);
+        let mut r = failure(run, Outcome::TargetNotMet, "every segment was solved, but no segment met the target: the split is too conservative here (try other split points or τ, or the monolithic mode)".into(), None);
         r.unmet_target = met.iter().position(Option::is_none).map(|t| split.target_conjuncts[t]);
         r.trajectory = Some(trajectory);
         r
