@@ -235,6 +235,9 @@ impl stlc::logs::FileAccess for Disk {
     fn read_dir(&self, path: &str) -> std::io::Result<Vec<String>> {
         std::fs::read_dir(path)?.map(|e| e.map(|e| e.path().to_string_lossy().into_owned())).collect()
     }
+    fn is_link(&self, path: &str) -> bool {
+        std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink())
+    }
 }
 
 /// The message definitions of the `.msg` files under the `--msg-path` directories.

@@ -194,4 +194,9 @@ pub trait FileAccess: Sync {
     fn file_len(&self, path: &str) -> Option<u64>;
     /// The paths of a directory's entries.
     fn read_dir(&self, path: &str) -> std::io::Result<Vec<String>>;
+    /// Whether `path` is a symbolic link (a directory walk does not follow
+    /// one into a directory: a link to a parent would never end).
+    fn is_link(&self, _path: &str) -> bool {
+        false
+    }
 }

@@ -85,7 +85,7 @@ pub fn is_one_log(path: &str, fs: &dyn FileAccess) -> bool {
 }
 
 /// The logs under the directory `dir`, searched recursively by extension
-/// (rosbag2 directories each one log), sorted.
+/// (rosbag2 directories each one log; links to directories not followed), sorted.
 pub fn logs_under(dir: &str, fs: &dyn FileAccess) -> Vec<String> {
     fn walk(dir: &str, fs: &dyn FileAccess, logs: &mut Vec<String>) {
         let Ok(entries) = fs.read_dir(dir) else {
@@ -95,7 +95,9 @@ pub fn logs_under(dir: &str, fs: &dyn FileAccess) -> Vec<String> {
             if bag::is_rosbag2_dir(&path, fs) {
                 logs.push(path);
             } else if fs.is_dir(&path) {
-                walk(&path, fs, logs);
+                if !fs.is_link(&path) {
+                    walk(&path, fs, logs);
+                }
             } else if Format::of_path(&path).is_some() {
                 logs.push(path);
             }

@@ -98,6 +98,17 @@ fn a_directory_of_logs_gives_a_row_per_log_and_the_worst_exit_code() {
     let o = stlc(&["monitor", spec_s, empty.to_str().unwrap()]);
     assert_eq!(code(&o), 2, "an empty fleet is not a satisfied one");
     assert!(text(&o.stderr).contains("holds no logs"), "{}", text(&o.stderr));
+    // A link back to a parent directory is not followed: the walk ends, and
+    // each log is in the fleet once.
+    #[cfg(unix)]
+    {
+        let looped = dir.join("looped");
+        std::fs::create_dir_all(looped.join("sub")).unwrap();
+        write(&looped.join("sub/run.csv"), &samples(1, false));
+        std::os::unix::fs::symlink(&looped, looped.join("sub/back")).unwrap();
+        let o = stlc(&["monitor", spec_s, looped.to_str().unwrap(), "--format", "csv"]);
+        assert_eq!(text(&o.stdout).lines().count(), 2, "{}{}", text(&o.stdout), text(&o.stderr));
+    }
     let o = stlc(&["monitor", spec_s, logs_s, "--signal"]);
     assert_eq!(code(&o), 2, "--signal is for one log");
     let o = stlc(&["--message-format", "json", "monitor", spec_s, logs_s, "--jobs", "0"]);
