@@ -10,7 +10,8 @@ trajectory of `--rows` samples that stays in the room, as a Polars DataFrame,
 a pandas DataFrame, a pyarrow Table and a dict of numpy arrays, through
 `Spec.monitor` (end to end: the data handed over, the report and the
 robustness signal back); the command line on the same samples as a CSV file
-(whole process); RTAMT 0.4.10's discrete-time offline monitor on the first
+(whole process); the streaming monitor (`Spec.online().update`) fed the same
+samples in chunks of 10^4 arrays; RTAMT 0.4.10's discrete-time offline monitor on the first
 `--rtamt-rows` samples (it is ~500 times slower). Best of `--repeat` runs;
 samples per second.
 
@@ -107,6 +108,19 @@ def main():
         assert r.report == reference.report, name
         s = best(lambda: spec.monitor(data), args.repeat)
         print(f"{'stlc.monitor, ' + name:<34} {s:8.3f} {args.rows / s / 1e6:12.1f}")
+
+    # The streaming monitor fed chunks of 10^4 samples (as a callback queue
+    # or a socket delivers them): its steps equal the offline signal's.
+    def chunked():
+        online, decided = spec.online(), 0
+        for a in range(0, args.rows, 10_000):
+            decided += len(online.update(x=x[a:a + 10_000], y=y[a:a + 10_000]))
+        online.finish()
+        return decided
+
+    assert chunked() == int(np.count_nonzero(~np.isnan(reference.robustness)))
+    s = best(chunked, args.repeat)
+    print(f"{'online.update, chunks of 10^4':<34} {s:8.3f} {args.rows / s / 1e6:12.1f}")
 
     with tempfile.TemporaryDirectory() as work:
         csv = os.path.join(work, "trace.csv")

@@ -820,6 +820,51 @@ impl Online {
         })
     }
 
+    /// Push a chunk of samples, one float64 array per state (in the model's
+    /// order, all of one length), without the GIL; returns the steps it
+    /// decided as three arrays: step, robustness, satisfied.
+    #[allow(clippy::type_complexity)]
+    fn push_columns<'py>(&self, py: Python<'py>, columns: Vec<PyReadonlyArray1<'py, f64>>) -> PyResult<(Bound<'py, PyArray1<u64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)> {
+        let slices: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect::<std::result::Result<_, _>>().map_err(|_| PyValueError::new_err("columns must be contiguous"))?;
+        let out = py.detach(|| {
+            guarded_detached(|| {
+                if slices.len() != self.states.len() {
+                    return Err(value_error(format!("{} columns for {} states ({})", slices.len(), self.states.len(), self.states.join(", "))));
+                }
+                let n = slices.first().map_or(0, |c| c.len());
+                if let Some((i, c)) = slices.iter().enumerate().find(|(_, c)| c.len() != n) {
+                    return Err(value_error(format!("`{}` has {} values, `{}` {n}", self.states[i], c.len(), self.states[0])));
+                }
+                let first = self.pushed.load(Ordering::Relaxed);
+                for (i, c) in slices.iter().enumerate() {
+                    if let Some((k, v)) = c.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                        return Err(Failure::from(not_a_sample(&self.states[i], first + k, *v)));
+                    }
+                }
+                let mut guard = self.inner.lock().map_err(|_| value_error("the monitor was poisoned by an earlier error"))?;
+                let session = guard.as_mut().ok_or_else(|| value_error("the monitor is finished"))?;
+                let (mut steps, mut robustness, mut satisfied) = (Vec::new(), Vec::new(), Vec::new());
+                let mut take = |s: Step| {
+                    steps.push(s.step as u64);
+                    robustness.push(s.robustness);
+                    satisfied.push(s.satisfied);
+                };
+                let mut row = vec![0.0; slices.len()];
+                for k in 0..n {
+                    for (v, c) in row.iter_mut().zip(&slices) {
+                        *v = c[k];
+                    }
+                    session.push(&row, &mut take);
+                }
+                session.flush(&mut take);
+                self.pushed.store(first + n, Ordering::Relaxed);
+                Ok((steps, robustness, satisfied))
+            })
+        });
+        let (steps, robustness, satisfied) = out.map_err(|f| failure_to_py(py, f))?;
+        Ok((PyArray1::from_vec(py, steps), PyArray1::from_vec(py, robustness), PyArray1::from_vec(py, satisfied)))
+    }
+
     /// End the stream: the report as JSON (steps whose windows reach past the
     /// end stay undecided).
     fn finish(&self, py: Python<'_>) -> PyResult<String> {

@@ -33,11 +33,13 @@ __all__ = [
     "MonitorResult",
     "OnlineMonitor",
     "Step",
+    "Steps",
     "Synthesis",
     "load",
     "parse",
     "from_stlpy",
     "monitor_fleet",
+    "inspect",
     "has_highs",
     "error_codes",
     "__version__",
@@ -346,6 +348,25 @@ class Step:
     satisfied: bool
 
 
+@dataclass(frozen=True)
+class Steps:
+    """The steps a chunk of samples decided (`OnlineMonitor.update` with
+    arrays): one entry per step, oldest first."""
+
+    #: The step numbers.
+    step: np.ndarray
+    #: Robustness at each.
+    robustness: np.ndarray
+    #: The verdict at each.
+    satisfied: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.step)
+
+    def __iter__(self) -> Iterable[Step]:
+        return (Step(int(k), float(r), bool(s)) for k, r, s in zip(self.step, self.robustness, self.satisfied))
+
+
 class OnlineMonitor:
     """The streaming monitor of one spec (`Spec.online()`)."""
 
@@ -353,15 +374,24 @@ class OnlineMonitor:
         self._native = native
         self.states: Tuple[str, ...] = tuple(native.states)
 
-    def update(self, **values: float) -> List[Step]:
+    def update(self, **values: Any) -> Union[List[Step], "Steps"]:
         """Push the next sample, one keyword per state (`update(x=1.0, y=2.0)`);
-        returns the steps it decided, oldest first."""
+        returns the steps it decided, oldest first. Given arrays (or lists,
+        pandas or Polars columns) of equal length, one per state, it pushes
+        them all as consecutive samples, without the GIL, and returns the
+        decided steps as `Steps` (arrays; iterating gives `Step`s): the same
+        values as pushing the samples one by one, or as one `Spec.monitor`
+        call on the whole trace."""
         missing = [s for s in self.states if s not in values]
         unknown = [k for k in values if k not in self.states]
         if unknown:
             raise TypeError(f"update() got values for {', '.join(unknown)}, which are not states (the states are {', '.join(self.states)})")
         if missing:
             raise TypeError(f"update() is missing a value for {', '.join(missing)}")
+        if any(np.ndim(values[s]) > 0 for s in self.states):
+            columns = [_column(values, s, s) for s in self.states]
+            step, robustness, satisfied = self._native.push_columns(columns)
+            return Steps(step, robustness, satisfied)
         return self.push([values[s] for s in self.states])
 
     def push(self, values: Sequence[float]) -> List[Step]:

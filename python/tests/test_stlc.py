@@ -510,3 +510,29 @@ def test_a_help_that_asks_for_a_setting_names_the_keyword():
     with pytest.raises(stlc.StlError) as info:
         spec.split()
     assert info.value.code == "E0410" and "kappa=" in info.value.help and "--kappa" not in info.value.help
+
+
+def test_online_update_takes_chunks_with_the_values_of_one_monitor_call():
+    """Streaming data arrives in batches: update() with arrays pushes them as
+    consecutive samples; chunks of any sizes give the steps and values of
+    pushing one sample at a time, and of monitoring the whole trace at once."""
+    spec = stlc.parse(SIMPLE).spec()
+    rng = np.random.default_rng(11)
+    x, y = rng.normal(1.0, 1.0, 500), rng.normal(0.5, 1.0, 500)
+    whole = spec.monitor({"x": x, "y": y})
+    one = spec.online()
+    singles = [s for k in range(len(x)) for s in one.update(x=float(x[k]), y=float(y[k]))]
+    chunked = spec.online()
+    steps, cuts = [], [0, 1, 2, 17, 100, 101, 350, 500]
+    for a, b in zip(cuts, cuts[1:]):
+        got = chunked.update(x=x[a:b], y=list(y[a:b]))
+        assert isinstance(got, stlc.Steps) and len(got) == len(got.robustness)
+        steps.extend(got)
+    assert steps == singles and len(steps) == len(x) - 3
+    decided = ~np.isnan(whole.robustness)
+    np.testing.assert_array_equal([s.robustness for s in steps], whole.robustness[decided])
+    assert chunked.finish() == one.finish()
+    with pytest.raises(ValueError, match="has 2 values"):
+        spec.online().update(x=[1.0, 2.0, 3.0], y=[1.0, 2.0])
+    with pytest.raises(stlc.StlError):
+        spec.online().update(x=[1.0, float("nan")], y=[1.0, 2.0])
