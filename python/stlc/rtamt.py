@@ -56,7 +56,29 @@ __all__ = ["StlDiscreteTimeSpecification", "StlDiscreteTimeOfflineSpecification"
 
 
 class RTAMTException(StlError):
-    """A specification this drop-in cannot take (or one that does not parse)."""
+    """A specification this drop-in cannot take (or one that does not parse),
+    or a call RTAMT refuses; its text reads as RTAMT's exception's does."""
+
+    def __str__(self) -> str:
+        return f"RTAMT Exception: {self.args[0]} " if self.args else "RTAMT Exception has been raised"
+
+
+def _first_future(f) -> Optional[str]:
+    """RTAMT's name for the first future-time operator of `f` (outermost
+    first, then left to right, as RTAMT's online monitor meets them), or None."""
+    kind = f[0]
+    if kind in ("always", "eventually", "until"):
+        return f"Bounded {kind}"
+    if kind == "next":
+        return "Next"
+    if kind == "cmp":
+        return None
+    for g in f[1:]:
+        if isinstance(g, tuple):
+            op = _first_future(g)
+            if op:
+                return op
+    return None
 
 
 def _unsupported(what: str) -> RTAMTException:
@@ -358,6 +380,7 @@ class StlDiscreteTimeSpecification:
         self._formula = None
         self._stl: Optional[Spec] = None
         self._online = None
+        self._pastified = False
 
     def declare_var(self, name: str, type: str = "float") -> None:
         """A variable of the specification (`float`, `real`, `int` or `long`)."""
@@ -375,11 +398,15 @@ class StlDiscreteTimeSpecification:
         """The period of the samples: bounds with a time unit become steps of it."""
         if unit not in _UNITS:
             raise RTAMTException(f"unknown time unit `{unit}`")
+        if not 0 <= tolerance <= 1:
+            # RTAMT raises a plain Exception here, with these words.
+            raise Exception("Tolerance must be in [0,1]")
         self._period = float(period) * _UNITS[unit]
 
     def parse(self) -> None:
         """Parse `self.spec` and translate it into an stlc spec."""
         self._formula = _Parser(self.spec, self._vars, self._consts, self._period).spec()
+        self._pastified = False
         used = sorted(_variables(self._formula), key=self._vars.index)
         states = used or self._vars[:1]
         if not states:
@@ -421,6 +448,7 @@ class StlDiscreteTimeSpecification:
         """Rewrite the formula with past-time operators for `update`, as RTAMT does."""
         self._require()
         self._online = _Pastified(self._formula)
+        self._pastified = True
 
     def reset(self) -> None:
         """Forget the samples `update` has seen."""
@@ -434,6 +462,10 @@ class StlDiscreteTimeSpecification:
         one operator). Where neither applies, after the first L samples, it is
         the robustness at step t − L."""
         self._require()
+        future = None if self._pastified else _first_future(self._formula)
+        if future:
+            # As RTAMT: a future-time formula is monitored online after pastify().
+            raise RTAMTException(f"{future} operator not implemented in STL online monitor.")
         row = dict(values)
         missing = [v for v in self._states if v not in row]
         if missing:

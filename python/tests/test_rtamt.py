@@ -138,3 +138,34 @@ def test_undeclared_variables_and_missing_data():
     s.parse()
     with pytest.raises(drop_in.RTAMTException, match="no variable `a`"):
         s.evaluate({"time": [0, 1]})
+
+
+def test_update_before_pastify_and_a_bad_tolerance_are_refused_as_rtamt_refuses_them():
+    """RTAMT's online monitor takes a future-time formula only after
+    pastify(): update() before it raises, naming the first future operator it
+    meets; a formula without one is monitored. A sampling tolerance outside
+    [0, 1] is refused. The drop-in raises where RTAMT does, with its words."""
+    rtamt = pytest.importorskip("rtamt")
+    texts = ["always[0:2](a >= 3)", "eventually[0:2](a >= 3)", "(a >= 3) until[0:2] (b >= 1)", "next(a >= 3)", "not(always[1:2](a >= 3))",
+             "always[0:1](eventually[0:1](a >= 3))", "eventually[0:1](always[0:1](a >= 3))", "(eventually[0:1](a >= 3)) or (always[0:1](b >= 3))",
+             "(a >= 3) and (b <= 1)", "a + b >= 2"]
+    for text in texts:
+        theirs, ours = spec_of(rtamt, text), spec_of(drop_in, text)
+        outcome = []
+        for s in (theirs, ours):
+            try:
+                outcome.append(("value", s.update(0, [("a", 4.0), ("b", 0.5)])))
+            except Exception as e:  # noqa: BLE001 - the exception is what is compared
+                outcome.append(("raises", str(e)))
+        assert outcome[0] == outcome[1], text
+        ours.pastify()
+        ours.update(0, [("a", 4.0), ("b", 0.5)])
+    for tolerance in [1.5, -0.1, 0.0, 0.5, 1.0]:
+        outcome = []
+        for module in (rtamt, drop_in):
+            try:
+                module.StlDiscreteTimeSpecification().set_sampling_period(1, "s", tolerance)
+                outcome.append("ok")
+            except Exception as e:  # noqa: BLE001
+                outcome.append(str(e))
+        assert outcome[0] == outcome[1], tolerance
