@@ -1,6 +1,7 @@
 """stlc.rtamt against RTAMT 0.4.10 itself: generated formulas in RTAMT's
 syntax, generated traces, equal robustness within 1e-9."""
 
+import os
 import random
 import warnings
 
@@ -8,7 +9,10 @@ import pytest
 
 from stlc import rtamt as drop_in
 
-rtamt = pytest.importorskip("rtamt")
+if os.environ.get("STLC_REQUIRE_RTAMT"):
+    import rtamt  # CI installs it: a missing RTAMT is a failure there, not a skip
+else:
+    rtamt = pytest.importorskip("rtamt")
 
 
 def formula(rng, depth):
@@ -145,7 +149,6 @@ def test_update_before_pastify_and_a_bad_tolerance_are_refused_as_rtamt_refuses_
     pastify(): update() before it raises, naming the first future operator it
     meets; a formula without one is monitored. A sampling tolerance outside
     [0, 1] is refused. The drop-in raises where RTAMT does, with its words."""
-    rtamt = pytest.importorskip("rtamt")
     texts = ["always[0:2](a >= 3)", "eventually[0:2](a >= 3)", "(a >= 3) until[0:2] (b >= 1)", "next(a >= 3)", "not(always[1:2](a >= 3))",
              "always[0:1](eventually[0:1](a >= 3))", "eventually[0:1](always[0:1](a >= 3))", "(eventually[0:1](a >= 3)) or (always[0:1](b >= 3))",
              "(a >= 3) and (b <= 1)", "a + b >= 2"]
