@@ -349,7 +349,7 @@ impl Program {
     /// seconds (`clock` "seconds" or "timestamp"), put on the grid of step `dt`.
     /// Returns the report as JSON, the robustness per step (NaN where
     /// undecided) and the verdict per step (1 satisfied, 0 violated, -1 undecided).
-    #[pyo3(signature = (columns, names, spec = None, time = None, clock = "seconds", dt = None, resample = "hold", max_gap = 10.0, tail = "undecided", kappa = Kappa::Declared, tau = None, log = "<data>"))]
+    #[pyo3(signature = (columns, names, spec = None, time = None, clock = "seconds", dt = None, resample = "hold", max_gap = 10.0, tail = "undecided", kappa = Kappa::Declared, tau = None, log = "<data>", time_name = None))]
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
     fn monitor_columns<'py>(
         &self,
@@ -366,6 +366,7 @@ impl Program {
         kappa: Kappa,
         tau: Option<Vec<f64>>,
         log: &str,
+        time_name: Option<String>,
     ) -> PyResult<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i8>>, String)> {
         let slices: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect::<std::result::Result<_, _>>().map_err(|_| PyValueError::new_err("columns must be contiguous"))?;
         let time_slice = match &time {
@@ -373,7 +374,9 @@ impl Program {
             None => None,
         };
         let clock = if clock == "timestamp" { Clock::Timestamp } else { Clock::Seconds };
-        let options = monitor_options(None, time_slice.map(|_| String::new()), dt, resample, max_gap, tail);
+        // The time column's name is only for messages: its values are `time`.
+        let time_name = time_slice.map(|_| time_name.unwrap_or_else(|| "time".to_string()));
+        let options = monitor_options(None, time_name, dt, resample, max_gap, tail);
         let plan = self.monitor_plan(spec, &kappa, tau.as_deref());
         let out = py.detach(|| {
             guarded_detached(|| {

@@ -281,7 +281,7 @@ class Spec:
             times = None
             if time is not None:
                 times, clock = _time_column(data, time)
-            out = self._n.monitor_columns(columns, list(fields), time=times, clock=clock, **args)
+            out = self._n.monitor_columns(columns, list(fields), time=times, clock=clock, time_name=time, **args)
         elif hasattr(data, "__arrow_c_stream__") or hasattr(data, "__arrow_c_array__"):
             out = self._n.monitor_arrow(data, list(fields), time=time, **args)
         elif _is_pandas(data):

@@ -62,6 +62,7 @@ class Program:
         kappa: Kappa = None,
         tau: Optional[Sequence[float]] = None,
         log: str = "<data>",
+        time_name: Optional[str] = None,
     ) -> Tuple[str, npt.NDArray[np.float64], npt.NDArray[np.int8], str]: ...
     def monitor_arrow(
         self,

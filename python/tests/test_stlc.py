@@ -536,3 +536,9 @@ def test_online_update_takes_chunks_with_the_values_of_one_monitor_call():
         spec.online().update(x=[1.0, 2.0, 3.0], y=[1.0, 2.0])
     with pytest.raises(stlc.StlError):
         spec.online().update(x=[1.0, float("nan")], y=[1.0, 2.0])
+
+
+def test_a_time_column_without_a_step_is_named_in_the_error():
+    spec = stlc.parse("model m { state x; }\nspec s for m = G[0,2] x > 0;").spec()
+    with pytest.raises(ValueError, match=r"^time = t needs the spec's step in seconds: dt ="):
+        spec.monitor({"x": np.ones(5), "t": np.arange(5.0)}, time="t")
