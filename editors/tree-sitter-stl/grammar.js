@@ -74,9 +74,12 @@ module.exports = grammar({
         $.disjunction,
         $.conjunction,
         $.until,
+        $.since,
         $.negation,
         $.always,
         $.eventually,
+        $.once,
+        $.historically,
         $.comparison,
         $.box,
         $.boolean,
@@ -94,11 +97,17 @@ module.exports = grammar({
 
     until: ($) => prec.left(PREC.until, seq(field('left', $._formula), field('operator', choice('U', 'until')), field('interval', $.interval), field('right', $._formula))),
 
+    since: ($) => prec.left(PREC.until, seq(field('left', $._formula), field('operator', choice('S', 'since')), field('interval', $.interval), field('right', $._formula))),
+
     negation: ($) => prec(PREC.prefix, seq(field('operator', choice('!', 'not')), field('operand', $._formula))),
 
     always: ($) => prec(PREC.prefix, seq(field('operator', choice('G', 'always')), field('interval', $.interval), field('operand', $._formula))),
 
     eventually: ($) => prec(PREC.prefix, seq(field('operator', choice('F', 'eventually')), field('interval', $.interval), field('operand', $._formula))),
+
+    once: ($) => prec(PREC.prefix, seq(field('operator', choice('O', 'once')), field('interval', $.interval), field('operand', $._formula))),
+
+    historically: ($) => prec(PREC.prefix, seq(field('operator', choice('H', 'historically')), field('interval', $.interval), field('operand', $._formula))),
 
     comparison: ($) => prec.left(PREC.compare, seq(field('left', $._arith), field('operator', choice('<=', '>=', '<', '>')), field('right', $._arith))),
 
@@ -120,8 +129,8 @@ module.exports = grammar({
 
     boolean: (_) => choice('true', 'false'),
 
-    // G, F and U are names where no interval follows (a state called F, say).
-    _name: ($) => choice($.identifier, alias(choice('G', 'F', 'U'), $.identifier)),
+    // The operator letters are names where no interval follows (a state called F, say).
+    _name: ($) => choice($.identifier, alias(choice('G', 'F', 'U', 'O', 'H', 'S'), $.identifier)),
 
     identifier: (_) => /[A-Za-z_][A-Za-z0-9_]*/,
 

@@ -97,6 +97,7 @@ fn class_of(f: &Formula) -> Class {
             _ => general("F applies to a formula that is neither temporal-free nor G[0,c] γ"),
         },
         Kind::Until(..) => general("until is not part of the fragment"),
+        _ if f.has_past() => general("past operators (O, H, S) are not part of the fragment"),
         _ if f.is_boolean() => Class::Safety { interval: Interval::new(0, 0), gamma: f.clone() },
         Kind::Not(_) => general("a negated temporal formula (push the negation inside: !G f is F !f)"),
         Kind::Or(_) => general("a disjunction of temporal formulas"),

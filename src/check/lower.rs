@@ -184,6 +184,19 @@ impl<'a> Lowerer<'a> {
                 let a = self.formula(a, ctx)?;
                 node(Kind::Until(Box::new(a), i, Box::new(self.formula(b, ctx)?)))
             }
+            FormulaKind::Once(i, g) => {
+                let i = interval(i, self.limits)?;
+                node(Kind::Once(i, Box::new(self.formula(g, ctx)?)))
+            }
+            FormulaKind::Historically(i, g) => {
+                let i = interval(i, self.limits)?;
+                node(Kind::Historically(i, Box::new(self.formula(g, ctx)?)))
+            }
+            FormulaKind::Since(a, i, b) => {
+                let i = interval(i, self.limits)?;
+                let a = self.formula(a, ctx)?;
+                node(Kind::Since(Box::new(a), i, Box::new(self.formula(b, ctx)?)))
+            }
         })
     }
 
@@ -292,12 +305,17 @@ fn input_in_formula(name: &str, span: Span) -> Diagnostic {
 
 fn first_temporal(f: &ast::Formula) -> Option<Span> {
     match &f.kind {
-        FormulaKind::Always(..) | FormulaKind::Eventually(..) | FormulaKind::Until(..) => Some(f.span),
+        FormulaKind::Always(..)
+        | FormulaKind::Eventually(..)
+        | FormulaKind::Until(..)
+        | FormulaKind::Once(..)
+        | FormulaKind::Historically(..)
+        | FormulaKind::Since(..) => Some(f.span),
         _ => f.children().into_iter().find_map(first_temporal),
     }
 }
 
-/// No G, F or U anywhere in the (unresolved) formula.
+/// No temporal operator (future or past) anywhere in the (unresolved) formula.
 pub fn is_temporal_free(f: &ast::Formula) -> bool {
     first_temporal(f).is_none()
 }
@@ -305,7 +323,11 @@ pub fn is_temporal_free(f: &ast::Formula) -> bool {
 /// The error for a temporal operator inside a region's body (`body`, region `name`).
 pub fn temporal_in_region(body: &ast::Formula, name: &str) -> Diagnostic {
     let span = first_temporal(body).unwrap_or(body.span);
-    Diagnostic::new(codes::REGION_TEMPORAL, span, format!("region `{name}` contains a temporal operator"))
-        .label("a region is a set of states: no G, F or U inside")
-        .help(format!("declare it as `formula {name} = ...;` instead"))
+    Diagnostic::new(
+        codes::REGION_TEMPORAL,
+        span,
+        format!("region `{name}` contains a temporal operator"),
+    )
+    .label("a region is a set of states: no temporal operator inside")
+    .help(format!("declare it as `formula {name} = ...;` instead"))
 }

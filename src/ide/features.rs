@@ -121,7 +121,20 @@ impl Document {
         while k < tokens.len() {
             let (start, tok, end) = tokens[k];
             match tok {
-                Tok::G | Tok::F | Tok::U | Tok::Always | Tok::Eventually | Tok::Until if matches!(tokens.get(k + 1), Some((_, Tok::LBracket, _))) => {
+                Tok::G
+                | Tok::F
+                | Tok::U
+                | Tok::O
+                | Tok::H
+                | Tok::S
+                | Tok::Always
+                | Tok::Eventually
+                | Tok::Until
+                | Tok::Once
+                | Tok::Historically
+                | Tok::Since
+                    if matches!(tokens.get(k + 1), Some((_, Tok::LBracket, _))) =>
+                {
                     // The operator and its interval, up to the closing bracket.
                     let close = tokens[k..].iter().position(|t| t.1 == Tok::RBracket).map_or(end, |n| tokens[k + n].2);
                     out.push((Span::new(start, close), TokenType::Temporal));

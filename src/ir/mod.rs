@@ -95,6 +95,12 @@ pub enum Kind {
     Eventually(Interval, Box<Formula>),
     /// `f U[a,b] g`
     Until(Box<Formula>, Interval, Box<Formula>),
+    /// `O[a,b] f`: f at some step of \[k − b, k − a\] (steps before 0 do not exist).
+    Once(Interval, Box<Formula>),
+    /// `H[a,b] f`: f at every step of \[k − b, k − a\] that exists.
+    Historically(Interval, Box<Formula>),
+    /// `f S[a,b] g`: g at some k' in \[k − b, k − a\] and f at every step of \[k', k\].
+    Since(Box<Formula>, Interval, Box<Formula>),
 }
 
 impl Formula {
@@ -135,9 +141,13 @@ impl Formula {
     pub fn children(&self) -> Vec<&Formula> {
         match &self.kind {
             Kind::True | Kind::False | Kind::Pred(_) => vec![],
-            Kind::Not(f) | Kind::Always(_, f) | Kind::Eventually(_, f) => vec![f],
+            Kind::Not(f)
+            | Kind::Always(_, f)
+            | Kind::Eventually(_, f)
+            | Kind::Once(_, f)
+            | Kind::Historically(_, f) => vec![f],
             Kind::And(fs) | Kind::Or(fs) => fs.iter().collect(),
-            Kind::Until(a, _, b) => vec![a, b],
+            Kind::Until(a, _, b) | Kind::Since(a, _, b) => vec![a, b],
         }
     }
 
@@ -149,13 +159,42 @@ impl Formula {
             Kind::And(fs) | Kind::Or(fs) => fs.iter().map(|f| f.length()).max().unwrap_or(0),
             Kind::Always(i, f) | Kind::Eventually(i, f) => i.b as u64 + f.length(),
             Kind::Until(a, i, b) => i.b as u64 + a.length().max(b.length()),
+            // The past costs no wait: O, H and S read steps up to k only.
+            Kind::Once(_, f) | Kind::Historically(_, f) => f.length(),
+            Kind::Since(a, _, b) => a.length().max(b.length()),
         }
+    }
+
+    /// How many steps before k the value at k reads at most (0 for a formula
+    /// without past operators): the history a monitor keeps besides L(φ).
+    pub fn history(&self) -> u64 {
+        match &self.kind {
+            Kind::True | Kind::False | Kind::Pred(_) => 0,
+            Kind::Not(f) | Kind::Always(_, f) | Kind::Eventually(_, f) => f.history(),
+            Kind::And(fs) | Kind::Or(fs) => fs.iter().map(|f| f.history()).max().unwrap_or(0),
+            Kind::Until(a, _, b) => a.history().max(b.history()),
+            Kind::Once(i, f) | Kind::Historically(i, f) => i.b as u64 + f.history(),
+            Kind::Since(a, i, b) => i.b as u64 + a.history().max(b.history()),
+        }
+    }
+
+    /// Some past operator (O, H, S) below: the value at k depends on steps before k.
+    pub fn has_past(&self) -> bool {
+        matches!(
+            self.kind,
+            Kind::Once(..) | Kind::Historically(..) | Kind::Since(..)
+        ) || self.children().iter().any(|c| c.has_past())
     }
 
     /// No temporal operator anywhere below: the paper's boolean formula γ.
     pub fn is_boolean(&self) -> bool {
         match &self.kind {
-            Kind::Always(..) | Kind::Eventually(..) | Kind::Until(..) => false,
+            Kind::Always(..)
+            | Kind::Eventually(..)
+            | Kind::Until(..)
+            | Kind::Once(..)
+            | Kind::Historically(..)
+            | Kind::Since(..) => false,
             _ => self.children().iter().all(|c| c.is_boolean()),
         }
     }

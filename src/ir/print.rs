@@ -13,8 +13,12 @@ fn level(f: &Formula) -> u8 {
     match &f.kind {
         Kind::Or(_) => 2,
         Kind::And(_) => 3,
-        Kind::Until(..) => 4,
-        Kind::Not(_) | Kind::Always(..) | Kind::Eventually(..) => 5,
+        Kind::Until(..) | Kind::Since(..) => 4,
+        Kind::Not(_)
+        | Kind::Always(..)
+        | Kind::Eventually(..)
+        | Kind::Once(..)
+        | Kind::Historically(..) => 5,
         Kind::Pred(_) => 6,
         _ => 7,
     }
@@ -112,9 +116,22 @@ fn write(out: &mut String, f: &Formula, names: &[String], min: u8) {
             let _ = write!(out, "F{} ", interval(*i));
             write(out, g, names, 5);
         }
-        Kind::Until(a, i, b) => {
+        Kind::Once(i, g) => {
+            let _ = write!(out, "O{} ", interval(*i));
+            write(out, g, names, 5);
+        }
+        Kind::Historically(i, g) => {
+            let _ = write!(out, "H{} ", interval(*i));
+            write(out, g, names, 5);
+        }
+        Kind::Until(a, i, b) | Kind::Since(a, i, b) => {
             write(out, a, names, 5);
-            let _ = write!(out, " U{} ", interval(*i));
+            let letter = if matches!(f.kind, Kind::Until(..)) {
+                "U"
+            } else {
+                "S"
+            };
+            let _ = write!(out, " {letter}{} ", interval(*i));
             write(out, b, names, 5);
         }
     }

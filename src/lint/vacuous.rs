@@ -36,6 +36,13 @@ pub fn constant_truth(f: &Formula) -> Option<bool> {
         }
         // Windows are never empty (a ≤ b), so G and F of a constant are that constant.
         Kind::Always(_, g) | Kind::Eventually(_, g) => constant_truth(g),
+        // A past window is empty before step a: H of anything holds there, O fails.
+        Kind::Historically(_, g) => constant_truth(g).filter(|v| *v),
+        Kind::Once(_, g) => constant_truth(g).filter(|v| !*v),
+        Kind::Since(a, _, b) => match (constant_truth(a), constant_truth(b)) {
+            (_, Some(false)) | (Some(false), _) => Some(false),
+            _ => None,
+        },
         Kind::Until(a, _, b) => match (constant_truth(a), constant_truth(b)) {
             (_, Some(false)) | (Some(false), _) => Some(false),
             (Some(true), Some(true)) => Some(true),

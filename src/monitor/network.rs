@@ -1,6 +1,7 @@
 //! The streaming network shared by the generated monitors and [`super::stream`]:
 //! one node per IR node, in post-order, each emitting its value for step t − d
-//! (d = the node's length) once sample t is in.
+//! (d = the node's length) once sample t is in. Past operators add no delay: a
+//! node of `O`, `H` or `S` emits its step with its children's latest.
 
 use crate::ir::{Formula, Kind};
 
@@ -47,6 +48,28 @@ pub enum Op {
         /// Window end.
         b: u32,
     },
+    /// min (`H`) or max (`O`) of a child over the window \[t−b, t−a\], cut at step 0.
+    Past {
+        /// min for H, max for O.
+        is_min: bool,
+        /// The node aggregated.
+        child: usize,
+        /// The window reaches back from `a`…
+        a: u32,
+        /// … to `b` steps.
+        b: u32,
+    },
+    /// `f S[a,b] g`, each operand with its delay-line length.
+    Since {
+        /// (node, delay) of the left operand.
+        f: (usize, usize),
+        /// (node, delay) of the right operand.
+        g: (usize, usize),
+        /// Window start (steps back).
+        a: u32,
+        /// Window end (steps back).
+        b: u32,
+    },
 }
 
 /// A node of the network.
@@ -90,6 +113,31 @@ pub fn plan(f: &Formula) -> Plan {
                 let d = out[cf].delay.max(out[cg].delay);
                 Node { op: Op::Until { f: (cf, d - out[cf].delay), g: (cg, d - out[cg].delay), a: i.a, b: i.b }, delay: d + i.b as usize }
             }
+            Kind::Once(i, g) | Kind::Historically(i, g) => {
+                let c = go(g, out);
+                Node {
+                    op: Op::Past {
+                        is_min: matches!(f.kind, Kind::Historically(..)),
+                        child: c,
+                        a: i.a,
+                        b: i.b,
+                    },
+                    delay: out[c].delay,
+                }
+            }
+            Kind::Since(fa, i, gb) => {
+                let (cf, cg) = (go(fa, out), go(gb, out));
+                let d = out[cf].delay.max(out[cg].delay);
+                Node {
+                    op: Op::Since {
+                        f: (cf, d - out[cf].delay),
+                        g: (cg, d - out[cg].delay),
+                        a: i.a,
+                        b: i.b,
+                    },
+                    delay: d,
+                }
+            }
         };
         out.push(node);
         out.len() - 1
@@ -112,6 +160,8 @@ impl Plan {
                 Op::Nary { children, .. } => children.iter().map(|(_, d)| *d as u64).sum(),
                 Op::Window { a, b, .. } => 2 * (*b as u64 - *a as u64 + 1) + 1,
                 Op::Until { f, g, b, .. } => f.1 as u64 + g.1 as u64 + 2 * (*b as u64 + 1),
+                Op::Past { b, .. } => *b as u64 + 1,
+                Op::Since { f, g, b, .. } => f.1 as u64 + g.1 as u64 + 2 * (*b as u64 + 1),
             })
             .sum()
     }

@@ -84,12 +84,20 @@ impl Deque {
     }
 
     /// Enter `(step, value)`, dropping the entries it dominates (`MIN`: those
-    /// not below it; else those not above it).
+    /// not below it; else those not above it). With `EARLIER`, an equal entry
+    /// stays (ties go to the earlier step, as the past's reference evaluator,
+    /// which runs the future's backwards, has them).
     #[inline]
-    fn enter<const MIN: bool>(&mut self, step: usize, value: f64) {
+    fn enter<const MIN: bool, const EARLIER: bool>(&mut self, step: usize, value: f64) {
         while self.len > 0 {
             let back = self.ring[(self.head + self.len - 1) & self.mask].1;
-            if if MIN { back >= value } else { back <= value } {
+            let dominated = match (MIN, EARLIER) {
+                (true, false) => back >= value,
+                (false, false) => back <= value,
+                (true, true) => back > value,
+                (false, true) => back < value,
+            };
+            if dominated {
                 self.len -= 1;
             } else {
                 break;
@@ -179,14 +187,26 @@ impl Stretch {
         Stretch { m: f, u: g.min(f) }
     }
 
-    fn then(self, later: Stretch) -> Stretch {
-        Stretch { m: self.m.min(later.m), u: self.u.max(self.m.min(later.u)) }
+    /// `self` then `later`: for until the value is read at the earliest step
+    /// (f must hold from there to a witness); for since (`PAST`) at the latest
+    /// (f must hold from a witness to there).
+    fn then<const PAST: bool>(self, later: Stretch) -> Stretch {
+        let u = if PAST {
+            later.u.max(self.u.min(later.m))
+        } else {
+            self.u.max(self.m.min(later.u))
+        };
+        Stretch {
+            m: self.m.min(later.m),
+            u,
+        }
     }
 }
 
-/// The window \[k+a, k+b\] of (f, g) steps as a two-stack queue of stretches.
+/// The window \[k+a, k+b\] of (f, g) steps as a two-stack queue of stretches
+/// (for since, `PAST`, the window \[k−b, k−a\]).
 #[derive(Debug, Clone, Default)]
-struct UntilWindow {
+struct UntilWindow<const PAST: bool> {
     /// Oldest on top; each with the summary of itself and everything newer in `front`.
     front: Vec<(usize, f64, Stretch)>,
     /// Newest last; `back_sum` summarises all of it.
@@ -194,14 +214,18 @@ struct UntilWindow {
     back_sum: Option<Stretch>,
 }
 
-impl UntilWindow {
+impl<const PAST: bool> UntilWindow<PAST> {
     fn len(&self) -> usize {
         self.front.len() + self.back.len()
     }
 
     fn push(&mut self, s: usize, f: f64, g: f64) {
         self.back.push((s, f, g));
-        self.back_sum = Some(self.back_sum.unwrap_or(Stretch::EMPTY).then(Stretch::step(f, g)));
+        self.back_sum = Some(
+            self.back_sum
+                .unwrap_or(Stretch::EMPTY)
+                .then::<PAST>(Stretch::step(f, g)),
+        );
     }
 
     /// Remove the oldest step; its index and f value.
@@ -209,7 +233,7 @@ impl UntilWindow {
         if self.front.is_empty() {
             let mut acc = Stretch::EMPTY;
             while let Some((s, f, g)) = self.back.pop() {
-                acc = Stretch::step(f, g).then(acc);
+                acc = Stretch::step(f, g).then::<PAST>(acc);
                 self.front.push((s, f, acc));
             }
             self.back_sum = None;
@@ -219,7 +243,9 @@ impl UntilWindow {
 
     fn value(&self) -> f64 {
         let front = self.front.last().map_or(Stretch::EMPTY, |e| e.2);
-        front.then(self.back_sum.unwrap_or(Stretch::EMPTY)).u
+        front
+            .then::<PAST>(self.back_sum.unwrap_or(Stretch::EMPTY))
+            .u
     }
 }
 
@@ -230,7 +256,20 @@ enum State {
     /// A window's sliding extrema and the next child step it takes.
     Window { sliding: Sliding, next: usize },
     /// An until's window, the f values that left it (a sliding min), the next step taken.
-    Until { window: UntilWindow, before: Deque, next: usize },
+    Until {
+        window: UntilWindow<false>,
+        before: Deque,
+        next: usize,
+    },
+    /// A past window's monotone deque.
+    Past {
+        deque: Deque,
+    },
+    /// A since's window and the f values of the steps after it (a sliding min).
+    Since {
+        window: UntilWindow<true>,
+        after: Deque,
+    },
 }
 
 /// A node's output signal: values for steps `base..base + values.len()`, kept
@@ -278,8 +317,22 @@ impl Net {
             .nodes
             .iter()
             .map(|n| match &n.op {
-                Op::Window { .. } => State::Window { sliding: Sliding::default(), next: origin },
-                Op::Until { a, .. } => State::Until { window: UntilWindow::default(), before: Deque::new(*a as usize + 1), next: origin },
+                Op::Window { .. } => State::Window {
+                    sliding: Sliding::default(),
+                    next: origin,
+                },
+                Op::Until { a, .. } => State::Until {
+                    window: UntilWindow::default(),
+                    before: Deque::new(*a as usize + 1),
+                    next: origin,
+                },
+                Op::Past { a, b, .. } => State::Past {
+                    deque: Deque::new((b - a) as usize + 1),
+                },
+                Op::Since { a, .. } => State::Since {
+                    window: UntilWindow::default(),
+                    after: Deque::new(*a as usize + 1),
+                },
                 _ => State::None,
             })
             .collect();
@@ -353,7 +406,7 @@ impl Net {
                         window.push(s, fo.at(s), go.at(s));
                         if window.len() > b - a + 1 {
                             let (idx, fv) = window.pop().expect("non-empty");
-                            before.enter::<true>(idx, fv);
+                            before.enter::<true, false>(idx, fv);
                         }
                         if s >= self.origin + b {
                             before.evict_before(s - b);
@@ -364,6 +417,65 @@ impl Net {
                     *next = last.max(*next);
                     children[f.0].release_before(*next);
                     children[g.0].release_before(*next);
+                }
+                (
+                    Op::Past {
+                        is_min,
+                        child,
+                        a,
+                        b,
+                    },
+                    State::Past { deque },
+                ) => {
+                    // Step s takes the child at s − a in and lets s − b − 1 go.
+                    let (a, b) = (*a as usize, *b as usize);
+                    let input = &children[*child];
+                    let empty = if *is_min {
+                        f64::INFINITY
+                    } else {
+                        f64::NEG_INFINITY
+                    };
+                    for s in from..end {
+                        if s >= self.origin + a {
+                            if *is_min {
+                                deque.enter::<true, true>(s - a, input.at(s - a));
+                            } else {
+                                deque.enter::<false, true>(s - a, input.at(s - a));
+                            }
+                        }
+                        deque.evict_before(s.saturating_sub(b));
+                        out.values.push(deque.front().map_or(empty, |(_, v)| v));
+                    }
+                    let keep = end.saturating_sub(a).max(input.base);
+                    children[*child].release_before(keep);
+                }
+                (Op::Since { f, g, a, b }, State::Since { window, after }) => {
+                    // Output s: f S[0,b−a] g over [s−b, s−a] in `window`, and f on
+                    // [s−a+1, s] (the steps after it) as a sliding min.
+                    let (a, b) = (*a as usize, *b as usize);
+                    let (fo, go) = (&children[f.0], &children[g.0]);
+                    for s in from..end {
+                        if a > 0 {
+                            after.enter::<true, true>(s, fo.at(s));
+                            after.evict_before((s + 1).saturating_sub(a));
+                        }
+                        if s >= self.origin + a {
+                            window.push(s - a, fo.at(s - a), go.at(s - a));
+                            if window.len() > b - a + 1 {
+                                window.pop();
+                            }
+                        }
+                        let hold = if a == 0 {
+                            f64::INFINITY
+                        } else {
+                            after.front().map_or(f64::INFINITY, |(_, u)| u)
+                        };
+                        out.values.push(hold.min(window.value()));
+                    }
+                    let keep = end.saturating_sub(a);
+                    let (fb, gb) = (fo.base, go.base);
+                    children[f.0].release_before(keep.max(fb));
+                    children[g.0].release_before(keep.max(gb));
                 }
                 _ => unreachable!("state matches its op"),
             }
@@ -424,6 +536,13 @@ pub struct Stream {
     block: usize,
     /// The last step whose robustness was exactly 0.
     last_tie: usize,
+    /// The first step not yet decided (`first` is earlier by the formula's
+    /// history when it has past operators: [`Formula::history`]).
+    undecided: usize,
+    /// Samples kept before `undecided` for the past operators.
+    history: usize,
+    /// The formula has past operators: the ±1 network runs throughout.
+    past: bool,
 }
 
 impl Stream {
@@ -431,7 +550,27 @@ impl Stream {
     pub fn new(f: &Formula) -> Self {
         let plan = plan(f);
         let block = block_len(plan.nodes.len());
-        Stream { formula: f.clone(), robustness: Net::new(&plan, 0, false), truth: None, plan, samples: Vec::new(), first: 0, dim: None, n: 0, run: 0, block, last_tie: 0 }
+        // A past operator reads the steps before the one decided, so the ±1
+        // network cannot start at a tie: it runs from the first sample on.
+        let past = f.has_past();
+        let truth = past.then(|| Net::new(&plan, 0, true));
+        let history = f.history() as usize;
+        Stream {
+            formula: f.clone(),
+            robustness: Net::new(&plan, 0, false),
+            truth,
+            plan,
+            samples: Vec::new(),
+            first: 0,
+            dim: None,
+            n: 0,
+            run: 0,
+            block,
+            last_tie: 0,
+            undecided: 0,
+            history,
+            past,
+        }
     }
 
     /// Take the next sample. A full block runs the network: `out` sees every
@@ -484,13 +623,15 @@ impl Stream {
         // Long after the last tie the ±1 network is not needed: a later tie
         // starts a new one at its step (on the samples kept from there on).
         let length = self.plan.nodes.last().map_or(0, |root| root.delay);
-        if self.truth.is_some() && to > self.last_tie + length + 1 {
+        if self.truth.is_some() && !self.past && to > self.last_tie + length + 1 {
             self.truth = None;
         }
         self.run = self.n;
-        // Keep the samples of the undecided steps only.
-        self.samples.drain(..(to - self.first) * dim);
-        self.first = to;
+        // Keep the samples of the undecided steps only, and the history before them.
+        let keep = to.saturating_sub(self.history).max(self.first);
+        self.samples.drain(..(keep - self.first) * dim);
+        self.first = keep;
+        self.undecided = to;
     }
 
     /// The steps not yet decided, with windows cut at the last sample. (Steps a
@@ -500,6 +641,13 @@ impl Stream {
         let dim = self.dim.unwrap_or(0);
         let suffix: Vec<Vec<f64>> = (0..self.n - self.first).map(|r| self.samples[r * dim..(r + 1) * dim].to_vec()).collect();
         let sig = super::monitor(&self.formula, &suffix);
-        (0..suffix.len()).map(|i| Step { step: self.first + i, robustness: sig.robustness[i], satisfied: sig.verdict[i] }).collect()
+        let skip = self.undecided - self.first;
+        (skip..suffix.len())
+            .map(|i| Step {
+                step: self.first + i,
+                robustness: sig.robustness[i],
+                satisfied: sig.verdict[i],
+            })
+            .collect()
     }
 }

@@ -263,6 +263,12 @@ pub enum FormulaKind {
     Eventually(Interval, Box<Formula>),
     /// `f U[a,b] g`
     Until(Box<Formula>, Interval, Box<Formula>),
+    /// `O[a,b] f`: f held at some step of \[k − b, k − a\].
+    Once(Interval, Box<Formula>),
+    /// `H[a,b] f`: f held at every step of \[k − b, k − a\].
+    Historically(Interval, Box<Formula>),
+    /// `f S[a,b] g`
+    Since(Box<Formula>, Interval, Box<Formula>),
 }
 
 impl Formula {
@@ -274,11 +280,15 @@ impl Formula {
             | FormulaKind::Name(_)
             | FormulaKind::Cmp(..)
             | FormulaKind::Box(_) => vec![],
-            FormulaKind::Not(f) | FormulaKind::Always(_, f) | FormulaKind::Eventually(_, f) => {
-                vec![f]
-            }
+            FormulaKind::Not(f)
+            | FormulaKind::Always(_, f)
+            | FormulaKind::Eventually(_, f)
+            | FormulaKind::Once(_, f)
+            | FormulaKind::Historically(_, f) => vec![f],
             FormulaKind::And(fs) | FormulaKind::Or(fs) => fs.iter().collect(),
-            FormulaKind::Implies(a, b) | FormulaKind::Until(a, _, b) => vec![a, b],
+            FormulaKind::Implies(a, b)
+            | FormulaKind::Until(a, _, b)
+            | FormulaKind::Since(a, _, b) => vec![a, b],
         }
     }
 }

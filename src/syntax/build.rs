@@ -148,6 +148,24 @@ pub fn until<T>(a: Expr, i: Interval, b: Expr, l: usize, r: usize) -> Result<Exp
     node(FormulaKind::Until(Box::new(a), i, Box::new(b)), d, l, r)
 }
 
+pub fn since<T>(a: Expr, i: Interval, b: Expr, l: usize, r: usize) -> Result<Expr, T> {
+    let (a, b) = (formula(a)?, formula(b)?);
+    let d = a.depth.max(b.depth);
+    node(FormulaKind::Since(Box::new(a), i, Box::new(b)), d, l, r)
+}
+
+pub fn once<T>(i: Interval, f: Expr, l: usize, r: usize) -> Result<Expr, T> {
+    let f = formula(f)?;
+    let d = f.depth;
+    node(FormulaKind::Once(i, Box::new(f)), d, l, r)
+}
+
+pub fn historically<T>(i: Interval, f: Expr, l: usize, r: usize) -> Result<Expr, T> {
+    let f = formula(f)?;
+    let d = f.depth;
+    node(FormulaKind::Historically(i, Box::new(f)), d, l, r)
+}
+
 pub fn not<T>(f: Expr, l: usize, r: usize) -> Result<Expr, T> {
     let f = formula(f)?;
     let d = f.depth;

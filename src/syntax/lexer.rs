@@ -4,8 +4,8 @@
 //! logos gives us what LALRPOP's built-in lexer cannot: block comments with an error
 //! for an unterminated one, the primed names of next-state equations (`x'`) as one
 //! token, and a keyword table ([`KEYWORDS`]) that the editor grammars are tested
-//! against. The single letters `G`, `F` and `U` are tokens of their own; the grammar
-//! decides whether one is an operator (followed by an interval) or a name.
+//! against. The single letters `G`, `F`, `U` (future) and `O`, `H`, `S` (past) are
+//! tokens of their own; the grammar decides whether one is an operator (followed by an interval) or a name.
 
 use logos::Logos;
 
@@ -113,6 +113,24 @@ pub enum Tok<'s> {
     /// `until`
     #[token("until")]
     Until,
+    /// `O` (once)
+    #[token("O", priority = 3)]
+    O,
+    /// `H` (historically)
+    #[token("H", priority = 3)]
+    H,
+    /// `S` (since)
+    #[token("S", priority = 3)]
+    S,
+    /// `once`
+    #[token("once")]
+    Once,
+    /// `historically`
+    #[token("historically")]
+    Historically,
+    /// `since`
+    #[token("since")]
+    Since,
 
     /// `!`
     #[token("!")]
@@ -216,11 +234,12 @@ pub enum Tok<'s> {
 /// tested against this list, so adding a keyword here without them fails a test.
 pub const KEYWORDS: &[&str] = &[
     "model", "state", "input", "init", "step", "in", "region", "box", "formula", "spec", "for", "split",
-    "at", "tau", "true", "false", "always", "eventually", "until", "not", "and", "or", "implies",
+    "at", "tau", "true", "false", "always", "eventually", "until", "once", "historically", "since", "not",
+    "and", "or", "implies",
 ];
 
 /// Temporal operator letters: reserved only where an interval follows.
-pub const OPERATOR_LETTERS: &[&str] = &["G", "F", "U"];
+pub const OPERATOR_LETTERS: &[&str] = &["G", "F", "U", "O", "H", "S"];
 
 impl Tok<'_> {
     /// The spelling the canonical printer uses for this token, where the token is an
@@ -230,6 +249,9 @@ impl Tok<'_> {
             Tok::Always => Some("G"),
             Tok::Eventually => Some("F"),
             Tok::Until => Some("U"),
+            Tok::Once => Some("O"),
+            Tok::Historically => Some("H"),
+            Tok::Since => Some("S"),
             Tok::Not => Some("!"),
             Tok::And | Tok::Wedge => Some("&"),
             Tok::Or | Tok::Vee => Some("|"),

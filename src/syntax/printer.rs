@@ -1,5 +1,5 @@
 //! The canonical printer: any AST back to `.stl` text, with the canonical spelling
-//! (`G[a,b] f`, `F[a,b] f`, `f U[a,b] g`, `!`, `&`, `|`, `->`), the fewest
+//! (`G[a,b] f`, `F[a,b] f`, `f U[a,b] g`, `O`, `H`, `S` likewise, `!`, `&`, `|`, `->`), the fewest
 //! parentheses the precedence allows, and `&`/`|` chains flattened. Printing,
 //! parsing and printing again gives the same text (a property test checks it).
 
@@ -14,8 +14,12 @@ fn formula_level(f: &Formula) -> u8 {
         FormulaKind::Implies(..) => 1,
         FormulaKind::Or(_) => 2,
         FormulaKind::And(_) => 3,
-        FormulaKind::Until(..) => 4,
-        FormulaKind::Not(_) | FormulaKind::Always(..) | FormulaKind::Eventually(..) => 5,
+        FormulaKind::Until(..) | FormulaKind::Since(..) => 4,
+        FormulaKind::Not(_)
+        | FormulaKind::Always(..)
+        | FormulaKind::Eventually(..)
+        | FormulaKind::Once(..)
+        | FormulaKind::Historically(..) => 5,
         FormulaKind::Cmp(..) => 6,
         _ => 7,
     }
@@ -146,9 +150,22 @@ fn write_formula(out: &mut String, f: &Formula, min: u8) {
             let _ = write!(out, "F{} ", interval(i));
             write_formula(out, g, 5);
         }
-        FormulaKind::Until(a, i, b) => {
+        FormulaKind::Once(i, g) => {
+            let _ = write!(out, "O{} ", interval(i));
+            write_formula(out, g, 5);
+        }
+        FormulaKind::Historically(i, g) => {
+            let _ = write!(out, "H{} ", interval(i));
+            write_formula(out, g, 5);
+        }
+        FormulaKind::Until(a, i, b) | FormulaKind::Since(a, i, b) => {
             write_formula(out, a, 5);
-            let _ = write!(out, " U{} ", interval(i));
+            let letter = if matches!(f.kind, FormulaKind::Until(..)) {
+                "U"
+            } else {
+                "S"
+            };
+            let _ = write!(out, " {letter}{} ", interval(i));
             write_formula(out, b, 5);
         }
     }

@@ -169,6 +169,16 @@ impl<'f> Builder<'_, 'f> {
         lo..=hi
     }
 
+    /// The steps `t − b ..= t − a` that exist (none before 0): a past window.
+    fn clip_past(&self, t: usize, a: u32, b: u32) -> std::ops::RangeInclusive<usize> {
+        let lo = t.saturating_sub(b as usize);
+        match t.checked_sub(a as usize) {
+            Some(hi) => lo..=hi,
+            // Before step a the window holds no step: a range that yields none.
+            None => std::ops::RangeInclusive::new(1, 0),
+        }
+    }
+
     /// A row that cannot hold: the formula is unsatisfiable.
     fn infeasible(&mut self) {
         let v = *self.never.get_or_insert_with(|| self.m.var("never", 0.0, 0.0));
@@ -381,6 +391,39 @@ impl<'f> Builder<'_, 'f> {
                 // every s in the window: ¬b at s, or ¬a somewhere on [t, s]
                 for s in self.clip(t, i.a, i.b) {
                     let options = std::iter::once(vec![(&**b, s, false)]).chain((t..=s).map(|r| vec![(&**a, r, false)])).collect();
+                    self.disjunction(options, z);
+                }
+            }
+            (Kind::Historically(i, g), true) | (Kind::Once(i, g), false) => {
+                for s in self.clip_past(t, i.a, i.b) {
+                    self.enc(g, s, pos, z);
+                }
+            }
+            (Kind::Once(i, g), true) | (Kind::Historically(i, g), false) => {
+                let options = self
+                    .clip_past(t, i.a, i.b)
+                    .map(|s| vec![(&**g, s, pos)])
+                    .collect();
+                self.disjunction(options, z);
+            }
+            (Kind::Since(a, i, b), true) => {
+                // some s in the window: b at s and a on [s, t]
+                let options = self
+                    .clip_past(t, i.a, i.b)
+                    .map(|s| {
+                        std::iter::once((&**b, s, true))
+                            .chain((s..=t).map(|r| (&**a, r, true)))
+                            .collect()
+                    })
+                    .collect();
+                self.disjunction(options, z);
+            }
+            (Kind::Since(a, i, b), false) => {
+                // every s in the window: ¬b at s, or ¬a somewhere on [s, t]
+                for s in self.clip_past(t, i.a, i.b) {
+                    let options = std::iter::once(vec![(&**b, s, false)])
+                        .chain((s..=t).map(|r| vec![(&**a, r, false)]))
+                        .collect();
                     self.disjunction(options, z);
                 }
             }
@@ -651,6 +694,36 @@ impl Margins<'_, '_, '_> {
                     (t..=s).map(|r| self.value(a, r, false)).fold(end, f64::max)
                 })
                 .fold(min, f64::min),
+            (Kind::Historically(i, g), true) | (Kind::Once(i, g), false) => self
+                .b
+                .clip_past(t, i.a, i.b)
+                .map(|s| self.value(g, s, pos))
+                .fold(min, f64::min),
+            (Kind::Once(i, g), true) | (Kind::Historically(i, g), false) => self
+                .b
+                .clip_past(t, i.a, i.b)
+                .map(|s| self.value(g, s, pos))
+                .fold(max, f64::max),
+            (Kind::Since(a, i, b), true) => self
+                .b
+                .clip_past(t, i.a, i.b)
+                .map(|s| {
+                    let start = self.value(b, s, true);
+                    (s..=t)
+                        .map(|r| self.value(a, r, true))
+                        .fold(start, f64::min)
+                })
+                .fold(max, f64::max),
+            (Kind::Since(a, i, b), false) => self
+                .b
+                .clip_past(t, i.a, i.b)
+                .map(|s| {
+                    let start = self.value(b, s, false);
+                    (s..=t)
+                        .map(|r| self.value(a, r, false))
+                        .fold(start, f64::max)
+                })
+                .fold(min, f64::min),
         };
         self.memo.insert(key, v);
         v
@@ -720,9 +793,17 @@ pub fn entries_bound(f: &Formula) -> u64 {
         Kind::True | Kind::False => 1,
         Kind::Pred(p) => p.coeffs.len() as u64 + 3,
         Kind::Not(g) => entries_bound(g),
-        Kind::And(gs) | Kind::Or(gs) => gs.iter().map(entries_bound).fold(gs.len() as u64, u64::saturating_add),
-        Kind::Always(i, g) | Kind::Eventually(i, g) => (i.b as u64 - i.a as u64 + 1).saturating_mul(entries_bound(g).saturating_add(1)),
-        Kind::Until(a, i, b) => {
+        Kind::And(gs) | Kind::Or(gs) => gs
+            .iter()
+            .map(entries_bound)
+            .fold(gs.len() as u64, u64::saturating_add),
+        Kind::Always(i, g)
+        | Kind::Eventually(i, g)
+        | Kind::Once(i, g)
+        | Kind::Historically(i, g) => {
+            (i.b as u64 - i.a as u64 + 1).saturating_mul(entries_bound(g).saturating_add(1))
+        }
+        Kind::Until(a, i, b) | Kind::Since(a, i, b) => {
             let w = i.b as u64 - i.a as u64 + 1;
             let per = entries_bound(b).saturating_add((i.b as u64 + 1).saturating_mul(entries_bound(a)));
             w.saturating_mul(per.saturating_add(1))

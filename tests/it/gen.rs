@@ -1,5 +1,5 @@
 //! Generators shared by the monitor tests: formulas over states x, y in the
-//! surface syntax (every operator, nested) and traces of half-integer samples.
+//! surface syntax (every operator, future and past, nested) and traces of half-integer samples.
 
 use proptest::prelude::*;
 
@@ -26,7 +26,12 @@ pub fn formula_over(leaf: BoxedStrategy<String>) -> impl Strategy<Value = String
             (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a} -> {b})")),
             (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("G{i} ({f})")),
             (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("F{i} ({f})")),
-            (inner.clone(), interval.clone(), inner.clone()).prop_map(|(a, i, b)| format!("(({a}) U{i} ({b}))")),
+            (inner.clone(), interval.clone(), inner.clone())
+                .prop_map(|(a, i, b)| format!("(({a}) U{i} ({b}))")),
+            (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("O{i} ({f})")),
+            (interval.clone(), inner.clone()).prop_map(|(i, f)| format!("H{i} ({f})")),
+            (inner.clone(), interval.clone(), inner.clone())
+                .prop_map(|(a, i, b)| format!("(({a}) S{i} ({b}))")),
         ]
     })
 }

@@ -150,8 +150,20 @@ fn editor_grammars_know_every_keyword() {
         assert!(in_vim, "editors/vim/syntax/stl.vim lacks keyword `{kw}`");
         assert!(patterns.contains(&format!("|{kw}|")) || patterns.contains(&format!("({kw}|")) || patterns.contains(&format!("|{kw})")), "the TextMate grammar lacks `{kw}`");
     }
+    // Both match the operator letters as one character class before `[`.
+    let class = |text: &str| {
+        text.split('[')
+            .skip(1)
+            .filter_map(|rest| rest.split_once(']'))
+            .map(|(inside, _)| inside.to_string())
+            .find(|inside| inside.starts_with("GFU"))
+            .unwrap_or_default()
+    };
     for op in stlc::syntax::lexer::OPERATOR_LETTERS {
-        assert!(vim.contains("[GFU]") && patterns.contains("[GFU]"), "operator letter {op}");
+        assert!(
+            class(&vim).contains(op) && class(&patterns).contains(op),
+            "the vim or TextMate grammar lacks the operator letter {op}"
+        );
     }
     // The tree-sitter grammar spells every keyword and operator letter as a
     // literal, and its highlighting query names every keyword.

@@ -12,6 +12,9 @@
 (always operator: _ @keyword.operator)
 (eventually operator: _ @keyword.operator)
 (until operator: _ @keyword.operator)
+(once operator: _ @keyword.operator)
+(historically operator: _ @keyword.operator)
+(since operator: _ @keyword.operator)
 (interval) @punctuation.special
 
 [ "!" "not" "&" "and" "/\\" "|" "or" "\\/" "->" "implies" ] @operator

@@ -6,9 +6,9 @@ endif
 syn keyword stlDecl model state input init step region formula spec split for at tau
 syn keyword stlKeyword in box
 syn keyword stlConstant true false
-syn keyword stlWordOp not and or implies always eventually until
+syn keyword stlWordOp not and or implies always eventually until once historically since
 " G, F and U are operators only before an interval.
-syn match stlTemporal "\<[GFU]\ze\s*\["
+syn match stlTemporal "\<[GFUOHS]\ze\s*\["
 syn match stlNumber "\<\d\+\(\.\d\+\)\=\([eE][+-]\=\d\+\)\=\>"
 syn match stlOperator "->\|/\\\|\\/\|<=\|>=\|[!&|<>=+*/-]"
 syn match stlPrimed "\<\h\w*'"
