@@ -1,6 +1,7 @@
 """stlc.rtamt against RTAMT 0.4.10 itself: generated formulas in RTAMT's
 syntax, generated traces, equal robustness within 1e-9."""
 
+import math
 import os
 import random
 import warnings
@@ -109,27 +110,133 @@ def test_online_update_equals_rtamts_from_the_first_sample():
     assert online[3:] == offline[: 12 - 3]
 
 
-@pytest.mark.parametrize(
-    "text, construct",
-    [
-        ("historically[0:2](a >= 1)", "historically"),
-        ("once[0:2](a >= 1)", "once"),
-        ("(a >= 1) since[0:2] (b >= 1)", "since"),
-        ("always(a >= 1)", "unbounded `always`"),
-        ("eventually(a >= 1)", "unbounded `eventually`"),
-        ("(a >= 1) until (b >= 1)", "unbounded `until`"),
-        ("(a >= 1) iff (b >= 1)", "iff"),
-        ("(a >= 1) xor (b >= 1)", "xor"),
-        ("a == 1", "=="),
-        ("abs(a) >= 1", "abs"),
-        ("rise(a >= 1)", "rise"),
-        ("a * b >= 1", "no stlc translation"),
-    ],
-)
-def test_what_stlc_does_not_cover_is_named(text, construct):
-    with pytest.raises(drop_in.RTAMTException) as info:
-        spec_of(drop_in, text)
-    assert construct in str(info.value)
+# ---------------------------------------------------------------- the whole language, at three sampling periods
+
+# (period, unit, bounds that are whole steps of it, bounds that are not)
+PERIODS = [
+    (1, "s", ["0", "1", "2", "3", "1s", "2000ms", "0s"], ["0.5", "1500ms"]),
+    (500, "ms", ["0", "0.5", "1", "1.5", "500ms", "1s", "1000ms"], ["0.25", "100ms"]),
+    (100, "ms", ["0", "0.1", "0.2", "0.5", "100ms", "300ms", "0.3s"], ["0.05", "250ms"]),
+]
+
+
+def term(rng, depth):
+    if depth == 0 or rng.random() < 0.4:
+        return rng.choice(["a", "b", "1", "2.5", "-1", "c"])
+    op = rng.choice(["+", "-", "*", "/", "abs", "pow", "sqrt", "exp"])
+    if op == "abs":
+        return f"abs({term(rng, depth - 1)})"
+    if op == "sqrt":
+        return f"sqrt(abs({term(rng, depth - 1)}))"
+    if op == "exp":
+        return f"exp({rng.choice(['a', 'b', '1'])} / 4)"
+    if op == "pow":
+        return f"pow({rng.choice(['2', '1.5'])}, {rng.choice(['a', 'b'])})"
+    if op == "/":
+        return f"({term(rng, depth - 1)} / {rng.choice(['2', '3', '4'])})"
+    return f"({term(rng, depth - 1)} {op} {term(rng, depth - 1)})"
+
+
+def full_formula(rng, depth, bounds):
+    """A random formula over a and b using all of RTAMT's discrete-time STL."""
+    if depth == 0 or rng.random() < 0.2:
+        if rng.random() < 0.15:
+            return term(rng, 1)  # a term is a formula
+        op = rng.choice([">=", "<=", ">", "<", "==", "!=="])
+        return f"({term(rng, 1)} {op} {term(rng, 1)})"
+    lo, hi = sorted([rng.choice(bounds), rng.choice(bounds)], key=lambda v: _seconds(v))
+    interval = rng.choice([f"[{lo}:{hi}]", f"[{lo},{hi}]", ""]) if rng.random() < 0.9 else ""
+    sub = lambda: full_formula(rng, depth - 1, bounds)  # noqa: E731
+    op = rng.choice(["not", "always", "eventually", "once", "historically", "next", "prev", "s_next", "s_prev", "rise", "fall",
+                     "and", "or", "implies", "iff", "xor", "until", "since", "unless", "->", "&", "|"])
+    if op in ("not", "next", "prev", "s_next", "s_prev"):
+        return f"{op}({sub()})"
+    if op in ("rise", "fall"):
+        return f"{op}({sub()})"
+    if op in ("always", "eventually", "once", "historically"):
+        return f"{op}{interval}({sub()})"
+    if op in ("until", "since"):
+        return f"(({sub()}) {op}{interval} ({sub()}))"
+    if op == "unless":
+        return f"(({sub()}) unless{interval or '[0:1]'} ({sub()}))"
+    return f"(({sub()}) {op} ({sub()}))"
+
+
+def _seconds(bound):
+    for unit, scale in (("ms", 1e-3), ("s", 1.0)):
+        if bound.endswith(unit):
+            return float(bound[: -len(unit)]) * scale
+    return float(bound)
+
+
+def spec_at(module, text, period, unit):
+    s = module.StlDiscreteTimeSpecification()
+    s.declare_var("a", "float")
+    s.declare_var("b", "float")
+    s.declare_const("c", "float", 0.5)
+    s.set_sampling_period(period, unit)
+    s.spec = text
+    return s
+
+
+def outcome(action):
+    """What an action gives: ("value", v), or ("raises", the exception's class name)."""
+    try:
+        return ("value", action())
+    except Exception as e:  # noqa: BLE001 - the exception is what is compared
+        return ("raises", type(e).__name__)
+
+
+def same(x, y) -> bool:
+    if x is None or y is None:
+        return x is y
+    if isinstance(x, list):
+        return len(x) == len(y) and all(same(p, q) for p, q in zip(x, y))
+    if math.isnan(x) or math.isnan(y):
+        return math.isnan(x) and math.isnan(y)
+    return x == y or abs(x - y) <= 1e-9 * max(1.0, abs(x))
+
+
+FORMULAS = int(os.environ.get("STLC_RTAMT_FORMULAS", "150"))
+
+
+@pytest.mark.parametrize("period, unit, whole, broken", PERIODS)
+def test_every_construct_at_every_period_equals_rtamt(period, unit, whole, broken):
+    """Offline and online, RTAMT and the drop-in give the same values (or both
+    raise) on generated formulas using every operator, bounds with and without
+    units, whole steps of the period and not; sampled at the period."""
+    warnings.filterwarnings("ignore")
+    rng = random.Random(period)
+    compared = {"offline": 0, "online": 0, "raises": 0}
+    for k in range(FORMULAS):
+        text = full_formula(rng, 3, whole + (broken if k % 10 == 0 else []))
+        # (RTAMT's offline monitor fails on one sample, an UnboundLocalError: not compared.)
+        n = rng.randint(2, 12)
+        dt = period * {"s": 1.0, "ms": 1e-3}[unit]
+        data = {"time": [i * dt for i in range(n)], "a": [rng.choice([-2, -1, 0, 0.5, 1, 2]) + rng.random() * 0.1 for _ in range(n)],
+                "b": [rng.uniform(-3, 3) for _ in range(n)]}
+        theirs, ours = spec_at(rtamt, text, period, unit), spec_at(drop_in, text, period, unit)
+        parsed = outcome(theirs.parse)
+        if parsed[0] == "raises":
+            continue  # RTAMT's own parser refuses it (e.g. a term where it wants a formula): nothing to compare
+        ours.parse()
+        expected, got = outcome(lambda: theirs.evaluate(data)), outcome(lambda: ours.evaluate(data))
+        assert expected[0] == got[0] and (got[0] == "raises" or same(expected[1], got[1])), (text, data, expected, got)
+        compared["offline" if got[0] == "value" else "raises"] += 1
+        # Online: past-time formulas directly, future-time ones after pastify().
+        online = []
+        for module in (rtamt, drop_in):
+            probe = spec_at(module, text, period, unit)
+            probe.parse()
+            future = outcome(lambda: probe.update(0, [("a", 0.0), ("b", 0.0)]))[0] == "raises"
+            s = spec_at(module, text, period, unit)
+            s.parse()
+            steps = [outcome(s.pastify)] if future else []
+            online.append(steps + [outcome(lambda t=t: s.update(t * dt, [("a", data["a"][t]), ("b", data["b"][t])])) for t in range(n)])
+        for x, y in zip(*online):
+            assert x[0] == y[0] and (x[0] == "raises" or same(x[1], y[1])), (text, online)
+        compared["online"] += 1
+    assert compared["offline"] > FORMULAS // 3 and compared["online"] > FORMULAS // 3, compared
 
 
 def test_undeclared_variables_and_missing_data():
@@ -172,3 +279,31 @@ def test_update_before_pastify_and_a_bad_tolerance_are_refused_as_rtamt_refuses_
             except Exception as e:  # noqa: BLE001
                 outcome.append(str(e))
         assert outcome[0] == outcome[1], tolerance
+
+
+def test_update_takes_chunks_as_one_update_per_sample():
+    """A batch of samples (arrays, a DataFrame, a RecordBatch) gives the values
+    of one update per sample, past-time and pastified future-time alike."""
+    pd = pytest.importorskip("pandas")
+    pa = pytest.importorskip("pyarrow")
+    rng = random.Random(3)
+    n = 50
+    a, b = [rng.uniform(-2, 2) for _ in range(n)], [rng.uniform(-2, 2) for _ in range(n)]
+    for text in ["once[0:3](a >= b) and historically(b <= 1.5)", "always[0:2](a >= 0) or ((a >= 1) since[1:3] (b <= 0))"]:
+        one = spec_of(drop_in, text)
+        one.pastify()
+        expected = [one.update(t, [("a", a[t]), ("b", b[t])]) for t in range(n)]
+        for chunk in ({"a": a, "b": b}, pd.DataFrame({"a": a, "b": b}), pa.record_batch({"a": a, "b": b}), pa.table({"a": a, "b": b})):
+            s = spec_of(drop_in, text)
+            s.pastify()
+            got = s.update(list(range(20)), _head(chunk, 20))
+            got += s.update(list(range(20, n)), _tail(chunk, 20))
+            assert got == expected, (text, type(chunk))
+
+
+def _head(chunk, k):
+    return {name: v[:k] for name, v in chunk.items()} if isinstance(chunk, dict) else chunk.iloc[:k] if hasattr(chunk, "iloc") else chunk.slice(0, k)
+
+
+def _tail(chunk, k):
+    return {name: v[k:] for name, v in chunk.items()} if isinstance(chunk, dict) else chunk.iloc[k:] if hasattr(chunk, "iloc") else chunk.slice(k)
