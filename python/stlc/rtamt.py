@@ -42,6 +42,7 @@ words where a program might read them.
 from __future__ import annotations
 
 import collections
+import enum
 import math
 import re
 from decimal import Decimal, InvalidOperation
@@ -172,8 +173,6 @@ class _Parser:
                 left = (op, interval, left, self.expr(_BINARY[op] + 1))
             elif _BINARY[op] == 10:
                 left = ("cmp", op, left, self.expr(11))
-            elif op in ("and", "or", "implies", "iff", "xor"):
-                left = (op, left, self.expr(_BINARY[op] + 1))
             else:
                 left = (op, left, self.expr(_BINARY[op] + 1))
 
@@ -1063,9 +1062,6 @@ class StlDiscreteTimeOnlineSpecification(StlDiscreteTimeSpecification):
 # RTAMT exposes one class per online operator (`AndOperation().update(a, b)`);
 # here each is the drop-in's own online evaluator over the operator applied to
 # its operands.
-
-import enum
-
 
 class StlComparisonOperator(enum.Enum):
     """RTAMT's comparison operators, for `PredicateOperation`."""

@@ -215,3 +215,34 @@ proptest! {
         }
     }
 }
+
+/// `stlc monitor --signal` on a spec of past operators, its values worked out
+/// by hand for x = 1, 3, −1, 0, 2, 4: `H[0,2] x >= 0` is the least x of the last
+/// three steps that exist, 1, 1, −1, −1, −1, 0; `x <= 5 S[0,3] x >= 2` is the
+/// best witness k' of the last four steps, min(x(k') − 2, least 5 − x on
+/// [k', k]): −1 at step 0 (x = 1), then 1: step 1's witness (x = 3, and 5 − x
+/// ≥ 2 until step 4) while it is in the window, at step 5 step 5's own (x = 4:
+/// min(2, 1)). The spec is their minimum.
+#[test]
+fn past_operators_on_the_command_line() {
+    use super::common::{code, scratch, stlc, text};
+    let dir = scratch("past");
+    std::fs::write(dir.join("p.stl"), "model m { state x; }\nspec s = H[0,2] x >= 0 & (x <= 5 S[0,3] x >= 2);\n").unwrap();
+    std::fs::write(dir.join("p.csv"), "x\n1\n3\n-1\n0\n2\n4\n").unwrap();
+    let (spec, log) = (dir.join("p.stl"), dir.join("p.csv"));
+    let o = stlc(&["monitor", spec.to_str().unwrap(), log.to_str().unwrap(), "--signal", "--format", "csv"]);
+    assert_eq!(code(&o), 1, "violated at step 0: {}", text(&o.stderr));
+    let rows: Vec<(f64, String)> = text(&o.stdout)
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[1].parse().unwrap(), f[2].to_string())
+        })
+        .collect();
+    let expected = [(-1.0, "violated"), (1.0, "satisfied"), (-1.0, "violated"), (-1.0, "violated"), (-1.0, "violated"), (0.0, "satisfied")];
+    assert_eq!(rows.len(), expected.len());
+    for (k, ((r, v), (er, ev))) in rows.iter().zip(expected).enumerate() {
+        assert_eq!((*r, v.as_str()), (er, ev), "step {k}");
+    }
+}
