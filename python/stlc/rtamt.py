@@ -360,6 +360,11 @@ def _comparison(op: str, left: List[float], right: List[float]) -> List[float]:
     return [b - a for a, b in zip(left, right)]
 
 
+# One step ahead or back in stlc's operators: weak (`next`, `prev`: true where
+# the step does not exist) and strong.
+_ONE_STEP = {"next": "G[1,1]", "s_next": "F[1,1]", "prev": "H[1,1]", "s_prev": "O[1,1]"}
+
+
 def _num(v: float) -> str:
     return repr(v) if v >= 0 else f"(0 - {-v!r})"
 
@@ -481,14 +486,8 @@ class _Offline:
             a, b = self.window(f[1])
             letter = {"always": "G", "eventually": "F", "hist": "H", "once": "O"}[kind]
             return f"({letter}[{a},{b}] {self.stl(f[2])})"
-        if kind == "next":
-            return f"(G[1,1] {self.stl(f[1])})"
-        if kind == "s_next":
-            return f"(F[1,1] {self.stl(f[1])})"
-        if kind == "prev":
-            return f"(H[1,1] {self.stl(f[1])})"
-        if kind == "s_prev":
-            return f"(O[1,1] {self.stl(f[1])})"
+        if kind in _ONE_STEP:
+            return f"({_ONE_STEP[kind]} {self.stl(f[1])})"
         if kind == "rise":
             g = self.stl(f[1])
             return f"({g} & (!(O[1,1] {g})))"
