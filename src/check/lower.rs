@@ -323,11 +323,7 @@ pub fn is_temporal_free(f: &ast::Formula) -> bool {
 /// The error for a temporal operator inside a region's body (`body`, region `name`).
 pub fn temporal_in_region(body: &ast::Formula, name: &str) -> Diagnostic {
     let span = first_temporal(body).unwrap_or(body.span);
-    Diagnostic::new(
-        codes::REGION_TEMPORAL,
-        span,
-        format!("region `{name}` contains a temporal operator"),
-    )
-    .label("a region is a set of states: no temporal operator inside")
-    .help(format!("declare it as `formula {name} = ...;` instead"))
+    Diagnostic::new(codes::REGION_TEMPORAL, span, format!("region `{name}` contains a temporal operator"))
+        .label("a region is a set of states: no temporal operator inside")
+        .help(format!("declare it as `formula {name} = ...;` instead"))
 }

@@ -250,21 +250,12 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
                     w1 = b - a + 1
                 );
             }
-            Op::Past {
-                is_min,
-                child,
-                a,
-                b,
-            } => {
+            Op::Past { is_min, child, a, b } => {
                 // The child's last b + 1 values in a ring; the window [s−b, s−a]
                 // scanned from its latest step back (ties go to the earlier step,
                 // as in the interpreter), cut at the first sample.
                 let len = *b as usize + 1;
-                let (pick, inf) = if *is_min {
-                    ("<", "f64::INFINITY")
-                } else {
-                    (">", "f64::NEG_INFINITY")
-                };
+                let (pick, inf) = if *is_min { ("<", "f64::INFINITY") } else { (">", "f64::NEG_INFINITY") };
                 let _ = writeln!(fields, "    n{i}_buf: [f64; {len}],\n    n{i}_cnt: u64,");
                 let _ = writeln!(init, "            n{i}_buf: [0.0; {len}], n{i}_cnt: 0,");
                 let _ = writeln!(
@@ -287,21 +278,9 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
                 // The operands' last b + 1 values in rings; from the latest step
                 // back, f's running min and, from a steps back on, the best witness.
                 let len = *b as usize + 1;
-                let _ = writeln!(
-                    fields,
-                    "    n{i}_f: [f64; {len}],\n    n{i}_g: [f64; {len}],\n    n{i}_cnt: u64,"
-                );
-                let _ = writeln!(
-                    init,
-                    "            n{i}_f: [0.0; {len}], n{i}_g: [0.0; {len}], n{i}_cnt: 0,"
-                );
-                let aligned: Vec<String> = [f, g]
-                    .iter()
-                    .enumerate()
-                    .map(|(k, (c, dl))| {
-                        delayed_rs(i, k, *c, *dl, &mut fields, &mut init, &mut step)
-                    })
-                    .collect();
+                let _ = writeln!(fields, "    n{i}_f: [f64; {len}],\n    n{i}_g: [f64; {len}],\n    n{i}_cnt: u64,");
+                let _ = writeln!(init, "            n{i}_f: [0.0; {len}], n{i}_g: [0.0; {len}], n{i}_cnt: 0,");
+                let aligned: Vec<String> = [f, g].iter().enumerate().map(|(k, (c, dl))| delayed_rs(i, k, *c, *dl, &mut fields, &mut init, &mut step)).collect();
                 let _ = writeln!(
                     step,
                     "        if {started} {{
@@ -333,11 +312,7 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
     let _ = writeln!(out, "//! Samples are `[f64; STATES]` in the order {}. `Monitor::push` takes sample t", states.join(", "));
     let _ = writeln!(out, "//! and returns the verdict for step t − LENGTH once it is decidable (None before).");
     let _ = writeln!(out, "//! Memory is fixed: {} slots per network, two networks, the last LENGTH + 1 samples; no allocation.\n", slots(&p));
-    let _ = writeln!(
-        out,
-        "/// Number of state variables in a sample.\npub const STATES: usize = {};",
-        states.len()
-    );
+    let _ = writeln!(out, "/// Number of state variables in a sample.\npub const STATES: usize = {};", states.len());
     let _ = writeln!(out, "/// L(φ): a step's verdict needs the samples up to LENGTH steps after it.\npub const LENGTH: u64 = {l};");
     let _ = writeln!(out, "/// The formula has past operators: the truth network runs from the first sample on\n/// (a past window reads steps before the one decided, so it cannot start at a tie).\nconst PAST: bool = {};\n", f.has_past());
     out.push_str("/// The verdict for one step.\n#[derive(Debug, Clone, Copy, PartialEq)]\npub struct Verdict {\n    pub step: u64,\n    pub robustness: f64,\n    pub satisfied: bool,\n}\n\n");
@@ -345,9 +320,7 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
     let _ = writeln!(out, "impl Net {{\n    fn new() -> Self {{\n        Net {{\n            v: [0.0; {n}], ok: [false; {n}],\n{init}        }}\n    }}\n");
     let _ = writeln!(out, "    #[allow(unused_variables, clippy::all)]\n    fn step(&mut self, t: u64, x: &[f64; STATES], boolean: bool) -> Option<f64> {{\n{step}        if self.ok[{root}] {{ Some(self.v[{root}]) }} else {{ None }}\n    }}\n}}\n");
     out.push_str("/// The streaming monitor.\n#[derive(Clone)]\npub struct Monitor {\n    t: u64,\n    robustness: Net,\n    /// The truth network, once a robustness of exactly 0 needed it, and the step its own step 0 is.\n    truth: Net,\n    truth_base: Option<u64>,\n    /// The last step whose robustness was exactly 0: the truth network stops LENGTH + 1 steps after it.\n    last_tie: u64,\n    /// The last LENGTH + 1 samples, by t modulo LENGTH + 1.\n    recent: [[f64; STATES]; LENGTH as usize + 1],\n}\n\n");
-    out.push_str(
-        "impl Default for Monitor {\n    fn default() -> Self {\n        Self::new()\n    }\n}\n\n",
-    );
+    out.push_str("impl Default for Monitor {\n    fn default() -> Self {\n        Self::new()\n    }\n}\n\n");
     out.push_str("impl Monitor {\n    /// A monitor before its first sample.\n    pub fn new() -> Self {\n        Monitor { t: 0, robustness: Net::new(), truth: Net::new(), truth_base: if PAST { Some(0) } else { None }, last_tie: 0, recent: [[0.0; STATES]; LENGTH as usize + 1] }\n    }\n\n");
     out.push_str("    /// Take the next sample; the verdict of the step that became decidable, if any.\n    pub fn push(&mut self, x: &[f64; STATES]) -> Option<Verdict> {\n        let t = self.t;\n        self.t += 1;\n        self.recent[(t % (LENGTH + 1)) as usize] = *x;\n        let r = self.robustness.step(t, x, false);\n        let b = match self.truth_base {\n            Some(base) => self.truth.step(t - base, x, true),\n            None => None,\n        };\n        let robustness = r?;\n        let step = t - LENGTH;\n        if robustness == 0.0 {\n            self.last_tie = step;\n        }\n        let satisfied = match b {\n            Some(truth) => truth > 0.0,\n            None if robustness != 0.0 => robustness > 0.0,\n            None => self.start_truth(step),\n        };\n        // Long after the last tie the truth network is not needed: a later tie restarts it.\n        if !PAST && self.truth_base.is_some() && step - self.last_tie > LENGTH {\n            self.truth_base = None;\n        }\n        Some(Verdict { step, robustness, satisfied })\n    }\n\n");
     out.push_str("    /// Start the truth network at `step` on the samples since then; its verdict for `step`.\n    fn start_truth(&mut self, step: u64) -> bool {\n        self.truth = Net::new();\n        self.truth_base = Some(step);\n        let mut verdict = None;\n        for i in 0..=LENGTH {\n            let x = self.recent[((step + i) % (LENGTH + 1)) as usize];\n            verdict = self.truth.step(i, &x, true);\n        }\n        verdict.is_some_and(|v| v > 0.0)\n    }\n}\n");
@@ -486,19 +459,10 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
                     w1 = b - a + 1
                 );
             }
-            Op::Past {
-                is_min,
-                child,
-                a,
-                b,
-            } => {
+            Op::Past { is_min, child, a, b } => {
                 // As in the Rust module: a ring of the child's last b + 1 values.
                 let len = *b as usize + 1;
-                let (pick, inf) = if *is_min {
-                    ("stl_min", "INFINITY")
-                } else {
-                    ("stl_max", "(-INFINITY)")
-                };
+                let (pick, inf) = if *is_min { ("stl_min", "INFINITY") } else { ("stl_max", "(-INFINITY)") };
                 let _ = writeln!(fields, "    double n{i}_buf[{len}]; uint64_t n{i}_cnt;");
                 let _ = writeln!(
                     step,
@@ -515,15 +479,8 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
             Op::Since { f, g, a, b } => {
                 // As in the Rust module: rings of both operands' last b + 1 values.
                 let len = *b as usize + 1;
-                let _ = writeln!(
-                    fields,
-                    "    double n{i}_f[{len}], n{i}_g[{len}]; uint64_t n{i}_cnt;"
-                );
-                let aligned: Vec<String> = [f, g]
-                    .iter()
-                    .enumerate()
-                    .map(|(k, (c, dl))| delayed_c(i, k, *c, *dl, &mut fields, &mut step))
-                    .collect();
+                let _ = writeln!(fields, "    double n{i}_f[{len}], n{i}_g[{len}]; uint64_t n{i}_cnt;");
+                let aligned: Vec<String> = [f, g].iter().enumerate().map(|(k, (c, dl))| delayed_c(i, k, *c, *dl, &mut fields, &mut step)).collect();
                 let _ = writeln!(
                     step,
                     "    if ({started}) {{
@@ -549,54 +506,18 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
     }
     let up = name.to_uppercase();
     let mut h = String::new();
-    let _ = writeln!(
-        h,
-        "/* Monitor for spec `{spec}`, generated by stlc {}. Do not edit.",
-        env!("CARGO_PKG_VERSION")
-    );
-    let _ = writeln!(
-        h,
-        " *\n * Samples are double[{up}_STATES] in the order {}.",
-        states.join(", ")
-    );
-    let _ = writeln!(
-        h,
-        " * {name}_push takes sample t and, once step t - {up}_LENGTH is decidable, writes its"
-    );
-    let _ = writeln!(
-        h,
-        " * verdict and returns 1 (0 before). Fixed memory ({} slots per network, two",
-        slots(&p)
-    );
-    let _ = writeln!(
-        h,
-        " * networks, the last {up}_LENGTH + 1 samples), no allocation: a {name}_monitor can live"
-    );
-    let _ = writeln!(
-        h,
-        " * on the stack or in static storage. The truth network starts only at the first"
-    );
-    let _ = writeln!(
-        h,
-        " * robustness of exactly 0 (from the first sample with past operators); elsewhere"
-    );
+    let _ = writeln!(h, "/* Monitor for spec `{spec}`, generated by stlc {}. Do not edit.", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(h, " *\n * Samples are double[{up}_STATES] in the order {}.", states.join(", "));
+    let _ = writeln!(h, " * {name}_push takes sample t and, once step t - {up}_LENGTH is decidable, writes its");
+    let _ = writeln!(h, " * verdict and returns 1 (0 before). Fixed memory ({} slots per network, two", slots(&p));
+    let _ = writeln!(h, " * networks, the last {up}_LENGTH + 1 samples), no allocation: a {name}_monitor can live");
+    let _ = writeln!(h, " * on the stack or in static storage. The truth network starts only at the first");
+    let _ = writeln!(h, " * robustness of exactly 0 (from the first sample with past operators); elsewhere");
     let _ = writeln!(h, " * the verdict is the robustness's sign.");
-    let _ = writeln!(
-        h,
-        " * Its values equal `stlc monitor`'s to the bit when the compiler keeps IEEE"
-    );
-    let _ = writeln!(
-        h,
-        " * arithmetic as written: no -ffast-math, and no fused multiply-add contraction"
-    );
-    let _ = writeln!(
-        h,
-        " * (GCC contracts by default where the target has FMA: use -ffp-contract=off). */"
-    );
-    let _ = writeln!(
-        h,
-        "#ifndef {up}_H\n#define {up}_H\n\n#include <stddef.h>\n#include <stdint.h>\n"
-    );
+    let _ = writeln!(h, " * Its values equal `stlc monitor`'s to the bit when the compiler keeps IEEE");
+    let _ = writeln!(h, " * arithmetic as written: no -ffast-math, and no fused multiply-add contraction");
+    let _ = writeln!(h, " * (GCC contracts by default where the target has FMA: use -ffp-contract=off). */");
+    let _ = writeln!(h, "#ifndef {up}_H\n#define {up}_H\n\n#include <stddef.h>\n#include <stdint.h>\n");
     let _ = writeln!(h, "#define {up}_STATES {}\n#define {up}_LENGTH {l}u\n/* Past operators: the truth network runs from the first sample on. */\n#define {up}_PAST {}\n", states.len(), u8::from(f.has_past()));
     let _ = writeln!(h, "typedef struct {{\n    uint64_t step;\n    double robustness;\n    int satisfied;\n}} {name}_verdict;\n");
     let _ = writeln!(h, "typedef struct {{\n    double v[{n}];\n    unsigned char ok[{n}];\n{fields}}} {name}_net;\n");
@@ -605,10 +526,7 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
     let mut c = String::new();
     let _ = writeln!(c, "/* Generated by stlc {}. Do not edit. */\n#include \"{header_name}\"\n#include <math.h>\n#include <string.h>\n\n/* Plain comparisons: samples are finite, so fmin/fmax's NaN rules are not needed. */\nstatic inline double stl_min(double a, double b) {{ return a < b ? a : b; }}\nstatic inline double stl_max(double a, double b) {{ return a > b ? a : b; }}\n", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(c, "static int {name}_step({name}_net *net, uint64_t t, const double *x, int boolean) {{\n    (void)t; (void)x; (void)boolean;\n{step}    return net->ok[{root}];\n}}\n");
-    let _ = writeln!(
-        c,
-        "static void {name}_net_init({name}_net *net) {{\n    (void)net;\n{net_init}}}\n"
-    );
+    let _ = writeln!(c, "static void {name}_net_init({name}_net *net) {{\n    (void)net;\n{net_init}}}\n");
     let _ = writeln!(c, "void {name}_init({name}_monitor *m) {{\n    memset(m, 0, sizeof *m);\n    {name}_net_init(&m->robustness);\n    {name}_net_init(&m->truth);\n    m->truth_on = {up}_PAST;\n}}\n");
     let _ = writeln!(
         c,

@@ -121,18 +121,7 @@ impl Document {
         while k < tokens.len() {
             let (start, tok, end) = tokens[k];
             match tok {
-                Tok::G
-                | Tok::F
-                | Tok::U
-                | Tok::O
-                | Tok::H
-                | Tok::S
-                | Tok::Always
-                | Tok::Eventually
-                | Tok::Until
-                | Tok::Once
-                | Tok::Historically
-                | Tok::Since
+                Tok::G | Tok::F | Tok::U | Tok::O | Tok::H | Tok::S | Tok::Always | Tok::Eventually | Tok::Until | Tok::Once | Tok::Historically | Tok::Since
                     if matches!(tokens.get(k + 1), Some((_, Tok::LBracket, _))) =>
                 {
                     // The operator and its interval, up to the closing bracket.

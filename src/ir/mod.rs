@@ -141,11 +141,7 @@ impl Formula {
     pub fn children(&self) -> Vec<&Formula> {
         match &self.kind {
             Kind::True | Kind::False | Kind::Pred(_) => vec![],
-            Kind::Not(f)
-            | Kind::Always(_, f)
-            | Kind::Eventually(_, f)
-            | Kind::Once(_, f)
-            | Kind::Historically(_, f) => vec![f],
+            Kind::Not(f) | Kind::Always(_, f) | Kind::Eventually(_, f) | Kind::Once(_, f) | Kind::Historically(_, f) => vec![f],
             Kind::And(fs) | Kind::Or(fs) => fs.iter().collect(),
             Kind::Until(a, _, b) | Kind::Since(a, _, b) => vec![a, b],
         }
@@ -180,21 +176,13 @@ impl Formula {
 
     /// Some past operator (O, H, S) below: the value at k depends on steps before k.
     pub fn has_past(&self) -> bool {
-        matches!(
-            self.kind,
-            Kind::Once(..) | Kind::Historically(..) | Kind::Since(..)
-        ) || self.children().iter().any(|c| c.has_past())
+        matches!(self.kind, Kind::Once(..) | Kind::Historically(..) | Kind::Since(..)) || self.children().iter().any(|c| c.has_past())
     }
 
     /// No temporal operator anywhere below: the paper's boolean formula γ.
     pub fn is_boolean(&self) -> bool {
         match &self.kind {
-            Kind::Always(..)
-            | Kind::Eventually(..)
-            | Kind::Until(..)
-            | Kind::Once(..)
-            | Kind::Historically(..)
-            | Kind::Since(..) => false,
+            Kind::Always(..) | Kind::Eventually(..) | Kind::Until(..) | Kind::Once(..) | Kind::Historically(..) | Kind::Since(..) => false,
             _ => self.children().iter().all(|c| c.is_boolean()),
         }
     }

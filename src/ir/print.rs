@@ -14,11 +14,7 @@ fn level(f: &Formula) -> u8 {
         Kind::Or(_) => 2,
         Kind::And(_) => 3,
         Kind::Until(..) | Kind::Since(..) => 4,
-        Kind::Not(_)
-        | Kind::Always(..)
-        | Kind::Eventually(..)
-        | Kind::Once(..)
-        | Kind::Historically(..) => 5,
+        Kind::Not(_) | Kind::Always(..) | Kind::Eventually(..) | Kind::Once(..) | Kind::Historically(..) => 5,
         Kind::Pred(_) => 6,
         _ => 7,
     }
@@ -126,11 +122,7 @@ fn write(out: &mut String, f: &Formula, names: &[String], min: u8) {
         }
         Kind::Until(a, i, b) | Kind::Since(a, i, b) => {
             write(out, a, names, 5);
-            let letter = if matches!(f.kind, Kind::Until(..)) {
-                "U"
-            } else {
-                "S"
-            };
+            let letter = if matches!(f.kind, Kind::Until(..)) { "U" } else { "S" };
             let _ = write!(out, " {letter}{} ", interval(*i));
             write(out, b, names, 5);
         }

@@ -105,11 +105,7 @@ fn eval(f: &Formula, x: &[Vec<f64>], leaf: &dyn Fn(f64) -> f64) -> Vec<f64> {
         // the future's are cut at the last sample.
         Kind::Once(i, g) => reversed(sliding(&reversed(eval(g, x, leaf)), *i, false)),
         Kind::Historically(i, g) => reversed(sliding(&reversed(eval(g, x, leaf)), *i, true)),
-        Kind::Since(a, i, b) => reversed(until(
-            &reversed(eval(a, x, leaf)),
-            &reversed(eval(b, x, leaf)),
-            *i,
-        )),
+        Kind::Since(a, i, b) => reversed(until(&reversed(eval(a, x, leaf)), &reversed(eval(b, x, leaf)), *i)),
     }
 }
 
@@ -227,9 +223,7 @@ fn until_from_zero(f: &[f64], g: &[f64], w: usize) -> Vec<f64> {
 /// buffers, and the samples of the undecided steps and of a block.
 pub fn check_limits(spec: &crate::check::Spec, states: usize, limits: &crate::check::Limits) -> Result<(), crate::diagnostics::Diagnostic> {
     let blocks = 2 * stream::BLOCK_VALUES as u64;
-    let values = 2 * network::plan(&spec.formula).buffered_values()
-        + blocks
-        + (spec.length as u64 + spec.formula.history() + stream::BLOCK as u64) * states as u64;
+    let values = 2 * network::plan(&spec.formula).buffered_values() + blocks + (spec.length as u64 + spec.formula.history() + stream::BLOCK as u64) * states as u64;
     if values <= limits.max_monitor_values {
         return Ok(());
     }

@@ -115,28 +115,12 @@ pub fn plan(f: &Formula) -> Plan {
             }
             Kind::Once(i, g) | Kind::Historically(i, g) => {
                 let c = go(g, out);
-                Node {
-                    op: Op::Past {
-                        is_min: matches!(f.kind, Kind::Historically(..)),
-                        child: c,
-                        a: i.a,
-                        b: i.b,
-                    },
-                    delay: out[c].delay,
-                }
+                Node { op: Op::Past { is_min: matches!(f.kind, Kind::Historically(..)), child: c, a: i.a, b: i.b }, delay: out[c].delay }
             }
             Kind::Since(fa, i, gb) => {
                 let (cf, cg) = (go(fa, out), go(gb, out));
                 let d = out[cf].delay.max(out[cg].delay);
-                Node {
-                    op: Op::Since {
-                        f: (cf, d - out[cf].delay),
-                        g: (cg, d - out[cg].delay),
-                        a: i.a,
-                        b: i.b,
-                    },
-                    delay: d,
-                }
+                Node { op: Op::Since { f: (cf, d - out[cf].delay), g: (cg, d - out[cg].delay), a: i.a, b: i.b }, delay: d }
             }
         };
         out.push(node);

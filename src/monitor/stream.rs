@@ -191,15 +191,8 @@ impl Stretch {
     /// (f must hold from there to a witness); for since (`PAST`) at the latest
     /// (f must hold from a witness to there).
     fn then<const PAST: bool>(self, later: Stretch) -> Stretch {
-        let u = if PAST {
-            later.u.max(self.u.min(later.m))
-        } else {
-            self.u.max(self.m.min(later.u))
-        };
-        Stretch {
-            m: self.m.min(later.m),
-            u,
-        }
+        let u = if PAST { later.u.max(self.u.min(later.m)) } else { self.u.max(self.m.min(later.u)) };
+        Stretch { m: self.m.min(later.m), u }
     }
 }
 
@@ -221,11 +214,7 @@ impl<const PAST: bool> UntilWindow<PAST> {
 
     fn push(&mut self, s: usize, f: f64, g: f64) {
         self.back.push((s, f, g));
-        self.back_sum = Some(
-            self.back_sum
-                .unwrap_or(Stretch::EMPTY)
-                .then::<PAST>(Stretch::step(f, g)),
-        );
+        self.back_sum = Some(self.back_sum.unwrap_or(Stretch::EMPTY).then::<PAST>(Stretch::step(f, g)));
     }
 
     /// Remove the oldest step; its index and f value.
@@ -243,9 +232,7 @@ impl<const PAST: bool> UntilWindow<PAST> {
 
     fn value(&self) -> f64 {
         let front = self.front.last().map_or(Stretch::EMPTY, |e| e.2);
-        front
-            .then::<PAST>(self.back_sum.unwrap_or(Stretch::EMPTY))
-            .u
+        front.then::<PAST>(self.back_sum.unwrap_or(Stretch::EMPTY)).u
     }
 }
 
@@ -256,20 +243,11 @@ enum State {
     /// A window's sliding extrema and the next child step it takes.
     Window { sliding: Sliding, next: usize },
     /// An until's window, the f values that left it (a sliding min), the next step taken.
-    Until {
-        window: UntilWindow<false>,
-        before: Deque,
-        next: usize,
-    },
+    Until { window: UntilWindow<false>, before: Deque, next: usize },
     /// A past window's monotone deque.
-    Past {
-        deque: Deque,
-    },
+    Past { deque: Deque },
     /// A since's window and the f values of the steps after it (a sliding min).
-    Since {
-        window: UntilWindow<true>,
-        after: Deque,
-    },
+    Since { window: UntilWindow<true>, after: Deque },
 }
 
 /// A node's output signal: values for steps `base..base + values.len()`, kept
@@ -317,22 +295,10 @@ impl Net {
             .nodes
             .iter()
             .map(|n| match &n.op {
-                Op::Window { .. } => State::Window {
-                    sliding: Sliding::default(),
-                    next: origin,
-                },
-                Op::Until { a, .. } => State::Until {
-                    window: UntilWindow::default(),
-                    before: Deque::new(*a as usize + 1),
-                    next: origin,
-                },
-                Op::Past { a, b, .. } => State::Past {
-                    deque: Deque::new((b - a) as usize + 1),
-                },
-                Op::Since { a, .. } => State::Since {
-                    window: UntilWindow::default(),
-                    after: Deque::new(*a as usize + 1),
-                },
+                Op::Window { .. } => State::Window { sliding: Sliding::default(), next: origin },
+                Op::Until { a, .. } => State::Until { window: UntilWindow::default(), before: Deque::new(*a as usize + 1), next: origin },
+                Op::Past { a, b, .. } => State::Past { deque: Deque::new((b - a) as usize + 1) },
+                Op::Since { a, .. } => State::Since { window: UntilWindow::default(), after: Deque::new(*a as usize + 1) },
                 _ => State::None,
             })
             .collect();
@@ -418,23 +384,11 @@ impl Net {
                     children[f.0].release_before(*next);
                     children[g.0].release_before(*next);
                 }
-                (
-                    Op::Past {
-                        is_min,
-                        child,
-                        a,
-                        b,
-                    },
-                    State::Past { deque },
-                ) => {
+                (Op::Past { is_min, child, a, b }, State::Past { deque }) => {
                     // Step s takes the child at s − a in and lets s − b − 1 go.
                     let (a, b) = (*a as usize, *b as usize);
                     let input = &children[*child];
-                    let empty = if *is_min {
-                        f64::INFINITY
-                    } else {
-                        f64::NEG_INFINITY
-                    };
+                    let empty = if *is_min { f64::INFINITY } else { f64::NEG_INFINITY };
                     for s in from..end {
                         if s >= self.origin + a {
                             if *is_min {
@@ -465,11 +419,7 @@ impl Net {
                                 window.pop();
                             }
                         }
-                        let hold = if a == 0 {
-                            f64::INFINITY
-                        } else {
-                            after.front().map_or(f64::INFINITY, |(_, u)| u)
-                        };
+                        let hold = if a == 0 { f64::INFINITY } else { after.front().map_or(f64::INFINITY, |(_, u)| u) };
                         out.values.push(hold.min(window.value()));
                     }
                     let keep = end.saturating_sub(a);
@@ -555,22 +505,7 @@ impl Stream {
         let past = f.has_past();
         let truth = past.then(|| Net::new(&plan, 0, true));
         let history = f.history() as usize;
-        Stream {
-            formula: f.clone(),
-            robustness: Net::new(&plan, 0, false),
-            truth,
-            plan,
-            samples: Vec::new(),
-            first: 0,
-            dim: None,
-            n: 0,
-            run: 0,
-            block,
-            last_tie: 0,
-            undecided: 0,
-            history,
-            past,
-        }
+        Stream { formula: f.clone(), robustness: Net::new(&plan, 0, false), truth, plan, samples: Vec::new(), first: 0, dim: None, n: 0, run: 0, block, last_tie: 0, undecided: 0, history, past }
     }
 
     /// Take the next sample. A full block runs the network: `out` sees every
@@ -642,12 +577,6 @@ impl Stream {
         let suffix: Vec<Vec<f64>> = (0..self.n - self.first).map(|r| self.samples[r * dim..(r + 1) * dim].to_vec()).collect();
         let sig = super::monitor(&self.formula, &suffix);
         let skip = self.undecided - self.first;
-        (skip..suffix.len())
-            .map(|i| Step {
-                step: self.first + i,
-                robustness: sig.robustness[i],
-                satisfied: sig.verdict[i],
-            })
-            .collect()
+        (skip..suffix.len()).map(|i| Step { step: self.first + i, robustness: sig.robustness[i], satisfied: sig.verdict[i] }).collect()
     }
 }

@@ -36,14 +36,11 @@ pub fn satisfies(f: &Formula, x: &[Vec<f64>], k: usize) -> bool {
         Kind::Always(i, g) => window(k, *i, x.len()).all(|t| satisfies(g, x, t)),
         Kind::Eventually(i, g) => window(k, *i, x.len()).any(|t| satisfies(g, x, t)),
         // some k' in [k+a, k+b] with g at k' and f at every k'' in [k, k'] (k' included)
-        Kind::Until(a, i, b) => window(k, *i, x.len())
-            .any(|t| satisfies(b, x, t) && (k..=t).all(|s| satisfies(a, x, s))),
+        Kind::Until(a, i, b) => window(k, *i, x.len()).any(|t| satisfies(b, x, t) && (k..=t).all(|s| satisfies(a, x, s))),
         Kind::Once(i, g) => past(k, *i).any(|t| satisfies(g, x, t)),
         Kind::Historically(i, g) => past(k, *i).all(|t| satisfies(g, x, t)),
         // some k' in [k−b, k−a] with g at k' and f at every k'' in [k', k] (k' included)
-        Kind::Since(a, i, b) => {
-            past(k, *i).any(|t| satisfies(b, x, t) && (t..=k).all(|s| satisfies(a, x, s)))
-        }
+        Kind::Since(a, i, b) => past(k, *i).any(|t| satisfies(b, x, t) && (t..=k).all(|s| satisfies(a, x, s))),
     }
 }
 
@@ -70,17 +67,11 @@ pub fn robustness(f: &Formula, x: &[Vec<f64>], k: usize) -> f64 {
                 robustness(b, x, t).min(hold)
             })
             .fold(f64::NEG_INFINITY, f64::max),
-        Kind::Once(i, g) => past(k, *i)
-            .map(|t| robustness(g, x, t))
-            .fold(f64::NEG_INFINITY, f64::max),
-        Kind::Historically(i, g) => past(k, *i)
-            .map(|t| robustness(g, x, t))
-            .fold(f64::INFINITY, f64::min),
+        Kind::Once(i, g) => past(k, *i).map(|t| robustness(g, x, t)).fold(f64::NEG_INFINITY, f64::max),
+        Kind::Historically(i, g) => past(k, *i).map(|t| robustness(g, x, t)).fold(f64::INFINITY, f64::min),
         Kind::Since(a, i, b) => past(k, *i)
             .map(|t| {
-                let hold = (t..=k)
-                    .map(|s| robustness(a, x, s))
-                    .fold(f64::INFINITY, f64::min);
+                let hold = (t..=k).map(|s| robustness(a, x, s)).fold(f64::INFINITY, f64::min);
                 robustness(b, x, t).min(hold)
             })
             .fold(f64::NEG_INFINITY, f64::max),
@@ -108,10 +99,7 @@ pub fn support(f: &Formula) -> Interval {
         }
         Kind::Once(i, g) | Kind::Historically(i, g) => {
             let s = support(g);
-            Interval::new(
-                s.a.saturating_sub(i.b),
-                s.b.saturating_sub(i.a).max(s.a.saturating_sub(i.b)),
-            )
+            Interval::new(s.a.saturating_sub(i.b), s.b.saturating_sub(i.a).max(s.a.saturating_sub(i.b)))
         }
         Kind::Since(a, i, b) => {
             let (sa, sb) = (support(a), support(b));

@@ -150,29 +150,10 @@ fn parse_error(source: &str, e: ParseError<usize, Tok<'_>, SyntaxError>) -> Diag
 /// Targeted advice for common mistakes.
 fn syntax_help(tok: &Tok<'_>, expected: &[String], before: &str) -> Option<String> {
     let expects = |t: &str| expected.iter().any(|e| e == t);
-    let previous_word = before
-        .trim_end()
-        .rsplit(|c: char| !c.is_alphanumeric() && c != '_')
-        .next()
-        .unwrap_or("");
-    if matches!(
-        previous_word,
-        "G" | "F"
-            | "U"
-            | "O"
-            | "H"
-            | "S"
-            | "always"
-            | "eventually"
-            | "until"
-            | "once"
-            | "historically"
-            | "since"
-    ) && !matches!(tok, Tok::LBracket)
-    {
-        return Some(format!(
-            "a temporal operator needs an interval: `{previous_word}[0,10] ...`"
-        ));
+    let previous_word = before.trim_end().rsplit(|c: char| !c.is_alphanumeric() && c != '_').next().unwrap_or("");
+    let temporal = ["G", "F", "U", "O", "H", "S", "always", "eventually", "until", "once", "historically", "since"];
+    if temporal.contains(&previous_word) && !matches!(tok, Tok::LBracket) {
+        return Some(format!("a temporal operator needs an interval: `{previous_word}[0,10] ...`"));
     }
     match tok {
         Tok::U | Tok::Until if !expects("\"U\"") => Some(
@@ -181,12 +162,8 @@ fn syntax_help(tok: &Tok<'_>, expected: &[String], before: &str) -> Option<Strin
         Tok::S | Tok::Since if !expects("\"S\"") => Some(
             "`S` does not chain: write `(f S[a,b] g) S[c,d] h` or `f S[a,b] (g S[c,d] h)`".into(),
         ),
-        Tok::Lt | Tok::Le | Tok::Gt | Tok::Ge => Some(
-            "comparisons do not chain: write `0 <= x & x <= 3`, or `box { x in [0, 3] }`".into(),
-        ),
-        _ if expects("\";\"") => Some("declarations end with `;`".into()),
-        Tok::Ident(_) if expects("\"[\"") => {
-            Some("a temporal operator needs an interval: `G[0,10] f`".into())
+        Tok::Lt | Tok::Le | Tok::Gt | Tok::Ge => {
+            Some("comparisons do not chain: write `0 <= x & x <= 3`, or `box { x in [0, 3] }`".into())
         }
         _ if expects("\";\"") => Some("declarations end with `;`".into()),
         Tok::Ident(_) if expects("\"[\"") => Some("a temporal operator needs an interval: `G[0,10] f`".into()),

@@ -15,11 +15,7 @@ fn formula_level(f: &Formula) -> u8 {
         FormulaKind::Or(_) => 2,
         FormulaKind::And(_) => 3,
         FormulaKind::Until(..) | FormulaKind::Since(..) => 4,
-        FormulaKind::Not(_)
-        | FormulaKind::Always(..)
-        | FormulaKind::Eventually(..)
-        | FormulaKind::Once(..)
-        | FormulaKind::Historically(..) => 5,
+        FormulaKind::Not(_) | FormulaKind::Always(..) | FormulaKind::Eventually(..) | FormulaKind::Once(..) | FormulaKind::Historically(..) => 5,
         FormulaKind::Cmp(..) => 6,
         _ => 7,
     }
@@ -160,11 +156,7 @@ fn write_formula(out: &mut String, f: &Formula, min: u8) {
         }
         FormulaKind::Until(a, i, b) | FormulaKind::Since(a, i, b) => {
             write_formula(out, a, 5);
-            let letter = if matches!(f.kind, FormulaKind::Until(..)) {
-                "U"
-            } else {
-                "S"
-            };
+            let letter = if matches!(f.kind, FormulaKind::Until(..)) { "U" } else { "S" };
             let _ = write!(out, " {letter}{} ", interval(i));
             write_formula(out, b, 5);
         }

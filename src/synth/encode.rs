@@ -400,30 +400,18 @@ impl<'f> Builder<'_, 'f> {
                 }
             }
             (Kind::Once(i, g), true) | (Kind::Historically(i, g), false) => {
-                let options = self
-                    .clip_past(t, i.a, i.b)
-                    .map(|s| vec![(&**g, s, pos)])
-                    .collect();
+                let options = self.clip_past(t, i.a, i.b).map(|s| vec![(&**g, s, pos)]).collect();
                 self.disjunction(options, z);
             }
             (Kind::Since(a, i, b), true) => {
                 // some s in the window: b at s and a on [s, t]
-                let options = self
-                    .clip_past(t, i.a, i.b)
-                    .map(|s| {
-                        std::iter::once((&**b, s, true))
-                            .chain((s..=t).map(|r| (&**a, r, true)))
-                            .collect()
-                    })
-                    .collect();
+                let options = self.clip_past(t, i.a, i.b).map(|s| std::iter::once((&**b, s, true)).chain((s..=t).map(|r| (&**a, r, true))).collect()).collect();
                 self.disjunction(options, z);
             }
             (Kind::Since(a, i, b), false) => {
                 // every s in the window: ¬b at s, or ¬a somewhere on [s, t]
                 for s in self.clip_past(t, i.a, i.b) {
-                    let options = std::iter::once(vec![(&**b, s, false)])
-                        .chain((s..=t).map(|r| vec![(&**a, r, false)]))
-                        .collect();
+                    let options = std::iter::once(vec![(&**b, s, false)]).chain((s..=t).map(|r| vec![(&**a, r, false)])).collect();
                     self.disjunction(options, z);
                 }
             }
@@ -694,24 +682,14 @@ impl Margins<'_, '_, '_> {
                     (t..=s).map(|r| self.value(a, r, false)).fold(end, f64::max)
                 })
                 .fold(min, f64::min),
-            (Kind::Historically(i, g), true) | (Kind::Once(i, g), false) => self
-                .b
-                .clip_past(t, i.a, i.b)
-                .map(|s| self.value(g, s, pos))
-                .fold(min, f64::min),
-            (Kind::Once(i, g), true) | (Kind::Historically(i, g), false) => self
-                .b
-                .clip_past(t, i.a, i.b)
-                .map(|s| self.value(g, s, pos))
-                .fold(max, f64::max),
+            (Kind::Historically(i, g), true) | (Kind::Once(i, g), false) => self.b.clip_past(t, i.a, i.b).map(|s| self.value(g, s, pos)).fold(min, f64::min),
+            (Kind::Once(i, g), true) | (Kind::Historically(i, g), false) => self.b.clip_past(t, i.a, i.b).map(|s| self.value(g, s, pos)).fold(max, f64::max),
             (Kind::Since(a, i, b), true) => self
                 .b
                 .clip_past(t, i.a, i.b)
                 .map(|s| {
                     let start = self.value(b, s, true);
-                    (s..=t)
-                        .map(|r| self.value(a, r, true))
-                        .fold(start, f64::min)
+                    (s..=t).map(|r| self.value(a, r, true)).fold(start, f64::min)
                 })
                 .fold(max, f64::max),
             (Kind::Since(a, i, b), false) => self
@@ -719,9 +697,7 @@ impl Margins<'_, '_, '_> {
                 .clip_past(t, i.a, i.b)
                 .map(|s| {
                     let start = self.value(b, s, false);
-                    (s..=t)
-                        .map(|r| self.value(a, r, false))
-                        .fold(start, f64::max)
+                    (s..=t).map(|r| self.value(a, r, false)).fold(start, f64::max)
                 })
                 .fold(min, f64::min),
         };
@@ -793,16 +769,8 @@ pub fn entries_bound(f: &Formula) -> u64 {
         Kind::True | Kind::False => 1,
         Kind::Pred(p) => p.coeffs.len() as u64 + 3,
         Kind::Not(g) => entries_bound(g),
-        Kind::And(gs) | Kind::Or(gs) => gs
-            .iter()
-            .map(entries_bound)
-            .fold(gs.len() as u64, u64::saturating_add),
-        Kind::Always(i, g)
-        | Kind::Eventually(i, g)
-        | Kind::Once(i, g)
-        | Kind::Historically(i, g) => {
-            (i.b as u64 - i.a as u64 + 1).saturating_mul(entries_bound(g).saturating_add(1))
-        }
+        Kind::And(gs) | Kind::Or(gs) => gs.iter().map(entries_bound).fold(gs.len() as u64, u64::saturating_add),
+        Kind::Always(i, g) | Kind::Eventually(i, g) | Kind::Once(i, g) | Kind::Historically(i, g) => (i.b as u64 - i.a as u64 + 1).saturating_mul(entries_bound(g).saturating_add(1)),
         Kind::Until(a, i, b) | Kind::Since(a, i, b) => {
             let w = i.b as u64 - i.a as u64 + 1;
             let per = entries_bound(b).saturating_add((i.b as u64 + 1).saturating_mul(entries_bound(a)));
