@@ -276,46 +276,34 @@ def _steps(interval, unit: str, period: Fraction, ordered: bool = True) -> Tuple
     return out[0], out[1]
 
 
-def _resolve(f, unit: str, period: Fraction, ordered: bool = True):
-    """The tree with every interval in steps (`None` stays for unbounded)."""
+def _map_intervals(f, fn):
+    """The tree with `fn` applied to every interval (`None`, unbounded, stays)."""
     if not isinstance(f, tuple):
         return f
     kind = f[0]
     if kind in _TEMPORAL_PREFIX or kind in ("until", "unless", "since", "prec"):
-        i = f[1] and _steps(f[1], unit, period, ordered)
-        return (kind, i, *(_resolve(x, unit, period, ordered) for x in f[2:]))
-    if kind == "cmp":
-        return ("cmp", f[1], *(_resolve(x, unit, period, ordered) for x in f[2:]))
+        return (kind, f[1] and fn(f[1]), *(_map_intervals(x, fn) for x in f[2:]))
     if kind == "num":
         return f
-    return (kind, *(_resolve(x, unit, period, ordered) for x in f[1:]))
+    if kind == "cmp":
+        return ("cmp", f[1], *(_map_intervals(x, fn) for x in f[2:]))
+    return (kind, *(_map_intervals(x, fn) for x in f[1:]))
+
+
+def _resolve(f, unit: str, period: Fraction, ordered: bool = True):
+    """The tree with every interval in steps."""
+    return _map_intervals(f, lambda i: _steps(i, unit, period, ordered))
 
 
 def _raw(f):
     """The tree with every interval's bounds as bare numbers, units dropped:
     what RTAMT's pastifier reads (`always[0:500ms]` is `always[0:500]` there)."""
-    if not isinstance(f, tuple):
-        return f
-    kind = f[0]
-    if kind in _TEMPORAL_PREFIX or kind in ("until", "unless", "since"):
-        i = f[1] and (f[1][0][0], f[1][1][0])
-        return (kind, i, *(_raw(x) for x in f[2:]))
-    if kind in ("cmp", "num"):
-        return f if kind == "num" else ("cmp", f[1], *(_raw(x) for x in f[2:]))
-    return (kind, *(_raw(x) for x in f[1:]))
+    return _map_intervals(f, lambda i: (i[0][0], i[1][0]))
 
 
 def _unitless(f):
     """A pastified tree's bare bounds as unitless intervals again."""
-    if not isinstance(f, tuple):
-        return f
-    kind = f[0]
-    if kind in _TEMPORAL_PREFIX or kind in ("until", "unless", "since", "prec"):
-        i = f[1] and ((Fraction(f[1][0]), ""), (Fraction(f[1][1]), ""))
-        return (kind, i, *(_unitless(x) for x in f[2:]))
-    if kind in ("cmp", "num"):
-        return f if kind == "num" else ("cmp", f[1], *(_unitless(x) for x in f[2:]))
-    return (kind, *(_unitless(x) for x in f[1:]))
+    return _map_intervals(f, lambda i: ((Fraction(i[0]), ""), (Fraction(i[1]), "")))
 
 
 def _variables(f) -> set:
@@ -877,6 +865,13 @@ class StlDiscreteTimeOnlineInterpreter(_Interpreter):
         self._pastified = False
         self._previous_time = 0.0
         self._updates = 0
+        # The variables' last values: RTAMT keeps a variable an update leaves out.
+        self._last: Dict[str, float] = {}
+
+    def set_ast(self, ast: StlAst) -> None:
+        """The parsed specification to monitor (not pastified yet)."""
+        self._pastified = False
+        super().set_ast(ast)
 
     def pastify(self) -> None:
         """Rewrite the formula with past-time operators, as RTAMT's pastifier
@@ -925,9 +920,8 @@ class StlDiscreteTimeOnlineInterpreter(_Interpreter):
         return out
 
     def _row(self, tree, values) -> Dict[str, float]:
-        row = getattr(self, "_last", {})
+        row = self._last
         row.update({k: float(v) for k, v in (values.items() if isinstance(values, dict) else values)})
-        self._last = row
         missing = [v for v in _variables(tree) if v not in row]
         if missing:
             raise RTAMTException(f"update() is missing a value for {', '.join(sorted(missing))}")
@@ -973,7 +967,6 @@ class StlDiscreteTimeSpecification:
         """Parse `self.spec`."""
         self.ast.parse()
         self._offline.set_ast(self.ast)
-        self._online._pastified = False
         self._online.set_ast(self.ast)
 
     def set_sampling_period(self, period: Any = 1, unit: str = "s", tolerance: float = 0.1) -> None:
