@@ -27,7 +27,7 @@ module.exports = grammar({
 
   word: ($) => $.identifier,
 
-  conflicts: ($) => [[$._formula, $._arith]],
+  conflicts: ($) => [[$._operand, $._arith]],
 
   rules: {
     source_file: ($) => repeat($._item),
@@ -68,24 +68,7 @@ module.exports = grammar({
     // Formulas and arithmetic are separate sorts, as stlc's parser sorts them:
     // `G[0,5] (x + 1)` is an error here too. A name or a parenthesised
     // expression may be either until what follows decides (GLR conflicts).
-    _formula: ($) =>
-      choice(
-        $.implication,
-        $.disjunction,
-        $.conjunction,
-        $.until,
-        $.since,
-        $.negation,
-        $.always,
-        $.eventually,
-        $.once,
-        $.historically,
-        $.comparison,
-        $.box,
-        $.boolean,
-        $._name,
-        $.parenthesized,
-      ),
+    _formula: ($) => choice($.implication, $.disjunction, $.conjunction, $.until, $.since, $._operand),
 
     _arith: ($) => choice($.arithmetic, $.minus, $.number, $._name, alias($.parenthesized_arith, $.parenthesized)),
 
@@ -95,9 +78,12 @@ module.exports = grammar({
 
     conjunction: ($) => prec.left(PREC.and, seq(field('left', $._formula), field('operator', choice('&', 'and', '/\\')), field('right', $._formula))),
 
-    until: ($) => prec.left(PREC.until, seq(field('left', $._formula), field('operator', choice('U', 'until')), field('interval', $.interval), field('right', $._formula))),
+    // `U` and `S` do not chain (as in stlc's parser): their operands bind tighter.
+    until: ($) => prec(PREC.until, seq(field('left', $._operand), field('operator', choice('U', 'until')), field('interval', $.interval), field('right', $._operand))),
 
-    since: ($) => prec.left(PREC.until, seq(field('left', $._formula), field('operator', choice('S', 'since')), field('interval', $.interval), field('right', $._formula))),
+    since: ($) => prec(PREC.until, seq(field('left', $._operand), field('operator', choice('S', 'since')), field('interval', $.interval), field('right', $._operand))),
+
+    _operand: ($) => choice($.negation, $.always, $.eventually, $.once, $.historically, $.comparison, $.box, $.boolean, $._name, $.parenthesized),
 
     negation: ($) => prec(PREC.prefix, seq(field('operator', choice('!', 'not')), field('operand', $._formula))),
 
