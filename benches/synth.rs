@@ -150,8 +150,10 @@ fn ir_json(f: &Formula) -> serde_json::Value {
         Kind::Always(i, g) => json!({"op": "always", "a": i.a, "b": i.b, "arg": ir_json(g)}),
         Kind::Eventually(i, g) => json!({"op": "eventually", "a": i.a, "b": i.b, "arg": ir_json(g)}),
         Kind::Until(..) => json!({"op": "until"}),
-        // The bench missions are in the fragment: no past operator reaches stlpy.
+        // The bench missions are in the fragment and affine: no past operator
+        // or non-affine term reaches stlpy.
         Kind::Once(..) | Kind::Historically(..) | Kind::Since(..) => json!({"op": "past"}),
+        Kind::Term(_) => json!({"op": "term"}),
     }
 }
 

@@ -1,7 +1,7 @@
-//! Arithmetic expressions to affine forms.
+//! Arithmetic expressions to affine forms (model equations) and to terms (formulas).
 
 use crate::diagnostics::{codes, Diagnostic};
-use crate::ir::Affine;
+use crate::ir::{Affine, Term};
 use crate::syntax::ast::{Arith, ArithKind, ArithOp};
 use crate::span::Span;
 
@@ -55,6 +55,15 @@ fn lin(e: &Arith, resolve: &dyn Fn(&str, Span) -> VarResolution) -> Result<Lin, 
             }
         },
         ArithKind::Neg(a) => lin(a, resolve)?.scale(-1.0),
+        ArithKind::Abs(a) => {
+            let a = lin(a, resolve)?;
+            if !a.is_const() {
+                return Err(Diagnostic::new(codes::MODEL_NOT_AFFINE, e.span, "`abs` of a variable is not affine")
+                    .label("the argument depends on variables")
+                    .help("dynamics are affine: write the cases as separate models, or model the magnitude as a state"));
+            }
+            Lin { terms: vec![], constant: a.constant.abs() }
+        }
         ArithKind::Bin(a, op, b) => {
             let (l, r) = (lin(a, resolve)?, lin(b, resolve)?);
             match op {
@@ -85,6 +94,51 @@ fn lin(e: &Arith, resolve: &dyn Fn(&str, Span) -> VarResolution) -> Result<Lin, 
                     }
                     l.scale(1.0 / r.constant)
                 }
+            }
+        }
+    })
+}
+
+/// The term of `e` over `n` variables (resolved by `resolve`), as affine as it is:
+/// constant parts folded, products and `abs` kept only where a factor or the
+/// argument depends on a variable. Division by a variable is refused (E0201): the
+/// term would be undefined where the divisor is 0.
+pub fn term(e: &Arith, n: usize, resolve: &dyn Fn(&str, Span) -> VarResolution) -> Result<Term, Diagnostic> {
+    Ok(match &e.kind {
+        ArithKind::Num(v) => Term::Affine(Affine::constant(n, *v)),
+        ArithKind::Var(_) => {
+            let l = lin(e, resolve)?;
+            let mut a = Affine::constant(n, 0.0);
+            for (i, c) in l.terms {
+                a.coeffs[i] += c;
+            }
+            Term::Affine(a)
+        }
+        ArithKind::Neg(a) => Term::scale(-1.0, term(a, n, resolve)?),
+        ArithKind::Abs(a) => match term(a, n, resolve)? {
+            Term::Affine(a) if a.is_constant() => Term::Affine(Affine::constant(n, a.constant.abs())),
+            a => Term::Abs(Box::new(a), e.span),
+        },
+        ArithKind::Bin(a, op, b) => {
+            let (l, r) = (term(a, n, resolve)?, term(b, n, resolve)?);
+            let constant = |t: &Term| t.as_affine().filter(|a| a.is_constant()).map(|a| a.constant);
+            match op {
+                ArithOp::Add => Term::sum(l, r),
+                ArithOp::Sub => Term::sum(l, Term::scale(-1.0, r)),
+                ArithOp::Mul => match (constant(&l), constant(&r)) {
+                    (Some(k), _) => Term::scale(k, r),
+                    (_, Some(k)) => Term::scale(k, l),
+                    _ => Term::Product(Box::new(l), Box::new(r), e.span),
+                },
+                ArithOp::Div => match constant(&r) {
+                    Some(0.0) => return Err(Diagnostic::new(codes::MODEL_NOT_AFFINE, b.span, "division by zero").label("this is zero")),
+                    Some(k) => Term::scale(1.0 / k, l),
+                    None => {
+                        return Err(Diagnostic::new(codes::MODEL_NOT_AFFINE, e.span, "division by a variable")
+                            .label("the divisor depends on a variable")
+                            .help("a quotient is undefined where its divisor is 0: multiply both sides of the comparison instead, keeping its sign in mind"))
+                    }
+                },
             }
         }
     })

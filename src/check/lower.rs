@@ -2,11 +2,11 @@
 
 use std::collections::HashMap;
 
-use super::affine::{linearize, VarResolution};
+use super::affine::{self, VarResolution};
 use super::model::Model;
 use super::{Limits, NameKind, Names};
 use crate::diagnostics::{codes, Diagnostic};
-use crate::ir::{self, Affine, Kind};
+use crate::ir::{self, Affine, Kind, Term};
 use crate::syntax::ast::{self, CmpOp, FormulaKind};
 use crate::span::Span;
 
@@ -140,14 +140,14 @@ impl<'a> Lowerer<'a> {
             FormulaKind::False => node(Kind::False),
             FormulaKind::Name(name) => return self.name(name, span, ctx),
             FormulaKind::Cmp(l, op, r) => {
-                let (l, r) = (self.arith(l)?, self.arith(r)?);
+                let (l, r) = (self.term(l)?, self.term(r)?);
                 // l <= r  ⇔  r - l >= 0
-                let eta = match op {
-                    CmpOp::Le | CmpOp::Lt => r.add(&l.scale(-1.0)),
-                    CmpOp::Ge | CmpOp::Gt => l.add(&r.scale(-1.0)),
-                };
-                node(Kind::Pred(eta))
+                node(predicate(match op {
+                    CmpOp::Le | CmpOp::Lt => Term::sum(r, Term::scale(-1.0, l)),
+                    CmpOp::Ge | CmpOp::Gt => Term::sum(l, Term::scale(-1.0, r)),
+                }))
             }
+            FormulaKind::Term(e) => node(predicate(self.term(e)?)),
             FormulaKind::Box(bounds) => {
                 let mut preds = Vec::new();
                 for b in bounds {
@@ -206,10 +206,11 @@ impl<'a> Lowerer<'a> {
 
     fn name(&mut self, name: &str, span: Span, ctx: &mut Ctx) -> Result<ir::Formula, Diagnostic> {
         let Some(entry) = self.names.get(name) else {
-            if self.model.state_index(name).is_some() {
-                return Err(Diagnostic::new(codes::NAME_WRONG_KIND, span, format!("`{name}` is a state variable, not a formula"))
-                    .label("a formula is needed here")
-                    .help(format!("compare it to make a predicate, e.g. `{name} >= 0`")));
+            if let Some(i) = self.model.state_index(name) {
+                // A state as a formula is the term `name`: it holds where the state is ≥ 0.
+                let mut eta = Affine::constant(self.model.states.len(), 0.0);
+                eta.coeffs[i] = 1.0;
+                return Ok(ir::Formula::new(Kind::Pred(eta), span));
             }
             if self.model.input_index(name).is_some() {
                 return Err(input_in_formula(name, span));
@@ -286,14 +287,20 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    fn arith(&self, e: &ast::Arith) -> Result<Affine, Diagnostic> {
+    fn term(&self, e: &ast::Arith) -> Result<Term, Diagnostic> {
         let resolve = |name: &str, span: Span| match self.resolve_var(name, span) {
             VarResolution::Unknown => VarResolution::Forbidden(self.unknown_var(name, span)),
             other => other,
         };
-        let mut a = linearize(e, &resolve)?;
-        a.coeffs.resize(self.model.states.len(), 0.0);
-        Ok(a)
+        affine::term(e, self.model.states.len(), &resolve)
+    }
+}
+
+/// `t ≥ 0` as the IR's affine predicate where `t` is affine, as a term otherwise.
+fn predicate(t: Term) -> Kind {
+    match t {
+        Term::Affine(a) => Kind::Pred(a),
+        t => Kind::Term(t),
     }
 }
 

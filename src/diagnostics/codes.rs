@@ -34,23 +34,24 @@ codes! {
     LEX_UNTERMINATED_COMMENT = "E0002", "unterminated-comment", "a block comment without its closing `*/`";
     SYNTAX_UNEXPECTED = "E0003", "unexpected-token", "a token the grammar does not allow here";
     SYNTAX_EOF = "E0004", "unexpected-end", "the file ends in the middle of a declaration";
-    SYNTAX_SORT = "E0005", "formula-or-arithmetic", "a formula where arithmetic is needed, or the other way round";
+    SYNTAX_SORT = "E0005", "formula-or-arithmetic", "a formula where arithmetic is needed (`(x >= 1) + 2`)";
     SYNTAX_TOO_DEEP = "E0006", "nesting-too-deep", "nesting deeper than the limit";
     SYNTAX_BAD_NUMBER = "E0007", "bad-number", "a numeric literal out of range";
     FILE_TOO_LARGE = "E0008", "file-too-large", "a source file larger than the limit";
     FILE_NOT_UTF8 = "E0009", "not-utf8", "a source file that is not UTF-8 text";
     NO_SPEC = "E0010", "no-spec", "a file that declares no spec (an empty file, say)";
+    SYNTAX_UNKNOWN_FUNCTION = "E0011", "unknown-function", "a call of a function terms do not have (they have `abs`), or with the wrong number of arguments";
     // Names.
     NAME_UNDEFINED = "E0101", "undefined-name", "a name that is not defined";
     NAME_DUPLICATE = "E0102", "duplicate-name", "a name defined twice";
     NAME_BEFORE_DEFINITION = "E0103", "used-before-definition", "a name used before (or inside) its own definition";
-    NAME_WRONG_KIND = "E0104", "wrong-kind-of-name", "a name of the wrong kind here (a model, spec or variable where a formula is needed, …)";
+    NAME_WRONG_KIND = "E0104", "wrong-kind-of-name", "a name of the wrong kind here (a model or spec where a formula is needed, a region where a variable is, …)";
     VAR_UNKNOWN = "E0105", "unknown-variable", "a variable that is not a state of the spec's model";
     VAR_INPUT_IN_FORMULA = "E0106", "input-in-formula", "an input variable in a formula or region";
     SPEC_MODEL = "E0107", "spec-model", "a spec whose model is missing, unknown or ambiguous";
     REGION_TEMPORAL = "E0108", "temporal-in-region", "a temporal operator inside a region";
     // Models.
-    MODEL_NOT_AFFINE = "E0201", "not-affine", "an expression that is not affine (product of variables, division by a variable)";
+    MODEL_NOT_AFFINE = "E0201", "not-affine", "an expression that is not affine where one must be: a model equation (a product of variables, `abs`), a predicate synthesis is to encode, a division by a variable anywhere";
     MODEL_MISSING_EQUATION = "E0202", "missing-equation", "a state without a next-state equation";
     MODEL_MISSING_INIT = "E0203", "missing-initial-value", "a state without an initial value";
     MODEL_NO_DYNAMICS = "E0204", "no-dynamics", "synthesis on a model without inputs, equations or initial state";

@@ -29,7 +29,7 @@
 
 use std::fmt::Write;
 
-use crate::ir::Formula;
+use crate::ir::{Formula, Term};
 
 use crate::monitor::network::{plan, Op, Plan};
 
@@ -54,6 +54,24 @@ fn eta(coeffs: &[f64], constant: f64, c: bool) -> String {
         true => lit(constant, c),
         false => format!("{} + {}", terms.join(" + "), lit(constant, c)),
     }
+}
+
+/// A term as an expression over `x`, each operation parenthesised (but the
+/// outermost) in [`crate::ir::Term::eval`]'s order, so that the values are the
+/// interpreter's to the bit.
+fn term(t: &Term, c: bool) -> String {
+    fn go(t: &Term, c: bool, top: bool) -> String {
+        let e = match t {
+            Term::Affine(a) => eta(&a.coeffs, a.constant, c),
+            Term::Sum(a, b) => format!("{} + {}", go(a, c, false), go(b, c, false)),
+            Term::Scale(k, a) => format!("{} * {}", lit(*k, c), go(a, c, false)),
+            Term::Product(a, b, _) => format!("{} * {}", go(a, c, false), go(b, c, false)),
+            Term::Abs(a, _) if c => return format!("fabs({})", go(a, c, true)),
+            Term::Abs(a, _) => return format!("({}).abs()", go(a, c, true)),
+        };
+        if top { e } else { format!("({e})") }
+    }
+    go(t, c, true)
 }
 
 /// Memory of the network in f64/index slots, for the documentation comment.
@@ -121,6 +139,10 @@ pub fn rust(f: &Formula, spec: &str, states: &[String]) -> String {
             }
             Op::Pred { coeffs, constant } => {
                 let e = eta(coeffs, *constant, false);
+                let _ = writeln!(step, "        {{ let eta: f64 = {e}; self.v[{i}] = if boolean {{ if eta >= 0.0 {{ 1.0 }} else {{ -1.0 }} }} else {{ eta }}; self.ok[{i}] = true; }}");
+            }
+            Op::Term(t) => {
+                let e = term(t, false);
                 let _ = writeln!(step, "        {{ let eta: f64 = {e}; self.v[{i}] = if boolean {{ if eta >= 0.0 {{ 1.0 }} else {{ -1.0 }} }} else {{ eta }}; self.ok[{i}] = true; }}");
             }
             Op::Not(c) => {
@@ -346,6 +368,10 @@ pub fn c(f: &Formula, spec: &str, states: &[String], name: &str, header_name: &s
             }
             Op::Pred { coeffs, constant } => {
                 let e = eta(coeffs, *constant, true);
+                let _ = writeln!(step, "    {{ double eta = {e}; net->v[{i}] = boolean ? (eta >= 0.0 ? 1.0 : -1.0) : eta; net->ok[{i}] = 1; }}");
+            }
+            Op::Term(t) => {
+                let e = term(t, true);
                 let _ = writeln!(step, "    {{ double eta = {e}; net->v[{i}] = boolean ? (eta >= 0.0 ? 1.0 : -1.0) : eta; net->ok[{i}] = 1; }}");
             }
             Op::Not(c) => {

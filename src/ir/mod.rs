@@ -46,6 +46,78 @@ impl Affine {
     }
 }
 
+/// A term over the states that is not affine: products of states, `abs`. Its
+/// value is the robustness of the predicate `term ≥ 0`, as an affine form's is.
+/// Each product and `abs` keeps the span of its source, so that synthesis can
+/// name the construct it cannot encode.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Term {
+    /// An affine form over the states.
+    Affine(Affine),
+    /// `a + b`
+    Sum(Box<Term>, Box<Term>),
+    /// `k · a`: negation, subtraction and division by a constant.
+    Scale(f64, Box<Term>),
+    /// `a · b`, neither factor constant.
+    Product(Box<Term>, Box<Term>, Span),
+    /// `|a|`, `a` not constant.
+    Abs(Box<Term>, Span),
+}
+
+impl Term {
+    /// The value at `x`.
+    pub fn eval(&self, x: &[f64]) -> f64 {
+        match self {
+            Term::Affine(a) => a.eval(x),
+            Term::Sum(a, b) => a.eval(x) + b.eval(x),
+            Term::Scale(k, a) => k * a.eval(x),
+            Term::Product(a, b, _) => a.eval(x) * b.eval(x),
+            Term::Abs(a, _) => a.eval(x).abs(),
+        }
+    }
+
+    /// `a + b`, folded into one affine form when both are (a zero dropped).
+    pub fn sum(a: Term, b: Term) -> Term {
+        let zero = |t: &Term| t.as_affine().is_some_and(|a| a.is_constant() && a.constant == 0.0);
+        match (a, b) {
+            (Term::Affine(a), Term::Affine(b)) => Term::Affine(a.add(&b)),
+            (a, b) if zero(&a) => b,
+            (a, b) if zero(&b) => a,
+            (a, b) => Term::Sum(Box::new(a), Box::new(b)),
+        }
+    }
+
+    /// `k · a`, folded into an affine form when `a` is one, and into one factor
+    /// when `a` is scaled already (as an affine form's coefficients are).
+    pub fn scale(k: f64, a: Term) -> Term {
+        match a {
+            Term::Affine(a) => Term::Affine(a.scale(k)),
+            Term::Scale(k2, a) => Term::Scale(k * k2, a),
+            a => Term::Scale(k, Box::new(a)),
+        }
+    }
+
+    /// The affine form, when the term is one.
+    pub fn as_affine(&self) -> Option<&Affine> {
+        match self {
+            Term::Affine(a) => Some(a),
+            _ => None,
+        }
+    }
+
+    /// The first product or `abs` in the term (left to right), with its span: what
+    /// makes the term not affine.
+    pub fn first_non_affine(&self) -> Option<(&'static str, Span)> {
+        match self {
+            Term::Affine(_) => None,
+            Term::Sum(a, b) => a.first_non_affine().or_else(|| b.first_non_affine()),
+            Term::Scale(_, a) => a.first_non_affine(),
+            Term::Product(_, _, s) => Some(("a product of states", *s)),
+            Term::Abs(_, s) => Some(("`abs` of a state", *s)),
+        }
+    }
+}
+
 /// A closed interval of whole time steps, `a ≤ b`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 pub struct Interval {
@@ -83,6 +155,8 @@ pub enum Kind {
     False,
     /// `η(x) ≥ 0`, η affine in the states.
     Pred(Affine),
+    /// `t(x) ≥ 0`, t a term that is not affine (products of states, `abs`).
+    Term(Term),
     /// `¬f`
     Not(Box<Formula>),
     /// `f₁ ∧ … ∧ fₙ`
@@ -140,7 +214,7 @@ impl Formula {
     /// The direct subformulas.
     pub fn children(&self) -> Vec<&Formula> {
         match &self.kind {
-            Kind::True | Kind::False | Kind::Pred(_) => vec![],
+            Kind::True | Kind::False | Kind::Pred(_) | Kind::Term(_) => vec![],
             Kind::Not(f) | Kind::Always(_, f) | Kind::Eventually(_, f) | Kind::Once(_, f) | Kind::Historically(_, f) => vec![f],
             Kind::And(fs) | Kind::Or(fs) => fs.iter().collect(),
             Kind::Until(a, _, b) | Kind::Since(a, _, b) => vec![a, b],
@@ -150,7 +224,7 @@ impl Formula {
     /// The length L(φ): how many steps after k the truth at k depends on.
     pub fn length(&self) -> u64 {
         match &self.kind {
-            Kind::True | Kind::False | Kind::Pred(_) => 0,
+            Kind::True | Kind::False | Kind::Pred(_) | Kind::Term(_) => 0,
             Kind::Not(f) => f.length(),
             Kind::And(fs) | Kind::Or(fs) => fs.iter().map(|f| f.length()).max().unwrap_or(0),
             Kind::Always(i, f) | Kind::Eventually(i, f) => i.b as u64 + f.length(),
@@ -165,7 +239,7 @@ impl Formula {
     /// without past operators): the history a monitor keeps besides L(φ).
     pub fn history(&self) -> u64 {
         match &self.kind {
-            Kind::True | Kind::False | Kind::Pred(_) => 0,
+            Kind::True | Kind::False | Kind::Pred(_) | Kind::Term(_) => 0,
             Kind::Not(f) | Kind::Always(_, f) | Kind::Eventually(_, f) => f.history(),
             Kind::And(fs) | Kind::Or(fs) => fs.iter().map(|f| f.history()).max().unwrap_or(0),
             Kind::Until(a, _, b) => a.history().max(b.history()),
@@ -177,6 +251,15 @@ impl Formula {
     /// Some past operator (O, H, S) below: the value at k depends on steps before k.
     pub fn has_past(&self) -> bool {
         matches!(self.kind, Kind::Once(..) | Kind::Historically(..) | Kind::Since(..)) || self.children().iter().any(|c| c.has_past())
+    }
+
+    /// The first predicate below whose term is not affine, as what it is and where
+    /// (synthesis encodes affine predicates only).
+    pub fn first_non_affine(&self) -> Option<(&'static str, Span)> {
+        match &self.kind {
+            Kind::Term(t) => t.first_non_affine(),
+            _ => self.children().into_iter().find_map(|c| c.first_non_affine()),
+        }
     }
 
     /// No temporal operator anywhere below: the paper's boolean formula γ.

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use super::{Affine, Formula, Interval, Kind};
+use super::{Affine, Formula, Interval, Kind, Term};
 use crate::syntax::printer::number;
 
 fn level(f: &Formula) -> u8 {
@@ -15,7 +15,7 @@ fn level(f: &Formula) -> u8 {
         Kind::And(_) => 3,
         Kind::Until(..) | Kind::Since(..) => 4,
         Kind::Not(_) | Kind::Always(..) | Kind::Eventually(..) | Kind::Once(..) | Kind::Historically(..) => 5,
-        Kind::Pred(_) => 6,
+        Kind::Pred(_) | Kind::Term(_) => 6,
         _ => 7,
     }
 }
@@ -52,6 +52,63 @@ pub fn predicate(p: &Affine, names: &[String]) -> String {
         lhs.push('0');
     }
     format!("{lhs} {op} {}", number(-p.constant + 0.0))
+}
+
+/// `t` as arithmetic; `min` is the binding its position needs (1 for a sum's
+/// operand, 2 for a factor), parentheses added below it.
+fn term(t: &Term, names: &[String], min: u8) -> String {
+    let (text, level) = match t {
+        Term::Affine(a) => {
+            let text = affine(a, names);
+            let terms = a.coeffs.iter().filter(|c| **c != 0.0).count() + usize::from(a.constant != 0.0);
+            let level = if terms > 1 || text.starts_with('-') { 1 } else { 3 };
+            (text, level)
+        }
+        // `a + (−k)·b` reads `a - k * b`, `(−1)·a` reads `-a`.
+        Term::Sum(a, b) => match &**b {
+            Term::Scale(k, b) if *k < 0.0 => {
+                let b = if *k == -1.0 { term(b, names, 2) } else { format!("{} * {}", number(-k), term(b, names, 3)) };
+                (format!("{} - {b}", term(a, names, 0)), 1)
+            }
+            Term::Affine(b) if b.coeffs.iter().find(|c| **c != 0.0).is_some_and(|c| *c < 0.0) => (format!("{} - {}", term(a, names, 0), term(&Term::Affine(b.scale(-1.0)), names, 2)), 1),
+            b => (format!("{} + {}", term(a, names, 0), term(b, names, 1)), 1),
+        },
+        Term::Scale(k, a) if *k == -1.0 => (format!("-{}", term(a, names, 3)), 1),
+        Term::Scale(k, a) => (format!("{} * {}", number(*k), term(a, names, 3)), 2),
+        Term::Product(a, b, _) => (format!("{} * {}", term(a, names, 2), term(b, names, 3)), 2),
+        Term::Abs(a, _) => (format!("abs({})", term(a, names, 0)), 3),
+    };
+    if level < min || (min > 0 && text.starts_with('-')) {
+        format!("({text})")
+    } else {
+        text
+    }
+}
+
+/// An affine form as arithmetic: `2*x - y + 3`.
+fn affine(p: &Affine, names: &[String]) -> String {
+    let mut out = String::new();
+    for (i, c) in p.coeffs.iter().enumerate() {
+        if *c == 0.0 {
+            continue;
+        }
+        let name = names.get(i).map(String::as_str).unwrap_or("?");
+        let mag = c.abs();
+        let var = if mag == 1.0 { name.to_string() } else { format!("{}*{}", number(mag), name) };
+        if out.is_empty() {
+            out.push_str(if *c < 0.0 { "-" } else { "" });
+            out.push_str(&var);
+        } else {
+            let _ = write!(out, " {} {var}", if *c < 0.0 { "-" } else { "+" });
+        }
+    }
+    if out.is_empty() {
+        return number(p.constant + 0.0);
+    }
+    if p.constant != 0.0 {
+        let _ = write!(out, " {} {}", if p.constant < 0.0 { "-" } else { "+" }, number(p.constant.abs()));
+    }
+    out
 }
 
 /// One line of canonical text, showing the formula's own structure even when it is
@@ -97,10 +154,18 @@ fn write(out: &mut String, f: &Formula, names: &[String], min: u8) {
         Kind::True => out.push_str("true"),
         Kind::False => out.push_str("false"),
         Kind::Pred(p) => out.push_str(&predicate(p, names)),
+        // A constant added last is the comparison's right-hand side: `x * y >= -1`.
+        Kind::Term(Term::Sum(t, c)) if c.as_affine().is_some_and(Affine::is_constant) => {
+            let c = c.as_affine().map_or(0.0, |c| c.constant);
+            let _ = write!(out, "{} >= {}", term(t, names, 0), number(-c + 0.0));
+        }
+        Kind::Term(t) => {
+            let _ = write!(out, "{} >= 0", term(t, names, 0));
+        }
         Kind::Not(g) => {
             out.push('!');
             // `!(x >= 1)` reads better than the equivalent `!x >= 1`.
-            write(out, g, names, if matches!(g.kind, Kind::Pred(_)) { 7 } else { 5 });
+            write(out, g, names, if matches!(g.kind, Kind::Pred(_) | Kind::Term(_)) { 7 } else { 5 });
         }
         Kind::And(_) => write_chain(out, f, names, false, &mut true),
         Kind::Or(_) => write_chain(out, f, names, true, &mut true),

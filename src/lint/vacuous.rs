@@ -12,7 +12,7 @@ pub fn constant_truth(f: &Formula) -> Option<bool> {
         Kind::True => Some(true),
         Kind::False => Some(false),
         Kind::Pred(p) if p.is_constant() => Some(p.constant >= 0.0),
-        Kind::Pred(_) => None,
+        Kind::Pred(_) | Kind::Term(_) => None,
         Kind::Not(g) => constant_truth(g).map(|v| !v),
         Kind::And(items) => {
             let vals: Vec<Option<bool>> = items.iter().map(constant_truth).collect();

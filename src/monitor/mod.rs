@@ -95,6 +95,7 @@ fn eval(f: &Formula, x: &[Vec<f64>], leaf: &dyn Fn(f64) -> f64) -> Vec<f64> {
         Kind::True => vec![f64::INFINITY; n],
         Kind::False => vec![f64::NEG_INFINITY; n],
         Kind::Pred(p) => x.iter().map(|s| leaf(p.eval(s))).collect(),
+        Kind::Term(t) => x.iter().map(|s| leaf(t.eval(s))).collect(),
         Kind::Not(g) => eval(g, x, leaf).into_iter().map(|v| -v).collect(),
         Kind::And(gs) => gs.iter().map(|g| eval(g, x, leaf)).reduce(|a, b| a.iter().zip(&b).map(|(p, q)| p.min(*q)).collect()).unwrap_or_else(|| vec![f64::INFINITY; n]),
         Kind::Or(gs) => gs.iter().map(|g| eval(g, x, leaf)).reduce(|a, b| a.iter().zip(&b).map(|(p, q)| p.max(*q)).collect()).unwrap_or_else(|| vec![f64::NEG_INFINITY; n]),

@@ -3,7 +3,7 @@
 //! (d = the node's length) once sample t is in. Past operators add no delay: a
 //! node of `O`, `H` or `S` emits its step with its children's latest.
 
-use crate::ir::{Formula, Kind};
+use crate::ir::{Formula, Kind, Term};
 
 /// What a node computes at each step.
 #[derive(Debug, Clone)]
@@ -17,6 +17,8 @@ pub enum Op {
         /// Constant term.
         constant: f64,
     },
+    /// A predicate whose term is not affine.
+    Term(Term),
     /// The negation of a node.
     Not(usize),
     /// min (`is_min`) or max over children, each with its delay-line length.
@@ -95,6 +97,7 @@ pub fn plan(f: &Formula) -> Plan {
             Kind::True => Node { op: Op::Const(f64::INFINITY), delay: 0 },
             Kind::False => Node { op: Op::Const(f64::NEG_INFINITY), delay: 0 },
             Kind::Pred(p) => Node { op: Op::Pred { coeffs: p.coeffs.clone(), constant: p.constant }, delay: 0 },
+            Kind::Term(t) => Node { op: Op::Term(t.clone()), delay: 0 },
             Kind::Not(g) => {
                 let c = go(g, out);
                 Node { op: Op::Not(c), delay: out[c].delay }
@@ -140,7 +143,7 @@ impl Plan {
         self.nodes
             .iter()
             .map(|n| match &n.op {
-                Op::Const(_) | Op::Pred { .. } | Op::Not(_) => 0,
+                Op::Const(_) | Op::Pred { .. } | Op::Term(_) | Op::Not(_) => 0,
                 Op::Nary { children, .. } => children.iter().map(|(_, d)| *d as u64).sum(),
                 Op::Window { a, b, .. } => 2 * (*b as u64 - *a as u64 + 1) + 1,
                 Op::Until { f, g, b, .. } => f.1 as u64 + g.1 as u64 + 2 * (*b as u64 + 1),

@@ -329,6 +329,14 @@ impl Net {
                         out.values[start..].iter_mut().for_each(|v| *v = if *v >= 0.0 { 1.0 } else { -1.0 });
                     }
                 }
+                (Op::Term(t), _) => {
+                    let rows = &samples[(from - first) * dim..(end - first) * dim];
+                    let boolean = self.boolean;
+                    out.values.extend((0..end - from).map(|r| {
+                        let v = t.eval(&rows[r * dim..(r + 1) * dim]);
+                        if boolean { if v >= 0.0 { 1.0 } else { -1.0 } } else { v }
+                    }));
+                }
                 (Op::Not(c), _) => {
                     out.values.extend(children[*c].range(from, end).iter().map(|v| -v));
                     children[*c].release_before(end);

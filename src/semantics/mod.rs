@@ -30,6 +30,7 @@ pub fn satisfies(f: &Formula, x: &[Vec<f64>], k: usize) -> bool {
         Kind::True => true,
         Kind::False => false,
         Kind::Pred(p) => k < x.len() && p.eval(&x[k]) >= 0.0,
+        Kind::Term(t) => k < x.len() && t.eval(&x[k]) >= 0.0,
         Kind::Not(g) => !satisfies(g, x, k),
         Kind::And(gs) => gs.iter().all(|g| satisfies(g, x, k)),
         Kind::Or(gs) => gs.iter().any(|g| satisfies(g, x, k)),
@@ -52,6 +53,13 @@ pub fn robustness(f: &Formula, x: &[Vec<f64>], k: usize) -> f64 {
         Kind::Pred(p) => {
             if k < x.len() {
                 p.eval(&x[k])
+            } else {
+                f64::NEG_INFINITY
+            }
+        }
+        Kind::Term(t) => {
+            if k < x.len() {
+                t.eval(&x[k])
             } else {
                 f64::NEG_INFINITY
             }
@@ -83,7 +91,7 @@ pub fn robustness(f: &Formula, x: &[Vec<f64>], k: usize) -> f64 {
 /// before its step is cut at 0 (no sample precedes the first).
 pub fn support(f: &Formula) -> Interval {
     match &f.kind {
-        Kind::True | Kind::False | Kind::Pred(_) => Interval::new(0, 0),
+        Kind::True | Kind::False | Kind::Pred(_) | Kind::Term(_) => Interval::new(0, 0),
         Kind::Not(g) => support(g),
         Kind::And(gs) | Kind::Or(gs) => {
             let s: Vec<Interval> = gs.iter().map(support).collect();

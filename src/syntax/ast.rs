@@ -138,7 +138,7 @@ pub struct SplitDecl {
     pub span: Span,
 }
 
-/// An arithmetic expression (affine once checked).
+/// An arithmetic expression: affine in model equations, any term of states in formulas.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arith {
     /// What the expression is.
@@ -160,6 +160,8 @@ pub enum ArithKind {
     Neg(Box<Arith>),
     /// `a op b`
     Bin(Box<Arith>, ArithOp, Box<Arith>),
+    /// `abs(e)`
+    Abs(Box<Arith>),
 }
 
 /// A binary arithmetic operator.
@@ -243,10 +245,13 @@ pub enum FormulaKind {
     True,
     /// `false`
     False,
-    /// A region or formula defined earlier.
+    /// A region or formula defined earlier, or a state (a term: its value).
     Name(String),
     /// A predicate `lhs op rhs`.
     Cmp(Arith, CmpOp, Arith),
+    /// A term written where a formula goes (`x`, `x - 2*y`): its robustness is its
+    /// value, so it holds where the value is ≥ 0 (as RTAMT reads a signal term).
+    Term(Arith),
     /// `box { v in [lo, hi], … }`
     Box(Vec<BoxBound>),
     /// `!f`
@@ -279,6 +284,7 @@ impl Formula {
             | FormulaKind::False
             | FormulaKind::Name(_)
             | FormulaKind::Cmp(..)
+            | FormulaKind::Term(_)
             | FormulaKind::Box(_) => vec![],
             FormulaKind::Not(f)
             | FormulaKind::Always(_, f)

@@ -23,7 +23,12 @@ pub enum SyntaxError {
     Sort { expected: &'static str, found: &'static str, span: Span },
     TooDeep(Span),
     BadNumber(Span),
+    /// A call of a function that does not exist, or with the wrong number of arguments.
+    UnknownFunction { name: String, arguments: usize, span: Span },
 }
+
+/// The functions a term may call, each with its number of arguments.
+pub const FUNCTIONS: &[(&str, usize)] = &[("abs", 1)];
 
 type Result<X, T> = std::result::Result<X, ParseError<usize, T, SyntaxError>>;
 
@@ -60,12 +65,15 @@ pub fn number<T>(text: &str, negative: bool, l: usize, r: usize) -> Result<Numbe
     Ok(Number { value: if negative { -v } else { v }, span: span(l, r) })
 }
 
-/// The expression as a formula, or a sort error.
+/// The expression as a formula: a term stands for the predicate `term ≥ 0`.
 pub fn formula<T>(e: Expr) -> Result<Formula, T> {
     match e {
         Expr::Formula(f) => Ok(f),
         Expr::Name(n) => Ok(Formula { kind: FormulaKind::Name(n.node), span: n.span, depth: 1 }),
-        Expr::Arith(a) => Err(user(SyntaxError::Sort { expected: "a formula", found: "an arithmetic expression", span: a.span })),
+        Expr::Arith(a) => {
+            let (span, depth) = (a.span, a.depth + 1);
+            Ok(Formula { kind: FormulaKind::Term(a), span, depth })
+        }
     }
 }
 
@@ -205,6 +213,17 @@ pub fn neg<T>(e: Expr, l: usize, r: usize) -> Result<Expr, T> {
     let e = arith(e)?;
     let d = e.depth;
     arith_node(ArithKind::Neg(Box::new(e)), d, l, r)
+}
+
+/// `f(args)`: a call of one of [`FUNCTIONS`].
+pub fn call<T>(f: Ident, args: Vec<Expr>, l: usize, r: usize) -> Result<Expr, T> {
+    if !FUNCTIONS.iter().any(|(name, n)| *name == f.node && *n == args.len()) {
+        return Err(user(SyntaxError::UnknownFunction { name: f.node, arguments: args.len(), span: span(l, r) }));
+    }
+    let mut args = args.into_iter().map(arith).collect::<Result<Vec<_>, T>>()?;
+    let e = args.pop().expect("abs has one argument");
+    let d = e.depth;
+    arith_node(ArithKind::Abs(Box::new(e)), d, l, r)
 }
 
 pub fn num<T>(text: &str, l: usize, r: usize) -> Result<Expr, T> {

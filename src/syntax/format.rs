@@ -243,6 +243,8 @@ impl Printer {
             (Some(Kind::Comma), _) => self.brackets.last() != Some(&Bracket::Interval),
             (Some(Kind::Not), _) => false,
             (Some(Kind::Temporal), Kind::Open(Bracket::Interval)) => false,
+            // A name right before `(` is a call: `abs(x)`.
+            (Some(Kind::Word), Kind::Open(Bracket::Paren)) => false,
             (Some(Kind::Minus), _) => !self.prev_unary_minus,
             _ => true,
         };

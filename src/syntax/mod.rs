@@ -185,11 +185,16 @@ fn syntax_error(source: &str, e: SyntaxError) -> Diagnostic {
         }
         SyntaxError::Sort { expected, found, span } => Diagnostic::new(codes::SYNTAX_SORT, span, format!("expected {expected}, found {found}"))
             .label(format!("this is {found}"))
-            .help(if expected == "a formula" {
-                "compare it to make a predicate, e.g. `x >= 0`"
-            } else {
-                "arithmetic combines numbers and state variables; formulas combine with `&`, `|`, `->`"
-            }),
+            .help("arithmetic combines numbers and state variables; formulas combine with `&`, `|`, `->`"),
+        SyntaxError::UnknownFunction { name, arguments, span } => {
+            let plural = |n: usize| if n == 1 { "" } else { "s" };
+            let known = build::FUNCTIONS.iter().map(|(f, n)| format!("`{f}` ({n} argument{})", plural(*n))).collect::<Vec<_>>().join(", ");
+            let message = match build::FUNCTIONS.iter().find(|(f, _)| *f == name) {
+                Some((_, n)) => format!("`{name}` takes {n} argument{}, not {arguments}", plural(*n)),
+                None => format!("unknown function `{name}`"),
+            };
+            Diagnostic::new(codes::SYNTAX_UNKNOWN_FUNCTION, span, message).label("called here").help(format!("the functions of a term are {known}"))
+        }
         SyntaxError::TooDeep(span) => Diagnostic::new(
             codes::SYNTAX_TOO_DEEP,
             Span::new(span.start, span.start.saturating_add(1).min(span.end)),

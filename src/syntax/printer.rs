@@ -16,7 +16,7 @@ fn formula_level(f: &Formula) -> u8 {
         FormulaKind::And(_) => 3,
         FormulaKind::Until(..) | FormulaKind::Since(..) => 4,
         FormulaKind::Not(_) | FormulaKind::Always(..) | FormulaKind::Eventually(..) | FormulaKind::Once(..) | FormulaKind::Historically(..) => 5,
-        FormulaKind::Cmp(..) => 6,
+        FormulaKind::Cmp(..) | FormulaKind::Term(_) => 6,
         _ => 7,
     }
 }
@@ -60,6 +60,11 @@ fn write_arith(out: &mut String, a: &Arith, min: u8) {
     match &a.kind {
         ArithKind::Num(v) => out.push_str(&number(*v)),
         ArithKind::Var(name) => out.push_str(name),
+        ArithKind::Abs(e) => {
+            out.push_str("abs(");
+            write_arith(out, e, 0);
+            out.push(')');
+        }
         ArithKind::Neg(e) => {
             out.push('-');
             write_arith(out, e, 3);
@@ -111,6 +116,7 @@ fn write_formula(out: &mut String, f: &Formula, min: u8) {
         FormulaKind::True => out.push_str("true"),
         FormulaKind::False => out.push_str("false"),
         FormulaKind::Name(n) => out.push_str(n),
+        FormulaKind::Term(e) => write_arith(out, e, 0),
         FormulaKind::Cmp(l, op, r) => {
             write_arith(out, l, 0);
             let _ = write!(out, " {} ", op.as_str());
@@ -129,7 +135,7 @@ fn write_formula(out: &mut String, f: &Formula, min: u8) {
         FormulaKind::Not(g) => {
             out.push('!');
             // `!(x >= 1)` reads better than the equivalent `!x >= 1`.
-            write_formula(out, g, if matches!(g.kind, FormulaKind::Cmp(..)) { 7 } else { 5 });
+            write_formula(out, g, if matches!(g.kind, FormulaKind::Cmp(..) | FormulaKind::Term(_)) { 7 } else { 5 });
         }
         FormulaKind::And(_) => write_chain(out, f, false, " & ", &mut true),
         FormulaKind::Or(_) => write_chain(out, f, true, " | ", &mut true),

@@ -368,6 +368,9 @@ impl<'f> Builder<'_, 'f> {
             (Kind::True, true) | (Kind::False, false) => {}
             (Kind::True, false) | (Kind::False, true) => self.forbid(z),
             (Kind::Pred(p), _) => self.pred(p, t, pos, z),
+            // Synthesis refuses such terms before it encodes (`refuse_non_affine`);
+            // an encoder called directly treats one as false, which keeps a plan sound.
+            (Kind::Term(_), _) => self.forbid(z),
             (Kind::Not(g), _) => self.enc(g, t, !pos, z),
             (Kind::And(gs), true) | (Kind::Or(gs), false) => {
                 for g in gs {
@@ -661,6 +664,7 @@ impl Margins<'_, '_, '_> {
                     (if pos { eta } else { -eta }) - self.b.demand(eta_min, t, pos)
                 }
             }
+            (Kind::Term(_), _) => max,
             (Kind::Not(g), _) => self.value(g, t, !pos),
             (Kind::And(gs), true) | (Kind::Or(gs), false) => gs.iter().map(|g| self.value(g, t, pos)).fold(min, f64::min),
             (Kind::Or(gs), true) | (Kind::And(gs), false) => gs.iter().map(|g| self.value(g, t, pos)).fold(max, f64::max),
@@ -766,7 +770,7 @@ pub fn simulate_on_grid(plant: &Plant<'_>, x0: &[f64], inputs: &[Vec<f64>]) -> V
 /// saturating: what [`check_limits`] compares with the limit before building.
 pub fn entries_bound(f: &Formula) -> u64 {
     match &f.kind {
-        Kind::True | Kind::False => 1,
+        Kind::True | Kind::False | Kind::Term(_) => 1,
         Kind::Pred(p) => p.coeffs.len() as u64 + 3,
         Kind::Not(g) => entries_bound(g),
         Kind::And(gs) | Kind::Or(gs) => gs.iter().map(entries_bound).fold(gs.len() as u64, u64::saturating_add),

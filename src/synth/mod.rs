@@ -604,10 +604,21 @@ pub fn round_off_failure(split: &CompleteSplit, states: &[Vec<f64>]) -> Option<a
     unmet.map(|t| autosplit::Failure::Target(split.target_conjuncts[t]))
 }
 
-/// The largest MILPs `method` builds, checked against the limit: the whole
+/// Synthesis encodes affine predicates only: the first predicate of `spec` whose
+/// term is not affine (a product of states, an `abs`), as an E0201 error naming it.
+pub fn refuse_non_affine(spec: &Spec) -> Result<(), Diagnostic> {
+    let Some((what, span)) = spec.formula.first_non_affine() else { return Ok(()) };
+    Err(Diagnostic::new(crate::diagnostics::codes::MODEL_NOT_AFFINE, span, format!("synthesis encodes affine predicates only, and this is {what}"))
+        .label("not affine")
+        .help("monitoring takes any term; to synthesise, write the predicate affinely (`abs(x - 5) <= 1` is `x - 5 <= 1 & x - 5 >= -1`)"))
+}
+
+/// The largest MILPs `method` builds, checked against the limit: the non-affine
+/// refusal first ([`refuse_non_affine`]), then the whole
 /// formula (monolithic), or each pair of neighbouring segments with their targets
 /// (the joint solves of backtracking are the largest modular ones).
 pub fn preflight(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, limits: &Limits) -> Result<(), Diagnostic> {
+    refuse_non_affine(spec)?;
     let split = match method {
         Method::Monolithic => return encode::check_limits(plant, &[&spec.formula], spec.length as usize, limits, spec.span),
         Method::WarmMonolithic(split) => {

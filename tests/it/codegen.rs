@@ -25,6 +25,8 @@ fn formulas(count: usize) -> Vec<(String, Formula)> {
         // Fractional coefficients on several states: the sums round, so the
         // generated code must add in the interpreter's order to give its values.
         ("F[0,4] (0.1*x + 0.7*y >= 0.3) & G[0,3] (0.3*x - 0.2*y <= 0.05 | 1.3*x + 0.9*y >= 2.2)".to_string(), None),
+        // Terms that round: products, `abs`, a term as a formula.
+        ("G[0,3] (0.3*x*y - abs(0.7*y - x) >= 0.1) | F[1,4] (x / 3 - 0.1 * (y * y - abs(x)))".to_string(), None),
     ];
     while out.len() < count {
         out.push((formula_text().new_tree(&mut runner).unwrap().current(), None));

@@ -1,15 +1,35 @@
 //! Generators shared by the monitor tests: formulas over states x, y in the
-//! surface syntax (every operator, future and past, nested) and traces of half-integer samples.
+//! surface syntax (every operator, future and past, nested; predicates affine
+//! and not, terms as formulas) and traces of half-integer samples.
 
 use proptest::prelude::*;
 
-pub fn formula_text() -> impl Strategy<Value = String> {
-    let leaf = prop_oneof![
+/// Formulas whose predicates are affine: what synthesis encodes.
+pub fn affine_formula_text() -> impl Strategy<Value = String> {
+    formula_over(affine_leaf().boxed())
+}
+
+fn affine_leaf() -> impl Strategy<Value = String> {
+    prop_oneof![
         (-3i32..4).prop_map(|c| format!("x >= {c}")),
         (-3i32..4).prop_map(|c| format!("y <= {c}")),
         (-2i32..3, -2i32..3).prop_map(|(a, b)| format!("{a}*x + {b}*y >= 1")),
         Just("true".to_string()),
         Just("false".to_string()),
+    ]
+}
+
+/// Formulas with every kind of predicate: affine ones, products of states,
+/// `abs`, and terms written as formulas (`x - 1`, `y`).
+pub fn formula_text() -> impl Strategy<Value = String> {
+    let leaf = prop_oneof![
+        3 => affine_leaf(),
+        1 => (-3i32..4).prop_map(|c| format!("x * y >= {c}")),
+        1 => (-2i32..3, 0i32..3).prop_map(|(c, d)| format!("abs(x - {c}) <= {d}")),
+        1 => (-2i32..3).prop_map(|c| format!("x - {c}")),
+        1 => Just("y".to_string()),
+        1 => (1i32..3).prop_map(|k| format!("abs(y) * {k} - x * x / 2")),
+        1 => Just("-(x * (y - 1)) + abs(x + y)".to_string()),
     ];
     formula_over(leaf.boxed())
 }

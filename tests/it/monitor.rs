@@ -186,10 +186,12 @@ fn csv_decimals_at_the_fast_paths_edges() {
 }
 
 /// Formulas over predicates with fractional coefficients on both states, whose
-/// sums round: `0.3*x - 0.7*y >= 0.1`.
+/// sums round: `0.3*x - 0.7*y >= 0.1`, and terms that round too:
+/// `0.3*x*y - abs(0.7*y - x) >= 0.1`.
 fn fractional_formula() -> impl Strategy<Value = String> {
-    let leaf = (1u32..10, 1u32..10, 0u32..10, any::<bool>()).prop_map(|(a, b, c, minus)| format!("0.{a}*x {} 0.{b}*y >= 0.{c}", if minus { "-" } else { "+" }));
-    super::gen::formula_over(leaf.boxed())
+    let affine = (1u32..10, 1u32..10, 0u32..10, any::<bool>()).prop_map(|(a, b, c, minus)| format!("0.{a}*x {} 0.{b}*y >= 0.{c}", if minus { "-" } else { "+" }));
+    let term = (1u32..10, 1u32..10, 0u32..10).prop_map(|(a, b, c)| format!("0.{a}*x*y - abs(0.{b}*y - x) >= 0.{c}"));
+    super::gen::formula_over(prop_oneof![affine, term].boxed())
 }
 
 proptest! {
@@ -241,6 +243,32 @@ fn past_operators_on_the_command_line() {
         })
         .collect();
     let expected = [(-1.0, "violated"), (1.0, "satisfied"), (-1.0, "violated"), (-1.0, "violated"), (-1.0, "violated"), (0.0, "satisfied")];
+    assert_eq!(rows.len(), expected.len());
+    for (k, ((r, v), (er, ev))) in rows.iter().zip(expected).enumerate() {
+        assert_eq!((*r, v.as_str()), (er, ev), "step {k}");
+    }
+}
+
+/// Products, `abs` and a term as a formula, monitored from the command line:
+/// robustness max(x·y − 1, 0.5 − |x − 2|) per step, computed by hand.
+#[test]
+fn terms_on_the_command_line() {
+    use super::common::{code, scratch, stlc, text};
+    let dir = scratch("terms");
+    std::fs::write(dir.join("t.stl"), "model m { state x, y; }\nspec s = x * y - 1 | abs(x - 2) <= 0.5;\n").unwrap();
+    std::fs::write(dir.join("t.csv"), "x,y\n1,3\n2,0\n0,0\n-2,-1\n3,0.25\n").unwrap();
+    let (spec, log) = (dir.join("t.stl"), dir.join("t.csv"));
+    let o = stlc(&["monitor", spec.to_str().unwrap(), log.to_str().unwrap(), "--signal", "--format", "csv"]);
+    assert_eq!(code(&o), 0, "satisfied at step 0: {}", text(&o.stderr));
+    let rows: Vec<(f64, String)> = text(&o.stdout)
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[1].parse().unwrap(), f[2].to_string())
+        })
+        .collect();
+    let expected = [(2.0, "satisfied"), (0.5, "satisfied"), (-1.0, "violated"), (1.0, "satisfied"), (-0.25, "violated")];
     assert_eq!(rows.len(), expected.len());
     for (k, ((r, v), (er, ev))) in rows.iter().zip(expected).enumerate() {
         assert_eq!((*r, v.as_str()), (er, ev), "step {k}");

@@ -12,7 +12,7 @@ use stlc::milp::{Model, Sense};
 use stlc::synth::Objective;
 
 use super::common::{code, scratch, stlc, text};
-use super::gen::formula_text;
+use super::gen::affine_formula_text;
 
 /// Whether some 0/1 assignment meets every row (brute force).
 fn has_solution(m: &Model) -> bool {
@@ -62,7 +62,7 @@ proptest! {
     /// The encoding of a generated formula over a two-integrator robot: refuted
     /// only where microlp finds no solution either.
     #[test]
-    fn a_refuted_encoding_has_no_solution(text in formula_text()) {
+    fn a_refuted_encoding_has_no_solution(text in affine_formula_text()) {
         let src = format!("model m {{ state x, y; input ux in [-1, 1]; input uy in [-1, 1]; x' = x + ux; y' = y + uy; init x = 0, y = 0; }}\nspec s = {text};");
         let a = analyse(src.as_bytes(), &Limits::default(), false);
         let p = a.program().unwrap();

@@ -486,3 +486,29 @@ fn a_segment_meets_as_many_open_targets_as_it_can() {
         assert!(recheck(&p, traj) >= 0.0);
     }
 }
+
+/// Monitoring takes any term; synthesis encodes affine predicates only, and says
+/// which construct it cannot encode, where (in every mode, and for `compile --milp`).
+#[test]
+fn a_term_that_is_not_affine_is_refused_by_synthesis_and_named() {
+    let dir = scratch("non-affine-synth");
+    let spec = dir.join("plane.stl");
+    let src = "model plane { state x, y; input u in [-1, 1]; x' = x + u; y' = y + u; init x = 0, y = 0; }\nregion NEAR = abs(x - 2) <= 1;\nspec s = G[0,6] x <= 5 & F[0,6] NEAR & G[0,6] x * y <= 9;\n";
+    std::fs::write(&spec, src).unwrap();
+    let path = spec.to_str().unwrap();
+    for mode in ["modular", "monolithic", "algorithm1"] {
+        let o = stlc(&["synth", "--color", "never", path, "--mode", mode, "--kappa", "0,3,6"]);
+        let e = text(&o.stderr);
+        assert_eq!(code(&o), 1, "{mode}: {e}");
+        // The first construct in the formula, inside the region's definition.
+        assert!(e.contains("E0201") && e.contains("`abs` of a state") && e.contains("abs(x - 2)"), "{mode}: {e}");
+    }
+    let o = stlc(&["compile", "--color", "never", path, "--emit", "lp", "-o", dir.join("m.lp").to_str().unwrap()]);
+    assert_eq!(code(&o), 1, "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("E0201"), "{}", text(&o.stderr));
+    assert!(!dir.join("m.lp").exists());
+    // The affine rewriting the help suggests synthesises.
+    std::fs::write(&spec, src.replace("abs(x - 2) <= 1", "x - 2 <= 1 & x - 2 >= -1").replace(" & G[0,6] x * y <= 9", "")).unwrap();
+    let o = stlc(&["synth", path, "--mode", "monolithic"]);
+    assert_eq!(code(&o), 0, "{}", text(&o.stderr));
+}

@@ -12,7 +12,7 @@ use stlc::synth::encode::{encode_with_start, simulate};
 use stlc::synth::Objective;
 
 use super::common::{code, scratch, stlc, text};
-use super::gen::formula_text;
+use super::gen::affine_formula_text;
 
 /// The largest amount by which `values` misses a bound, an integrality or a row of `m`.
 fn violation(m: &Model, values: &[f64]) -> f64 {
@@ -45,7 +45,7 @@ proptest! {
     /// with every binary set from what it stands for.
     #[test]
     fn a_trajectory_starts_its_milp_exactly_when_its_robustness_is_positive(
-        text in formula_text(),
+        text in affine_formula_text(),
         // Formulas of four nested windows of at most 12 steps: L ≤ 48.
         steps in prop::collection::vec((-2i32..3, -2i32..3), 64),
         robustness in any::<bool>(),
