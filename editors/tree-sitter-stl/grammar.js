@@ -2,8 +2,9 @@
  * Tree-sitter grammar of the stlc `.stl` language, for Neovim, Helix, Zed and
  * GitHub code navigation. It follows grammar/stl.lalrpop: the same items, the
  * same precedence tower (loosest first: `->` right-associative, `|`, `&`, `U`,
- * the prefix operators `!`, `G`, `F`, comparisons, `+ -`, `* /`, unary `-`), and
- * the letters G, F, U as names wherever no interval follows.
+ * the prefix operators `!`, `G`, `F`, `O`, `H`, comparisons, `+ -`, `* /`, unary
+ * `-`), terms as formulas, `abs(e)` calls, and the letters G, F, U, O, H, S as
+ * names wherever no interval follows.
  */
 
 const commaSep1 = (rule) => seq(rule, repeat(seq(',', rule)), optional(','));
@@ -65,12 +66,13 @@ module.exports = grammar({
 
     signed_number: ($) => seq(optional('-'), $.number),
 
-    // Formulas and arithmetic are separate sorts, as stlc's parser sorts them:
-    // `G[0,5] (x + 1)` is an error here too. A name or a parenthesised
+    // Formulas and arithmetic are sorted as stlc's parser sorts them: a term is
+    // a formula too (`G[0,5] x - 1`), a formula is never arithmetic
+    // (`(x > 1) + 2` is an error here too). A name or a parenthesised
     // expression may be either until what follows decides (GLR conflicts).
     _formula: ($) => choice($.implication, $.disjunction, $.conjunction, $.until, $.since, $._operand),
 
-    _arith: ($) => choice($.arithmetic, $.minus, $.number, $._name, alias($.parenthesized_arith, $.parenthesized)),
+    _arith: ($) => choice($.arithmetic, $.minus, $.number, $.call, $._name, alias($.parenthesized_arith, $.parenthesized)),
 
     implication: ($) => prec.right(PREC.implies, seq(field('left', $._formula), field('operator', choice('->', 'implies')), field('right', $._formula))),
 
@@ -83,7 +85,7 @@ module.exports = grammar({
 
     since: ($) => prec(PREC.until, seq(field('left', $._operand), field('operator', choice('S', 'since')), field('interval', $.interval), field('right', $._operand))),
 
-    _operand: ($) => choice($.negation, $.always, $.eventually, $.once, $.historically, $.comparison, $.box, $.boolean, $._name, $.parenthesized),
+    _operand: ($) => choice($.negation, $.always, $.eventually, $.once, $.historically, $.comparison, $.box, $.boolean, $._name, $.parenthesized, $.arithmetic, $.minus, $.number, $.call),
 
     negation: ($) => prec(PREC.prefix, seq(field('operator', choice('!', 'not')), field('operand', $._formula))),
 
@@ -104,6 +106,9 @@ module.exports = grammar({
       ),
 
     minus: ($) => prec(PREC.negate, seq('-', field('operand', $._arith))),
+
+    // `abs(e)`: a name right before `(` is a function (stlc knows `abs`).
+    call: ($) => seq(field('function', $.identifier), '(', commaSep1(field('argument', $._arith)), ')'),
 
     parenthesized: ($) => seq('(', $._formula, ')'),
 

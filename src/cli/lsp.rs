@@ -14,7 +14,7 @@ use lsp_types as lsp;
 use stlc::check::Limits;
 use stlc::diagnostics::{Diagnostic, Severity};
 use stlc::ide::position::LineIndex;
-use stlc::ide::features::TOKEN_TYPES;
+use stlc::ide::features::{TOKEN_MODIFIERS, TOKEN_TYPES};
 use stlc::ide::{self, Document, EntityKind};
 use stlc::span::Span;
 
@@ -54,7 +54,7 @@ fn capabilities() -> lsp::ServerCapabilities {
         code_action_provider: Some(lsp::CodeActionProviderCapability::Simple(true)),
         workspace_symbol_provider: Some(lsp::OneOf::Left(true)),
         semantic_tokens_provider: Some(lsp::SemanticTokensServerCapabilities::SemanticTokensOptions(lsp::SemanticTokensOptions {
-            legend: lsp::SemanticTokensLegend { token_types: TOKEN_TYPES.iter().map(|t| lsp::SemanticTokenType::new(t)).collect(), token_modifiers: Vec::new() },
+            legend: lsp::SemanticTokensLegend { token_types: TOKEN_TYPES.iter().map(|t| lsp::SemanticTokenType::new(t)).collect(), token_modifiers: TOKEN_MODIFIERS.iter().map(|m| lsp::SemanticTokenModifier::new(m)).collect() },
             full: Some(lsp::SemanticTokensFullOptions::Bool(true)),
             ..Default::default()
         })),
@@ -192,7 +192,7 @@ fn semantic_tokens(doc: &Document) -> Vec<lsp::SemanticToken> {
             let (_, end) = index.position(to);
             if end > start {
                 let delta_start = if line == last_line { start - last_start } else { start };
-                out.push(lsp::SemanticToken { delta_line: line - last_line, delta_start, length: end - start, token_type: kind as u32, token_modifiers_bitset: 0 });
+                out.push(lsp::SemanticToken { delta_line: line - last_line, delta_start, length: end - start, token_type: kind as u32, token_modifiers_bitset: kind.modifiers() });
                 (last_line, last_start) = (line, start);
             }
             from += piece.len();

@@ -33,10 +33,22 @@ pub enum TokenType {
     State,
     /// An input.
     Input,
+    /// A function of terms (`abs`), where it is called.
+    Builtin,
 }
 
 /// The protocol's token type for each [`TokenType`], in order: the legend.
-pub const TOKEN_TYPES: &[&str] = &["keyword", "operator", "number", "comment", "class", "type", "function", "interface", "variable", "parameter"];
+pub const TOKEN_TYPES: &[&str] = &["keyword", "operator", "number", "comment", "class", "type", "function", "interface", "variable", "parameter", "function"];
+
+/// The protocol's token modifiers: bit 0 marks a [`TokenType::Builtin`].
+pub const TOKEN_MODIFIERS: &[&str] = &["defaultLibrary"];
+
+impl TokenType {
+    /// The modifier bits of this type's tokens ([`TOKEN_MODIFIERS`]).
+    pub fn modifiers(self) -> u32 {
+        u32::from(self == TokenType::Builtin)
+    }
+}
 
 /// An edit of a code action.
 #[derive(Debug, Clone, PartialEq)]
@@ -131,6 +143,9 @@ impl Document {
                     continue;
                 }
                 Tok::Num(_) => out.push((Span::new(start, end), TokenType::Number)),
+                Tok::Ident(name) if matches!(tokens.get(k + 1), Some((_, Tok::LParen, _))) && crate::syntax::build::FUNCTIONS.iter().any(|(f, _)| *f == name) => {
+                    out.push((Span::new(start, end), TokenType::Builtin));
+                }
                 Tok::Ident(_) | Tok::Primed(_) => {
                     if let Some(o) = self.occurrences.iter().find(|o| o.span.start == start) {
                         out.push((o.span, token_type(&self.entities[o.entity].kind)));

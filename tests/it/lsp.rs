@@ -279,3 +279,21 @@ proptest::proptest! {
         }
     }
 }
+
+/// `abs` before `(` is the built-in function; elsewhere the same word is a name
+/// (here a state), coloured as one.
+#[test]
+fn abs_is_a_function_where_it_is_called_and_a_name_elsewhere() {
+    use stlc::ide::features::TokenType;
+    let text = "model m { state x, abs; }\nspec s = abs(x - 2) <= 1 & abs * x & G[0,3] x - 1;\n";
+    let doc = stlc::ide::analyse(text, &stlc::check::Limits::default());
+    assert!(doc.analysis.diagnostics.is_empty(), "{:?}", doc.analysis.diagnostics);
+    let tokens = doc.semantic_tokens();
+    let at = |offset: usize| tokens.iter().find(|(s, _)| s.start == offset).map(|(_, t)| *t);
+    let call = text.find("abs(").unwrap();
+    let name = text.find("abs *").unwrap();
+    assert_eq!(at(call), Some(TokenType::Builtin));
+    assert_eq!(at(name), Some(TokenType::State));
+    assert_eq!(TokenType::Builtin.modifiers(), 1);
+    assert_eq!(TokenType::State.modifiers(), 0);
+}

@@ -31,6 +31,7 @@
 (state_declaration state: (identifier) @variable)
 (input_declaration name: (identifier) @variable.parameter)
 (primed_name) @variable
+(call function: (identifier) @function.builtin)
 
 (identifier) @variable
 

@@ -1,8 +1,8 @@
 //! The tree-sitter grammar against stlc's own parser: every shipped spec and
 //! every `ok` golden input parses with no ERROR or MISSING node; every `err`
 //! golden input that stlc's parser rejects (E0001–E0005: a character, an
-//! unterminated comment, an unexpected token, an early end, arithmetic where a
-//! formula belongs or the other way round) gives at least one; the queries
+//! unterminated comment, an unexpected token, an early end, a formula where
+//! arithmetic belongs) gives at least one; the queries
 //! compile against the grammar. (The limits E0006–E0008 — nesting depth,
 //! number range, file size — are beyond a grammar; an editor shows them as
 //! diagnostics of the language server.)
@@ -65,7 +65,7 @@ fn rejects_what_stlc_rejects() {
     }
     assert!(rejected >= 5, "only {rejected} syntax-error inputs");
     // Text as it is typed, each a syntax error for stlc.
-    for text in ["spec s = G[0,5 x;", "model m { state x }", "spec = x > 1;", "region R = box { x in [0 8] };", "spec s = x > ;", "split s at ;", "spec s = (x > 1;", "model m { input u in [0, 1] }", "spec s = x + 1;", "spec s = (x > 1) <= 2;", "model m { state x; x' = x > 1; }"] {
+    for text in ["spec s = G[0,5 x;", "model m { state x }", "spec = x > 1;", "region R = box { x in [0 8] };", "spec s = x > ;", "split s at ;", "spec s = (x > 1;", "model m { input u in [0, 1] }", "spec s = (x > 1) + 1 >= 0;", "spec s = abs(x >= 1) <= 2;", "spec s = (x > 1) <= 2;", "model m { state x; x' = x > 1; }"] {
         let d = stlc::syntax::parse(text).expect_err(text);
         assert!(["E0003", "E0004", "E0005"].contains(&d.code.0), "{text}: {}", d.code.0);
         assert!(p.parse(text, None).unwrap().root_node().has_error(), "{text} parses without an error node");

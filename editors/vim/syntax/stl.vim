@@ -12,6 +12,8 @@ syn match stlTemporal "\<[GFUOHS]\ze\s*\["
 syn match stlNumber "\<\d\+\(\.\d\+\)\=\([eE][+-]\=\d\+\)\=\>"
 syn match stlOperator "->\|/\\\|\\/\|<=\|>=\|[!&|<>=+*/-]"
 syn match stlPrimed "\<\h\w*'"
+" abs is a function only before `(`; elsewhere it is a name.
+syn match stlFunction "\<abs\ze\s*("
 syn region stlComment start="/\*" end="\*/"
 syn match stlComment "//.*$"
 
@@ -23,6 +25,7 @@ hi def link stlTemporal Operator
 hi def link stlNumber Number
 hi def link stlOperator Operator
 hi def link stlPrimed Identifier
+hi def link stlFunction Function
 hi def link stlComment Comment
 
 let b:current_syntax = "stl"
