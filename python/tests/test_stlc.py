@@ -542,3 +542,21 @@ def test_a_time_column_without_a_step_is_named_in_the_error():
     spec = stlc.parse("model m { state x; }\nspec s for m = G[0,2] x > 0;").spec()
     with pytest.raises(ValueError, match=r"^time = t needs the spec's step in seconds: dt ="):
         spec.monitor({"x": np.ones(5), "t": np.arange(5.0)}, time="t")
+
+
+def test_terms_are_monitored_offline_and_online_and_refused_by_synthesis():
+    """Products, `abs` and a term as a formula: robustness by hand, the online
+    monitor the same values, and synthesis refusing the product with E0201."""
+    source = "model m { state x, y; input u in [-1, 1]; x' = x + u; y' = y + u; init x = 0, y = 0; }\nspec s for m = G[0,2] (x * y - 1 | abs(x - 2) <= 0.5);\n"
+    rng = np.random.default_rng(3)
+    x, y = rng.normal(1.0, 1.5, 300), rng.normal(0.5, 1.5, 300)
+    spec = stlc.parse(source).spec()
+    r = spec.monitor({"x": x, "y": y})
+    point = np.maximum(x * y - 1, 0.5 - np.abs(x - 2))
+    expected = np.array([point[k:k + 3].min() for k in range(len(x) - 2)])
+    np.testing.assert_array_equal(r.robustness[:len(expected)], expected)
+    online = spec.online().update(x=x, y=y)
+    np.testing.assert_array_equal(online.robustness[:len(expected)], expected)
+    with pytest.raises(stlc.StlError) as e:
+        spec.synthesize(mode="monolithic")
+    assert e.value.code == "E0201" and "a product of states" in e.value.message

@@ -11,7 +11,8 @@ use datafusion::arrow::datatypes::{DataType, Field, Schema};
 use datafusion::parquet::arrow::ArrowWriter;
 use datafusion::prelude::SessionContext;
 
-const SPEC: &str = "model m { state x, y; }\nspec s = G[0,3] x >= 0 & F[0,4] y > 1 & (x > 0.5 U[1,3] y >= 2);\n";
+// Every kind of predicate: affine, a product of states, `abs`, a term as a formula.
+const SPEC: &str = "model m { state x, y; }\nspec s = G[0,3] x >= 0 & F[0,4] y > 1 & (x > 0.5 U[1,3] y >= 2) & G[0,2] (x * y - 0.25 | abs(x - y) <= 1.5);\n";
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("stlc-datafusion-{name}-{}", std::process::id()));
