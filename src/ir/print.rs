@@ -85,6 +85,11 @@ fn term(t: &Term, names: &[String], min: u8) -> String {
     }
 }
 
+/// The value of a term that is a constant.
+fn constant(t: &Term) -> Option<f64> {
+    t.as_affine().filter(|a| a.is_constant()).map(|a| a.constant)
+}
+
 /// An affine form as arithmetic: `2*x - y + 3`.
 fn affine(p: &Affine, names: &[String]) -> String {
     let mut out = String::new();
@@ -154,10 +159,18 @@ fn write(out: &mut String, f: &Formula, names: &[String], min: u8) {
         Kind::True => out.push_str("true"),
         Kind::False => out.push_str("false"),
         Kind::Pred(p) => out.push_str(&predicate(p, names)),
-        // A constant added last is the comparison's right-hand side: `x * y >= -1`.
-        Kind::Term(Term::Sum(t, c)) if c.as_affine().is_some_and(Affine::is_constant) => {
-            let c = c.as_affine().map_or(0.0, |c| c.constant);
-            let _ = write!(out, "{} >= {}", term(t, names, 0), number(-c + 0.0));
+        // A constant added is the comparison's right-hand side: `x * y >= -1`
+        // for x·y + 1, `x * y <= 4` for 4 − x·y.
+        Kind::Term(Term::Sum(t, c)) if constant(c).is_some() => {
+            let _ = write!(out, "{} >= {}", term(t, names, 0), number(-constant(c).unwrap_or(0.0) + 0.0));
+        }
+        Kind::Term(Term::Sum(c, t)) if constant(c).is_some() => {
+            let c = constant(c).unwrap_or(0.0);
+            match &**t {
+                Term::Scale(k, t) if *k == -1.0 => write!(out, "{} <= {}", term(t, names, 0), number(c + 0.0)),
+                t => write!(out, "{} >= {}", term(t, names, 0), number(-c + 0.0)),
+            }
+            .unwrap_or(());
         }
         Kind::Term(t) => {
             let _ = write!(out, "{} >= 0", term(t, names, 0));

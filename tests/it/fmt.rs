@@ -178,3 +178,25 @@ fn rewriting_in_place_keeps_the_files_permissions() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, .. ProptestConfig::default() })]
+
+    /// The IR's printed text (what `stlc check`, `split --emit stl` and the
+    /// reports show) parses back to a formula with the same robustness: terms
+    /// and affine predicates keep their meaning through the printer.
+    #[test]
+    fn printed_ir_parses_back_to_the_same_robustness(phi in super::gen::formula_text(), x in super::gen::trace()) {
+        let lower = |text: &str| {
+            let a = analyse(format!("model m {{ state x, y; }}\nspec s = {text};").as_bytes(), &Limits::default(), false);
+            a.program().unwrap_or_else(|| panic!("{text}: {:?}", a.diagnostics)).specs[0].formula.clone()
+        };
+        let f = lower(&phi);
+        let printed = print::formula(&f, &["x".to_string(), "y".to_string()]);
+        let g = lower(&printed);
+        for k in 0..x.len() {
+            let (a, b) = (stlc::semantics::robustness(&f, &x, k), stlc::semantics::robustness(&g, &x, k));
+            prop_assert!(a == b, "step {}: {} vs {} for {} printed {}", k, a, b, phi, printed);
+        }
+    }
+}
