@@ -143,7 +143,7 @@ impl Document {
                     continue;
                 }
                 Tok::Num(_) => out.push((Span::new(start, end), TokenType::Number)),
-                Tok::Ident(name) if matches!(tokens.get(k + 1), Some((_, Tok::LParen, _))) && crate::syntax::build::FUNCTIONS.iter().any(|(f, _)| *f == name) => {
+                Tok::Ident(name) if matches!(tokens.get(k + 1), Some((_, Tok::LParen, _))) && crate::syntax::FUNCTIONS.iter().any(|(f, _)| *f == name) => {
                     out.push((Span::new(start, end), TokenType::Builtin));
                 }
                 Tok::Ident(_) | Tok::Primed(_) => {

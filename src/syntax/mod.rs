@@ -6,6 +6,8 @@ pub mod format;
 pub mod lexer;
 pub mod printer;
 
+pub use build::FUNCTIONS;
+
 
 use lalrpop_util::ParseError;
 

@@ -175,9 +175,15 @@ fn editor_grammars_know_every_keyword() {
     for kw in ["model", "state", "input", "init", "step", "region", "formula", "spec", "for", "split", "at", "tau", "in", "box", "not", "and", "or", "implies"] {
         assert!(highlights.contains(&format!("\"{kw}\"")), "highlights.scm lacks `{kw}`");
     }
+    // The functions of terms are coloured where they are called.
+    for (f, _) in stlc::syntax::FUNCTIONS {
+        assert!(vim.contains(&format!("\\<{f}\\ze\\s*(")), "the vim grammar lacks the function `{f}`");
+        assert!(patterns.contains(&format!("\\\\b{f}(?=")), "the TextMate grammar lacks the function `{f}`");
+    }
+    assert!(highlights.contains("(call function: (identifier) @function.builtin)"), "highlights.scm lacks calls");
     // The language server's semantic tokens: one legend entry per token type,
     // and keywords among them.
     let legend = stlc::ide::features::TOKEN_TYPES;
-    assert_eq!(legend.len(), stlc::ide::features::TokenType::Input as usize + 1);
+    assert_eq!(legend.len(), stlc::ide::features::TokenType::Builtin as usize + 1);
     assert!(legend.contains(&"keyword") && legend.contains(&"operator"));
 }
