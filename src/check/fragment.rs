@@ -4,6 +4,11 @@
 //!
 //! Two equivalent spellings are accepted as well: a bare `F[a,b] γ` is the target
 //! `F[a,b] G[0,0] γ`, and a bare boolean γ is the safety `G[0,0] γ`.
+//!
+//! Beyond the paper, a target's body may be any formula ψ without past operators
+//! (`F[0,20] (G[0,5] T1 | G[0,5] T2)`): its truth at t reads steps t..=t+ℓ only,
+//! ℓ = L(ψ), so a piece F\[p,q\] ψ clipped to q ≤ κ_z − ℓ is complete in its
+//! segment exactly as F\[p,q\] G\[0,c\] γ is with c = ℓ (lower::complete).
 
 use crate::ir::{Formula, Interval, Kind};
 
@@ -17,14 +22,17 @@ pub enum Class {
         /// γ, temporal-free.
         gamma: Formula,
     },
-    /// `G[a,b] F[0,c] γ`.
+    /// `G[a,b] F[0,c] γ`, or beyond the paper `G[a,b] F[0,c] ψ` with a body ψ
+    /// without past operators of length ℓ ≤ c.
     Progress {
         /// \[a,b\].
         interval: Interval,
         /// The window c.
         c: u32,
-        /// γ, temporal-free.
+        /// γ, temporal-free, or the body ψ.
         gamma: Formula,
+        /// ℓ = L(ψ): 0 for the paper's γ.
+        length: u32,
     },
     /// `F[a,b] G[0,c] γ`.
     Target {
@@ -34,6 +42,16 @@ pub enum Class {
         c: u32,
         /// γ, temporal-free.
         gamma: Formula,
+    },
+    /// `F[a,b] ψ`, ψ temporal without past operators and not `G[0,c] γ`: a
+    /// target whose body reads the ℓ = L(ψ) steps from its witness on.
+    BoundedTarget {
+        /// \[a,b\].
+        interval: Interval,
+        /// ℓ = L(ψ).
+        length: u32,
+        /// ψ.
+        body: Formula,
     },
     /// Outside the fragment, and why.
     General {
@@ -57,7 +75,7 @@ impl Conjunct {
         match self.class {
             Class::Safety { .. } => "safety",
             Class::Progress { .. } => "progress",
-            Class::Target { .. } => "target",
+            Class::Target { .. } | Class::BoundedTarget { .. } => "target",
             Class::General { .. } => "general",
         }
     }
@@ -67,7 +85,9 @@ impl Conjunct {
     pub fn complete_interval(&self) -> Interval {
         match &self.class {
             Class::Safety { interval, .. } => *interval,
-            Class::Progress { interval, c, .. } | Class::Target { interval, c, .. } => Interval::new(interval.a, interval.b + c),
+            Class::Progress { interval, c, length, .. } => Interval::new(interval.a, interval.b + c + length),
+            Class::Target { interval, c, .. } => Interval::new(interval.a, interval.b + c),
+            Class::BoundedTarget { interval, length, .. } => Interval::new(interval.a, interval.b + length),
             Class::General { .. } => Interval::new(0, self.formula.length() as u32),
         }
     }
@@ -86,15 +106,25 @@ fn class_of(f: &Formula) -> Class {
     match &f.kind {
         Kind::Always(i, g) if g.is_boolean() => Class::Safety { interval: *i, gamma: (**g).clone() },
         Kind::Always(i, g) => match &g.kind {
-            Kind::Eventually(j, h) if h.is_boolean() && j.a == 0 => Class::Progress { interval: *i, c: j.b, gamma: (**h).clone() },
+            Kind::Eventually(j, h) if h.is_boolean() && j.a == 0 => Class::Progress { interval: *i, c: j.b, gamma: (**h).clone(), length: 0 },
             Kind::Eventually(_, h) if h.is_boolean() => general("the F inside G must start at 0, as in G[a,b] F[0,c] γ"),
-            _ => general("G applies to a formula that is neither temporal-free nor F[0,c] γ"),
+            Kind::Eventually(j, h) if j.a == 0 && !h.has_past() && h.length() <= j.b as u64 => {
+                Class::Progress { interval: *i, c: j.b, gamma: (**h).clone(), length: h.length() as u32 }
+            }
+            Kind::Eventually(j, h) if j.a == 0 && !h.has_past() => general(&format!(
+                "the body of G[a,b] F[0,{}] ψ reads {} steps, more than the window {}: no split can hand it across a segment boundary",
+                j.b,
+                h.length(),
+                j.b
+            )),
+            _ => general("G applies to a formula that is neither temporal-free nor F[0,c] ψ"),
         },
         Kind::Eventually(i, g) if g.is_boolean() => Class::Target { interval: *i, c: 0, gamma: (**g).clone() },
         Kind::Eventually(i, g) => match &g.kind {
             Kind::Always(j, h) if h.is_boolean() && j.a == 0 => Class::Target { interval: *i, c: j.b, gamma: (**h).clone() },
-            Kind::Always(_, h) if h.is_boolean() => general("the G inside F must start at 0, as in F[a,b] G[0,c] γ"),
-            _ => general("F applies to a formula that is neither temporal-free nor G[0,c] γ"),
+            _ if g.has_past() => general("the body of a target F[a,b] ψ has past operators (O, H, S)"),
+            // The body's length fits the horizon: it is part of the spec's, which was checked.
+            _ => Class::BoundedTarget { interval: *i, length: g.length() as u32, body: (**g).clone() },
         },
         Kind::Until(..) => general("until is not part of the fragment"),
         _ if f.has_past() => general("past operators (O, H, S) are not part of the fragment"),
@@ -110,16 +140,30 @@ fn class_of(f: &Formula) -> Class {
 pub enum Shape {
     /// `G[a,b] γ` (a bare γ is `G[0,0] γ`).
     Safety,
-    /// `G[a,b] F[0,c] γ`.
+    /// `G[a,b] F[0,c] γ`, or `G[a,b] F[0,c] ψ` with a body of length ℓ ≤ c.
     Progress {
         /// The window c of the inner `F[0,c]`.
         c: u32,
+        /// ℓ = L(ψ) (0 for γ).
+        length: u32,
     },
     /// `F[a,b] G[0,c] γ` (a bare `F[a,b] γ` has c = 0).
     Target {
         /// The hold time c of the inner `G[0,c]`.
         c: u32,
     },
+    /// `F[a,b] ψ` with a temporal body ψ of length ℓ (the conjunct's `gamma` is ψ).
+    BoundedTarget {
+        /// ℓ = L(ψ).
+        length: u32,
+    },
+}
+
+impl Shape {
+    /// A target, of either kind: one piece of it must hold, in some segment.
+    pub fn is_target(self) -> bool {
+        matches!(self, Shape::Target { .. } | Shape::BoundedTarget { .. })
+    }
 }
 
 /// A conjunct proven to be safety, progress or target: what the split and the MILP
@@ -132,7 +176,7 @@ pub struct FragmentConjunct<'s> {
     pub shape: Shape,
     /// The outer interval \[a,b\].
     pub interval: Interval,
-    /// The temporal-free γ.
+    /// The temporal-free γ (for a [`Shape::BoundedTarget`], the body ψ).
     pub gamma: &'s Formula,
     /// Where the user wrote the conjunct.
     pub span: crate::span::Span,
@@ -146,10 +190,26 @@ impl FragmentConjunct<'_> {
         let gamma = self.gamma.clone();
         match self.shape {
             Shape::Safety => Formula::always(i, gamma, self.span),
-            Shape::Progress { c } => Formula::always(i, Formula::eventually(Interval::new(0, c), gamma, self.span), self.span),
+            Shape::Progress { c, .. } => Formula::always(i, Formula::eventually(Interval::new(0, c), gamma, self.span), self.span),
             Shape::Target { c: 0 } => Formula::eventually(i, gamma, self.span),
             Shape::Target { c } => Formula::eventually(i, Formula::always(Interval::new(0, c), gamma, self.span), self.span),
+            Shape::BoundedTarget { .. } => Formula::eventually(i, gamma, self.span),
         }
+    }
+
+    /// ℓ = L(ψ) of a progress conjunct's body (0 for γ and every other class):
+    /// a carry's witness must have ℓ steps after it in its segment.
+    pub fn body_length(&self) -> u32 {
+        match self.shape {
+            Shape::Progress { length, .. } => length,
+            _ => 0,
+        }
+    }
+
+    /// How far past a piece's outer interval its truth reads: c + ℓ for
+    /// progress, the window otherwise.
+    pub fn reach(&self) -> u32 {
+        self.window() + self.body_length()
     }
 
     /// `F[i] γ`: a progress obligation handed across a split point.
@@ -157,11 +217,13 @@ impl FragmentConjunct<'_> {
         Formula::eventually(i, self.gamma.clone(), self.span)
     }
 
-    /// The inner window c (0 for safety).
+    /// The inner window c (0 for safety; ℓ = L(ψ) for a bounded target): how far
+    /// past a piece's outer interval its truth reads.
     pub fn window(&self) -> u32 {
         match self.shape {
             Shape::Safety => 0,
-            Shape::Progress { c } | Shape::Target { c } => c,
+            Shape::Progress { c, .. } | Shape::Target { c } => c,
+            Shape::BoundedTarget { length } => length,
         }
     }
 }
@@ -182,8 +244,9 @@ impl<'s> FragmentSpec<'s> {
         for (index, c) in spec.conjuncts.iter().enumerate() {
             let (shape, interval, gamma) = match &c.class {
                 Class::Safety { interval, gamma } => (Shape::Safety, *interval, gamma),
-                Class::Progress { interval, c, gamma } => (Shape::Progress { c: *c }, *interval, gamma),
+                Class::Progress { interval, c, gamma, length } => (Shape::Progress { c: *c, length: *length }, *interval, gamma),
                 Class::Target { interval, c, gamma } => (Shape::Target { c: *c }, *interval, gamma),
+                Class::BoundedTarget { interval, length, body } => (Shape::BoundedTarget { length: *length }, *interval, body),
                 Class::General { reason } => return Err((c, reason)),
             };
             conjuncts.push(FragmentConjunct { index, shape, interval, gamma, span: c.formula.span });
@@ -208,6 +271,6 @@ impl<'s> FragmentSpec<'s> {
 
     /// The target conjuncts, in order.
     pub fn targets(&self) -> impl Iterator<Item = &FragmentConjunct<'s>> + '_ {
-        self.conjuncts.iter().filter(|c| matches!(c.shape, Shape::Target { .. }))
+        self.conjuncts.iter().filter(|c| c.shape.is_target())
     }
 }

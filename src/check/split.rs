@@ -180,7 +180,8 @@ pub fn validate(fragment: &FragmentSpec<'_>, request: &SplitRequest, limits: &Li
     let ks = check_points(spec.length, &spec.name, spec.name_span, points, request.at, limits)?;
     let mut errs = Vec::new();
     // One τ for all progress conjuncts, one each, or the default.
-    let progress: Vec<(Span, Interval, u32)> = fragment.progress().map(|p| (p.span, p.interval, p.window())).collect();
+    // (span, interval, c, ℓ): τ lies in 0..=c − ℓ (ℓ = 0 for the paper's γ).
+    let progress: Vec<(Span, Interval, u32, u32)> = fragment.progress().map(|p| (p.span, p.interval, p.window(), p.body_length())).collect();
     let mut taus = Vec::new();
     if !tau.is_empty() && tau.len() != 1 && tau.len() != progress.len() {
         errs.push(
@@ -189,9 +190,9 @@ pub fn validate(fragment: &FragmentSpec<'_>, request: &SplitRequest, limits: &Li
         );
         return Err(errs);
     }
-    for (j, (at, _, c)) in progress.iter().enumerate() {
+    for (j, (at, _, c, body)) in progress.iter().enumerate() {
         let t = match tau.len() {
-            0 => default_tau(*c),
+            0 => default_tau(c - body),
             1 => match whole(&tau[0], "τ", limits) {
                 Ok(t) => t,
                 Err(d) => return Err(vec![d]),
@@ -201,19 +202,21 @@ pub fn validate(fragment: &FragmentSpec<'_>, request: &SplitRequest, limits: &Li
                 Err(d) => return Err(vec![d]),
             },
         };
-        if t > *c {
+        let most = c - body;
+        if t > most {
             let g = if tau.len() == 1 { &tau[0] } else { &tau[j] };
+            let why = if *body == 0 { format!("F[0,{c}] here: τ must lie in 0..{c}") } else { format!("F[0,{c}] of a body {body} steps long here: τ must lie in 0..{most}") };
             errs.push(
-                Diagnostic::new(codes::SPLIT_BAD_TAU, g.span, format!("τ = {t} is outside 0..{c}"))
+                Diagnostic::new(codes::SPLIT_BAD_TAU, g.span, format!("τ = {t} is outside 0..{most}"))
                     .label("too large for this progress conjunct")
-                    .with_secondary(*at, format!("F[0,{c}] here: τ must lie in 0..{c}")),
+                    .with_secondary(*at, why),
             );
         }
         taus.push(t);
     }
     // Lemma 2: every segment a progress conjunct lives in is at least its c long.
-    for (at, i, c) in &progress {
-        for z in progress_segments(*i, *c, &ks) {
+    for (at, i, c, body) in &progress {
+        for z in progress_segments(*i, c + body, &ks) {
             let (k0, k1) = (ks[z], ks[z + 1]);
             if k1 - k0 < *c {
                 errs.push(

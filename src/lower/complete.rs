@@ -12,6 +12,15 @@
 //! gives k + c > κ_z + c − τ ≥ t₂, and t₂ ≥ κ_z ≥ k). So every τ in 0..=c is sound,
 //! not only the paper's \[κ_z − b, c\]; the property tests check this exhaustively.
 //! A target piece F\[p,q\] G\[0,c\] γ becomes F[p, min(q, κ_z − c)] G\[0,c\] γ, or false.
+//!
+//! Beyond the paper, γ may be a body ψ whose truth at t reads t..t+ℓ (ℓ = L(ψ)):
+//! a target F\[p,q\] ψ is clipped to q ≤ κ_z − ℓ, and a progress piece keeps
+//! G[p, min(q, κ_z − c − ℓ)] F\[0,c\] ψ with carry-out F\[κ_z − ℓ − τ, κ_z − ℓ\] ψ
+//! and carry-in F\[κ_z, κ_z + c − ℓ − τ\] ψ, τ in 0..=c − ℓ. The argument above
+//! holds with κ_z − ℓ in the part of κ_z on the carry-out's side: every step k in
+//! (κ_z − c − ℓ, q] has the carry-out's witness t₁ ≤ κ_z − ℓ < k + c when k ≤ t₁,
+//! and otherwise the carry-in's t₂ ≥ κ_z ≥ k with t₂ ≤ κ_z + c − ℓ − τ < k + c;
+//! each witness's ψ reads only its own segment.
 
 use super::{separate, CompleteSplit, Piece, Role};
 use crate::check::{FragmentSpec, SplitPlan};
@@ -52,7 +61,7 @@ pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan, keep: &dyn Fn(usize)
                 (None, None) => break,
             };
             let (j, c) = (ordinal[n], &conjuncts[n]);
-            let (window, tau) = (c.window(), plan.tau()[j]);
+            let (window, body, tau) = (c.window(), c.body_length(), plan.tau()[j]);
             while ci < incoming.len() && incoming[ci].conjunct == n {
                 new.push(incoming[ci].clone());
                 ci += 1;
@@ -61,19 +70,20 @@ pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan, keep: &dyn Fn(usize)
                 let p = progress[pi];
                 pi += 1;
                 let i = p.interval;
-                if i.b + window <= end {
+                if i.b + window + body <= end {
                     new.push(p.clone());
                     continue;
                 }
-                let hi = (end as i64 - window as i64).min(i.b as i64);
+                let hi = (end as i64 - window as i64 - body as i64).min(i.b as i64);
                 if hi >= i.a as i64 {
                     let cut = Interval::new(i.a, hi as u32);
                     new.push(Piece { formula: c.over(cut), interval: cut, role: Role::Progress, conjunct: n });
                 }
-                let out = Interval::new(end - tau, end);
+                // τ ≤ c − ℓ and segments at least c long (validated) keep these in range.
+                let out = Interval::new(end.saturating_sub(body + tau), end.saturating_sub(body));
                 new.push(Piece { formula: c.gamma_eventually(out), interval: out, role: Role::CarryOut, conjunct: n });
                 if z + 1 < segments {
-                    let into = Interval::new(end, end + window - tau);
+                    let into = Interval::new(end, end + window.saturating_sub(body + tau));
                     carry_in[z + 1].push(Piece { formula: c.gamma_eventually(into), interval: into, role: Role::CarryIn, conjunct: n });
                 }
             }

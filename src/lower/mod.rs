@@ -158,7 +158,7 @@ pub fn complete_segment(fragment: &FragmentSpec<'_>, j: u32, k: u32, tau: &[u32]
     // [a, b + c]: the steps a conjunct's pieces, carry-ins and held windows span.
     let reaches = |i: usize| {
         let c = &conjuncts[i];
-        c.interval.a <= k && c.interval.b + c.window() >= j
+        c.interval.a <= k && c.interval.b + c.reach() >= j
     };
     let split = complete::split(fragment, &plan, &reaches);
     let mut segments = split.0.segments.into_iter();

@@ -19,7 +19,7 @@ pub fn separate(fragment: &FragmentSpec<'_>, plan: &SplitPlan, keep: &dyn Fn(usi
             let role = match c.shape {
                 Shape::Safety => Role::Safety,
                 Shape::Progress { .. } => Role::Progress,
-                Shape::Target { .. } => continue,
+                Shape::Target { .. } | Shape::BoundedTarget { .. } => continue,
             };
             if role != pass || !keep(c.index) {
                 continue;

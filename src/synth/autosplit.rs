@@ -231,9 +231,10 @@ impl<'a> Pricer<'a> {
         let conjunct = &self.fragment.conjuncts()[piece.conjunct];
         let (shape, c) = match (piece.role, conjunct.shape) {
             (Role::Safety, _) => (0, 0),
-            (Role::Progress, _) => (1, conjunct.window()),
+            (Role::Progress, _) => (1, conjunct.reach()),
             (Role::CarryIn | Role::CarryOut, _) => (2, 0),
             (Role::Target, Shape::Target { c }) => (3, c),
+            (Role::Target, Shape::BoundedTarget { length }) => (4, length),
             (Role::Target, _) => (3, 0),
         };
         let (p, q) = (piece.interval.a, piece.interval.b);
@@ -255,7 +256,7 @@ impl<'a> Pricer<'a> {
         k - j >= self.min_len
             && self.fragment.progress().all(|p| {
             let c = p.window();
-            let lives = p.interval.a < k && p.interval.b + c > j;
+            let lives = p.interval.a < k && p.interval.b + p.reach() > j;
             !lives || k - j >= c
         })
     }
@@ -338,8 +339,13 @@ pub fn reach_steps(fragment: &FragmentSpec<'_>, model: &Model) -> u32 {
     let start: Vec<(f64, f64)> = init.iter().map(|v| (*v, *v)).collect();
     let boxes = encode::reachable_box(&plant, &start, fragment.spec().length as usize);
     let earliest = |c: &crate::check::FragmentConjunct<'_>| -> Option<u32> {
-        let hold = c.window();
-        (c.interval.a..=c.interval.b).find(|s| (*s..=s + hold).all(|t| boxes.get(t as usize).is_some_and(|b| possible(c.gamma, true, b)))).map(|s| s + hold)
+        // γ must be possible at every step it is held; a bounded body (temporal,
+        // read from its witness on) is judged at its witness, and done ℓ later.
+        let (hold, checked) = match c.shape {
+            Shape::BoundedTarget { length } => (length, 0),
+            _ => (c.window(), c.window()),
+        };
+        (c.interval.a..=c.interval.b).find(|s| (*s..=s + checked).all(|t| boxes.get(t as usize).is_some_and(|b| possible(c.gamma, true, b)))).map(|s| s + hold)
     };
     fragment.targets().filter_map(earliest).min().unwrap_or(1).max(1)
 }

@@ -114,7 +114,14 @@ fn kappas(l: u32) -> Vec<Vec<u32>> {
 fn complete_split_is_sound_for_every_accepted_tau_exhaustively() {
     let mut checked = 0u64;
     let mut antecedent_held = 0u64;
-    for (template, max_c) in [("G[{a},{b}] F[0,{c}] x >= 1", 3u32), ("F[{a},{b}] G[0,{c}] x >= 1", 2)] {
+    for (template, max_c) in [
+        ("G[{a},{b}] F[0,{c}] x >= 1", 3u32),
+        ("F[{a},{b}] G[0,{c}] x >= 1", 2),
+        // Bounded bodies (beyond the paper): ℓ = L(ψ) plays the part of c.
+        ("F[{a},{b}] (x >= 1 & F[1,{c}] x <= 0)", 2),
+        ("F[{a},{b}] G[1,{c}] x >= 1", 2),
+        ("G[{a},{b}] F[0,{c}] (x >= 1 & F[1,1] x <= 0)", 3),
+    ] {
         for a in 0..=4u32 {
             for b in a..=5 {
                 for c in 1..=max_c {
@@ -165,7 +172,22 @@ fn conjunct() -> impl Strategy<Value = String> {
     prop_oneof![
         (0u32..12, 0u32..10, g.clone()).prop_map(|(a, w, g)| format!("G[{a},{}] {g}", a + w)),
         (0u32..12, 0u32..10, 1u32..5, g.clone()).prop_map(|(a, w, c, g)| format!("G[{a},{}] F[0,{c}] {g}", a + w)),
-        (0u32..12, 0u32..10, 0u32..4, g).prop_map(|(a, w, c, g)| format!("F[{a},{}] G[0,{c}] {g}", a + w)),
+        (0u32..12, 0u32..10, 0u32..4, g.clone()).prop_map(|(a, w, c, g)| format!("F[{a},{}] G[0,{c}] {g}", a + w)),
+        (0u32..12, 0u32..10, bounded_body()).prop_map(|(a, w, body)| format!("F[{a},{}] ({body})", a + w)),
+        // A body longer than c is outside the fragment: such cases are skipped.
+        (0u32..12, 0u32..10, 1u32..6, bounded_body()).prop_map(|(a, w, c, body)| format!("G[{a},{}] F[0,{c}] ({body})", a + w)),
+    ]
+}
+
+/// Target bodies beyond the paper's G[0,c] γ: disjunctions of holds, until,
+/// a G that starts late, a γ followed by an F.
+fn bounded_body() -> impl Strategy<Value = String> {
+    let g = || prop::sample::select(GAMMAS);
+    prop_oneof![
+        (0u32..4, g(), 0u32..4, g()).prop_map(|(c, g1, d, g2)| format!("G[0,{c}] {g1} | G[0,{d}] {g2}")),
+        (0u32..4, g(), g()).prop_map(|(c, g1, g2)| format!("{g1} U[0,{c}] {g2}")),
+        (1u32..3, 0u32..3, g()).prop_map(|(a, w, g)| format!("G[{a},{}] {g}", a + w)),
+        (g(), 1u32..4, g()).prop_map(|(g1, c, g2)| format!("{g1} & F[1,{c}] {g2}")),
     ]
 }
 
@@ -304,4 +326,40 @@ proptest! {
         let b = a + len;
         prop_assert_eq!(stlc::check::split::pieces(stlc::ir::Interval::new(a, b), &points), pieces_by_definition(a, b, &points));
     }
+}
+
+/// Soundness of the carries of a progress conjunct whose body reads ℓ = 2 steps
+/// (beyond the paper), exhaustively: every accepted split and τ (0..=c − ℓ, the
+/// bound that makes the carry-in reach far enough), every 0/1 trace.
+#[test]
+fn progress_with_a_body_is_sound_for_every_accepted_tau_exhaustively() {
+    let (mut checked, mut antecedent_held) = (0u64, 0u64);
+    for a in 0..=2u32 {
+        for b in a..=3 {
+            for c in 2..=4u32 {
+                let f = format!("G[{a},{b}] F[0,{c}] (x >= 1 & F[2,2] x <= 0)");
+                let p = program(&format!("model m {{ state x; }}\nspec s = {f};"));
+                let spec = &p.specs[0];
+                let fragment = spec.fragment("test").unwrap();
+                let traces: Vec<Vec<Vec<f64>>> = all_bit_traces(spec.length as usize + 1).collect();
+                for ks in kappas(spec.length) {
+                    for tau in 0..=c {
+                        let given = |v: &[u32]| v.iter().map(|k| Given { value: *k as f64, span: spec.span }).collect::<Vec<_>>();
+                        let request = SplitRequest { points: given(&ks), tau: given(&[tau]), at: spec.span };
+                        let Ok(plan) = stlc::check::split::validate(&fragment, &request, &Limits::default()) else { continue };
+                        assert!(tau + 2 <= c, "{f}: τ = {tau} accepted");
+                        let split = lower(&fragment, &plan, Form::Complete).formula();
+                        for x in &traces {
+                            checked += 1;
+                            if satisfies(&split, x, 0) {
+                                antecedent_held += 1;
+                                assert!(satisfies(&spec.formula, x, 0), "{f} split at {ks:?} tau {tau} unsound on {x:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 100_000 && antecedent_held > 1_000, "{checked} {antecedent_held}");
 }

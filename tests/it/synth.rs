@@ -512,3 +512,33 @@ fn a_term_that_is_not_affine_is_refused_by_synthesis_and_named() {
     let o = stlc(&["synth", path, "--mode", "monolithic"]);
     assert_eq!(code(&o), 0, "{}", text(&o.stderr));
 }
+
+/// A target whose body is temporal (beyond the paper's G[0,c] γ), as stlpy's
+/// EitherOr has it: reach A or B and stay 3 steps, then the goal. Modular
+/// synthesis splits it, each segment's MILP holds the body's whole window, and
+/// every mode's trajectory satisfies the spec (re-checked here).
+#[test]
+fn a_target_with_a_temporal_body_is_synthesised_modularly() {
+    let src = "model plane { state x, y; input ux in [-1, 1]; input uy in [-1, 1]; x' = x + ux; y' = y + uy; init x = 0, y = 0; }
+region A = box { x in [4, 5], y in [4, 5] };
+region B = box { x in [6, 7], y in [-1, 0] };
+region GOAL = box { x in [0, 1], y in [6, 7] };
+spec s = F[0,12] (G[0,3] A | G[0,3] B) & G[0,24] x <= 8 & F[16,24] GOAL;
+split s at 0, 8, 16, 24;
+";
+    let p = load(src);
+    let spec = &p.specs[0];
+    let classes: Vec<&str> = spec.conjuncts.iter().map(|c| c.kind_name()).collect();
+    assert_eq!(classes, ["target", "safety", "target"]);
+    assert_eq!(spec.conjuncts[0].complete_interval(), stlc::ir::Interval::new(0, 15));
+    for mode in [Mode::Algorithm1, Mode::Modular, Mode::Monolithic] {
+        let r = synthesise(&p, spec, mode, &options(Objective::Effort { weight: 1.0 }));
+        assert_eq!(r.outcome, Outcome::Satisfied, "{mode:?}: {}", r.message);
+        assert!(recheck(&p, r.trajectory.as_ref().unwrap()) >= -1e-6, "{mode:?}");
+    }
+    // The pieces: clipped to end ℓ = 3 steps before their segment does.
+    let split = stlc::lower::complete(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap());
+    let names = &p.models[0].states;
+    let pieces: Vec<String> = split.segments.iter().map(|s| s.targets[0].as_ref().map_or("false".into(), |t| stlc::ir::print::formula(&t.formula, names))).collect();
+    assert_eq!(pieces, ["F[0,5] (G[0,3] A | G[0,3] B)", "F[8,12] (G[0,3] A | G[0,3] B)", "false"]);
+}
