@@ -53,6 +53,17 @@ pub enum Class {
         /// ψ.
         body: Formula,
     },
+    /// `φ U[a,b] ψ`, φ and ψ temporal-free (beyond the paper): the witness
+    /// segment meets ψ with φ held since its start, every earlier segment holds φ
+    /// throughout.
+    Until {
+        /// \[a,b\].
+        interval: Interval,
+        /// φ, held until the witness.
+        phi: Formula,
+        /// ψ, met at the witness.
+        psi: Formula,
+    },
     /// Outside the fragment, and why.
     General {
         /// Why, for the diagnostic.
@@ -76,6 +87,7 @@ impl Conjunct {
             Class::Safety { .. } => "safety",
             Class::Progress { .. } => "progress",
             Class::Target { .. } | Class::BoundedTarget { .. } => "target",
+            Class::Until { .. } => "until",
             Class::General { .. } => "general",
         }
     }
@@ -88,6 +100,7 @@ impl Conjunct {
             Class::Progress { interval, c, length, .. } => Interval::new(interval.a, interval.b + c + length),
             Class::Target { interval, c, .. } => Interval::new(interval.a, interval.b + c),
             Class::BoundedTarget { interval, length, .. } => Interval::new(interval.a, interval.b + length),
+            Class::Until { interval, .. } => Interval::new(0, interval.b),
             Class::General { .. } => Interval::new(0, self.formula.length() as u32),
         }
     }
@@ -126,7 +139,8 @@ fn class_of(f: &Formula) -> Class {
             // The body's length fits the horizon: it is part of the spec's, which was checked.
             _ => Class::BoundedTarget { interval: *i, length: g.length() as u32, body: (**g).clone() },
         },
-        Kind::Until(..) => general("until is not part of the fragment"),
+        Kind::Until(phi, i, psi) if phi.is_boolean() && psi.is_boolean() => Class::Until { interval: *i, phi: (**phi).clone(), psi: (**psi).clone() },
+        Kind::Until(..) => general("until with temporal operands is not part of the fragment (φ U[a,b] ψ needs φ and ψ temporal-free)"),
         _ if f.has_past() => general("past operators (O, H, S) are not part of the fragment"),
         _ if f.is_boolean() => Class::Safety { interval: Interval::new(0, 0), gamma: f.clone() },
         Kind::Not(_) => general("a negated temporal formula (push the negation inside: !G f is F !f)"),
@@ -157,12 +171,14 @@ pub enum Shape {
         /// ℓ = L(ψ).
         length: u32,
     },
+    /// `φ U[a,b] ψ` (the conjunct's `gamma` is ψ, its `phi` φ).
+    Until,
 }
 
 impl Shape {
     /// A target, of either kind: one piece of it must hold, in some segment.
     pub fn is_target(self) -> bool {
-        matches!(self, Shape::Target { .. } | Shape::BoundedTarget { .. })
+        matches!(self, Shape::Target { .. } | Shape::BoundedTarget { .. } | Shape::Until)
     }
 }
 
@@ -176,8 +192,11 @@ pub struct FragmentConjunct<'s> {
     pub shape: Shape,
     /// The outer interval \[a,b\].
     pub interval: Interval,
-    /// The temporal-free γ (for a [`Shape::BoundedTarget`], the body ψ).
+    /// The temporal-free γ (for a [`Shape::BoundedTarget`], the body ψ; for
+    /// [`Shape::Until`], ψ).
     pub gamma: &'s Formula,
+    /// φ of an until, held until the witness.
+    pub phi: Option<&'s Formula>,
     /// Where the user wrote the conjunct.
     pub span: crate::span::Span,
 }
@@ -194,7 +213,27 @@ impl FragmentConjunct<'_> {
             Shape::Target { c: 0 } => Formula::eventually(i, gamma, self.span),
             Shape::Target { c } => Formula::eventually(i, Formula::always(Interval::new(0, c), gamma, self.span), self.span),
             Shape::BoundedTarget { .. } => Formula::eventually(i, gamma, self.span),
+            Shape::Until => self.until_piece(0, i),
         }
+    }
+
+    /// An until's piece in the segment starting at `start`, `i` its witness
+    /// steps: `G[s,s] (φ U[i.a − s, i.b − s] ψ)`, φ from the segment's start to
+    /// the witness (`φ U[i] ψ` itself when s = 0). For any other class, `over(i)`.
+    pub fn until_piece(&self, start: u32, i: Interval) -> Formula {
+        let (Shape::Until, Some(phi)) = (self.shape, self.phi) else { return self.over(i) };
+        let local = Interval::new(i.a - start, i.b - start);
+        let until = Formula::new(crate::ir::Kind::Until(Box::new(phi.clone()), local, Box::new(self.gamma.clone())), self.span);
+        if start == 0 {
+            until
+        } else {
+            Formula::always(Interval::new(start, start), until, self.span)
+        }
+    }
+
+    /// `G[s,e] φ`: what an open until asks of a segment \[s,e\] without its witness.
+    pub fn until_pending(&self, s: u32, e: u32) -> Option<Formula> {
+        self.phi.map(|phi| Formula::always(Interval::new(s, e), phi.clone(), self.span))
     }
 
     /// ℓ = L(ψ) of a progress conjunct's body (0 for γ and every other class):
@@ -224,6 +263,7 @@ impl FragmentConjunct<'_> {
             Shape::Safety => 0,
             Shape::Progress { c, .. } | Shape::Target { c } => c,
             Shape::BoundedTarget { length } => length,
+            Shape::Until => 0,
         }
     }
 }
@@ -247,9 +287,14 @@ impl<'s> FragmentSpec<'s> {
                 Class::Progress { interval, c, gamma, length } => (Shape::Progress { c: *c, length: *length }, *interval, gamma),
                 Class::Target { interval, c, gamma } => (Shape::Target { c: *c }, *interval, gamma),
                 Class::BoundedTarget { interval, length, body } => (Shape::BoundedTarget { length: *length }, *interval, body),
+                Class::Until { interval, psi, .. } => (Shape::Until, *interval, psi),
                 Class::General { reason } => return Err((c, reason)),
             };
-            conjuncts.push(FragmentConjunct { index, shape, interval, gamma, span: c.formula.span });
+            let phi = match &c.class {
+                Class::Until { phi, .. } => Some(phi),
+                _ => None,
+            };
+            conjuncts.push(FragmentConjunct { index, shape, interval, gamma, phi, span: c.formula.span });
         }
         Ok(FragmentSpec { spec, conjuncts })
     }

@@ -197,6 +197,15 @@ impl Spec {
         self.conjuncts.iter().all(|c| !matches!(c.class, Class::General { .. }))
     }
 
+    /// How many conjuncts of each class: `2 safety, 1 progress, 1 target`
+    /// (and `, 1 until` when there are untils).
+    pub fn class_counts(&self) -> String {
+        let count = |k: &str| self.conjuncts.iter().filter(|c| c.kind_name() == k).count();
+        let untils = count("until");
+        let until = if untils > 0 { format!(", {untils} until") } else { String::new() };
+        format!("{} safety, {} progress, {} target{until}", count("safety"), count("progress"), count("target"))
+    }
+
     /// The typed view of a spec in the fragment, for an operation that needs it
     /// (`operation` names it in the diagnostic); otherwise a diagnostic naming the
     /// first conjunct outside the fragment and why.

@@ -46,6 +46,9 @@ pub struct SegmentDoc {
     pub target: Option<String>,
     /// One entry per target conjunct, in order (canonical text or `false`).
     pub targets: Vec<String>,
+    /// One entry per target conjunct: what the segment holds while that target
+    /// is still to be met later (an until's `G[κ_{z−1}, κ_z] φ`), or `null`.
+    pub pending: Vec<Option<String>>,
 }
 
 /// The data of `split` of `spec`.
@@ -65,6 +68,7 @@ pub fn document(program: &Program, spec: &Spec, split: &SplitForm) -> SplitDoc {
                 formulas: s.pieces.iter().map(|p| print::formula(&p.formula, names)).collect(),
                 target: targets.first().cloned(),
                 targets,
+                pending: s.pending.iter().map(|t| t.as_ref().map(|p| print::formula(&p.formula, names))).collect(),
             }
         })
         .collect();
@@ -111,7 +115,7 @@ pub fn text(file: &ast::File, program: &Program, spec: &Spec, split: &SplitForm,
     let mut used = BTreeSet::new();
     for s in &split.segments {
         s.pieces.iter().for_each(|p| names_in(&p.formula, &mut used));
-        s.targets.iter().flatten().for_each(|p| names_in(&p.formula, &mut used));
+        s.targets.iter().chain(&s.pending).flatten().for_each(|p| names_in(&p.formula, &mut used));
     }
     // Close over the definitions' own references.
     let defs: Vec<&ast::Definition> = file.items.iter().filter_map(|i| if let ast::Item::Region(d) | ast::Item::Formula(d) = i { Some(d) } else { None }).collect();
@@ -149,6 +153,9 @@ pub fn text(file: &ast::File, program: &Program, spec: &Spec, split: &SplitForm,
     let _ = writeln!(out, "// {form} of spec `{}` from {source_name}", spec.name);
     let _ = writeln!(out, "// at {}{}; all times absolute.", kappa.join(", "), if tau.is_empty() { String::new() } else { format!(", tau {}", tau.join(", ")) });
     let _ = writeln!(out, "// {} holds when every {}_z holds and, for each target, one {}_z_target does.", if split.form == Form::Complete { "The split (and so the spec)" } else { "The spec" }, spec.name, spec.name);
+    if split.segments.iter().any(|s| s.pending.iter().any(Option::is_some)) {
+        let _ = writeln!(out, "// An until's {}_z_target counts when every earlier segment held its _pending.", spec.name);
+    }
     out.push('\n');
     out.push_str(&printer::file(&kept));
     for (z, s) in split.segments.iter().enumerate() {
@@ -169,6 +176,9 @@ pub fn text(file: &ast::File, program: &Program, spec: &Spec, split: &SplitForm,
                 None => {
                     let _ = writeln!(out, "// {}_{z1}{suffix}: false (no piece of this target fits in the segment)", spec.name);
                 }
+            }
+            if let Some(p) = &s.pending[t] {
+                let _ = writeln!(out, "spec {}_{z1}{suffix}_pending for {} = {};", spec.name, model.name, print::formula(&p.formula, &model.states));
             }
         }
     }

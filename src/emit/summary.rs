@@ -13,8 +13,7 @@ pub fn check_summary(program: &Program) -> String {
         let model = program.model_of(spec);
         let names = &model.states;
         let fragment = if spec.in_fragment() {
-            let count = |k: &str| spec.conjuncts.iter().filter(|c| c.kind_name() == k).count();
-            format!("in the fragment: {} safety, {} progress, {} target", count("safety"), count("progress"), count("target"))
+            format!("in the fragment: {}", spec.class_counts())
         } else {
             "outside the fragment".to_string()
         };

@@ -41,7 +41,7 @@ pub fn svg(program: &Program, spec: &Spec, split: &SplitForm) -> String {
     rows.push(Row { label: format!("spec {} (L = {})", spec.name, spec.length), syntactic: None, complete: None, colour: "#333", heading: true });
     for c in &spec.conjuncts {
         let syntactic = match &c.class {
-            Class::Safety { interval, .. } | Class::Progress { interval, .. } | Class::Target { interval, .. } | Class::BoundedTarget { interval, .. } => Some(*interval),
+            Class::Safety { interval, .. } | Class::Progress { interval, .. } | Class::Target { interval, .. } | Class::BoundedTarget { interval, .. } | Class::Until { interval, .. } => Some(*interval),
             Class::General { .. } => None,
         };
         rows.push(Row {
@@ -70,6 +70,9 @@ pub fn svg(program: &Program, spec: &Spec, split: &SplitForm) -> String {
                 }),
                 None => rows.push(Row { label: "target  false".into(), syntactic: None, complete: None, colour, heading: false }),
             }
+        }
+        for p in s.pending.iter().flatten() {
+            rows.push(Row { label: format!("pending  {}", print::formula(&p.formula, names)), syntactic: Some(outer(&p.formula)), complete: Some(support(&p.formula)), colour, heading: false });
         }
     }
     let label_w = rows.iter().map(|r| r.label.chars().count()).max().unwrap_or(10) as f64 * CHAR + 20.0;

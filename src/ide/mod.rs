@@ -254,9 +254,8 @@ impl Document {
         let Some(program) = self.analysis.checked.as_ref().map(|c| &c.program) else { return format!("**spec** `{name}`") };
         let Some(spec) = program.spec(name) else { return format!("**spec** `{name}` (has errors)") };
         let model = program.model_of(spec);
-        let count = |k: &str| spec.conjuncts.iter().filter(|c| c.kind_name() == k).count();
         let class = match spec.fragment("hover") {
-            Ok(_) => format!("in the fragment: {} safety, {} progress, {} target", count("safety"), count("progress"), count("target")),
+            Ok(_) => format!("in the fragment: {}", spec.class_counts()),
             Err(d) => format!("outside the fragment: {}", d.primary.map_or(d.message.clone(), |l| l.message)),
         };
         let split = match (&spec.split, spec.fragment("hover")) {

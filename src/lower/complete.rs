@@ -21,6 +21,11 @@
 //! (κ_z − c − ℓ, q] has the carry-out's witness t₁ ≤ κ_z − ℓ < k + c when k ≤ t₁,
 //! and otherwise the carry-in's t₂ ≥ κ_z ≥ k with t₂ ≤ κ_z + c − ℓ − τ < k + c;
 //! each witness's ψ reads only its own segment.
+//!
+//! An until φ U\[a,b\] ψ (φ, ψ temporal-free) is a target whose piece in segment
+//! z is φ held from κ_{z−1} up to a witness of ψ in the piece's steps, with every
+//! earlier segment's pending piece G\[κ_{y−1}, κ_y\] φ: its steps need no clip
+//! (ℓ = 0), and the separation already has it as φ U\[a,b\] ψ means.
 
 use super::{separate, CompleteSplit, Piece, Role};
 use crate::check::{FragmentSpec, SplitPlan};
@@ -89,6 +94,7 @@ pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan, keep: &dyn Fn(usize)
             }
         }
         form.segments[z].pieces = new;
+        let start = form.segments[z].start;
         for target in form.segments[z].targets.iter_mut() {
             let Some(p) = target.take() else { continue };
             let c = &conjuncts[p.conjunct];
@@ -97,7 +103,7 @@ pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan, keep: &dyn Fn(usize)
             let hi = (end as i64 - hold as i64).min(i.b as i64);
             if hi >= i.a as i64 {
                 let cut = Interval::new(i.a, hi as u32);
-                *target = Some(Piece { formula: c.over(cut), interval: cut, ..p });
+                *target = Some(Piece { formula: c.until_piece(start, cut), interval: cut, ..p });
             }
         }
     }

@@ -56,6 +56,8 @@ pub enum Role {
     CarryIn,
     /// A piece of a target conjunct.
     Target,
+    /// `G[κ_{z−1}, κ_z] φ`: what an until not yet met asks of a segment.
+    Pending,
 }
 
 /// A piece of a conjunct in one segment.
@@ -82,6 +84,10 @@ pub struct Segment {
     pub pieces: Vec<Piece>,
     /// φᵗ_z: one entry per target conjunct (in conjunct order), `None` = `false`.
     pub targets: Vec<Option<Piece>>,
+    /// Per target conjunct, what the segment must hold while that target is
+    /// still to be met in a later segment: `G[κ_{z−1}, κ_z] φ` for an until,
+    /// `None` (nothing) for the other targets.
+    pub pending: Vec<Option<Piece>>,
 }
 
 /// A spec split in time, in either form.
@@ -105,11 +111,18 @@ impl SplitForm {
         Formula::and(self.segments[z].pieces.iter().map(|p| p.formula.clone()).collect(), self.span)
     }
 
-    /// ⋀_z φ_z ∧ ⋀_t ⋁_z φᵗ_{t,z}: the whole split as one formula.
+    /// ⋀_z φ_z ∧ ⋀_t ⋁_z (φᵗ_{t,z} ∧ ⋀_{y<z} πᵗ_{t,y}): the whole split as one
+    /// formula, π the pending pieces (an until's φ before its witness segment).
     pub fn formula(&self) -> Formula {
         let mut all: Vec<Formula> = self.segments.iter().flat_map(|s| s.pieces.iter().map(|p| p.formula.clone())).collect();
         for t in 0..self.target_conjuncts.len() {
-            let options: Vec<Formula> = self.segments.iter().filter_map(|s| s.targets[t].as_ref().map(|p| p.formula.clone())).collect();
+            let options: Vec<Formula> = (0..self.segments.len())
+                .filter_map(|z| {
+                    let piece = self.segments[z].targets[t].as_ref()?;
+                    let before = self.segments[..z].iter().filter_map(|s| s.pending[t].as_ref().map(|p| p.formula.clone()));
+                    Some(Formula::and(before.chain([piece.formula.clone()]).collect(), self.span))
+                })
+                .collect();
             all.push(Formula::or(options, self.span));
         }
         Formula::and(all, self.span)
@@ -158,11 +171,14 @@ pub fn complete_segment(fragment: &FragmentSpec<'_>, j: u32, k: u32, tau: &[u32]
     // [a, b + c]: the steps a conjunct's pieces, carry-ins and held windows span.
     let reaches = |i: usize| {
         let c = &conjuncts[i];
-        c.interval.a <= k && c.interval.b + c.reach() >= j
+        // An until asks φ of every segment from 0 until its witness.
+        let start = if c.shape == crate::check::Shape::Until { 0 } else { c.interval.a };
+        start <= k && c.interval.b + c.reach() >= j
     };
     let split = complete::split(fragment, &plan, &reaches);
     let mut segments = split.0.segments.into_iter();
-    segments.find(|s| s.start == j).unwrap_or(Segment { start: j, end: k, pieces: vec![], targets: vec![None; split.0.target_conjuncts.len()] })
+    let n = split.0.target_conjuncts.len();
+    segments.find(|s| s.start == j).unwrap_or(Segment { start: j, end: k, pieces: vec![], targets: vec![None; n], pending: vec![None; n] })
 }
 
 /// `fragment` in the form asked for.

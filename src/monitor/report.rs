@@ -225,12 +225,14 @@ struct SegmentWatch {
     end: u32,
     watch: Watch,
     targets: Vec<Option<Watch>>,
+    /// An until's pending piece per target (`None`: nothing pending).
+    pending: Vec<Option<Watch>>,
 }
 
 impl SegmentWatch {
     /// Its verdict and its target pieces' are known.
     fn settled(&self) -> bool {
-        self.watch.at0.is_some() && self.targets.iter().flatten().all(|t| t.at0.is_some())
+        self.watch.at0.is_some() && self.targets.iter().chain(&self.pending).flatten().all(|t| t.at0.is_some())
     }
 }
 
@@ -278,6 +280,7 @@ impl Session {
                         end: s.end,
                         watch: Watch::new(&sp.segment_formula(z)),
                         targets: s.targets.iter().map(|t| t.as_ref().map(|p| Watch::new(&p.formula))).collect(),
+                        pending: s.pending.iter().map(|t| t.as_ref().map(|p| Watch::new(&p.formula))).collect(),
                     })
                     .collect()
             })
@@ -297,7 +300,7 @@ impl Session {
             }
             for s in &mut self.segments {
                 s.watch.push(x);
-                s.targets.iter_mut().flatten().for_each(|t| t.push(x));
+                s.targets.iter_mut().chain(s.pending.iter_mut()).flatten().for_each(|t| t.push(x));
             }
         }
         let first = &mut self.first;
@@ -311,7 +314,7 @@ impl Session {
         }
         for s in &mut self.segments {
             s.watch.flush();
-            s.targets.iter_mut().flatten().for_each(Watch::flush);
+            s.targets.iter_mut().chain(s.pending.iter_mut()).flatten().for_each(Watch::flush);
         }
         // Once every conjunct and segment has its verdict, only the spec runs.
         self.watching = !(self.conjuncts.iter().all(ConjunctWatch::settled) && self.segments.iter().all(SegmentWatch::settled));
@@ -365,11 +368,18 @@ impl Session {
         let mut split_verdict = self.split.then_some(Verdict::Satisfied);
         let ntargets = self.segments.first().map_or(0, |s| s.targets.len());
         let mut met = vec![Verdict::Violated; ntargets];
+        // Per target: every earlier segment held its pending piece (an until's φ).
+        let mut held = vec![Verdict::Satisfied; ntargets];
         for s in &mut self.segments {
             let verdict = Verdict::of(s.watch.finish(tail));
             let targets: Vec<Verdict> = s.targets.iter_mut().map(|t| t.as_mut().map_or(Verdict::Violated, |w| Verdict::of(w.finish(tail)))).collect();
-            for (m, t) in met.iter_mut().zip(&targets) {
-                *m = m.or(*t);
+            for ((m, t), h) in met.iter_mut().zip(&targets).zip(&held) {
+                *m = m.or(h.and(*t));
+            }
+            for (h, p) in held.iter_mut().zip(s.pending.iter_mut()) {
+                if let Some(w) = p {
+                    *h = h.and(Verdict::of(w.finish(tail)));
+                }
             }
             split_verdict = split_verdict.map(|v| v.and(verdict));
             segments.push(SegmentReport { index: s.index, start: s.start, end: s.end, verdict, targets });

@@ -193,7 +193,11 @@ impl<'a> Pricer<'a> {
             .conjuncts()
             .iter()
             .map(|c| {
-                let key = print::body(c.gamma, &model.states);
+                // An until's pieces depend on φ as well as ψ.
+                let key = match c.phi {
+                    Some(phi) => format!("{} U {}", print::body(phi, &model.states), print::body(c.gamma, &model.states)),
+                    None => print::body(c.gamma, &model.states),
+                };
                 let next = ids.len();
                 *ids.entry(key).or_insert(next)
             })
@@ -236,6 +240,7 @@ impl<'a> Pricer<'a> {
             (Role::Target, Shape::Target { c }) => (3, c),
             (Role::Target, Shape::BoundedTarget { length }) => (4, length),
             (Role::Target, _) => (3, 0),
+            (Role::Pending, _) => (5, 0),
         };
         let (p, q) = (piece.interval.a, piece.interval.b);
         let key = (self.gamma[piece.conjunct], shape, c, q - p, end.saturating_sub(p));
@@ -278,7 +283,7 @@ impl<'a> Pricer<'a> {
 
     fn price(&mut self, j: u32, k: u32) -> Priced {
         let seg = lower::complete_segment(self.fragment, j, k, &self.tau);
-        let pieces: Vec<Piece> = seg.pieces.iter().chain(seg.targets.iter().flatten()).cloned().collect();
+        let pieces: Vec<Piece> = seg.pieces.iter().chain(seg.targets.iter().flatten()).chain(seg.pending.iter().flatten()).cloned().collect();
         let mut priced = Priced { cost: self.base(k - j), carry_out: 0 };
         for p in &pieces {
             let c = self.piece(p, k);

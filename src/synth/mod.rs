@@ -627,7 +627,7 @@ pub fn preflight(plant: &Plant<'_>, spec: &Spec, method: Method<'_>, limits: &Li
         }
         Method::Algorithm1(split) | Method::Modular(split) => split,
     };
-    let targets: Vec<&Formula> = split.segments.iter().flat_map(|s| s.targets.iter().flatten().map(|p| &p.formula)).collect();
+    let targets: Vec<&Formula> = split.segments.iter().flat_map(|s| s.targets.iter().chain(&s.pending).flatten().map(|p| &p.formula)).collect();
     let formulas: Vec<Formula> = (0..split.segments.len()).map(|z| split.segment_formula(z)).collect();
     for z in 0..formulas.len() {
         let pair: Vec<&Formula> = formulas[z..(z + 2).min(formulas.len())].iter().chain(targets.iter().copied()).collect();
@@ -878,7 +878,28 @@ fn step(run: &mut Run<'_>, split: &CompleteSplit, z: usize, x0: &[f64], met: &[O
     let open = |zz: usize| -> Vec<Formula> {
         (0..met.len()).filter(|t| met[*t].is_none()).filter_map(|t| split.segments[zz].targets[t].as_ref().map(|p| p.formula.clone())).collect()
     };
-    let here = split.segment_formula(z);
+    // What the open untils ask of segment zz: φ throughout (the pending
+    // pieces), but for those whose witness piece segment `tried` is held to.
+    let pending = |zz: usize, tried: Option<usize>| -> Vec<Formula> {
+        (0..met.len())
+            .filter(|t| met[*t].is_none() && tried.is_none_or(|s| split.segments[s].targets[*t].is_none()))
+            .filter_map(|t| split.segments[zz].pending[t].as_ref().map(|p| p.formula.clone()))
+            .collect()
+    };
+    // A target piece, or where it is not met the pending piece: the hard
+    // constraint of a segment that tries its open targets softly.
+    let either = |zz: usize| -> Vec<Formula> {
+        (0..met.len())
+            .filter(|t| met[*t].is_none())
+            .filter_map(|t| match (&split.segments[zz].targets[t], &split.segments[zz].pending[t]) {
+                (Some(w), Some(p)) => Some(Formula::or(vec![w.formula.clone(), p.formula.clone()], p.formula.span)),
+                _ => None,
+            })
+            .collect()
+    };
+    let alone = split.segment_formula(z);
+    let here = Formula::and([vec![alone.clone()], pending(z, None)].concat(), alone.span);
+    let trying = Formula::and([vec![alone.clone()], pending(z, Some(z))].concat(), alone.span);
     let t0 = split.segments[z].start as usize;
     // (hard formulas, soft ones, end, label)
     let mut attempts: Vec<(Vec<Formula>, Vec<Formula>, usize, String)> = Vec::new();
@@ -886,11 +907,14 @@ fn step(run: &mut Run<'_>, split: &CompleteSplit, z: usize, x0: &[f64], met: &[O
         let next = split.segment_formula(z + 1);
         let t2 = split.segments[z + 1].end as usize;
         if !open(z).is_empty() {
-            attempts.push(([vec![here.clone(), next.clone()], open(z)].concat(), Vec::new(), t2, format!("segments {}+{} with target", z + 1, z + 2)));
+            // Segment z meets its targets; the next one holds no pending piece
+            // of those, and the pending pieces of the others.
+            attempts.push(([vec![trying.clone(), next.clone()], open(z), pending(z + 1, Some(z))].concat(), Vec::new(), t2, format!("segments {}+{} with target", z + 1, z + 2)));
         }
         // When the next segment is the last one, it is the last chance for open targets.
         let last_chance = if z + 2 == segments { open(z + 1) } else { Vec::new() };
-        attempts.push(([vec![here, next], last_chance].concat(), Vec::new(), t2, format!("segments {}+{}", z + 1, z + 2)));
+        let next_pending = if z + 2 == segments { pending(z + 1, Some(z + 1)) } else { pending(z + 1, None) };
+        attempts.push(([vec![here, next], last_chance, next_pending].concat(), Vec::new(), t2, format!("segments {}+{}", z + 1, z + 2)));
     } else {
         let t1 = split.segments[z].end as usize;
         let targets = open(z);
@@ -898,9 +922,9 @@ fn step(run: &mut Run<'_>, split: &CompleteSplit, z: usize, x0: &[f64], met: &[O
             // Several open targets: as many as the segment can meet, in one MILP
             // (all or none would leave every target to a later, coarser split).
             // The last segment is their last chance: there all must be met.
-            attempts.push((vec![here.clone()], targets, t1, format!("segment {} with targets", z + 1)));
+            attempts.push(([vec![trying.clone()], either(z)].concat(), targets, t1, format!("segment {} with targets", z + 1)));
         } else if !targets.is_empty() {
-            attempts.push(([vec![here.clone()], targets].concat(), Vec::new(), t1, format!("segment {} with target", z + 1)));
+            attempts.push(([vec![trying.clone()], targets].concat(), Vec::new(), t1, format!("segment {} with target", z + 1)));
         }
         attempts.push((vec![here], Vec::new(), t1, format!("segment {}", z + 1)));
     }

@@ -277,10 +277,13 @@ fn split_rejects_bad_kappa_and_tau() {
 
 #[test]
 fn split_refuses_spec_outside_fragment() {
-    let o = stlc(&["split", "--color", "never", "specs/quadrotor_altitude.stl", "--kappa", "0,30"]);
+    let dir = super::common::scratch("outside-fragment");
+    let spec = dir.join("either.stl");
+    std::fs::write(&spec, "model m { state x, y; }\nspec s = G[0,10] x >= 0 & (G[0,5] x >= 1 | F[0,5] y >= 1);\n").unwrap();
+    let o = stlc(&["split", "--color", "never", spec.to_str().unwrap(), "--kappa", "0,10"]);
     assert_eq!(code(&o), 1);
     let err = text(&o.stderr);
-    assert!(err.contains("[E0408]") && err.contains("until is not part of the fragment"), "{err}");
+    assert!(err.contains("[E0408]") && err.contains("a disjunction of temporal formulas"), "{err}");
 }
 
 #[test]

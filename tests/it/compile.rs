@@ -97,7 +97,7 @@ fn every_shipped_specs_monitors_compile_without_warnings() {
             built += 1;
         }
     }
-    // Six shipped specs, two monitors each (one spec has an until: quadrotor_altitude).
+    // Six shipped specs, two monitors each.
     assert_eq!(built, 12);
 }
 

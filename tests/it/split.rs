@@ -121,6 +121,8 @@ fn complete_split_is_sound_for_every_accepted_tau_exhaustively() {
         ("F[{a},{b}] (x >= 1 & F[1,{c}] x <= 0)", 2),
         ("F[{a},{b}] G[1,{c}] x >= 1", 2),
         ("G[{a},{b}] F[0,{c}] (x >= 1 & F[1,1] x <= 0)", 3),
+        // An until (beyond the paper): no window c, one pass.
+        ("x >= 1 U[{a},{b}] x <= 0", 1),
     ] {
         for a in 0..=4u32 {
             for b in a..=5 {
@@ -174,6 +176,7 @@ fn conjunct() -> impl Strategy<Value = String> {
         (0u32..12, 0u32..10, 1u32..5, g.clone()).prop_map(|(a, w, c, g)| format!("G[{a},{}] F[0,{c}] {g}", a + w)),
         (0u32..12, 0u32..10, 0u32..4, g.clone()).prop_map(|(a, w, c, g)| format!("F[{a},{}] G[0,{c}] {g}", a + w)),
         (0u32..12, 0u32..10, bounded_body()).prop_map(|(a, w, body)| format!("F[{a},{}] ({body})", a + w)),
+        (0u32..12, 0u32..10, g.clone(), g.clone()).prop_map(|(a, w, g1, g2)| format!("({g1} U[{a},{}] {g2})", a + w)),
         // A body longer than c is outside the fragment: such cases are skipped.
         (0u32..12, 0u32..10, 1u32..6, bounded_body()).prop_map(|(a, w, c, body)| format!("G[{a},{}] F[0,{c}] ({body})", a + w)),
     ]
@@ -251,7 +254,7 @@ proptest! {
                 }
             }
             for s in &split.segments {
-                for piece in s.pieces.iter().map(|p| &p.formula).chain(s.targets.iter().flatten().map(|p| &p.formula)) {
+                for piece in s.pieces.iter().chain(s.targets.iter().flatten()).chain(s.pending.iter().flatten()).map(|p| &p.formula) {
                     let i = support(piece);
                     prop_assert!(s.start <= i.a && i.b <= s.end, "{} reads [{},{}] outside [{},{}]", c.source, i.a, i.b, s.start, s.end);
                 }

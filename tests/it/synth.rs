@@ -542,3 +542,35 @@ split s at 0, 8, 16, 24;
     let pieces: Vec<String> = split.segments.iter().map(|s| s.targets[0].as_ref().map_or("false".into(), |t| stlc::ir::print::formula(&t.formula, names))).collect();
     assert_eq!(pieces, ["F[0,5] (G[0,3] A | G[0,3] B)", "F[8,12] (G[0,3] A | G[0,3] B)", "false"]);
 }
+
+/// An until conjunct (beyond the paper), as stlpy's DoorPuzzle has them: keep
+/// out of the door until the key is reached. Segments before the witness's hold
+/// φ throughout (pending pieces), the witness segment holds it up to ψ, later
+/// ones are free of it: the route goes through the door after the key.
+#[test]
+fn an_until_is_synthesised_modularly() {
+    let src = "model plane { state x, y; input ux in [-1, 1]; input uy in [-1, 1]; x' = x + ux; y' = y + uy; init x = 0, y = 0; }
+region DOOR = box { x in [3, 4], y in [-5, 5] };
+region KEY = box { x in [0, 1], y in [4, 5] };
+region GOAL = box { x in [6, 7], y in [0, 1] };
+spec s = (!DOOR U[0,14] KEY) & F[10,24] GOAL & G[0,24] y <= 6;
+split s at 0, 8, 16, 24;
+";
+    let p = load(src);
+    let spec = &p.specs[0];
+    assert_eq!(spec.conjuncts[0].kind_name(), "until");
+    assert_eq!(spec.conjuncts[0].complete_interval(), stlc::ir::Interval::new(0, 14));
+    for mode in [Mode::Algorithm1, Mode::Modular, Mode::Monolithic] {
+        let r = synthesise(&p, spec, mode, &options(Objective::Effort { weight: 1.0 }));
+        assert_eq!(r.outcome, Outcome::Satisfied, "{mode:?}: {}", r.message);
+        let traj = r.trajectory.as_ref().unwrap();
+        assert!(recheck(&p, traj) >= -1e-6, "{mode:?}");
+        // The goal lies past the door: the route crosses it, after the key.
+        assert!(traj.states.iter().any(|s| (3.0..=4.0).contains(&s[0])), "{mode:?}");
+    }
+    let split = stlc::lower::complete(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap());
+    let names = &p.models[0].states;
+    let text = |t: &Option<stlc::lower::Piece>| t.as_ref().map_or("-".into(), |t| stlc::ir::print::formula(&t.formula, names));
+    let rows: Vec<(String, String)> = split.segments.iter().map(|s| (text(&s.targets[0]), text(&s.pending[0]))).collect();
+    assert_eq!(rows, [("!DOOR U[0,8] KEY".into(), "G[0,8] !DOOR".into()), ("G[8,8] (!DOOR U[0,6] KEY)".into(), "G[8,16] !DOOR".into()), ("-".into(), "-".into())]);
+}
