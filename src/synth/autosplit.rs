@@ -350,9 +350,30 @@ pub fn reach_steps(fragment: &FragmentSpec<'_>, model: &Model) -> u32 {
             Shape::BoundedTarget { length } => (length, 0),
             _ => (c.window(), c.window()),
         };
-        (c.interval.a..=c.interval.b).find(|s| (*s..=s + checked).all(|t| boxes.get(t as usize).is_some_and(|b| possible(c.gamma, true, b)))).map(|s| s + hold)
+        (c.interval.a..=c.interval.b).find(|s| (*s..=s + checked).all(|t| possible_at(c.gamma, true, &boxes, t as usize))).map(|s| s + hold)
     };
     fragment.targets().filter_map(earliest).min().unwrap_or(1).max(1)
+}
+
+/// `f` may hold at step `t` of a trajectory whose states lie in `boxes` (one
+/// per step): temporal-free parts by [`possible`] in the step's box, `G` and
+/// `F` over their windows' boxes; false only when it holds on no such
+/// trajectory. (The body of a target `F[a,b] (G[0,5] A | G[0,5] B)` is possible
+/// at t only where A or B can be held for the six steps from t.)
+fn possible_at(f: &crate::ir::Formula, pos: bool, boxes: &[Vec<(f64, f64)>], t: usize) -> bool {
+    use crate::ir::Kind;
+    let Some(b) = boxes.get(t) else { return false };
+    let window = |i: crate::ir::Interval| (t + i.a as usize..=t + i.b as usize).take_while(|s| *s < boxes.len());
+    match (&f.kind, pos) {
+        _ if f.is_boolean() => possible(f, pos, b),
+        (Kind::Not(g), _) => possible_at(g, !pos, boxes, t),
+        (Kind::And(gs), true) | (Kind::Or(gs), false) => gs.iter().all(|g| possible_at(g, pos, boxes, t)),
+        (Kind::Or(gs), true) | (Kind::And(gs), false) => gs.iter().any(|g| possible_at(g, pos, boxes, t)),
+        (Kind::Always(i, g), true) | (Kind::Eventually(i, g), false) => window(*i).all(|s| possible_at(g, pos, boxes, s)),
+        (Kind::Eventually(i, g), true) | (Kind::Always(i, g), false) => window(*i).any(|s| possible_at(g, pos, boxes, s)),
+        // Until and the past: assume it may hold.
+        _ => true,
+    }
 }
 
 /// `f` (temporal-free) may hold somewhere in the box `b`, by interval
