@@ -168,6 +168,10 @@ fn edit_distance(a: &str, b: &str) -> usize {
     d[a.len()][b.len()]
 }
 
+/// At most this many alternatives (see [`Spec::alternatives`]): each is a
+/// modular synthesis of its own.
+pub const MAX_ALTERNATIVES: usize = 16;
+
 /// A checked spec.
 #[derive(Debug, Clone)]
 pub struct Spec {
@@ -219,6 +223,47 @@ impl Spec {
             .label(format!("this conjunct is not safety, progress or target: {reason}"))
             .help("conjuncts must read G[a,b] γ, G[a,b] F[0,c] γ or F[a,b] G[0,c] γ with γ free of temporal operators; monitoring and monolithic synthesis accept any formula")
         })
+    }
+
+    /// A spec outside the fragment whose top-level disjunctions, distributed
+    /// over the other conjuncts, make specs in it: `G SAFE & (A | B)` is
+    /// `(G SAFE & A) | (G SAFE & B)`. Each alternative implies the spec, keeps its
+    /// length (so a trajectory of one is a trajectory of the spec) and has no
+    /// split of its own; those outside the fragment, and more than
+    /// [`MAX_ALTERNATIVES`] in all, are left out. Empty for a spec in the
+    /// fragment or without such disjunctions.
+    pub fn alternatives(&self) -> Vec<Spec> {
+        if self.in_fragment() {
+            return Vec::new();
+        }
+        let mut options: Vec<Vec<ir::Formula>> = vec![Vec::new()];
+        for c in self.formula.conjuncts() {
+            // A temporal-free disjunction is a safety γ already: not split.
+            fn disjuncts(f: &ir::Formula) -> Vec<&ir::Formula> {
+                match &f.kind {
+                    ir::Kind::Or(items) => items.iter().flat_map(disjuncts).collect(),
+                    _ => vec![f],
+                }
+            }
+            let choices = if c.is_boolean() { vec![c] } else { disjuncts(c) };
+            if options.len() * choices.len() > MAX_ALTERNATIVES {
+                return Vec::new();
+            }
+            options = options.iter().flat_map(|o| choices.iter().map(move |f| [o.clone(), vec![(*f).clone()]].concat())).collect();
+        }
+        if options.len() < 2 {
+            return Vec::new();
+        }
+        options
+            .into_iter()
+            .enumerate()
+            .map(|(i, items)| {
+                let formula = ir::Formula::and(items.iter().flat_map(|f| f.conjuncts()).cloned().collect(), self.formula.span);
+                let conjuncts = fragment::classify(&formula);
+                Spec { name: format!("{}#{}", self.name, i + 1), formula, conjuncts, split: None, split_request: None, ..self.clone() }
+            })
+            .filter(Spec::in_fragment)
+            .collect()
     }
 
     /// Span of the `split` declaration, if the file has one for this spec.

@@ -128,20 +128,67 @@ pub fn run(ctx: &Context, a: &SynthArgs) -> Exit {
         ModeArg::Algorithm1 => synth::Mode::Algorithm1,
         ModeArg::Monolithic => synth::Mode::Monolithic,
     };
-    let (fragment, planned) = if a.mode == ModeArg::Monolithic && !a.warm_start {
-        (None, None)
-    } else {
-        let what = if a.warm_start { "a warm start from modular synthesis" } else { "modular synthesis" };
-        let fragment = args::fragment(ctx, &loaded, spec, what)?;
-        let planned = args::split_plan(ctx, &loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose)?;
-        (Some(fragment), Some(planned))
-    };
     let mut announce = |c: &synth::Coarsening| {
         if !quiet {
             eprintln!("split {} failed ({}); merging segments into [{},{}] and trying again", autosplit::describe(&c.plan), c.why(), c.merged.0, c.merged.1);
         }
     };
-    let solved = synth::synthesise_mode(&plant, spec, fragment.as_ref(), mode, planned, &options, &ctx.limits, &mut progress, &mut announce);
+    // Outside the fragment, a spec whose top-level disjunctions make specs in
+    // it is solved through them, each over an automatic split.
+    let names = &program.model_of(spec).states;
+    let mut tell = |i: usize, alt: &stlc::check::Spec| {
+        if !quiet {
+            eprintln!("alternative {}: {}", i + 1, stlc::ir::print::formula(&alt.formula, names));
+        }
+    };
+    let alternatives = if a.warm_start || a.solve.kappa.is_some() || a.solve.tau.is_some() || spec.in_fragment() {
+        None
+    } else {
+        synth::synthesise_alternatives(&plant, spec, mode, &options, &ctx.limits, &mut progress, &mut announce, &mut tell)
+    };
+    let solved = match alternatives {
+        Some(Ok((i, _, planned))) => {
+            if !quiet {
+                eprintln!("alternative {} {}", i + 1, if planned.synthesis.outcome == Outcome::Satisfied { "answered" } else { "was tried last" });
+            }
+            Ok(planned)
+        }
+        Some(Err(d)) => Err(d),
+        None => solve(ctx, &loaded, spec, a, mode, &plant, &options, &mut progress, &mut announce)?,
+    };
+    report_run(ctx, &loaded, spec, a, &plant, &options, solved, started)
+}
+
+/// The run of one spec in `mode` (a modular one over its split).
+// run's context, spread out: the CLI's own arguments and what it has loaded.
+#[allow(clippy::too_many_arguments)]
+fn solve(
+    ctx: &Context,
+    loaded: &io::Loaded,
+    spec: &stlc::check::Spec,
+    a: &SynthArgs,
+    mode: synth::Mode,
+    plant: &stlc::check::Plant<'_>,
+    options: &synth::Options,
+    progress: &mut dyn FnMut(synth::Progress),
+    announce: &mut dyn FnMut(&synth::Coarsening),
+) -> Result<Result<synth::Planned, Diagnostic>, u8> {
+    let (fragment, planned) = if a.mode == ModeArg::Monolithic && !a.warm_start {
+        (None, None)
+    } else {
+        let what = if a.warm_start { "a warm start from modular synthesis" } else { "modular synthesis" };
+        let fragment = args::fragment(ctx, loaded, spec, what)?;
+        let planned = args::split_plan(ctx, loaded, &fragment, &a.solve.kappa, &a.solve.tau, args::Missing::Choose)?;
+        (Some(fragment), Some(planned))
+    };
+    Ok(synth::synthesise_mode(plant, spec, fragment.as_ref(), mode, planned, options, &ctx.limits, progress, announce))
+}
+
+/// Print and write what a run produced; its exit code.
+// run's context, spread out, and the run.
+#[allow(clippy::too_many_arguments)]
+fn report_run(ctx: &Context, loaded: &io::Loaded, spec: &stlc::check::Spec, a: &SynthArgs, plant: &stlc::check::Plant<'_>, options: &synth::Options, solved: Result<synth::Planned, Diagnostic>, started: Instant) -> Exit {
+    let program = &loaded.program;
     let synth::Planned { synthesis: result, plan, coarsenings } = match solved {
         Ok(r) => r,
         Err(d) => return Err(loaded.fail(ctx, &[d])),

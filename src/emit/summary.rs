@@ -15,7 +15,11 @@ pub fn check_summary(program: &Program) -> String {
         let fragment = if spec.in_fragment() {
             format!("in the fragment: {}", spec.class_counts())
         } else {
-            "outside the fragment".to_string()
+            match spec.alternatives().len() {
+                0 => "outside the fragment".to_string(),
+                1 => "outside the fragment; its disjunctions make 1 alternative in it (modular synthesis tries it)".to_string(),
+                n => format!("outside the fragment; its disjunctions make {n} alternatives in it (modular synthesis tries each)"),
+            }
         };
         let _ = writeln!(out, "spec {} for {}: L = {}, {}", spec.name, model.name, model.steps_in_time(spec.length), fragment);
         let texts: Vec<String> = spec.conjuncts.iter().map(|c| print::body(&c.formula, names)).collect();

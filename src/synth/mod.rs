@@ -509,6 +509,54 @@ pub fn synthesise_mode(
     synthesise(plant, spec, method, options, limits, progress).map(|r| plain(r, Some(split.plan)))
 }
 
+/// Modular synthesis of a spec outside the fragment through its alternatives
+/// ([`Spec::alternatives`]: its top-level disjunctions distributed), in the
+/// order written, each over an automatic split (made coarser when it fails):
+/// the first satisfied one is the answer, checked against `spec`'s own formula
+/// as well as the alternative's. `None` when the spec has no alternatives in
+/// the fragment; otherwise the index of the alternative that answered (or was
+/// tried last) with its run. `on_alternative` hears of each one tried.
+// synthesise_mode's arguments, plus who hears of each alternative.
+#[allow(clippy::too_many_arguments)]
+pub fn synthesise_alternatives(
+    plant: &Plant<'_>,
+    spec: &Spec,
+    mode: Mode,
+    options: &Options,
+    limits: &Limits,
+    progress: &mut dyn FnMut(Progress),
+    on_coarsen: &mut dyn FnMut(&Coarsening),
+    on_alternative: &mut dyn FnMut(usize, &Spec),
+) -> Option<Result<(usize, Spec, Planned), Diagnostic>> {
+    let alternatives = spec.alternatives();
+    if alternatives.is_empty() || mode == Mode::Monolithic {
+        return None;
+    }
+    let mut last = None;
+    for (i, alt) in alternatives.into_iter().enumerate() {
+        on_alternative(i, &alt);
+        let run = (|| {
+            let fragment = alt.fragment("modular synthesis")?;
+            let planned = autosplit::plan(&fragment, plant.model, autosplit::Points::Auto, None, autosplit::Missing::Choose, options.objective, limits).map_err(|e| e.diagnostics.into_iter().next().unwrap_or_else(|| Diagnostic::unlocated(crate::diagnostics::codes::INTERNAL, "no split")))?;
+            let mut planned = synthesise_mode(plant, &alt, Some(&fragment), mode, Some(planned), options, limits, progress, on_coarsen)?;
+            // The alternative implies the spec; the check says so for this trajectory.
+            if let (Outcome::Satisfied, Some(t)) = (planned.synthesis.outcome, &planned.synthesis.trajectory) {
+                if !semantics::satisfies(&spec.formula, &t.states, 0) {
+                    planned.synthesis.outcome = Outcome::CheckFailed;
+                    planned.synthesis.message = format!("internal error: the trajectory of alternative {} violates the spec; please report this with the spec", i + 1);
+                }
+            }
+            Ok(planned)
+        })();
+        match run {
+            Ok(p) if p.synthesis.outcome == Outcome::Satisfied => return Some(Ok((i, alt, p))),
+            Ok(p) => last = Some(Ok((i, alt, p))),
+            Err(d) => return Some(Err(d)),
+        }
+    }
+    last
+}
+
 /// A split that failed in [`synthesise_coarsening`], and the merge that followed.
 #[derive(Debug, Clone)]
 pub struct Coarsening {

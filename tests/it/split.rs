@@ -366,3 +366,32 @@ fn progress_with_a_body_is_sound_for_every_accepted_tau_exhaustively() {
     }
     assert!(checked > 100_000 && antecedent_held > 1_000, "{checked} {antecedent_held}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    /// A spec's alternatives (its top-level disjunctions distributed) each
+    /// imply it, are in the fragment and keep its length; when none was left
+    /// out, their disjunction is the spec.
+    #[test]
+    fn alternatives_imply_the_spec(cs in prop::collection::vec(conjunct(), 1..3), either in prop::collection::vec(conjunct(), 2..4), c in case()) {
+        let source = format!("model m {{ state x, y; }}\nspec s = {} & ({});", cs.join(" & "), either.join(" | "));
+        let p = program(&source);
+        let spec = &p.specs[0];
+        let alternatives = spec.alternatives();
+        for alt in &alternatives {
+            prop_assert!(alt.in_fragment());
+            prop_assert_eq!(alt.length, spec.length);
+        }
+        let whole = alternatives.len() == either.len();
+        for x in &c.traces {
+            let any = alternatives.iter().any(|a| satisfies(&a.formula, x, 0));
+            if any {
+                prop_assert!(satisfies(&spec.formula, x, 0), "{} alternative holds, spec does not on {:?}", source, x);
+            }
+            if whole && !spec.in_fragment() {
+                prop_assert_eq!(any, satisfies(&spec.formula, x, 0), "{}", source);
+            }
+        }
+    }
+}

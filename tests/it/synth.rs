@@ -574,3 +574,29 @@ split s at 0, 8, 16, 24;
     let rows: Vec<(String, String)> = split.segments.iter().map(|s| (text(&s.targets[0]), text(&s.pending[0]))).collect();
     assert_eq!(rows, [("!DOOR U[0,8] KEY".into(), "G[0,8] !DOOR".into()), ("G[8,8] (!DOOR U[0,6] KEY)".into(), "G[8,16] !DOOR".into()), ("-".into(), "-".into())]);
 }
+
+/// A spec outside the fragment whose disjunction makes alternatives in it
+/// (either/or missions): modular synthesis tries them in order, each over an
+/// automatic split, and the answer satisfies the original spec (re-monitored).
+#[test]
+fn an_either_or_mission_is_synthesised_through_its_alternatives() {
+    let dir = scratch("alternatives");
+    let spec = dir.join("either.stl");
+    // A is behind the wall, B is not: the first alternative fails, the second answers.
+    std::fs::write(&spec, "model plane { state x, y; input ux in [-1, 1]; input uy in [-1, 1]; x' = x + ux; y' = y + uy; init x = 0, y = 0; }
+region A = box { x in [4, 5], y in [4, 5] };
+region B = box { x in [-6, -5], y in [0, 1] };
+region WALL = box { x in [2, 3], y in [-9, 9] };
+spec s = G[0,20] !WALL & (F[0,10] G[0,2] A | F[0,10] G[0,2] B) & G[0,20] y <= 8;
+").unwrap();
+    let check = stlc(&["check", spec.to_str().unwrap()]);
+    assert!(text(&check.stdout).contains("its disjunctions make 2 alternatives in it"), "{}", text(&check.stdout));
+    let traj = dir.join("t.csv");
+    let o = stlc(&["synth", spec.to_str().unwrap(), "--out", traj.to_str().unwrap()]);
+    let err = text(&o.stderr);
+    assert_eq!(code(&o), 0, "{err}");
+    assert!(err.contains("alternative 1: G[0,20] !WALL & F[0,10] G[0,2] A") && err.contains("alternative 2 answered"), "{err}");
+    assert!(text(&o.stdout).contains("satisfied (modular"), "{}", text(&o.stdout));
+    let m = stlc(&["monitor", spec.to_str().unwrap(), traj.to_str().unwrap()]);
+    assert_eq!(code(&m), 0, "{}", text(&m.stdout));
+}
