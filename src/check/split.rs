@@ -214,15 +214,20 @@ pub fn validate(fragment: &FragmentSpec<'_>, request: &SplitRequest, limits: &Li
         }
         taus.push(t);
     }
-    // Lemma 2: every segment a progress conjunct lives in is at least its c long.
+    // Lemma 2: every segment a progress conjunct lives in is at least its c
+    // long — c + ℓ with a body of length ℓ, so that no piece handed across the
+    // segment's start reaches past its end (each segment's content then
+    // depends on its own ends only, which the automatic split's pricing needs).
     for (at, i, c, body) in &progress {
-        for z in progress_segments(*i, c + body, &ks) {
+        let need = c + body;
+        for z in progress_segments(*i, need, &ks) {
             let (k0, k1) = (ks[z], ks[z + 1]);
-            if k1 - k0 < *c {
+            if k1 - k0 < need {
+                let window = if *body == 0 { format!("the window c = {c}") } else { format!("c + ℓ = {need} (window {c}, body {body} steps)") };
                 errs.push(
-                    Diagnostic::new(codes::SPLIT_SEGMENT_TOO_SHORT, points[z].span.to(points[z + 1].span), format!("segment [{k0},{k1}] is {} steps long, shorter than the window c = {c} of a progress conjunct in it", k1 - k0))
+                    Diagnostic::new(codes::SPLIT_SEGMENT_TOO_SHORT, points[z].span.to(points[z + 1].span), format!("segment [{k0},{k1}] is {} steps long, shorter than {window} of a progress conjunct in it", k1 - k0))
                         .label("this segment")
-                        .with_secondary(*at, format!("needs segments of at least {c} steps"))
+                        .with_secondary(*at, format!("needs segments of at least {need} steps"))
                         .help("move the split points apart: each segment must be at least as long as the F[0,c] windows in it (Lemma 2)"),
                 );
             }

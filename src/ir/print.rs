@@ -31,27 +31,31 @@ pub fn predicate(p: &Affine, names: &[String]) -> String {
     let negatives = p.coeffs.iter().filter(|c| **c < 0.0).count();
     let positives = p.coeffs.iter().filter(|c| **c > 0.0).count();
     let (p, op) = if negatives > positives { (p.scale(-1.0), "<=") } else { (p.clone(), ">=") };
-    let mut lhs = String::new();
+    let mut lhs = linear(&p, names);
+    if lhs.is_empty() {
+        lhs.push('0');
+    }
+    format!("{lhs} {op} {}", number(-p.constant + 0.0))
+}
+
+/// The variables' part of an affine form, `2*x - y` (empty when there is none).
+fn linear(p: &Affine, names: &[String]) -> String {
+    let mut out = String::new();
     for (i, c) in p.coeffs.iter().enumerate() {
         if *c == 0.0 {
             continue;
         }
         let name = names.get(i).map(String::as_str).unwrap_or("?");
         let mag = c.abs();
-        let term = if mag == 1.0 { name.to_string() } else { format!("{}*{}", number(mag), name) };
-        if lhs.is_empty() {
-            if *c < 0.0 {
-                lhs.push('-');
-            }
-            lhs.push_str(&term);
+        let var = if mag == 1.0 { name.to_string() } else { format!("{}*{}", number(mag), name) };
+        if out.is_empty() {
+            out.push_str(if *c < 0.0 { "-" } else { "" });
+            out.push_str(&var);
         } else {
-            let _ = write!(lhs, " {} {}", if *c < 0.0 { "-" } else { "+" }, term);
+            let _ = write!(out, " {} {var}", if *c < 0.0 { "-" } else { "+" });
         }
     }
-    if lhs.is_empty() {
-        lhs.push('0');
-    }
-    format!("{lhs} {op} {}", number(-p.constant + 0.0))
+    out
 }
 
 /// `t` as arithmetic; `min` is the binding its position needs (1 for a sum's
@@ -92,21 +96,7 @@ fn constant(t: &Term) -> Option<f64> {
 
 /// An affine form as arithmetic: `2*x - y + 3`.
 fn affine(p: &Affine, names: &[String]) -> String {
-    let mut out = String::new();
-    for (i, c) in p.coeffs.iter().enumerate() {
-        if *c == 0.0 {
-            continue;
-        }
-        let name = names.get(i).map(String::as_str).unwrap_or("?");
-        let mag = c.abs();
-        let var = if mag == 1.0 { name.to_string() } else { format!("{}*{}", number(mag), name) };
-        if out.is_empty() {
-            out.push_str(if *c < 0.0 { "-" } else { "" });
-            out.push_str(&var);
-        } else {
-            let _ = write!(out, " {} {var}", if *c < 0.0 { "-" } else { "+" });
-        }
-    }
+    let mut out = linear(p, names);
     if out.is_empty() {
         return number(p.constant + 0.0);
     }

@@ -254,15 +254,14 @@ impl<'a> Pricer<'a> {
         cost
     }
 
-    /// Lemma 2 for the segment \[j,k\]: at least c long for every progress
-    /// conjunct with a piece or a carry-in in it (its complete interval
-    /// \[a, b+c\] reaches into the segment's interior).
+    /// Lemma 2 for the segment \[j,k\]: at least c (c + ℓ with a body of
+    /// length ℓ) long for every progress conjunct with a piece or a carry-in in
+    /// it (its complete interval \[a, b+c+ℓ\] reaches into the segment's interior).
     fn allowed(&self, j: u32, k: u32) -> bool {
         k - j >= self.min_len
             && self.fragment.progress().all(|p| {
-            let c = p.window();
             let lives = p.interval.a < k && p.interval.b + p.reach() > j;
-            !lives || k - j >= c
+            !lives || k - j >= p.reach()
         })
     }
 
@@ -412,7 +411,7 @@ pub fn choose(fragment: &FragmentSpec<'_>, model: &Model, tau: Option<&[f64]>, o
     let pricing = PricingModel::new(model);
     let mut pricer = Pricer::new(fragment, model, &pricing, tau, objective, limits)?;
     let l = fragment.spec().length;
-    let step = fragment.progress().map(|p| p.window()).max().unwrap_or(0).max(pricer.min_len).max(1);
+    let step = fragment.progress().map(|p| p.reach()).max().unwrap_or(0).max(pricer.min_len).max(1);
     // Points a target needs free, added when a found split leaves a target out.
     let mut forbidden = vec![false; l as usize + 1];
     let points = loop {
@@ -454,7 +453,7 @@ pub fn alternatives(fragment: &FragmentSpec<'_>, model: &Model, chosen: &SplitPl
     let Ok(mut pricer) = Pricer::new(fragment, model, &pricing, Some(tau.as_slice()).filter(|t| !t.is_empty()), objective, limits) else { return Vec::new() };
     let spec = fragment.spec();
     let l = spec.length;
-    let step = fragment.progress().map(|p| p.window()).max().unwrap_or(0).max(pricer.min_len).max(1);
+    let step = fragment.progress().map(|p| p.reach()).max().unwrap_or(0).max(pricer.min_len).max(1);
     let mut out = Vec::new();
     if let Some(declared) = &spec.split {
         out.push(Candidate { label: "declared".into(), points: declared.points().to_vec(), priced: pricer.price_split(declared.points()) });

@@ -225,6 +225,17 @@ proptest! {
 /// [k', k]): −1 at step 0 (x = 1), then 1: step 1's witness (x = 3, and 5 − x
 /// ≥ 2 until step 4) while it is in the window, at step 5 step 5's own (x = 4:
 /// min(2, 1)). The spec is their minimum.
+/// (robustness, verdict) per row of `monitor --signal --format csv`.
+fn signal_rows(csv: &str) -> Vec<(f64, String)> {
+    csv.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[1].parse().unwrap(), f[2].to_string())
+        })
+        .collect()
+}
+
 #[test]
 fn past_operators_on_the_command_line() {
     use super::common::{code, scratch, stlc, text};
@@ -234,14 +245,7 @@ fn past_operators_on_the_command_line() {
     let (spec, log) = (dir.join("p.stl"), dir.join("p.csv"));
     let o = stlc(&["monitor", spec.to_str().unwrap(), log.to_str().unwrap(), "--signal", "--format", "csv"]);
     assert_eq!(code(&o), 1, "violated at step 0: {}", text(&o.stderr));
-    let rows: Vec<(f64, String)> = text(&o.stdout)
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            (f[1].parse().unwrap(), f[2].to_string())
-        })
-        .collect();
+    let rows = signal_rows(&text(&o.stdout));
     let expected = [(-1.0, "violated"), (1.0, "satisfied"), (-1.0, "violated"), (-1.0, "violated"), (-1.0, "violated"), (0.0, "satisfied")];
     assert_eq!(rows.len(), expected.len());
     for (k, ((r, v), (er, ev))) in rows.iter().zip(expected).enumerate() {
@@ -260,14 +264,7 @@ fn terms_on_the_command_line() {
     let (spec, log) = (dir.join("t.stl"), dir.join("t.csv"));
     let o = stlc(&["monitor", spec.to_str().unwrap(), log.to_str().unwrap(), "--signal", "--format", "csv"]);
     assert_eq!(code(&o), 0, "satisfied at step 0: {}", text(&o.stderr));
-    let rows: Vec<(f64, String)> = text(&o.stdout)
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            (f[1].parse().unwrap(), f[2].to_string())
-        })
-        .collect();
+    let rows = signal_rows(&text(&o.stdout));
     let expected = [(2.0, "satisfied"), (0.5, "satisfied"), (-1.0, "violated"), (1.0, "satisfied"), (-0.25, "violated")];
     assert_eq!(rows.len(), expected.len());
     for (k, ((r, v), (er, ev))) in rows.iter().zip(expected).enumerate() {

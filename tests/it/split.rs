@@ -91,6 +91,20 @@ fn text_form_parses_back_to_the_same_segments() {
     }
 }
 
+/// Every trace that satisfies `split` satisfies `spec` (else a panic naming
+/// `what` and the trace): how many traces were checked, and how many satisfied
+/// the split.
+fn assert_sound(split: &stlc::ir::Formula, spec: &stlc::ir::Formula, traces: &[Vec<Vec<f64>>], what: &str) -> (u64, u64) {
+    let mut held = 0;
+    for x in traces {
+        if satisfies(split, x, 0) {
+            held += 1;
+            assert!(satisfies(spec, x, 0), "{what} unsound on {x:?}");
+        }
+    }
+    (traces.len() as u64, held)
+}
+
 fn all_bit_traces(len: usize) -> impl Iterator<Item = Vec<Vec<f64>>> {
     (0u32..(1 << len)).map(move |bits| (0..len).map(|k| vec![((bits >> k) & 1) as f64]).collect())
 }
@@ -140,13 +154,9 @@ fn complete_split_is_sound_for_every_accepted_tau_exhaustively() {
                                 continue;
                             };
                             let split = lower(&fragment, &plan, Form::Complete).formula();
-                            for x in &traces {
-                                checked += 1;
-                                if satisfies(&split, x, 0) {
-                                    antecedent_held += 1;
-                                    assert!(satisfies(&spec.formula, x, 0), "{f} split at {ks:?} tau {tau} unsound on {x:?}");
-                                }
-                            }
+                            let (n, held) = assert_sound(&split, &spec.formula, &traces, &format!("{f} split at {ks:?} tau {tau}"));
+                            checked += n;
+                            antecedent_held += held;
                         }
                     }
                 }
@@ -338,7 +348,7 @@ proptest! {
 fn progress_with_a_body_is_sound_for_every_accepted_tau_exhaustively() {
     let (mut checked, mut antecedent_held) = (0u64, 0u64);
     for a in 0..=2u32 {
-        for b in a..=3 {
+        for b in a..=5 {
             for c in 2..=4u32 {
                 let f = format!("G[{a},{b}] F[0,{c}] (x >= 1 & F[2,2] x <= 0)");
                 let p = program(&format!("model m {{ state x; }}\nspec s = {f};"));
@@ -352,13 +362,9 @@ fn progress_with_a_body_is_sound_for_every_accepted_tau_exhaustively() {
                         let Ok(plan) = stlc::check::split::validate(&fragment, &request, &Limits::default()) else { continue };
                         assert!(tau + 2 <= c, "{f}: τ = {tau} accepted");
                         let split = lower(&fragment, &plan, Form::Complete).formula();
-                        for x in &traces {
-                            checked += 1;
-                            if satisfies(&split, x, 0) {
-                                antecedent_held += 1;
-                                assert!(satisfies(&spec.formula, x, 0), "{f} split at {ks:?} tau {tau} unsound on {x:?}");
-                            }
-                        }
+                        let (n, held) = assert_sound(&split, &spec.formula, &traces, &format!("{f} split at {ks:?} tau {tau}"));
+                        checked += n;
+                        antecedent_held += held;
                     }
                 }
             }
