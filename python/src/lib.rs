@@ -533,13 +533,24 @@ impl Program {
                 let this = program.get();
                 let spec = this.spec(spec.as_deref())?;
                 let plant = this.program.model_of(spec).plant().map_err(|d| this.fail(vec![d]))?;
-                let (fragment, planned) = if mode == Mode::Monolithic && !warm_start {
-                    (None, None)
-                } else {
-                    let what = if warm_start { "a warm start from modular synthesis" } else { "modular synthesis" };
-                    (Some(this.fragment(spec, what)?), Some(this.plan(spec, &kappa, tau.as_deref(), Missing::Choose, what)?))
+                // Outside the fragment, a spec whose disjunctions make specs in it is
+                // solved through those alternatives (as `stlc synth` does).
+                let alternatives = match (&kappa, &tau, warm_start) {
+                    (Kappa::Declared, None, false) if !spec.in_fragment() => synth::synthesise_alternatives(&plant, spec, mode, &options, &Limits::default(), &mut |_| {}, &mut |_| {}, &mut |_, _| {}),
+                    _ => None,
                 };
-                let solved = synth::synthesise_mode(&plant, spec, fragment.as_ref(), mode, planned, &options, &Limits::default(), &mut |_| {}, &mut |_| {}).map_err(|d| this.fail(vec![d]))?;
+                let solved = match alternatives {
+                    Some(run) => run.map(|(_, _, planned)| planned).map_err(|d| this.fail(vec![d]))?,
+                    None => {
+                        let (fragment, planned) = if mode == Mode::Monolithic && !warm_start {
+                            (None, None)
+                        } else {
+                            let what = if warm_start { "a warm start from modular synthesis" } else { "modular synthesis" };
+                            (Some(this.fragment(spec, what)?), Some(this.plan(spec, &kappa, tau.as_deref(), Missing::Choose, what)?))
+                        };
+                        synth::synthesise_mode(&plant, spec, fragment.as_ref(), mode, planned, &options, &Limits::default(), &mut |_| {}, &mut |_| {}).map_err(|d| this.fail(vec![d]))?
+                    }
+                };
                 let r = &solved.synthesis;
                 let stats = stlc::emit::report::synth_stats(&spec.name, options.objective, solved.plan.as_ref(), &solved.coarsenings, r, r.solve_seconds);
                 let outcome = serde_json::to_value(r.outcome).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();

@@ -321,7 +321,9 @@ class Spec:
         "microlp"; `objective` "effort" (Σ|u| − weight·ρ), "robustness" or
         "feasibility"; `time_limit` seconds per MILP. Without `kappa` (and no
         `split` in the file) the split is chosen automatically and made coarser
-        where it fails.
+        where it fails. A spec outside the fragment whose top-level
+        disjunctions make specs in it is solved through those alternatives, in
+        order, each over an automatic split (without `kappa` and `tau`).
 
         The GIL is released while solving; Ctrl-C raises KeyboardInterrupt at
         once and no further MILP starts (a MILP already in the solver ends, or

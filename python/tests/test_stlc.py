@@ -560,3 +560,19 @@ def test_terms_are_monitored_offline_and_online_and_refused_by_synthesis():
     with pytest.raises(stlc.StlError) as e:
         spec.synthesize(mode="monolithic")
     assert e.value.code == "E0201" and "a product of states" in e.value.message
+
+
+def test_an_either_or_spec_is_synthesised_modularly_through_its_alternatives():
+    """Outside the fragment, with a disjunction of missions: the default mode
+    takes the alternative that works (A is behind a wall, B is not)."""
+    source = """model plane { state x, y; input ux in [-1, 1]; input uy in [-1, 1]; x' = x + ux; y' = y + uy; init x = 0, y = 0; }
+region A = box { x in [4, 5], y in [4, 5] };
+region B = box { x in [-6, -5], y in [0, 1] };
+region WALL = box { x in [2, 3], y in [-9, 9] };
+spec s = G[0,20] !WALL & (F[0,10] G[0,2] A | F[0,10] G[0,2] B) & G[0,20] y <= 8;
+"""
+    spec = stlc.parse(source).spec()
+    r = spec.synthesize()
+    assert r.satisfied, r.message
+    assert r.states[:, 0].min() <= -5 and r.states[:, 0].max() < 2
+    assert spec.monitor({"x": r.states[:, 0], "y": r.states[:, 1]}).report["verdict"] == "satisfied"
