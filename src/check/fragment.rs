@@ -64,6 +64,18 @@ pub enum Class {
         /// ψ, met at the witness.
         psi: Formula,
     },
+    /// `G[a,b] (γ₁ -> F[0,c] γ₂)`, γ₁ and γ₂ temporal-free (beyond the paper):
+    /// the response pattern, written `G[a,b] (β | F[0,c] γ₂)` with β = ¬γ₁.
+    Response {
+        /// \[a,b\].
+        interval: Interval,
+        /// The window c.
+        c: u32,
+        /// β: where no response is asked (¬γ₁).
+        quiet: Formula,
+        /// γ₂, the response.
+        response: Formula,
+    },
     /// Outside the fragment, and why.
     General {
         /// Why, for the diagnostic.
@@ -88,6 +100,7 @@ impl Conjunct {
             Class::Progress { .. } => "progress",
             Class::Target { .. } | Class::BoundedTarget { .. } => "target",
             Class::Until { .. } => "until",
+            Class::Response { .. } => "response",
             Class::General { .. } => "general",
         }
     }
@@ -101,6 +114,7 @@ impl Conjunct {
             Class::Target { interval, c, .. } => Interval::new(interval.a, interval.b + c),
             Class::BoundedTarget { interval, length, .. } => Interval::new(interval.a, interval.b + length),
             Class::Until { interval, .. } => Interval::new(0, interval.b),
+            Class::Response { interval, c, .. } => Interval::new(interval.a, interval.b + c),
             Class::General { .. } => Interval::new(0, self.formula.length() as u32),
         }
     }
@@ -118,6 +132,10 @@ fn general(reason: &str) -> Class {
 fn class_of(f: &Formula) -> Class {
     match &f.kind {
         Kind::Always(i, g) if g.is_boolean() => Class::Safety { interval: *i, gamma: (**g).clone() },
+        Kind::Always(i, g) if response(g).is_some() => {
+            let (quiet, c, response) = response(g).expect("matched");
+            Class::Response { interval: *i, c, quiet, response }
+        }
         Kind::Always(i, g) => match &g.kind {
             Kind::Eventually(j, h) if h.is_boolean() && j.a == 0 => Class::Progress { interval: *i, c: j.b, gamma: (**h).clone(), length: 0 },
             Kind::Eventually(_, h) if h.is_boolean() => general("the F inside G must start at 0, as in G[a,b] F[0,c] γ"),
@@ -149,6 +167,18 @@ fn class_of(f: &Formula) -> Class {
     }
 }
 
+/// `β | F[0,c] γ₂` (`γ₁ -> F[0,c] γ₂` lowers to it) with β and γ₂ temporal-free:
+/// (β as one formula, c, γ₂).
+fn response(g: &Formula) -> Option<(Formula, u32, Formula)> {
+    let Kind::Or(items) = &g.kind else { return None };
+    let (temporal, quiet): (Vec<&Formula>, Vec<&Formula>) = items.iter().partition(|f| !f.is_boolean());
+    let [f] = temporal[..] else { return None };
+    match &f.kind {
+        Kind::Eventually(j, h) if j.a == 0 && h.is_boolean() && !quiet.is_empty() => Some((Formula::or(quiet.into_iter().cloned().collect(), g.span), j.b, (**h).clone())),
+        _ => None,
+    }
+}
+
 /// The shape of a conjunct in the fragment, with its inner window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Shape {
@@ -173,6 +203,11 @@ pub enum Shape {
     },
     /// `φ U[a,b] ψ` (the conjunct's `gamma` is ψ, its `phi` φ).
     Until,
+    /// `G[a,b] (β | F[0,c] γ₂)` (the conjunct's `gamma` is γ₂, its `phi` β).
+    Response {
+        /// The window c.
+        c: u32,
+    },
 }
 
 impl Shape {
@@ -195,7 +230,7 @@ pub struct FragmentConjunct<'s> {
     /// The temporal-free γ (for a [`Shape::BoundedTarget`], the body ψ; for
     /// [`Shape::Until`], ψ).
     pub gamma: &'s Formula,
-    /// φ of an until, held until the witness.
+    /// φ of an until, held until the witness; β of a response, where no answer is asked.
     pub phi: Option<&'s Formula>,
     /// Where the user wrote the conjunct.
     pub span: crate::span::Span,
@@ -214,7 +249,15 @@ impl FragmentConjunct<'_> {
             Shape::Target { c } => Formula::eventually(i, Formula::always(Interval::new(0, c), gamma, self.span), self.span),
             Shape::BoundedTarget { .. } => Formula::eventually(i, gamma, self.span),
             Shape::Until => self.until_piece(0, i),
+            Shape::Response { c } => self.response_piece(i, c),
         }
+    }
+
+    /// `G[i] (β | F[0,w] γ₂)`: a response piece whose answer must come within w steps.
+    pub fn response_piece(&self, i: Interval, w: u32) -> Formula {
+        let quiet = self.phi.cloned().unwrap_or_else(|| Formula::new(crate::ir::Kind::False, self.span));
+        let answer = Formula::eventually(Interval::new(0, w), self.gamma.clone(), self.span);
+        Formula::always(i, Formula::or(vec![quiet, answer], self.span), self.span)
     }
 
     /// An until's piece in the segment starting at `start`, `i` its witness
@@ -233,7 +276,7 @@ impl FragmentConjunct<'_> {
 
     /// `G[s,e] φ`: what an open until asks of a segment \[s,e\] without its witness.
     pub fn until_pending(&self, s: u32, e: u32) -> Option<Formula> {
-        self.phi.map(|phi| Formula::always(Interval::new(s, e), phi.clone(), self.span))
+        self.phi.filter(|_| self.shape == Shape::Until).map(|phi| Formula::always(Interval::new(s, e), phi.clone(), self.span))
     }
 
     /// ℓ = L(ψ) of a progress conjunct's body (0 for γ and every other class):
@@ -264,6 +307,7 @@ impl FragmentConjunct<'_> {
             Shape::Progress { c, .. } | Shape::Target { c } => c,
             Shape::BoundedTarget { length } => length,
             Shape::Until => 0,
+            Shape::Response { c } => c,
         }
     }
 }
@@ -288,10 +332,12 @@ impl<'s> FragmentSpec<'s> {
                 Class::Target { interval, c, gamma } => (Shape::Target { c: *c }, *interval, gamma),
                 Class::BoundedTarget { interval, length, body } => (Shape::BoundedTarget { length: *length }, *interval, body),
                 Class::Until { interval, psi, .. } => (Shape::Until, *interval, psi),
+                Class::Response { interval, c, response, .. } => (Shape::Response { c: *c }, *interval, response),
                 Class::General { reason } => return Err((c, reason)),
             };
             let phi = match &c.class {
                 Class::Until { phi, .. } => Some(phi),
+                Class::Response { quiet, .. } => Some(quiet),
                 _ => None,
             };
             conjuncts.push(FragmentConjunct { index, shape, interval, gamma, phi, span: c.formula.span });

@@ -202,12 +202,11 @@ impl Spec {
     }
 
     /// How many conjuncts of each class: `2 safety, 1 progress, 1 target`
-    /// (and `, 1 until` when there are untils).
+    /// (and `, 1 until`, `, 1 response` when there are such).
     pub fn class_counts(&self) -> String {
         let count = |k: &str| self.conjuncts.iter().filter(|c| c.kind_name() == k).count();
-        let untils = count("until");
-        let until = if untils > 0 { format!(", {untils} until") } else { String::new() };
-        format!("{} safety, {} progress, {} target{until}", count("safety"), count("progress"), count("target"))
+        let extra: String = ["until", "response"].iter().map(|k| (k, count(k))).filter(|(_, n)| *n > 0).map(|(k, n)| format!(", {n} {k}")).collect();
+        format!("{} safety, {} progress, {} target{extra}", count("safety"), count("progress"), count("target"))
     }
 
     /// The typed view of a spec in the fragment, for an operation that needs it

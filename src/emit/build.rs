@@ -95,6 +95,7 @@ pub fn summary_json(program: &Program, spec: &Spec, split: Option<&(SplitPlan, S
                 Class::Progress { interval, c, .. } | Class::Target { interval, c, .. } => (Some(*interval), Some(*c), None),
                 Class::BoundedTarget { interval, length, .. } => (Some(*interval), Some(*length), None),
                 Class::Until { interval, .. } => (Some(*interval), None, None),
+                Class::Response { interval, c, .. } => (Some(*interval), Some(*c), None),
                 Class::General { reason } => (None, None, Some(reason.clone())),
             };
             json!({

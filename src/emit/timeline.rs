@@ -41,7 +41,7 @@ pub fn svg(program: &Program, spec: &Spec, split: &SplitForm) -> String {
     rows.push(Row { label: format!("spec {} (L = {})", spec.name, spec.length), syntactic: None, complete: None, colour: "#333", heading: true });
     for c in &spec.conjuncts {
         let syntactic = match &c.class {
-            Class::Safety { interval, .. } | Class::Progress { interval, .. } | Class::Target { interval, .. } | Class::BoundedTarget { interval, .. } | Class::Until { interval, .. } => Some(*interval),
+            Class::Safety { interval, .. } | Class::Progress { interval, .. } | Class::Target { interval, .. } | Class::BoundedTarget { interval, .. } | Class::Until { interval, .. } | Class::Response { interval, .. } => Some(*interval),
             Class::General { .. } => None,
         };
         rows.push(Row {

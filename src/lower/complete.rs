@@ -22,6 +22,11 @@
 //! and otherwise the carry-in's t₂ ≥ κ_z ≥ k with t₂ ≤ κ_z + c − ℓ − τ < k + c;
 //! each witness's ψ reads only its own segment.
 //!
+//! A response G\[a,b\] (β | F\[0,c\] γ₂) (γ₁ -> F\[0,c\] γ₂ with β = ¬γ₁) hands
+//! nothing across: its steps k within c of the segment's end κ_z answer by κ_z,
+//! `G[k,k] (β | F[0, κ_z − k] γ₂)`, a strengthening (the window shrinks), so a
+//! trace that meets the split meets the response.
+//!
 //! An until φ U\[a,b\] ψ (φ, ψ temporal-free) is a target whose piece in segment
 //! z is φ held from κ_{z−1} up to a witness of ψ in the piece's steps, with every
 //! earlier segment's pending piece G\[κ_{y−1}, κ_y\] φ: its steps need no clip
@@ -91,6 +96,26 @@ pub fn split(fragment: &FragmentSpec<'_>, plan: &SplitPlan, keep: &dyn Fn(usize)
                     let into = Interval::new(end, end + window.saturating_sub(body + tau));
                     carry_in[z + 1].push(Piece { formula: c.gamma_eventually(into), interval: into, role: Role::CarryIn, conjunct: n });
                 }
+            }
+        }
+        // A response piece G[p,q] (β | F[0,c] γ₂) whose answers could come after
+        // κ_z keeps G[p, κ_z − c] (…) and, for each later step k, G[k,k]
+        // (β | F[0, κ_z − k] γ₂): a trigger there is answered by κ_z.
+        for p in old.iter().filter(|p| p.role == Role::Response) {
+            let c = &conjuncts[p.conjunct];
+            let (i, w) = (p.interval, c.window());
+            if i.b + w <= end {
+                new.push(p.clone());
+                continue;
+            }
+            let hi = end as i64 - w as i64;
+            if hi >= i.a as i64 {
+                let cut = Interval::new(i.a, hi as u32);
+                new.push(Piece { formula: c.over(cut), interval: cut, ..p.clone() });
+            }
+            for k in (hi + 1).max(i.a as i64) as u32..=i.b {
+                let at = Interval::new(k, k);
+                new.push(Piece { formula: c.response_piece(at, end - k), interval: at, ..p.clone() });
             }
         }
         form.segments[z].pieces = new;

@@ -58,6 +58,8 @@ pub enum Role {
     Target,
     /// `G[κ_{z−1}, κ_z] φ`: what an until not yet met asks of a segment.
     Pending,
+    /// A piece of a response conjunct `G[p,q] (β | F[0,w] γ₂)`.
+    Response,
 }
 
 /// A piece of a conjunct in one segment.

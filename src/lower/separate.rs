@@ -15,11 +15,12 @@ pub fn separate(fragment: &FragmentSpec<'_>, plan: &SplitPlan, keep: &dyn Fn(usi
     let mut segments: Vec<Segment> =
         plan.segments().map(|s| Segment { start: s.a, end: s.b, pieces: Vec::new(), targets: vec![None; target_conjuncts.len()], pending: vec![None; target_conjuncts.len()] }).collect();
     // Safety first, then progress, each in conjunct order (the paper's listing).
-    for pass in [Role::Safety, Role::Progress] {
+    for pass in [Role::Safety, Role::Progress, Role::Response] {
         for c in fragment.conjuncts() {
             let role = match c.shape {
                 Shape::Safety => Role::Safety,
                 Shape::Progress { .. } => Role::Progress,
+                Shape::Response { .. } => Role::Response,
                 Shape::Target { .. } | Shape::BoundedTarget { .. } | Shape::Until => continue,
             };
             if role != pass || !keep(c.index) {

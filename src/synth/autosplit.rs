@@ -241,6 +241,7 @@ impl<'a> Pricer<'a> {
             (Role::Target, Shape::BoundedTarget { length }) => (4, length),
             (Role::Target, _) => (3, 0),
             (Role::Pending, _) => (5, 0),
+            (Role::Response, _) => (6, conjunct.window()),
         };
         let (p, q) = (piece.interval.a, piece.interval.b);
         let key = (self.gamma[piece.conjunct], shape, c, q - p, end.saturating_sub(p));

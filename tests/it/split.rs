@@ -137,6 +137,8 @@ fn complete_split_is_sound_for_every_accepted_tau_exhaustively() {
         ("G[{a},{b}] F[0,{c}] (x >= 1 & F[1,1] x <= 0)", 3),
         // An until (beyond the paper): no window c, one pass.
         ("x >= 1 U[{a},{b}] x <= 0", 1),
+        // A response (beyond the paper): answers near a segment's end come by it.
+        ("G[{a},{b}] (x >= 1 -> F[0,{c}] x <= 0)", 3),
     ] {
         for a in 0..=4u32 {
             for b in a..=5 {
@@ -187,6 +189,7 @@ fn conjunct() -> impl Strategy<Value = String> {
         (0u32..12, 0u32..10, 0u32..4, g.clone()).prop_map(|(a, w, c, g)| format!("F[{a},{}] G[0,{c}] {g}", a + w)),
         (0u32..12, 0u32..10, bounded_body()).prop_map(|(a, w, body)| format!("F[{a},{}] ({body})", a + w)),
         (0u32..12, 0u32..10, g.clone(), g.clone()).prop_map(|(a, w, g1, g2)| format!("({g1} U[{a},{}] {g2})", a + w)),
+        (0u32..12, 0u32..10, 1u32..5, g.clone(), g.clone()).prop_map(|(a, w, c, g1, g2)| format!("G[{a},{}] ({g1} -> F[0,{c}] {g2})", a + w)),
         // A body longer than c is outside the fragment: such cases are skipped.
         (0u32..12, 0u32..10, 1u32..6, bounded_body()).prop_map(|(a, w, c, body)| format!("G[{a},{}] F[0,{c}] ({body})", a + w)),
     ]

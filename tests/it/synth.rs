@@ -600,3 +600,30 @@ spec s = G[0,20] !WALL & (F[0,10] G[0,2] A | F[0,10] G[0,2] B) & G[0,20] y <= 8;
     let m = stlc(&["monitor", spec.to_str().unwrap(), traj.to_str().unwrap()]);
     assert_eq!(code(&m), 0, "{}", text(&m.stdout));
 }
+
+/// A response pattern (beyond the paper): whenever at home, reach the charger
+/// within 4 steps. Near each split point a visit home must be answered before
+/// the segment ends; the trajectory satisfies the spec. (The monolithic MILP of
+/// this mission is beyond microlp's 20 s.)
+#[test]
+fn a_response_pattern_is_synthesised_modularly() {
+    let src = "model robot { state x, y; input ux in [-1, 1]; input uy in [-1, 1]; x' = x + ux; y' = y + uy; init x = 0, y = 5; }
+region HOME    = box { x in [5, 7], y in [4, 6] };
+region CHARGER = box { x in [5, 7], y in [1, 3] };
+region TARGET  = box { x in [1, 3], y in [4, 6] };
+spec s = G[0,20] (HOME -> F[0,4] CHARGER) & G[0,16] F[0,8] HOME & G[0,16] F[0,8] TARGET & G[0,24] (x >= 0 & y >= 0 & x <= 8 & y <= 7);
+split s at 0, 8, 16, 24;
+";
+    let p = load(src);
+    let spec = &p.specs[0];
+    assert_eq!(spec.conjuncts[0].kind_name(), "response");
+    assert_eq!(spec.conjuncts[0].complete_interval(), stlc::ir::Interval::new(0, 24));
+    let r = synthesise(&p, spec, Mode::Modular, &options(Objective::Effort { weight: 1.0 }));
+    assert_eq!(r.outcome, Outcome::Satisfied, "{}", r.message);
+    assert!(recheck(&p, r.trajectory.as_ref().unwrap()) >= -1e-6);
+    // Segment 1 keeps G[0,4] (…) and answers steps 5..8 by step 8.
+    let split = stlc::lower::complete(&spec.fragment("test").unwrap(), spec.split.as_ref().unwrap());
+    let names = &p.models[0].states;
+    let first: Vec<String> = split.segments[0].pieces.iter().filter(|x| x.conjunct == 0).map(|x| stlc::ir::print::formula(&x.formula, names)).collect();
+    assert_eq!(first, ["G[0,4] (!HOME | F[0,4] CHARGER)", "G[5,5] (!HOME | F[0,3] CHARGER)", "G[6,6] (!HOME | F[0,2] CHARGER)", "G[7,7] (!HOME | F[0,1] CHARGER)", "G[8,8] (!HOME | F[0,0] CHARGER)"]);
+}
