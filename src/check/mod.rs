@@ -259,7 +259,7 @@ impl Spec {
             .map(|(i, items)| {
                 let formula = ir::Formula::and(items.iter().flat_map(|f| f.conjuncts()).cloned().collect(), self.formula.span);
                 let conjuncts = fragment::classify(&formula);
-                Spec { name: format!("{}#{}", self.name, i + 1), formula, conjuncts, split: None, split_request: None, ..self.clone() }
+                Spec { name: format!("{}#{}", self.name, i + 1), name_span: self.name_span, span: self.span, model: self.model, formula, length: self.length, conjuncts, split: None, split_request: None }
             })
             .filter(Spec::in_fragment)
             .collect()

@@ -236,6 +236,14 @@ fn signal_rows(csv: &str) -> Vec<(f64, String)> {
         .collect()
 }
 
+/// `rows` are `expected`, step by step.
+fn assert_rows(rows: &[(f64, String)], expected: &[(f64, &str)]) {
+    assert_eq!(rows.len(), expected.len());
+    for (k, ((r, v), (er, ev))) in rows.iter().zip(expected).enumerate() {
+        assert_eq!((*r, v.as_str()), (*er, *ev), "step {k}");
+    }
+}
+
 #[test]
 fn past_operators_on_the_command_line() {
     use super::common::{code, scratch, stlc, text};
@@ -247,10 +255,7 @@ fn past_operators_on_the_command_line() {
     assert_eq!(code(&o), 1, "violated at step 0: {}", text(&o.stderr));
     let rows = signal_rows(&text(&o.stdout));
     let expected = [(-1.0, "violated"), (1.0, "satisfied"), (-1.0, "violated"), (-1.0, "violated"), (-1.0, "violated"), (0.0, "satisfied")];
-    assert_eq!(rows.len(), expected.len());
-    for (k, ((r, v), (er, ev))) in rows.iter().zip(expected).enumerate() {
-        assert_eq!((*r, v.as_str()), (er, ev), "step {k}");
-    }
+    assert_rows(&rows, &expected);
 }
 
 /// Products, `abs` and a term as a formula, monitored from the command line:
@@ -266,8 +271,5 @@ fn terms_on_the_command_line() {
     assert_eq!(code(&o), 0, "satisfied at step 0: {}", text(&o.stderr));
     let rows = signal_rows(&text(&o.stdout));
     let expected = [(2.0, "satisfied"), (0.5, "satisfied"), (-1.0, "violated"), (1.0, "satisfied"), (-0.25, "violated")];
-    assert_eq!(rows.len(), expected.len());
-    for (k, ((r, v), (er, ev))) in rows.iter().zip(expected).enumerate() {
-        assert_eq!((*r, v.as_str()), (er, ev), "step {k}");
-    }
+    assert_rows(&rows, &expected);
 }

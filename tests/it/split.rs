@@ -404,3 +404,21 @@ proptest! {
         }
     }
 }
+
+/// A progress conjunct with a body of length ℓ: τ above c − ℓ and segments
+/// shorter than c + ℓ are refused with their codes, naming the body.
+#[test]
+fn a_progress_body_bounds_tau_and_segment_lengths() {
+    let p = program("model m { state x; }\nspec s = G[0,10] F[0,4] (x >= 1 & F[1,2] x <= 0);");
+    let spec = &p.specs[0];
+    let fragment = spec.fragment("test").unwrap();
+    let given = |v: &[u32]| v.iter().map(|k| Given { value: *k as f64, span: spec.span }).collect::<Vec<_>>();
+    let try_split = |ks: &[u32], tau: &[u32]| stlc::check::split::validate(&fragment, &SplitRequest { points: given(ks), tau: given(tau), at: spec.span }, &Limits::default());
+    let errs = try_split(&[0, 8, 16], &[3]).unwrap_err();
+    assert_eq!(errs[0].code.0, "E0406");
+    assert!(errs[0].message.contains("outside 0..2"), "{}", errs[0].message);
+    let errs = try_split(&[0, 5, 16], &[1]).unwrap_err();
+    assert_eq!(errs[0].code.0, "E0405");
+    assert!(errs[0].message.contains("c + ℓ = 6 (window 4, body 2 steps)"), "{}", errs[0].message);
+    assert_eq!(try_split(&[0, 8, 16], &[2]).unwrap().tau(), [2]);
+}
